@@ -1,0 +1,39 @@
+cmake_minimum_required(VERSION 3.25)
+project(granular-diffusion VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Reproduction of Artoni, Larcher, Jenkins, Richard: Self-Diffusion in Inhomogeneous Granular Shearing Flows")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+set(GRANULAR_MARCH "x86-64-v2" CACHE STRING "Target ISA for Release builds (-march)")
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -march=${GRANULAR_MARCH} -DNDEBUG")
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(GTest REQUIRED)
+find_package(VTK 9 REQUIRED COMPONENTS IOXML CommonCore CommonDataModel)
+find_program(GNUPLOT gnuplot REQUIRED)
+find_program(LAMMPS_EXECUTABLE NAMES lmp lmp_serial)
+
+# Run-wide configuration of the figure pipeline (see README "Tiers").
+set(GRANULAR_TIER "small" CACHE STRING "Figure tier: small or paper")
+set_property(CACHE GRANULAR_TIER PROPERTY STRINGS small paper)
+
+enable_testing()
+include(GoogleTest)
+
+add_subdirectory(sim)
+add_subdirectory(analysis)
+add_subdirectory(ctest)
+add_subdirectory(figures)

@@ -1,0 +1,20 @@
+#pragma once
+// Conversion of LAMMPS output (text dumps of the homogeneous-shear deck in ctest/lammps/)
+// into this package's trajectory.h5 layout (sim/TRAJECTORY.md), so that every analysis runs
+// unchanged on data produced by the reference engine.
+#include <filesystem>
+#include <vector>
+
+namespace granular_analysis {
+
+struct ImportLammpsOptions {
+  std::vector<std::filesystem::path> dumps;  // text dumps, frames in time order
+  std::filesystem::path stress;              // fix ave/time output with the stress tensor parts
+  std::filesystem::path deck;                // the LAMMPS input deck (recorded as the scene)
+  std::filesystem::path out_dir;             // writes out_dir/trajectory.h5
+};
+
+// Throws std::runtime_error with a one-line message naming the file on malformed input.
+void import_lammps(const ImportLammpsOptions& options);
+
+}  // namespace granular_analysis

@@ -1,0 +1,53 @@
+// granular-sim: runs a scene file and writes its trajectory (see sim/README.md).
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <exception>
+
+#include "granular/run.hpp"
+#include "granular/scene.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"granular-sim: DEM simulation of sheared granular flows (homogeneous shear)"};
+  app.require_subcommand(1);
+
+  std::string scene_file;
+  std::vector<std::string> overrides;
+  granular::RunOptions opt;
+  auto* run = app.add_subcommand("run", "run a scene and write OUT/trajectory.h5");
+  run->add_option("scene", scene_file, "scene file (TOML), e.g. sim/scenes/homogeneous_shear.toml")->required();
+  std::string out;
+  run->add_option("--out", out, "output directory")->required();
+  run->add_option("--set", overrides, "override a scene key: section.key=value (repeatable)");
+  run->add_flag("--resume", opt.resume, "continue a killed run from OUT/checkpoint.h5");
+  run->add_flag("--quiet", opt.quiet, "no progress output");
+
+  auto* keys = app.add_subcommand("keys", "list the scene keys with their allowed ranges");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+
+  if (*keys) {
+    fmt::print("{}", granular::describe_scene_keys());
+    return 0;
+  }
+  try {
+    const granular::Scene scene = granular::load_scene(scene_file, overrides);
+    opt.out_dir = out;
+    granular::run_scene(scene, opt);
+  } catch (const granular::SceneError& e) {
+    fmt::print(stderr, "granular-sim: {}\n", e.what());
+    return 2;
+  } catch (const granular::UnstableRun& e) {
+    fmt::print(stderr, "granular-sim: {}/trajectory.h5 left incomplete: {}\n", out, e.what());
+    return 3;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "granular-sim: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}

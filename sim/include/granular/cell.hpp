@@ -1,0 +1,46 @@
+#pragma once
+// Periodic cell [0,Lx) x [0,Ly) x [0,Lz) with Lees-Edwards boundaries in z: the image above the
+// top boundary is shifted by `offset` in x and moves at +shear_rate*Lz. With shear_rate = 0 it
+// is a plain periodic cell. Streaming profile u(z) = shear_rate (z - Lz/2).
+#include <array>
+#include <cmath>
+
+namespace granular {
+
+struct Cell {
+  std::array<double, 3> L{1.0, 1.0, 1.0};
+  double shear_rate = 0.0;
+  double offset = 0.0;  // in [0, Lx)
+
+  double image_velocity() const { return shear_rate * L[2]; }
+  double streaming_velocity(double z) const { return shear_rate * (z - 0.5 * L[2]); }
+  double volume() const { return L[0] * L[1] * L[2]; }
+
+  void advance(double dt) {
+    offset = std::fmod(offset + image_velocity() * dt, L[0]);
+    if (offset < 0.0) offset += L[0];
+  }
+
+  // Minimum-image separation x_i - x_j; returns the z image shift s of j (-1, 0, +1): j is
+  // taken at x_j + s (offset, 0, Lz), moving with v_j + s image_velocity() e_x.
+  int separation(const double* xi, const double* xj, double& dx, double& dy, double& dz) const {
+    dz = xi[2] - xj[2];
+    dx = xi[0] - xj[0];
+    int s = 0;
+    if (dz > 0.5 * L[2]) {
+      s = 1;
+      dz -= L[2];
+      dx -= offset;
+    } else if (dz < -0.5 * L[2]) {
+      s = -1;
+      dz += L[2];
+      dx += offset;
+    }
+    dx -= L[0] * std::nearbyint(dx / L[0]);
+    dy = xi[1] - xj[1];
+    dy -= L[1] * std::nearbyint(dy / L[1]);
+    return s;
+  }
+};
+
+}  // namespace granular

@@ -1,0 +1,21 @@
+#pragma once
+// Complete engine state in DIR/checkpoint.h5, replaced atomically, so that a killed run can be
+// resumed bit-identically (see sim/TRAJECTORY.md).
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "granular/system.hpp"
+
+namespace granular {
+
+struct CheckpointInfo {
+  std::string scene_toml;   // must match the scene of the resumed run
+  std::int64_t frames = 0;  // trajectory frames written when the checkpoint was taken
+};
+
+void write_checkpoint(const std::filesystem::path& file, const System& s, const CheckpointInfo& info);
+// Restores s (whose particle count is taken from the file) and returns the info.
+CheckpointInfo read_checkpoint(const std::filesystem::path& file, System& s);
+
+}  // namespace granular

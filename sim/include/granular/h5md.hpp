@@ -1,0 +1,80 @@
+#pragma once
+// Writer of trajectory.h5 in the H5MD 1.1 layout described in sim/TRAJECTORY.md.
+// One frame = particle data + one sample of every observable, appended together so that all
+// time-dependent elements share the same step/time datasets.
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <span>
+#include <string>
+
+namespace granular::h5md {
+
+struct RunInfo {
+  std::string scene_toml;  // resolved scene text (after --set overrides)
+  std::string scene_file;
+  std::string flow = "homogeneous_shear";
+  std::string engine = "granular-sim";
+  std::string version;  // package version of the writer
+  std::int64_t seed = 0;
+  double shear_rate = 0.0;
+  double dt = 0.0;
+  double phi = 0.0;  // actual solid fraction
+  std::array<double, 3> box{};
+};
+
+struct FrameView {
+  std::int64_t step = 0;
+  double time = 0.0;
+  double lees_edwards_offset = 0.0;
+  std::span<const double> position;                // 3N, x wrapped, y z unwrapped
+  std::span<const double> nonaffine_displacement;  // N
+  std::span<const double> velocity;                // 3N, lab frame
+  std::span<const double> angular_velocity;        // 3N
+};
+
+// Quantities without a value (e.g. energies from an engine that does not report them) are NaN.
+struct ObservableSample {
+  double strain = 0.0;
+  std::array<double, 9> stress_contact{};  // row-major 3x3, compressive positive
+  std::array<double, 9> stress_kinetic{};
+  double temperature = 0.0;
+  double kinetic_energy = 0.0;
+  double kinetic_energy_lab = 0.0;
+  double rotational_energy = 0.0;
+  double elastic_energy = 0.0;
+  double work_shear = 0.0;
+  double dissipated_normal = 0.0;
+  double dissipated_tangential = 0.0;
+  double dissipated_sliding = 0.0;
+};
+
+class Writer {
+ public:
+  // Creates (truncates) the file, writes /h5md, /parameters (complete = 0) and the
+  // time-independent particle data.
+  Writer(const std::filesystem::path& path, const RunInfo& info, std::span<const std::int64_t> id,
+         std::span<const double> diameter, std::span<const double> mass);
+  // Reopens an existing file for appending (resume); keeps the first `frames_to_keep` frames.
+  Writer(const std::filesystem::path& path, std::int64_t frames_to_keep);
+  ~Writer();
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+
+  void append(const FrameView& frame, const ObservableSample& sample);
+  std::int64_t frames() const { return frames_; }
+  // Flushes to disk; after this the file on disk is consistent up to the last appended frame.
+  void flush();
+  // Sets /parameters complete = 1 and flushes.
+  void mark_complete();
+  // Raw HDF5 file id, for writers of extra groups (e.g. /checkpoint).
+  std::int64_t file_id() const { return file_; }
+  std::size_t particles() const { return n_; }
+
+ private:
+  std::int64_t file_ = -1;
+  std::size_t n_ = 0;
+  std::int64_t frames_ = 0;
+};
+
+}  // namespace granular::h5md

@@ -1,0 +1,73 @@
+#pragma once
+// Small RAII and helper layer over the HDF5 C API, shared by the trajectory writer and the
+// checkpoint. Every failure throws std::runtime_error naming the object.
+#include <hdf5.h>
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace granular::hdf5 {
+
+class Handle {
+ public:
+  Handle() = default;
+  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  ~Handle() { reset(); }
+  Handle(Handle&& o) noexcept : id_(o.id_), close_(o.close_) { o.id_ = -1; }
+  Handle& operator=(Handle&& o) noexcept {
+    if (this != &o) {
+      reset();
+      id_ = o.id_;
+      close_ = o.close_;
+      o.id_ = -1;
+    }
+    return *this;
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  hid_t get() const { return id_; }
+  void reset() {
+    if (id_ >= 0 && close_) close_(id_);
+    id_ = -1;
+  }
+
+ private:
+  hid_t id_ = -1;
+  herr_t (*close_)(hid_t) = nullptr;
+};
+
+Handle open_group(hid_t loc, const std::string& path);
+Handle create_group(hid_t loc, const std::string& path);  // creates missing parents
+bool exists(hid_t loc, const std::string& path);
+
+void write_attr(hid_t obj, const std::string& name, const std::string& value);
+void write_attr(hid_t obj, const std::string& name, double value);
+void write_attr(hid_t obj, const std::string& name, std::int64_t value);
+void write_attr(hid_t obj, const std::string& name, std::span<const std::int32_t> value);
+void write_attr(hid_t obj, const std::string& name, std::span<const double> value);
+void write_attr_strings(hid_t obj, const std::string& name, const std::vector<std::string>& v);
+
+// Fixed-size datasets (replaced if present).
+void write_dataset(hid_t loc, const std::string& path, std::span<const double> data,
+                   const std::vector<hsize_t>& dims);
+void write_dataset(hid_t loc, const std::string& path, std::span<const std::int64_t> data,
+                   const std::vector<hsize_t>& dims);
+void write_dataset(hid_t loc, const std::string& path, std::span<const std::uint32_t> data,
+                   const std::vector<hsize_t>& dims);
+std::vector<double> read_doubles(hid_t loc, const std::string& path);
+std::vector<std::int64_t> read_int64s(hid_t loc, const std::string& path);
+std::vector<std::uint32_t> read_uint32s(hid_t loc, const std::string& path);
+std::string read_attr_string(hid_t obj, const std::string& name);
+double read_attr_double(hid_t obj, const std::string& name);
+std::int64_t read_attr_int(hid_t obj, const std::string& name);
+
+// Dataset growing along its first dimension (frames).
+void create_extendible(hid_t loc, const std::string& path, hid_t type,
+                       const std::vector<hsize_t>& frame_dims);
+void append_frame(hid_t loc, const std::string& path, hid_t type, const void* data,
+                  std::int64_t frame);
+void truncate_frames(hid_t loc, const std::string& path, std::int64_t frames);
+
+}  // namespace granular::hdf5

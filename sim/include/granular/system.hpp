@@ -1,0 +1,73 @@
+#pragma once
+// The DEM system: particles in a (Lees-Edwards) periodic cell, the contact law, the neighbour
+// list and the velocity-Verlet integrator (translation and rotation, as LAMMPS fix nve/sphere).
+// It also keeps the energy budget and the interval sums of the stress tensor, because both are
+// by-products of the force loop.
+#include <array>
+#include <cstdint>
+
+#include "granular/cell.hpp"
+#include "granular/contact_law.hpp"
+#include "granular/neighbours.hpp"
+#include "granular/particles.hpp"
+
+namespace granular {
+
+// Cumulative energies since the last reset.
+struct EnergyBudget {
+  double work_shear = 0.0;
+  double dissipated_normal = 0.0;
+  double dissipated_tangential = 0.0;
+  double dissipated_sliding = 0.0;
+};
+
+struct StressSums {
+  std::array<double, 9> contact{};  // sum over steps of (1/V) sum_c r (x) F
+  std::array<double, 9> kinetic{};  // sum over steps of (1/V) sum_i m v' (x) v'
+  std::int64_t steps = 0;
+};
+
+class System {
+ public:
+  Particles p;
+  Cell cell;
+  NeighbourList neighbours;
+  ContactParams contact;
+  double dt = 0.0;
+  double time = 0.0;
+  std::int64_t step = 0;
+  EnergyBudget budget;
+  StressSums stress;
+  bool accumulate_stress = true;
+
+  // Forces for the current state (call once before the first step).
+  void compute_forces();
+  // One velocity-Verlet step: half kick, drift (with boundary crossings), forces, half kick.
+  void advance();
+  // Affine isotropic rescaling of the cell and positions by factor s (compression).
+  void rescale(double s);
+
+  double elastic_energy() const { return elastic_energy_; }
+  double max_relative_overlap() const { return max_overlap_; }
+  std::int64_t contacts() const { return contacts_; }
+
+ private:
+  void drift();
+  void kick();
+  void accumulate_kinetic_stress();
+  double elastic_energy_ = 0.0;
+  double max_overlap_ = 0.0;
+  std::int64_t contacts_ = 0;
+};
+
+// Diagnostics computed from the state (not needed by the dynamics).
+struct StateSummary {
+  double temperature = 0.0;  // <|v'|^2>/3, unweighted
+  double kinetic_energy = 0.0;
+  double kinetic_energy_lab = 0.0;
+  double rotational_energy = 0.0;
+  std::array<double, 3> peculiar_momentum{};
+};
+StateSummary summarize(const System& s);
+
+}  // namespace granular

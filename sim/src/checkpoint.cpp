@@ -1,0 +1,102 @@
+#include "granular/checkpoint.hpp"
+
+#include <array>
+#include <stdexcept>
+
+#include "granular/hdf5_util.hpp"
+
+namespace granular {
+
+namespace {
+using hdf5::Handle;
+
+std::array<double, 21> scalars(const System& s) {
+  std::array<double, 21> a{};
+  a[0] = s.time;
+  a[1] = s.cell.L[0];
+  a[2] = s.cell.L[1];
+  a[3] = s.cell.L[2];
+  a[4] = s.cell.offset;
+  a[5] = s.budget.work_shear;
+  a[6] = s.budget.dissipated_normal;
+  a[7] = s.budget.dissipated_tangential;
+  a[8] = s.budget.dissipated_sliding;
+  for (int c = 0; c < 9; ++c) a[9 + c] = s.stress.contact[c];
+  return a;
+}
+}  // namespace
+
+void write_checkpoint(const std::filesystem::path& file, const System& s, const CheckpointInfo& info) {
+  const std::filesystem::path tmp = file.string() + ".tmp";
+  {
+    Handle f{H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose};
+    if (f.get() < 0) throw std::runtime_error(tmp.string() + ": cannot create checkpoint");
+    const hid_t id = f.get();
+    const auto n = static_cast<hsize_t>(s.p.n);
+    auto root = hdf5::open_group(id, "/");
+    hdf5::write_attr(root.get(), "scene", info.scene_toml);
+    hdf5::write_attr(root.get(), "frames", info.frames);
+    hdf5::write_attr(root.get(), "step", s.step);
+    hdf5::write_attr(root.get(), "stress_steps", s.stress.steps);
+    const auto sc = scalars(s);
+    hdf5::write_dataset(id, "scalars", std::span<const double>(sc), {sc.size()});
+    hdf5::write_dataset(id, "stress_kinetic", std::span<const double>(s.stress.kinetic), {9});
+    hdf5::write_dataset(id, "radius", std::span<const double>(s.p.radius), {n});
+    for (auto [name, v] : {std::pair{"x", &s.p.x}, {"v", &s.p.v}, {"w", &s.p.w}, {"f", &s.p.f}, {"torque", &s.p.torque}})
+      hdf5::write_dataset(id, name, std::span<const double>(*v), {n, 3});
+    hdf5::write_dataset(id, "image", std::span<const std::int64_t>(s.p.image), {n, 3});
+    hdf5::write_dataset(id, "nonaffine_dx", std::span<const double>(s.p.nonaffine_dx), {n});
+    const auto nl = s.neighbours.state();
+    hdf5::write_dataset(id, "neighbours/start", std::span<const std::uint32_t>(nl.start), {nl.start.size()});
+    hdf5::write_dataset(id, "neighbours/j", std::span<const std::uint32_t>(nl.j), {nl.j.size()});
+    hdf5::write_dataset(id, "neighbours/spring", std::span<const double>(nl.xi), {nl.xi.size()});
+    hdf5::write_dataset(id, "neighbours/displacement", std::span<const double>(nl.disp), {nl.disp.size()});
+    const std::array<double, 3> nls{nl.affine_strain, nl.max_cutoff, static_cast<double>(nl.builds)};
+    hdf5::write_dataset(id, "neighbours/scalars", std::span<const double>(nls), {3});
+    H5Fflush(id, H5F_SCOPE_GLOBAL);
+  }
+  std::filesystem::rename(tmp, file);
+}
+
+CheckpointInfo read_checkpoint(const std::filesystem::path& file, System& s) {
+  Handle f{H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
+  if (f.get() < 0) throw std::runtime_error(file.string() + ": cannot open checkpoint");
+  const hid_t id = f.get();
+  auto root = hdf5::open_group(id, "/");
+  CheckpointInfo info;
+  info.scene_toml = hdf5::read_attr_string(root.get(), "scene");
+  info.frames = hdf5::read_attr_int(root.get(), "frames");
+  s.step = hdf5::read_attr_int(root.get(), "step");
+  s.stress.steps = hdf5::read_attr_int(root.get(), "stress_steps");
+  const auto radius = hdf5::read_doubles(id, "radius");
+  s.p.resize(radius.size());
+  for (std::size_t i = 0; i < radius.size(); ++i) s.p.set_radius(i, radius[i]);
+  const auto sc = hdf5::read_doubles(id, "scalars");
+  s.time = sc[0];
+  s.cell.L = {sc[1], sc[2], sc[3]};
+  s.cell.offset = sc[4];
+  s.budget = {sc[5], sc[6], sc[7], sc[8]};
+  for (int c = 0; c < 9; ++c) s.stress.contact[c] = sc[9 + c];
+  const auto sk = hdf5::read_doubles(id, "stress_kinetic");
+  std::copy(sk.begin(), sk.end(), s.stress.kinetic.begin());
+  s.p.x = hdf5::read_doubles(id, "x");
+  s.p.v = hdf5::read_doubles(id, "v");
+  s.p.w = hdf5::read_doubles(id, "w");
+  s.p.f = hdf5::read_doubles(id, "f");
+  s.p.torque = hdf5::read_doubles(id, "torque");
+  s.p.image = hdf5::read_int64s(id, "image");
+  s.p.nonaffine_dx = hdf5::read_doubles(id, "nonaffine_dx");
+  NeighbourList::State nl;
+  nl.start = hdf5::read_uint32s(id, "neighbours/start");
+  nl.j = hdf5::read_uint32s(id, "neighbours/j");
+  nl.xi = hdf5::read_doubles(id, "neighbours/spring");
+  nl.disp = hdf5::read_doubles(id, "neighbours/displacement");
+  const auto nls = hdf5::read_doubles(id, "neighbours/scalars");
+  nl.affine_strain = nls[0];
+  nl.max_cutoff = nls[1];
+  nl.builds = static_cast<std::int64_t>(nls[2]);
+  s.neighbours.restore(std::move(nl));
+  return info;
+}
+
+}  // namespace granular

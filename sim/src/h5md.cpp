@@ -1,0 +1,160 @@
+#include "granular/h5md.hpp"
+
+#include <array>
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+#include "granular/hdf5_util.hpp"
+
+namespace granular::h5md {
+
+namespace {
+
+struct Element {
+  const char* path;
+  std::vector<hsize_t> dims;  // per frame, N replaced at run time
+  bool per_particle;
+};
+
+// Every time-dependent element of the file; the order is the order of FrameView/ObservableSample.
+std::vector<Element> elements(std::size_t n) {
+  const hsize_t N = n;
+  return {
+      {"/particles/all/box/lees_edwards_offset", {}, false},
+      {"/particles/all/position", {N, 3}, true},
+      {"/particles/all/nonaffine_displacement", {N}, true},
+      {"/particles/all/velocity", {N, 3}, true},
+      {"/particles/all/angular_velocity", {N, 3}, true},
+      {"/observables/strain", {}, false},
+      {"/observables/stress_contact", {3, 3}, false},
+      {"/observables/stress_kinetic", {3, 3}, false},
+      {"/observables/temperature", {}, false},
+      {"/observables/kinetic_energy", {}, false},
+      {"/observables/kinetic_energy_lab", {}, false},
+      {"/observables/rotational_energy", {}, false},
+      {"/observables/elastic_energy", {}, false},
+      {"/observables/work_shear", {}, false},
+      {"/observables/dissipated_normal", {}, false},
+      {"/observables/dissipated_tangential", {}, false},
+      {"/observables/dissipated_sliding", {}, false},
+  };
+}
+
+hid_t as_file(std::int64_t id) { return static_cast<hid_t>(id); }
+
+}  // namespace
+
+Writer::Writer(const std::filesystem::path& path, const RunInfo& info, std::span<const std::int64_t> id,
+               std::span<const double> diameter, std::span<const double> mass)
+    : n_(id.size()) {
+  const hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (f < 0) throw std::runtime_error(path.string() + ": cannot create file");
+  file_ = f;
+
+  {
+    auto h5md = hdf5::create_group(f, "/h5md");
+    const std::array<std::int32_t, 2> version{1, 1};
+    hdf5::write_attr(h5md.get(), "version", std::span<const std::int32_t>(version));
+    auto creator = hdf5::create_group(f, "/h5md/creator");
+    hdf5::write_attr(creator.get(), "name", info.engine);
+    hdf5::write_attr(creator.get(), "version", info.version);
+    auto author = hdf5::create_group(f, "/h5md/author");
+    hdf5::write_attr(author.get(), "name", std::string("granular-diffusion package"));
+  }
+  {
+    auto par = hdf5::create_group(f, "/parameters");
+    hdf5::write_attr(par.get(), "scene", info.scene_toml);
+    hdf5::write_attr(par.get(), "scene_file", info.scene_file);
+    hdf5::write_attr(par.get(), "version", info.version);
+    hdf5::write_attr(par.get(), "engine", info.engine);
+    hdf5::write_attr(par.get(), "flow", info.flow);
+    hdf5::write_attr(par.get(), "seed", info.seed);
+    hdf5::write_attr(par.get(), "N", static_cast<std::int64_t>(n_));
+    hdf5::write_attr(par.get(), "shear_rate", info.shear_rate);
+    hdf5::write_attr(par.get(), "dt", info.dt);
+    hdf5::write_attr(par.get(), "phi", info.phi);
+    hdf5::write_attr(par.get(), "complete", std::int64_t{0});
+  }
+  {
+    auto box = hdf5::create_group(f, "/particles/all/box");
+    hdf5::write_attr(box.get(), "dimension", std::int64_t{3});
+    hdf5::write_attr_strings(box.get(), "boundary", {"periodic", "periodic", "periodic"});
+    hdf5::write_dataset(f, "/particles/all/box/edges", std::span<const double>(info.box), {3});
+  }
+  hdf5::write_dataset(f, "/particles/all/id", id, {n_});
+  hdf5::write_dataset(f, "/particles/all/diameter", diameter, {n_});
+  hdf5::write_dataset(f, "/particles/all/mass", mass, {n_});
+  for (const auto& e : elements(n_)) {
+    const std::string p = e.path;
+    hdf5::create_extendible(f, p + "/step", H5T_NATIVE_INT64, {});
+    hdf5::create_extendible(f, p + "/time", H5T_NATIVE_DOUBLE, {});
+    hdf5::create_extendible(f, p + "/value", H5T_NATIVE_DOUBLE, e.dims);
+  }
+  flush();
+}
+
+Writer::Writer(const std::filesystem::path& path, std::int64_t frames_to_keep) {
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  if (f < 0) throw std::runtime_error(path.string() + ": cannot open for resuming");
+  file_ = f;
+  auto par = hdf5::open_group(f, "/parameters");
+  n_ = static_cast<std::size_t>(hdf5::read_attr_int(par.get(), "N"));
+  hdf5::write_attr(par.get(), "complete", std::int64_t{0});
+  for (const auto& e : elements(n_)) {
+    const std::string p = e.path;
+    for (const char* leaf : {"/step", "/time", "/value"}) hdf5::truncate_frames(f, p + leaf, frames_to_keep);
+  }
+  frames_ = frames_to_keep;
+  flush();
+}
+
+Writer::~Writer() {
+  if (file_ >= 0) H5Fclose(as_file(file_));
+}
+
+void Writer::append(const FrameView& frame, const ObservableSample& s) {
+  const hid_t f = as_file(file_);
+  const auto check = [&](std::span<const double> a, std::size_t per, const char* what) {
+    if (a.size() != per * n_) throw std::runtime_error(std::string("h5md: wrong size of ") + what);
+  };
+  check(frame.position, 3, "position");
+  check(frame.nonaffine_displacement, 1, "nonaffine_displacement");
+  check(frame.velocity, 3, "velocity");
+  check(frame.angular_velocity, 3, "angular_velocity");
+  const std::array<const double*, 17> data{&frame.lees_edwards_offset,
+                                           frame.position.data(),
+                                           frame.nonaffine_displacement.data(),
+                                           frame.velocity.data(),
+                                           frame.angular_velocity.data(),
+                                           &s.strain,
+                                           s.stress_contact.data(),
+                                           s.stress_kinetic.data(),
+                                           &s.temperature,
+                                           &s.kinetic_energy,
+                                           &s.kinetic_energy_lab,
+                                           &s.rotational_energy,
+                                           &s.elastic_energy,
+                                           &s.work_shear,
+                                           &s.dissipated_normal,
+                                           &s.dissipated_tangential,
+                                           &s.dissipated_sliding};
+  const auto list = elements(n_);
+  for (std::size_t e = 0; e < list.size(); ++e) {
+    const std::string p = list[e].path;
+    hdf5::append_frame(f, p + "/step", H5T_NATIVE_INT64, &frame.step, frames_);
+    hdf5::append_frame(f, p + "/time", H5T_NATIVE_DOUBLE, &frame.time, frames_);
+    hdf5::append_frame(f, p + "/value", H5T_NATIVE_DOUBLE, data[e], frames_);
+  }
+  ++frames_;
+}
+
+void Writer::flush() { H5Fflush(as_file(file_), H5F_SCOPE_GLOBAL); }
+
+void Writer::mark_complete() {
+  auto par = hdf5::open_group(as_file(file_), "/parameters");
+  hdf5::write_attr(par.get(), "complete", std::int64_t{1});
+  flush();
+}
+
+}  // namespace granular::h5md

@@ -1,0 +1,226 @@
+#include "granular/hdf5_util.hpp"
+
+#include <stdexcept>
+
+namespace granular::hdf5 {
+
+namespace {
+[[noreturn]] void fail(const std::string& what) { throw std::runtime_error("HDF5: " + what); }
+
+hid_t check(hid_t id, const std::string& what) {
+  if (id < 0) fail(what);
+  return id;
+}
+
+Handle make_dataspace(const std::vector<hsize_t>& dims) {
+  if (dims.empty()) return {check(H5Screate(H5S_SCALAR), "dataspace"), H5Sclose};
+  return {check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), "dataspace"),
+          H5Sclose};
+}
+
+void remove_if_present(hid_t loc, const std::string& path) {
+  if (exists(loc, path) && H5Ldelete(loc, path.c_str(), H5P_DEFAULT) < 0) fail("cannot replace " + path);
+}
+
+void write_attr_raw(hid_t obj, const std::string& name, hid_t type, const std::vector<hsize_t>& dims,
+                    const void* data) {
+  if (H5Aexists(obj, name.c_str()) > 0) H5Adelete(obj, name.c_str());
+  Handle space = make_dataspace(dims);
+  Handle attr{check(H5Acreate2(obj, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                    "attribute " + name),
+              H5Aclose};
+  if (H5Awrite(attr.get(), type, data) < 0) fail("writing attribute " + name);
+}
+
+template <class T>
+void write_dataset_raw(hid_t loc, const std::string& path, hid_t type, std::span<const T> data,
+                       const std::vector<hsize_t>& dims) {
+  remove_if_present(loc, path);
+  Handle space = make_dataspace(dims);
+  Handle lcpl{H5Pcreate(H5P_LINK_CREATE), H5Pclose};
+  H5Pset_create_intermediate_group(lcpl.get(), 1);
+  Handle ds{check(H5Dcreate2(loc, path.c_str(), type, space.get(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT),
+                  "dataset " + path),
+            H5Dclose};
+  if (!data.empty() && H5Dwrite(ds.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
+    fail("writing " + path);
+}
+
+template <class T>
+std::vector<T> read_raw(hid_t loc, const std::string& path, hid_t type) {
+  if (!exists(loc, path)) fail("missing dataset " + path);
+  Handle ds{check(H5Dopen2(loc, path.c_str(), H5P_DEFAULT), "dataset " + path), H5Dclose};
+  Handle space{H5Dget_space(ds.get()), H5Sclose};
+  const hssize_t count = H5Sget_simple_extent_npoints(space.get());
+  std::vector<T> out(static_cast<std::size_t>(count));
+  if (count > 0 && H5Dread(ds.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
+    fail("reading " + path);
+  return out;
+}
+}  // namespace
+
+bool exists(hid_t loc, const std::string& path) {
+  // Check each component so that a missing parent is not an HDF5 error.
+  std::size_t pos = 0;
+  while (true) {
+    pos = path.find('/', pos + 1);
+    const std::string prefix = path.substr(0, pos);
+    if (!prefix.empty() && prefix != "/" && H5Lexists(loc, prefix.c_str(), H5P_DEFAULT) <= 0) return false;
+    if (pos == std::string::npos) return true;
+  }
+}
+
+Handle open_group(hid_t loc, const std::string& path) {
+  return {check(H5Gopen2(loc, path.c_str(), H5P_DEFAULT), "group " + path), H5Gclose};
+}
+
+Handle create_group(hid_t loc, const std::string& path) {
+  if (exists(loc, path)) return open_group(loc, path);
+  Handle lcpl{H5Pcreate(H5P_LINK_CREATE), H5Pclose};
+  H5Pset_create_intermediate_group(lcpl.get(), 1);
+  return {check(H5Gcreate2(loc, path.c_str(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT), "group " + path),
+          H5Gclose};
+}
+
+void write_attr(hid_t obj, const std::string& name, const std::string& value) {
+  Handle type{H5Tcopy(H5T_C_S1), H5Tclose};
+  H5Tset_size(type.get(), value.empty() ? 1 : value.size());
+  H5Tset_strpad(type.get(), H5T_STR_NULLPAD);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  write_attr_raw(obj, name, type.get(), {}, value.empty() ? "" : value.data());
+}
+void write_attr(hid_t obj, const std::string& name, double value) {
+  write_attr_raw(obj, name, H5T_NATIVE_DOUBLE, {}, &value);
+}
+void write_attr(hid_t obj, const std::string& name, std::int64_t value) {
+  write_attr_raw(obj, name, H5T_NATIVE_INT64, {}, &value);
+}
+void write_attr(hid_t obj, const std::string& name, std::span<const std::int32_t> value) {
+  write_attr_raw(obj, name, H5T_NATIVE_INT32, {value.size()}, value.data());
+}
+void write_attr(hid_t obj, const std::string& name, std::span<const double> value) {
+  write_attr_raw(obj, name, H5T_NATIVE_DOUBLE, {value.size()}, value.data());
+}
+void write_attr_strings(hid_t obj, const std::string& name, const std::vector<std::string>& v) {
+  std::size_t width = 1;
+  for (const auto& s : v) width = std::max(width, s.size());
+  std::string buf(width * v.size(), '\0');
+  for (std::size_t i = 0; i < v.size(); ++i) buf.replace(i * width, v[i].size(), v[i]);
+  Handle type{H5Tcopy(H5T_C_S1), H5Tclose};
+  H5Tset_size(type.get(), width);
+  H5Tset_strpad(type.get(), H5T_STR_NULLPAD);
+  write_attr_raw(obj, name, type.get(), {v.size()}, buf.data());
+}
+
+void write_dataset(hid_t loc, const std::string& path, std::span<const double> data,
+                   const std::vector<hsize_t>& dims) {
+  write_dataset_raw(loc, path, H5T_NATIVE_DOUBLE, data, dims);
+}
+void write_dataset(hid_t loc, const std::string& path, std::span<const std::int64_t> data,
+                   const std::vector<hsize_t>& dims) {
+  write_dataset_raw(loc, path, H5T_NATIVE_INT64, data, dims);
+}
+void write_dataset(hid_t loc, const std::string& path, std::span<const std::uint32_t> data,
+                   const std::vector<hsize_t>& dims) {
+  write_dataset_raw(loc, path, H5T_NATIVE_UINT32, data, dims);
+}
+std::vector<double> read_doubles(hid_t loc, const std::string& path) {
+  return read_raw<double>(loc, path, H5T_NATIVE_DOUBLE);
+}
+std::vector<std::int64_t> read_int64s(hid_t loc, const std::string& path) {
+  return read_raw<std::int64_t>(loc, path, H5T_NATIVE_INT64);
+}
+std::vector<std::uint32_t> read_uint32s(hid_t loc, const std::string& path) {
+  return read_raw<std::uint32_t>(loc, path, H5T_NATIVE_UINT32);
+}
+
+std::string read_attr_string(hid_t obj, const std::string& name) {
+  if (H5Aexists(obj, name.c_str()) <= 0) fail("missing attribute " + name);
+  Handle attr{check(H5Aopen(obj, name.c_str(), H5P_DEFAULT), "attribute " + name), H5Aclose};
+  Handle ftype{H5Aget_type(attr.get()), H5Tclose};
+  if (H5Tget_class(ftype.get()) != H5T_STRING) fail("attribute " + name + " is not a string");
+  if (H5Tis_variable_str(ftype.get()) > 0) {
+    char* s = nullptr;
+    Handle mtype{H5Tcopy(H5T_C_S1), H5Tclose};
+    H5Tset_size(mtype.get(), H5T_VARIABLE);
+    if (H5Aread(attr.get(), mtype.get(), &s) < 0) fail("reading attribute " + name);
+    std::string out = s ? s : "";
+    H5free_memory(s);
+    return out;
+  }
+  const std::size_t size = H5Tget_size(ftype.get());
+  std::string buf(size, '\0');
+  if (H5Aread(attr.get(), ftype.get(), buf.data()) < 0) fail("reading attribute " + name);
+  buf.resize(buf.find('\0') == std::string::npos ? size : buf.find('\0'));
+  return buf;
+}
+double read_attr_double(hid_t obj, const std::string& name) {
+  if (H5Aexists(obj, name.c_str()) <= 0) fail("missing attribute " + name);
+  Handle attr{check(H5Aopen(obj, name.c_str(), H5P_DEFAULT), "attribute " + name), H5Aclose};
+  double v = 0.0;
+  if (H5Aread(attr.get(), H5T_NATIVE_DOUBLE, &v) < 0) fail("reading attribute " + name);
+  return v;
+}
+std::int64_t read_attr_int(hid_t obj, const std::string& name) {
+  if (H5Aexists(obj, name.c_str()) <= 0) fail("missing attribute " + name);
+  Handle attr{check(H5Aopen(obj, name.c_str(), H5P_DEFAULT), "attribute " + name), H5Aclose};
+  std::int64_t v = 0;
+  if (H5Aread(attr.get(), H5T_NATIVE_INT64, &v) < 0) fail("reading attribute " + name);
+  return v;
+}
+
+void create_extendible(hid_t loc, const std::string& path, hid_t type,
+                       const std::vector<hsize_t>& frame_dims) {
+  std::vector<hsize_t> dims{0}, maxdims{H5S_UNLIMITED}, chunk{1};
+  for (hsize_t d : frame_dims) {
+    dims.push_back(d);
+    maxdims.push_back(d);
+    chunk.push_back(d);
+  }
+  // Small per-frame records (scalars) are chunked over many frames.
+  hsize_t frame_size = 1;
+  for (hsize_t d : frame_dims) frame_size *= d;
+  if (frame_size < 1024) chunk[0] = 1024 / frame_size;
+  Handle space{check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims.data()),
+                     "dataspace"),
+               H5Sclose};
+  Handle dcpl{H5Pcreate(H5P_DATASET_CREATE), H5Pclose};
+  H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data());
+  Handle lcpl{H5Pcreate(H5P_LINK_CREATE), H5Pclose};
+  H5Pset_create_intermediate_group(lcpl.get(), 1);
+  Handle ds{check(H5Dcreate2(loc, path.c_str(), type, space.get(), lcpl.get(), dcpl.get(), H5P_DEFAULT),
+                  "dataset " + path),
+            H5Dclose};
+}
+
+void append_frame(hid_t loc, const std::string& path, hid_t type, const void* data,
+                  std::int64_t frame) {
+  Handle ds{check(H5Dopen2(loc, path.c_str(), H5P_DEFAULT), "dataset " + path), H5Dclose};
+  Handle space{H5Dget_space(ds.get()), H5Sclose};
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+  H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  dims[0] = static_cast<hsize_t>(frame + 1);
+  if (H5Dset_extent(ds.get(), dims.data()) < 0) fail("extending " + path);
+  Handle file_space{H5Dget_space(ds.get()), H5Sclose};
+  std::vector<hsize_t> start(dims.size(), 0), count = dims;
+  start[0] = static_cast<hsize_t>(frame);
+  count[0] = 1;
+  H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
+  Handle mem_space{H5Screate_simple(rank, count.data(), nullptr), H5Sclose};
+  if (H5Dwrite(ds.get(), type, mem_space.get(), file_space.get(), H5P_DEFAULT, data) < 0)
+    fail("writing " + path);
+}
+
+void truncate_frames(hid_t loc, const std::string& path, std::int64_t frames) {
+  Handle ds{check(H5Dopen2(loc, path.c_str(), H5P_DEFAULT), "dataset " + path), H5Dclose};
+  Handle space{H5Dget_space(ds.get()), H5Sclose};
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+  H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  if (static_cast<std::int64_t>(dims[0]) < frames) fail(path + " has fewer frames than the checkpoint");
+  dims[0] = static_cast<hsize_t>(frames);
+  if (H5Dset_extent(ds.get(), dims.data()) < 0) fail("truncating " + path);
+}
+
+}  // namespace granular::hdf5

@@ -1,0 +1,144 @@
+#include "granular/neighbours.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace granular {
+
+namespace {
+std::size_t wrap_index(long i, long n) { return static_cast<std::size_t>(((i % n) + n) % n); }
+}  // namespace
+
+bool NeighbourList::needs_rebuild() const {
+  if (start_.empty()) return true;
+  double max2 = 0.0;
+  const std::size_t n = disp_.size() / 3;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d2 = disp_[3 * i] * disp_[3 * i] + disp_[3 * i + 1] * disp_[3 * i + 1] +
+                      disp_[3 * i + 2] * disp_[3 * i + 2];
+    max2 = std::max(max2, d2);
+  }
+  return 2.0 * std::sqrt(max2) + affine_strain_ * max_cutoff_ > skin;
+}
+
+void NeighbourList::build(const Particles& p, const Cell& cell) {
+  const std::size_t n = p.n;
+  const double r_max = n ? *std::max_element(p.radius.begin(), p.radius.end()) : 0.0;
+  max_cutoff_ = 2.0 * r_max + skin;
+
+  // Cell grid: cells at least one cutoff wide; the Lees-Edwards rows need 4 distinct x cells and
+  // every other direction 3, otherwise fall back to all pairs.
+  std::array<long, 3> nc{};
+  for (int d = 0; d < 3; ++d) nc[d] = static_cast<long>(std::floor(cell.L[d] / max_cutoff_));
+  const bool use_cells = nc[0] >= 4 && nc[1] >= 3 && nc[2] >= 3;
+
+  candidates_.clear();
+  new_start_.assign(n + 1, 0);
+  new_j_.clear();
+
+  auto consider = [&](std::size_t i, std::size_t j) {
+    double dx, dy, dz;
+    cell.separation(&p.x[3 * i], &p.x[3 * j], dx, dy, dz);
+    const double rc = p.radius[i] + p.radius[j] + skin;
+    if (dx * dx + dy * dy + dz * dz < rc * rc) candidates_.push_back(static_cast<std::uint32_t>(j));
+  };
+
+  if (use_cells) {
+    const std::size_t ncell = static_cast<std::size_t>(nc[0] * nc[1] * nc[2]);
+    std::array<double, 3> cs{};
+    for (int d = 0; d < 3; ++d) cs[d] = cell.L[d] / static_cast<double>(nc[d]);
+    auto cell_of = [&](std::size_t i) {
+      std::array<long, 3> c{};
+      for (int d = 0; d < 3; ++d)
+        c[d] = std::clamp(static_cast<long>(p.x[3 * i + d] / cs[d]), 0L, nc[d] - 1);
+      return static_cast<std::size_t>((c[2] * nc[1] + c[1]) * nc[0] + c[0]);
+    };
+    cell_start_.assign(ncell + 1, 0);
+    cell_members_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) ++cell_start_[cell_of(i) + 1];
+    for (std::size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+    {
+      std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+      for (std::size_t i = 0; i < n; ++i) cell_members_[fill[cell_of(i)]++] = static_cast<std::uint32_t>(i);
+    }
+    const long k_shift = static_cast<long>(std::floor(cell.offset / cs[0]));
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t ci = cell_of(i);
+      const long ix = static_cast<long>(ci % static_cast<std::size_t>(nc[0]));
+      const long iy = static_cast<long>((ci / static_cast<std::size_t>(nc[0])) % static_cast<std::size_t>(nc[1]));
+      const long iz = static_cast<long>(ci / static_cast<std::size_t>(nc[0] * nc[1]));
+      candidates_.clear();
+      for (long dz = -1; dz <= 1; ++dz) {
+        const long jz_raw = iz + dz;
+        // x cells of the neighbouring row, shifted where the row is a Lees-Edwards image.
+        long x_first = ix - 1, x_last = ix + 1;
+        if (jz_raw >= nc[2]) {
+          x_first = ix - k_shift - 2;
+          x_last = ix - k_shift + 1;
+        } else if (jz_raw < 0) {
+          x_first = ix + k_shift - 1;
+          x_last = ix + k_shift + 2;
+        }
+        const std::size_t jz = wrap_index(jz_raw, nc[2]);
+        for (long dy = -1; dy <= 1; ++dy) {
+          const std::size_t jy = wrap_index(iy + dy, nc[1]);
+          for (long jx_raw = x_first; jx_raw <= x_last; ++jx_raw) {
+            const std::size_t jx = wrap_index(jx_raw, nc[0]);
+            const std::size_t cj = (jz * static_cast<std::size_t>(nc[1]) + jy) * static_cast<std::size_t>(nc[0]) + jx;
+            for (std::size_t m = cell_start_[cj]; m < cell_start_[cj + 1]; ++m) {
+              const std::size_t j = cell_members_[m];
+              if (j > i) consider(i, j);
+            }
+          }
+        }
+      }
+      std::sort(candidates_.begin(), candidates_.end());
+      new_j_.insert(new_j_.end(), candidates_.begin(), candidates_.end());
+      new_start_[i + 1] = static_cast<std::uint32_t>(new_j_.size());
+    }
+  } else {
+    for (std::size_t i = 0; i < n; ++i) {
+      candidates_.clear();
+      for (std::size_t j = i + 1; j < n; ++j) consider(i, j);
+      new_j_.insert(new_j_.end(), candidates_.begin(), candidates_.end());
+      new_start_[i + 1] = static_cast<std::uint32_t>(new_j_.size());
+    }
+  }
+
+  // Carry the springs over: both lists are sorted by j within each i, so a merge finds them.
+  new_xi_.assign(3 * new_j_.size(), 0.0);
+  if (!start_.empty()) {
+    for (std::size_t i = 0; i < n; ++i) {
+      std::size_t a = start_[i];
+      const std::size_t a_end = start_[i + 1];
+      for (std::size_t b = new_start_[i]; b < new_start_[i + 1] && a < a_end; ++b) {
+        while (a < a_end && j_[a] < new_j_[b]) ++a;
+        if (a < a_end && j_[a] == new_j_[b]) {
+          for (int c = 0; c < 3; ++c) new_xi_[3 * b + c] = xi_[3 * a + c];
+        }
+      }
+    }
+  }
+  std::swap(start_, new_start_);
+  std::swap(j_, new_j_);
+  std::swap(xi_, new_xi_);
+  disp_.assign(3 * n, 0.0);
+  affine_strain_ = 0.0;
+  ++builds_;
+}
+
+NeighbourList::State NeighbourList::state() const {
+  return State{start_, j_, xi_, disp_, affine_strain_, max_cutoff_, builds_};
+}
+
+void NeighbourList::restore(State s) {
+  start_ = std::move(s.start);
+  j_ = std::move(s.j);
+  xi_ = std::move(s.xi);
+  disp_ = std::move(s.disp);
+  affine_strain_ = s.affine_strain;
+  max_cutoff_ = s.max_cutoff;
+  builds_ = s.builds;
+}
+
+}  // namespace granular

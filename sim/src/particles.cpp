@@ -1,0 +1,23 @@
+#include "granular/particles.hpp"
+
+#include "granular/units.hpp"
+
+namespace granular {
+
+void Particles::resize(std::size_t count) {
+  n = count;
+  for (auto* a : {&x, &v, &w, &f, &torque}) a->assign(3 * n, 0.0);
+  image.assign(3 * n, 0);
+  nonaffine_dx.assign(n, 0.0);
+  for (auto* a : {&radius, &mass, &inertia, &inv_mass, &inv_inertia}) a->assign(n, 0.0);
+}
+
+void Particles::set_radius(std::size_t i, double r) {
+  radius[i] = r;
+  mass[i] = sphere_mass(2.0 * r);
+  inertia[i] = 0.4 * mass[i] * r * r;
+  inv_mass[i] = 1.0 / mass[i];
+  inv_inertia[i] = 1.0 / inertia[i];
+}
+
+}  // namespace granular

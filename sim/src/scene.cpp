@@ -1,0 +1,231 @@
+#include "granular/scene.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <toml++/toml.h>
+
+namespace granular {
+
+namespace {
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+enum class Kind { number, integer, string, vec2, vec3 };
+
+struct Key {
+  const char* path;
+  Kind kind;
+  double min, max;
+  bool min_open, max_open;  // exclusive bounds
+  const char* help;
+  std::vector<std::string> choices = {};
+};
+
+const std::vector<Key>& keys() {
+  static const std::vector<Key> k = {
+      {"flow.kind", Kind::string, 0, 0, false, false, "flow configuration", {"homogeneous_shear"}},
+      {"flow.shear_rate", Kind::number, 0, 0.1, true, false, "imposed shear rate gdot (1/tau_s)"},
+      {"cell.size", Kind::vec3, 4, 1000, false, false, "cell edges [Lx, Ly, Lz] in d"},
+      {"particles.phi", Kind::number, 0, 0.7, true, false, "target solid fraction"},
+      {"particles.phi_insert", Kind::number, 0, 0.3, true, false,
+       "solid fraction of the random loose insertion"},
+      {"particles.seed", Kind::integer, 0, 9.0e15, false, false, "random seed"},
+      {"particles.diameter_range", Kind::vec2, 0.1, 10, false, false,
+       "[d_min, d_max], uniform number distribution"},
+      {"contact.k_n", Kind::number, 0, inf, true, false, "normal stiffness"},
+      {"contact.kt_over_kn", Kind::number, 0, 10, false, false, "tangential over normal stiffness"},
+      {"contact.restitution", Kind::number, 0, 1, true, false, "normal restitution e_n"},
+      {"contact.friction", Kind::number, 0, 10, false, false, "sliding friction coefficient mu"},
+      {"contact.damping", Kind::string, 0, 0, false, false,
+       "damping convention: lammps (one gamma_n from the d-d pair) or exact (per pair)",
+       {"lammps", "exact"}},
+      {"neighbour.skin", Kind::number, 0, 1, true, false, "Verlet-list skin in d"},
+      {"run.dt_over_tc", Kind::number, 0, 0.5, true, false,
+       "timestep as a fraction of the d-d contact time"},
+      {"run.strain_compress", Kind::number, 0, 1e4, true, false,
+       "shear strain over which the cell is compressed to phi"},
+      {"run.strain_prepare", Kind::number, 0, 1e5, false, false,
+       "shear strain at fixed volume before the measuring window"},
+      {"run.strain_measure", Kind::number, 0, 1e5, true, false, "length of the measuring window"},
+      {"run.sample_every", Kind::number, 0, 1e3, true, false, "strain between frames"},
+  };
+  return k;
+}
+
+std::string range_text(const Key& k) {
+  if (!k.choices.empty()) {
+    std::string s = "one of";
+    for (const auto& c : k.choices) s += " \"" + c + "\"";
+    return s;
+  }
+  auto num = [](double v) { return v == inf ? std::string("inf") : fmt::format("{:g}", v); };
+  return fmt::format("{}{}, {}{}", k.min_open ? "(" : "[", num(k.min), num(k.max), k.max_open ? ")" : "]");
+}
+
+bool in_range(const Key& k, double v) {
+  if (!std::isfinite(v)) return false;
+  const bool lo = k.min_open ? v > k.min : v >= k.min;
+  const bool hi = k.max_open ? v < k.max : v <= k.max;
+  return lo && hi;
+}
+
+const toml::node* find(const toml::table& t, std::string_view path) {
+  return t.at_path(path).node();
+}
+
+// Inserts value at "section.key", creating the section.
+void set_path(toml::table& t, const std::string& path, toml::node&& value) {
+  const auto dot = path.find('.');
+  if (dot == std::string::npos || dot == 0 || dot + 1 == path.size() ||
+      path.find('.', dot + 1) != std::string::npos)
+    throw SceneError(fmt::format("--set {}: expected section.key=value", path));
+  const std::string section = path.substr(0, dot), key = path.substr(dot + 1);
+  auto* sec = t.get_as<toml::table>(section);
+  if (!sec) {
+    t.insert_or_assign(section, toml::table{});
+    sec = t.get_as<toml::table>(section);
+  }
+  sec->insert_or_assign(key, std::move(value));
+}
+
+void apply_override(toml::table& t, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos)
+    throw SceneError(fmt::format("--set {}: expected section.key=value", assignment));
+  const std::string path = assignment.substr(0, eq), text = assignment.substr(eq + 1);
+  try {
+    toml::table parsed = toml::parse("v = " + text);
+    set_path(t, path, std::move(*parsed.get("v")));
+  } catch (const toml::parse_error&) {
+    set_path(t, path, toml::value<std::string>(text));  // a bare word: take it as a string
+  }
+}
+
+}  // namespace
+
+Scene load_scene(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+  const std::string fname = file.string();
+  auto err = [&](const std::string& what) { return SceneError(fname + ": " + what); };
+  toml::table t;
+  try {
+    t = toml::parse_file(fname);
+  } catch (const toml::parse_error& e) {
+    if (!std::filesystem::exists(file)) throw err("cannot open the scene file");
+    throw err(fmt::format("line {}: {}", e.source().begin.line, e.description()));
+  }
+  for (const auto& o : overrides) {
+    try {
+      apply_override(t, o);
+    } catch (const SceneError& e) {
+      throw err(e.what());
+    }
+  }
+
+  // Unknown sections and keys.
+  for (auto&& [section, node] : t) {
+    const auto* sec = node.as_table();
+    if (!sec) throw err(fmt::format("'{}' must be a [section]", section.str()));
+    for (auto&& [key, value] : *sec) {
+      const std::string path = fmt::format("{}.{}", section.str(), key.str());
+      bool known = false;
+      for (const auto& k : keys()) known = known || path == k.path;
+      if (!known) throw err(fmt::format("unknown key {} (see granular-sim keys)", path));
+    }
+  }
+
+  Scene s;
+  s.file = fname;
+  auto number = [&](const Key& k, const toml::node* n) {
+    std::optional<double> v = n->value<double>();
+    if (!v || n->is_string() || n->is_boolean()) throw err(fmt::format("{} must be a number in {}", k.path, range_text(k)));
+    if (!in_range(k, *v)) throw err(fmt::format("{} = {:g} is outside {}", k.path, *v, range_text(k)));
+    return *v;
+  };
+  const std::map<std::string, std::function<void(const Key&, const toml::node*)>> setters = {
+      {"flow.kind", [&](const Key&, const toml::node* n) { s.flow = *n->value<std::string>(); }},
+      {"flow.shear_rate", [&](const Key& k, const toml::node* n) { s.shear_rate = number(k, n); }},
+      {"cell.size",
+       [&](const Key& k, const toml::node* n) {
+         for (int d = 0; d < 3; ++d) s.cell_size[d] = number(k, n->as_array()->get(d));
+       }},
+      {"particles.phi", [&](const Key& k, const toml::node* n) { s.phi = number(k, n); }},
+      {"particles.phi_insert", [&](const Key& k, const toml::node* n) { s.phi_insert = number(k, n); }},
+      {"particles.seed",
+       [&](const Key& k, const toml::node* n) {
+         if (!n->is_integer()) throw err(fmt::format("{} must be an integer in {}", k.path, range_text(k)));
+         s.seed = *n->value<std::int64_t>();
+         if (!in_range(k, static_cast<double>(s.seed)))
+           throw err(fmt::format("{} = {} is outside {}", k.path, s.seed, range_text(k)));
+       }},
+      {"particles.diameter_range",
+       [&](const Key& k, const toml::node* n) {
+         for (int d = 0; d < 2; ++d) s.diameter_range[d] = number(k, n->as_array()->get(d));
+         if (s.diameter_range[0] > s.diameter_range[1])
+           throw err(fmt::format("{} must be [d_min, d_max] with d_min <= d_max", k.path));
+       }},
+      {"contact.k_n", [&](const Key& k, const toml::node* n) { s.k_n = number(k, n); }},
+      {"contact.kt_over_kn", [&](const Key& k, const toml::node* n) { s.kt_over_kn = number(k, n); }},
+      {"contact.restitution", [&](const Key& k, const toml::node* n) { s.restitution = number(k, n); }},
+      {"contact.friction", [&](const Key& k, const toml::node* n) { s.friction = number(k, n); }},
+      {"contact.damping",
+       [&](const Key&, const toml::node* n) {
+         s.damping = *n->value<std::string>() == "exact" ? DampingConvention::exact : DampingConvention::lammps;
+       }},
+      {"neighbour.skin", [&](const Key& k, const toml::node* n) { s.skin = number(k, n); }},
+      {"run.dt_over_tc", [&](const Key& k, const toml::node* n) { s.dt_over_tc = number(k, n); }},
+      {"run.strain_compress", [&](const Key& k, const toml::node* n) { s.strain_compress = number(k, n); }},
+      {"run.strain_prepare", [&](const Key& k, const toml::node* n) { s.strain_prepare = number(k, n); }},
+      {"run.strain_measure", [&](const Key& k, const toml::node* n) { s.strain_measure = number(k, n); }},
+      {"run.sample_every", [&](const Key& k, const toml::node* n) { s.sample_every = number(k, n); }},
+  };
+
+  for (const auto& k : keys()) {
+    const toml::node* n = find(t, k.path);
+    if (!n) throw err(fmt::format("missing key {} ({}, {})", k.path, k.help, range_text(k)));
+    switch (k.kind) {
+      case Kind::string: {
+        const auto v = n->value<std::string>();
+        if (!n->is_string()) throw err(fmt::format("{} must be a string, {}", k.path, range_text(k)));
+        bool ok = false;
+        for (const auto& c : k.choices) ok = ok || *v == c;
+        if (!ok) throw err(fmt::format("{} = \"{}\" is not {}", k.path, *v, range_text(k)));
+        break;
+      }
+      case Kind::vec2:
+      case Kind::vec3: {
+        const std::size_t want = k.kind == Kind::vec2 ? 2 : 3;
+        const auto* a = n->as_array();
+        if (!a || a->size() != want)
+          throw err(fmt::format("{} must be an array of {} numbers in {}", k.path, want, range_text(k)));
+        break;
+      }
+      default:
+        break;
+    }
+    setters.at(k.path)(k, n);
+  }
+  if (s.sample_every > s.strain_measure)
+    throw err(fmt::format("run.sample_every = {:g} must not exceed run.strain_measure = {:g}", s.sample_every,
+                          s.strain_measure));
+  if (s.phi_insert >= s.phi)
+    throw err(fmt::format("particles.phi_insert = {:g} must be below particles.phi = {:g}", s.phi_insert, s.phi));
+
+  std::ostringstream out;
+  out << t;
+  s.resolved_toml = out.str();
+  return s;
+}
+
+std::string describe_scene_keys() {
+  std::string out;
+  for (const auto& k : keys()) out += fmt::format("  {:<28} {} ({})\n", k.path, k.help, range_text(k));
+  return out;
+}
+
+}  // namespace granular

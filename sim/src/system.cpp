@@ -1,0 +1,179 @@
+#include "granular/system.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace granular {
+
+void System::kick() {
+  const double h = 0.5 * dt;
+  for (std::size_t i = 0; i < p.n; ++i) {
+    const double a = h * p.inv_mass[i];
+    const double b = h * p.inv_inertia[i];
+    for (int d = 0; d < 3; ++d) {
+      p.v[3 * i + d] += a * p.f[3 * i + d];
+      p.w[3 * i + d] += b * p.torque[3 * i + d];
+    }
+  }
+}
+
+void System::drift() {
+  cell.advance(dt);
+  const double U = cell.image_velocity();
+  const std::array<double, 3>& L = cell.L;
+  for (std::size_t i = 0; i < p.n; ++i) {
+    double* x = &p.x[3 * i];
+    double* v = &p.v[3 * i];
+    const double u_old = cell.streaming_velocity(x[2]);
+    for (int d = 0; d < 3; ++d) x[d] += dt * v[d];
+    // Peculiar streamwise velocity along the step, with u(z) taken at the mean height.
+    const double vx_pec = v[0] - 0.5 * (u_old + cell.streaming_velocity(x[2]));
+    p.nonaffine_dx[i] += vx_pec * dt;
+    neighbours.add_displacement(i, vx_pec * dt, v[1] * dt, v[2] * dt);
+
+    // Lees-Edwards crossing: x shifts by the offset and v_x by the image velocity, so that the
+    // peculiar velocity is continuous. The kinetic-energy jump is work done by the boundary.
+    if (x[2] >= L[2] || x[2] < 0.0) {
+      const double s = x[2] >= L[2] ? 1.0 : -1.0;
+      x[2] -= s * L[2];
+      x[0] -= s * cell.offset;
+      const double vx_old = v[0];
+      v[0] -= s * U;
+      budget.work_shear += 0.5 * p.mass[i] * (v[0] * v[0] - vx_old * vx_old);
+      p.image[3 * i + 2] += static_cast<std::int64_t>(s);
+    }
+    if (x[1] >= L[1] || x[1] < 0.0) {
+      const double s = x[1] >= L[1] ? 1.0 : -1.0;
+      x[1] -= s * L[1];
+      p.image[3 * i + 1] += static_cast<std::int64_t>(s);
+    }
+    x[0] -= L[0] * std::floor(x[0] / L[0]);
+    if (x[0] >= L[0]) x[0] = 0.0;  // rounding of a value just below zero
+  }
+  time += dt;
+  ++step;
+  neighbours.add_affine_strain(std::abs(cell.shear_rate) * dt);
+}
+
+void System::advance() {
+  kick();
+  drift();
+  compute_forces();
+  kick();
+  if (accumulate_stress) accumulate_kinetic_stress();
+}
+
+void System::rescale(double s) {
+  for (double& xi : p.x) xi *= s;
+  for (double& L : cell.L) L *= s;
+  cell.offset *= s;
+  neighbours.add_affine_strain(std::abs(1.0 - s));
+}
+
+void System::compute_forces() {
+  if (neighbours.needs_rebuild()) neighbours.build(p, cell);
+  std::fill(p.f.begin(), p.f.end(), 0.0);
+  std::fill(p.torque.begin(), p.torque.end(), 0.0);
+
+  const double U = cell.image_velocity();
+  double elastic = 0.0, diss_n = 0.0, diss_t = 0.0, diss_s = 0.0, work = 0.0, max_ov = 0.0;
+  std::array<double, 9> virial{};
+  std::int64_t touching = 0;
+
+  for (std::size_t i = 0; i < p.n; ++i) {
+    const Eigen::Vector3d v_i(&p.v[3 * i]);
+    const Eigen::Vector3d w_i(&p.w[3 * i]);
+    const double R_i = p.radius[i];
+    for (std::size_t k = neighbours.begin(i); k < neighbours.end(i); ++k) {
+      const std::size_t j = neighbours.neighbour(k);
+      double dx, dy, dz;
+      const int s = cell.separation(&p.x[3 * i], &p.x[3 * j], dx, dy, dz);
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      const double R_sum = R_i + p.radius[j];
+      double* spring = neighbours.spring(k);
+      if (r2 >= R_sum * R_sum) {
+        spring[0] = spring[1] = spring[2] = 0.0;  // separated pairs lose their history
+        continue;
+      }
+      ++touching;
+      const double r = std::sqrt(r2);
+      PairGeometry g{Eigen::Vector3d(dx, dy, dz) / r, r, R_sum - r};
+      PairKinematics kin{v_i - Eigen::Vector3d(&p.v[3 * j]) - Eigen::Vector3d(s * U, 0.0, 0.0),
+                         w_i, Eigen::Vector3d(&p.w[3 * j]), R_i, p.radius[j],
+                         p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j])};
+      Eigen::Map<Eigen::Vector3d> xi(spring);
+      Eigen::Vector3d xi_local = xi;
+      const double e_t_old = 0.5 * contact.k_t * xi_local.squaredNorm();
+      const ContactResult c = contact_force(contact, g, kin, dt, xi_local);
+      xi = xi_local;
+      const double e_t = 0.5 * contact.k_t * xi_local.squaredNorm();
+
+      for (int d = 0; d < 3; ++d) {
+        p.f[3 * i + d] += c.force[d];
+        p.f[3 * j + d] -= c.force[d];
+        p.torque[3 * i + d] += c.torque_i[d];
+        p.torque[3 * j + d] += c.torque_j[d];
+      }
+      const double rvec[3] = {dx, dy, dz};
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) virial[3 * a + b] += rvec[a] * c.force[b];
+
+      elastic += 0.5 * contact.k_n * g.delta * g.delta + e_t;
+      diss_n += c.power_normal_damping * dt;
+      // What the tangential force took from the relative motion and did not store in the spring.
+      const double lost_t = c.power_tangential * dt - (e_t - e_t_old);
+      (c.sliding ? diss_s : diss_t) += lost_t;
+      work += s * U * c.force[0] * dt;
+      max_ov = std::max(max_ov, g.delta / (2.0 * std::min(R_i, p.radius[j])));
+    }
+  }
+  elastic_energy_ = elastic;
+  max_overlap_ = max_ov;
+  contacts_ = touching;
+  budget.dissipated_normal += diss_n;
+  budget.dissipated_tangential += diss_t;
+  budget.dissipated_sliding += diss_s;
+  budget.work_shear += work;
+  if (accumulate_stress) {
+    const double inv_v = 1.0 / cell.volume();
+    for (int c = 0; c < 9; ++c) stress.contact[c] += virial[c] * inv_v;
+  }
+}
+
+void System::accumulate_kinetic_stress() {
+  std::array<double, 9> k{};
+  for (std::size_t i = 0; i < p.n; ++i) {
+    const double vp[3] = {p.v[3 * i] - cell.streaming_velocity(p.x[3 * i + 2]), p.v[3 * i + 1],
+                          p.v[3 * i + 2]};
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) k[3 * a + b] += p.mass[i] * vp[a] * vp[b];
+  }
+  const double inv_v = 1.0 / cell.volume();
+  for (int c = 0; c < 9; ++c) stress.kinetic[c] += k[c] * inv_v;
+  ++stress.steps;
+}
+
+StateSummary summarize(const System& s) {
+  const Particles& p = s.p;
+  StateSummary out;
+  double v2 = 0.0;
+  for (std::size_t i = 0; i < p.n; ++i) {
+    const double vp[3] = {p.v[3 * i] - s.cell.streaming_velocity(p.x[3 * i + 2]), p.v[3 * i + 1],
+                          p.v[3 * i + 2]};
+    double vp2 = 0.0, vl2 = 0.0, w2 = 0.0;
+    for (int d = 0; d < 3; ++d) {
+      vp2 += vp[d] * vp[d];
+      vl2 += p.v[3 * i + d] * p.v[3 * i + d];
+      w2 += p.w[3 * i + d] * p.w[3 * i + d];
+      out.peculiar_momentum[d] += p.mass[i] * vp[d];
+    }
+    v2 += vp2;
+    out.kinetic_energy += 0.5 * p.mass[i] * vp2;
+    out.kinetic_energy_lab += 0.5 * p.mass[i] * vl2;
+    out.rotational_energy += 0.5 * p.inertia[i] * w2;
+  }
+  out.temperature = p.n ? v2 / (3.0 * static_cast<double>(p.n)) : 0.0;
+  return out;
+}
+
+}  // namespace granular
