@@ -59,8 +59,7 @@ ContactResult contact_force(const ContactParams& p, const PairGeometry& g, const
   const Eigen::Vector3d n_x_ft = n.cross(f_t);
   out.torque_i = -k.R_i * n_x_ft;
   out.torque_j = -k.R_j * n_x_ft;
-  out.power_normal_damping = k.m_eff * gamma_n * vn * vn;
-  out.power_tangential = -f_t.dot(v_t);
+  out.damping_force = k.m_eff * gamma_n * vn;
   out.sliding = sliding;
   return out;
 }

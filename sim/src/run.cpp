@@ -172,6 +172,7 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
         if (s.step + 1 == sched.compress) s.cell.L = target;  // no rounding residue in the final cell
       }
       s.advance();
+      if (s.step == sched.compress) remove_peculiar_momentum(s);
       progress.update(s.step - ph.begin);
       if (!sched.sample_point(s.step)) continue;
       const StateSummary sum = summarize(s);

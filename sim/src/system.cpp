@@ -60,7 +60,29 @@ void System::advance() {
   drift();
   compute_forces();
   kick();
+  account_dissipation();
   if (accumulate_stress) accumulate_kinetic_stress();
+}
+
+void System::account_dissipation() {
+  const double U = cell.image_velocity();
+  double diss_n = 0.0, diss_t = 0.0, diss_s = 0.0;
+  for (const TouchingPair& c : touching_) {
+    const double* vi = &p.v[3 * c.i];
+    const double* vj = &p.v[3 * c.j];
+    const Eigen::Vector3d n(c.n);
+    const Eigen::Vector3d v_rel(vi[0] - vj[0] - c.s * U, vi[1] - vj[1], vi[2] - vj[2]);
+    const double vn = v_rel.dot(n);
+    const Eigen::Vector3d spin = p.radius[c.i] * Eigen::Vector3d(&p.w[3 * c.i]) +
+                                 p.radius[c.j] * Eigen::Vector3d(&p.w[3 * c.j]);
+    const Eigen::Vector3d v_slip = v_rel - vn * n - spin.cross(n);
+    diss_n += c.damping_force * vn * dt;
+    const double lost_t = -Eigen::Vector3d(c.f_t).dot(v_slip) * dt - c.spring_energy_gain;
+    (c.sliding ? diss_s : diss_t) += lost_t;
+  }
+  budget.dissipated_normal += diss_n;
+  budget.dissipated_tangential += diss_t;
+  budget.dissipated_sliding += diss_s;
 }
 
 void System::rescale(double s) {
@@ -76,9 +98,9 @@ void System::compute_forces() {
   std::fill(p.torque.begin(), p.torque.end(), 0.0);
 
   const double U = cell.image_velocity();
-  double elastic = 0.0, diss_n = 0.0, diss_t = 0.0, diss_s = 0.0, work = 0.0, max_ov = 0.0;
+  double elastic = 0.0, work = 0.0, max_ov = 0.0, released = 0.0;
+  touching_.clear();
   std::array<double, 9> virial{};
-  std::int64_t touching = 0;
 
   for (std::size_t i = 0; i < p.n; ++i) {
     const Eigen::Vector3d v_i(&p.v[3 * i]);
@@ -92,10 +114,11 @@ void System::compute_forces() {
       const double R_sum = R_i + p.radius[j];
       double* spring = neighbours.spring(k);
       if (r2 >= R_sum * R_sum) {
-        spring[0] = spring[1] = spring[2] = 0.0;  // separated pairs lose their history
+        // Separated pairs lose their history; the energy left in the spring is dissipated.
+        released += 0.5 * contact.k_t * (spring[0] * spring[0] + spring[1] * spring[1] + spring[2] * spring[2]);
+        spring[0] = spring[1] = spring[2] = 0.0;
         continue;
       }
-      ++touching;
       const double r = std::sqrt(r2);
       PairGeometry g{Eigen::Vector3d(dx, dy, dz) / r, r, R_sum - r};
       PairKinematics kin{v_i - Eigen::Vector3d(&p.v[3 * j]) - Eigen::Vector3d(s * U, 0.0, 0.0),
@@ -119,21 +142,18 @@ void System::compute_forces() {
         for (int b = 0; b < 3; ++b) virial[3 * a + b] += rvec[a] * c.force[b];
 
       elastic += 0.5 * contact.k_n * g.delta * g.delta + e_t;
-      diss_n += c.power_normal_damping * dt;
-      // What the tangential force took from the relative motion and did not store in the spring.
-      const double lost_t = c.power_tangential * dt - (e_t - e_t_old);
-      (c.sliding ? diss_s : diss_t) += lost_t;
+      touching_.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), static_cast<double>(s),
+                           {g.n[0], g.n[1], g.n[2]}, c.damping_force, {c.force_t[0], c.force_t[1], c.force_t[2]},
+                           e_t - e_t_old, c.sliding});
       work += s * U * c.force[0] * dt;
       max_ov = std::max(max_ov, g.delta / (2.0 * std::min(R_i, p.radius[j])));
     }
   }
   elastic_energy_ = elastic;
   max_overlap_ = max_ov;
-  contacts_ = touching;
-  budget.dissipated_normal += diss_n;
-  budget.dissipated_tangential += diss_t;
-  budget.dissipated_sliding += diss_s;
+  contacts_ = static_cast<std::int64_t>(touching_.size());
   budget.work_shear += work;
+  budget.dissipated_tangential += released;
   if (accumulate_stress) {
     const double inv_v = 1.0 / cell.volume();
     for (int c = 0; c < 9; ++c) stress.contact[c] += virial[c] * inv_v;
@@ -174,6 +194,14 @@ StateSummary summarize(const System& s) {
   }
   out.temperature = p.n ? v2 / (3.0 * static_cast<double>(p.n)) : 0.0;
   return out;
+}
+
+void remove_peculiar_momentum(System& s) {
+  const StateSummary sum = summarize(s);
+  double mass = 0.0;
+  for (double m : s.p.mass) mass += m;
+  for (std::size_t i = 0; i < s.p.n; ++i)
+    for (int d = 0; d < 3; ++d) s.p.v[3 * i + d] -= sum.peculiar_momentum[d] / mass;
 }
 
 }  // namespace granular

@@ -1,1 +1,38 @@
+add_executable(sim_tests test_contact_law.cpp test_lees_edwards.cpp test_energy_budget.cpp test_run.cpp)
+target_link_libraries(sim_tests PRIVATE granular_sim GTest::gtest_main)
+target_compile_definitions(sim_tests PRIVATE GRANULAR_SCENES="${CMAKE_CURRENT_SOURCE_DIR}/../scenes"
+                                             GRANULAR_TEST_OUT="${CMAKE_BINARY_DIR}/test-out/sim"
+                                             GRANULAR_VERSION="${PROJECT_VERSION}")
+gtest_discover_tests(sim_tests PROPERTIES LABELS quick)
 
+# Bad input: one-line error naming the file and key (and range), exit code 2, nothing run.
+set(scene ${CMAKE_CURRENT_SOURCE_DIR}/../scenes/homogeneous_shear.toml)
+set(bad_out ${CMAKE_BINARY_DIR}/test-out/sim/bad)
+function(granular_bad_input name regex)
+  add_test(NAME sim.bad_input.${name}
+           COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:granular-sim>;${ARGN}" -DCODE=2 "-DREGEX=${regex}"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_error.cmake)
+  set_tests_properties(sim.bad_input.${name} PROPERTIES LABELS quick)
+endfunction()
+granular_bad_input(unknown_key "homogeneous_shear.toml: unknown key contact.stiffness"
+                   run ${scene} --out ${bad_out} --set contact.stiffness=1)
+granular_bad_input(wrong_type "particles.phi must be a number in \\(0, 0.7\\]"
+                   run ${scene} --out ${bad_out} --set particles.phi=\"dense\")
+granular_bad_input(restitution_range "contact.restitution = 1.5 is outside \\(0, 1\\]"
+                   run ${scene} --out ${bad_out} --set contact.restitution=1.5)
+granular_bad_input(negative_stiffness "contact.k_n = -1 is outside \\(0, inf\\]"
+                   run ${scene} --out ${bad_out} --set contact.k_n=-1)
+granular_bad_input(negative_friction "contact.friction = -0.1 is outside \\[0, 10\\]"
+                   run ${scene} --out ${bad_out} --set contact.friction=-0.1)
+granular_bad_input(bad_choice "contact.damping = \"viscous\" is not one of \"lammps\" \"exact\""
+                   run ${scene} --out ${bad_out} --set contact.damping=viscous)
+granular_bad_input(bad_set_syntax "--set phi: expected section.key=value"
+                   run ${scene} --out ${bad_out} --set phi=0.5)
+granular_bad_input(missing_key "missing_keys.toml: missing key cell.size"
+                   run ${CMAKE_CURRENT_SOURCE_DIR}/bad/missing_keys.toml --out ${bad_out})
+granular_bad_input(syntax_error "syntax.toml: line 3"
+                   run ${CMAKE_CURRENT_SOURCE_DIR}/bad/syntax.toml --out ${bad_out})
+granular_bad_input(missing_file "nonexistent.toml: cannot open the scene file"
+                   run ${CMAKE_CURRENT_SOURCE_DIR}/bad/nonexistent.toml --out ${bad_out})
+granular_bad_input(window "run.sample_every = 5 must not exceed run.strain_measure = 1"
+                   run ${scene} --out ${bad_out} --set run.strain_measure=1 --set run.sample_every=5)

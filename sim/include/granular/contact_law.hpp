@@ -46,8 +46,7 @@ struct ContactResult {
   Eigen::Vector3d force_t;   // tangential part of force
   Eigen::Vector3d torque_i;  // -R_i n x F_t
   Eigen::Vector3d torque_j;  // -R_j n x F_t
-  double power_normal_damping;      // >= 0, m_eff gamma_n v_n^2
-  double power_tangential;          // -F_t . v_t: power taken from the relative sliding motion
+  double damping_force;  // m_eff gamma_n v_n, the dashpot part of the normal force (along -n)
   bool sliding;
 };
 

@@ -5,6 +5,7 @@
 // by-products of the force loop.
 #include <array>
 #include <cstdint>
+#include <vector>
 
 #include "granular/cell.hpp"
 #include "granular/contact_law.hpp"
@@ -55,6 +56,21 @@ class System {
   void drift();
   void kick();
   void accumulate_kinetic_stress();
+  void account_dissipation();
+
+  // What the dissipation accounting needs of each touching pair, kept from the force loop until
+  // the velocities of the same step are known: the work of a force evaluated at step n is
+  // dt F_n . v_n with the full-step velocities, not the half-step ones it was computed from.
+  struct TouchingPair {
+    std::uint32_t i, j;
+    double s;                   // Lees-Edwards image shift of j
+    double n[3];
+    double damping_force;       // normal dashpot force magnitude along n, m_eff gamma_n v_n
+    double f_t[3];              // tangential force on i
+    double spring_energy_gain;  // change of 1/2 k_t |xi|^2 over this step
+    bool sliding;
+  };
+  std::vector<TouchingPair> touching_;
   double elastic_energy_ = 0.0;
   double max_overlap_ = 0.0;
   std::int64_t contacts_ = 0;
@@ -69,5 +85,10 @@ struct StateSummary {
   std::array<double, 3> peculiar_momentum{};
 };
 StateSummary summarize(const System& s);
+
+// Subtracts the mass-weighted mean peculiar velocity, so the cell has no net flow relative to
+// the streaming profile (the compression, which moves particles in z without changing their
+// velocities, leaves a small one).
+void remove_peculiar_momentum(System& s);
 
 }  // namespace granular

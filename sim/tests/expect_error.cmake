@@ -1,0 +1,16 @@
+# Runs CMD (a ;-list) and checks that it fails the way bad input must: exit code CODE, exactly
+# one line on stderr, matching REGEX. Usage: cmake -DCMD=... -DCODE=2 -DREGEX=... -P expect_error.cmake
+execute_process(COMMAND ${CMD} RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_VARIABLE out)
+string(STRIP "${err}" err)
+string(REGEX MATCHALL "\n" newlines "${err}")
+list(LENGTH newlines extra_lines)
+if(NOT rc EQUAL CODE)
+  message(FATAL_ERROR "exit code ${rc}, expected ${CODE}; stderr: ${err}")
+endif()
+if(NOT extra_lines EQUAL 0)
+  message(FATAL_ERROR "expected a one-line error, got:\n${err}")
+endif()
+if(NOT err MATCHES "${REGEX}")
+  message(FATAL_ERROR "error message does not match '${REGEX}':\n${err}")
+endif()
+message(STATUS "ok: ${err}")
