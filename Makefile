@@ -1,0 +1,37 @@
+# Thin layer over the CMake presets (CMakePresets.json). Each target installs what is missing
+# (scripts/install-deps), configures and builds first.
+#   make figures   regenerate every figure of the paper (small tier; TIER=paper for the paper tier)
+#   make test      the whole CTest suite on 2 cores
+#   make bench     granular-sim against LAMMPS on the same decks
+TIER ?= small
+PRESET := $(if $(filter paper,$(TIER)),paper,release)
+BUILD := $(if $(filter paper,$(TIER)),build-paper,build)
+JOBS ?= 2
+
+.PHONY: all deps build test quick figures bench clean
+
+all: build
+
+deps:
+	@scripts/install-deps
+
+$(BUILD)/CMakeCache.txt: | deps
+	cmake --preset $(PRESET)
+
+build: deps $(BUILD)/CMakeCache.txt
+	cmake --build --preset $(PRESET)
+
+test: build
+	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure --timeout 1200
+
+quick: build
+	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure -L quick
+
+figures: build
+	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure -L figure
+
+bench: build
+	scripts/bench $(BUILD)
+
+clean:
+	rm -rf build build-paper build-debug
