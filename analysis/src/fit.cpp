@@ -1,0 +1,40 @@
+#include "granular_analysis/fit.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+namespace granular_analysis {
+
+LineFit fit_line(std::span<const double> x, std::span<const double> y) {
+  if (x.size() != y.size() || x.size() < 2)
+    throw std::invalid_argument("fit_line: need two or more (x, y) pairs");
+  const auto n = static_cast<Eigen::Index>(x.size());
+  Eigen::MatrixXd design(n, 2);
+  design.col(0).setOnes();
+  design.col(1) = Eigen::Map<const Eigen::VectorXd>(x.data(), n);
+  const Eigen::Map<const Eigen::VectorXd> rhs(y.data(), n);
+  // QR rather than normal equations: lags in time units can be large (1e4) next to the unit
+  // column, and the normal matrix would square that conditioning.
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(design);
+  if (qr.rank() < 2) throw std::invalid_argument("fit_line: x values are all equal");
+  const Eigen::Vector2d coefficients = qr.solve(rhs);
+  return {coefficients(0), coefficients(1)};
+}
+
+PowerLawFit fit_power_law(std::span<const double> x, std::span<const double> y) {
+  if (x.size() != y.size()) throw std::invalid_argument("fit_power_law: x and y sizes differ");
+  std::vector<double> log_x(x.size());
+  std::vector<double> log_y(y.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (!(x[i] > 0.0) || !(y[i] > 0.0))
+      throw std::invalid_argument("fit_power_law: x and y must be positive");
+    log_x[i] = std::log(x[i]);
+    log_y[i] = std::log(y[i]);
+  }
+  const LineFit line = fit_line(log_x, log_y);
+  return {std::exp(line.intercept), line.slope};
+}
+
+}  // namespace granular_analysis

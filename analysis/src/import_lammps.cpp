@@ -1,0 +1,639 @@
+// Conversion of the LAMMPS homogeneous-shear deck's output (ctest/lammps/homogeneous_shear.lmp)
+// into trajectory.h5 (sim/TRAJECTORY.md).
+//
+// Frame conventions of the deck (triclinic box, fix deform xz erate, remap v):
+//   - the periodic lattice is spanned by (Lx,0,0), (0,Ly,0), (xz,0,Lz); the Lees-Edwards offset
+//     of the image above the top boundary is therefore xz mod Lx;
+//   - LAMMPS's streaming velocity is gdot (z - zlo) (what remap v adds on a z crossing), ours is
+//     gdot (z_w - Lz/2): the peculiar velocity v_x - gdot (z - zlo) is computed from the raw dumped
+//     values (consistent with each other even between re-neighbourings, when an atom may sit
+//     slightly outside the box) and the lab velocity written is v' + gdot (z_w - Lz/2);
+//   - the per-atom column f_vpa is the average of v_x - gdot (z - zlo) over the nsample steps that
+//     end at the frame; the non-affine displacement is its running sum times nsample dt;
+//   - timesteps count from the deck's reset_timestep 0 (start of the fixed-volume shear after
+//     compression), so strain = gdot * step * dt includes the preparation strain.
+#include "granular_analysis/import_lammps.hpp"
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <numeric>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "granular/h5md.hpp"
+#include "granular_analysis/error.hpp"
+
+namespace granular_analysis {
+namespace {
+
+namespace fs = std::filesystem;
+
+// ---- small text helpers ---------------------------------------------------------------------
+
+std::vector<std::string_view> split_ws(std::string_view line) {
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
+    if (i >= line.size()) break;
+    std::size_t j = i;
+    while (j < line.size() && line[j] != ' ' && line[j] != '\t' && line[j] != '\r') ++j;
+    out.push_back(line.substr(i, j - i));
+    i = j;
+  }
+  return out;
+}
+
+std::optional<double> to_double(std::string_view s) {
+  double v = 0.0;
+  const auto* end = s.data() + s.size();
+  auto [p, ec] = std::from_chars(s.data(), end, v);
+  if (ec != std::errc() || p != end) return std::nullopt;
+  return v;
+}
+
+std::optional<std::int64_t> to_int(std::string_view s) {
+  std::int64_t v = 0;
+  const auto* end = s.data() + s.size();
+  auto [p, ec] = std::from_chars(s.data(), end, v);
+  if (ec != std::errc() || p != end) return std::nullopt;
+  return v;
+}
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  return s;
+}
+
+double wrap_into(double x, double length) {
+  double w = x - length * std::floor(x / length);
+  if (w >= length) w -= length;  // rounding of values just below a multiple
+  if (w < 0.0) w = 0.0;
+  return w;
+}
+
+// ---- stress file ----------------------------------------------------------------------------
+
+struct StressFile {
+  std::map<std::string, std::string> params;  // from the '#granular-lammps-params' line
+  std::vector<std::string> param_order;
+  std::map<std::int64_t, std::array<double, 12>> rows;  // timestep -> pc(6), pk(6)
+};
+
+constexpr std::string_view kParamsTag = "granular-lammps-params";
+
+StressFile read_stress(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "cannot be opened");
+  StressFile out;
+  std::string line;
+  std::int64_t lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    std::string_view l = trim(line);
+    if (l.empty()) continue;
+    if (l.front() == '#') {
+      std::string_view body = trim(l.substr(1));
+      if (body.starts_with(kParamsTag)) {
+        body.remove_prefix(kParamsTag.size());
+        std::size_t start = 0;
+        while (start <= body.size()) {
+          std::size_t end = body.find(';', start);
+          if (end == std::string_view::npos) end = body.size();
+          std::string_view item = trim(body.substr(start, end - start));
+          if (!item.empty()) {
+            auto eq = item.find('=');
+            if (eq == std::string_view::npos || eq == 0)
+              throw InputError(path, fmt::format("line {}: parameter item '{}' is not key=value",
+                                                 lineno, item));
+            std::string key(trim(item.substr(0, eq)));
+            if (!out.params.contains(key)) out.param_order.push_back(key);
+            out.params[key] = std::string(trim(item.substr(eq + 1)));
+          }
+          start = end + 1;
+        }
+      }
+      continue;
+    }
+    auto tok = split_ws(l);
+    if (tok.size() != 13)
+      throw InputError(path, fmt::format("line {}: malformed row, expected 13 columns (TimeStep, 6 "
+                                         "contact and 6 kinetic pressure components), found {}",
+                                         lineno, tok.size()));
+    auto step = to_int(tok[0]);
+    if (!step)
+      throw InputError(path, fmt::format("line {}: malformed timestep '{}'", lineno, tok[0]));
+    std::array<double, 12> values{};
+    for (std::size_t k = 0; k < 12; ++k) {
+      auto v = to_double(tok[k + 1]);
+      if (!v)
+        throw InputError(path,
+                         fmt::format("line {}: malformed number '{}' in column {}", lineno,
+                                     tok[k + 1], k + 2));
+      values[k] = *v;
+    }
+    if (!out.rows.emplace(*step, values).second)
+      throw InputError(path, fmt::format("line {}: duplicate timestep {}", lineno, *step));
+  }
+  if (out.params.empty())
+    throw InputError(path, fmt::format("no '#{}' header line: not written by "
+                                       "ctest/lammps/homogeneous_shear.lmp",
+                                       kParamsTag));
+  if (out.rows.empty()) throw InputError(path, "no data rows");
+  return out;
+}
+
+double param_double(const StressFile& s, const fs::path& path, const std::string& key) {
+  auto it = s.params.find(key);
+  if (it == s.params.end())
+    throw InputError(path, fmt::format("parameter line lacks '{}'", key));
+  auto v = to_double(it->second);
+  if (!v) throw InputError(path, fmt::format("parameter {}='{}' is not a number", key, it->second));
+  return *v;
+}
+
+std::int64_t param_int(const StressFile& s, const fs::path& path, const std::string& key) {
+  double v = param_double(s, path, key);
+  if (v != std::floor(v) || std::abs(v) > 9.0e15)
+    throw InputError(path, fmt::format("parameter {}={} is not an integer", key, v));
+  return static_cast<std::int64_t>(v);
+}
+
+// ---- dump reader ----------------------------------------------------------------------------
+
+struct Box {
+  double xlo = 0, xhi = 0, ylo = 0, yhi = 0, zlo = 0, zhi = 0;
+  double xy = 0, xz = 0, yz = 0;
+  double lx() const { return xhi - xlo; }
+  double ly() const { return yhi - ylo; }
+  double lz() const { return zhi - zlo; }
+};
+
+// Columns the importer needs, in the order of `kColumns`.
+constexpr std::array<std::string_view, 16> kColumns = {
+    "id", "diameter", "mass", "x",      "y",      "z",      "ix", "iy",
+    "iz", "vx",       "vy",   "vz",     "omegax", "omegay", "omegaz", "f_vpa"};
+enum Col : std::size_t {
+  cId, cDiam, cMass, cX, cY, cZ, cIx, cIy, cIz, cVx, cVy, cVz, cWx, cWy, cWz, cVpa
+};
+
+struct DumpFrame {
+  std::int64_t step = 0;
+  Box box;
+  // rows sorted by id, kColumns.size() values each
+  std::vector<std::int64_t> id;
+  std::vector<double> values;  // N * kColumns.size()
+};
+
+class DumpReader {
+ public:
+  explicit DumpReader(const fs::path& path) : path_(path), in_(path) {
+    if (!in_) throw InputError(path, "cannot be opened");
+  }
+
+  // Returns false at a clean end of file.
+  bool next(DumpFrame& frame) {
+    std::string line;
+    // find "ITEM: TIMESTEP"
+    while (true) {
+      if (!getline(line)) return false;
+      if (!trim(line).empty()) break;
+    }
+    expect_item(line, "TIMESTEP");
+    frame.step = read_int_line("timestep");
+    std::optional<std::int64_t> natoms;
+    bool have_box = false;
+    while (true) {
+      if (!getline(line)) fail("truncated frame (no ITEM: ATOMS section)");
+      std::string_view l = trim(line);
+      if (!l.starts_with("ITEM:")) fail(fmt::format("expected an ITEM: line, found '{}'", l));
+      std::string_view item = trim(l.substr(5));
+      if (item == "NUMBER OF ATOMS") {
+        natoms = read_int_line("number of atoms");
+        if (*natoms <= 0) fail(fmt::format("number of atoms {} is not positive", *natoms));
+      } else if (item == "UNITS" || item == "TIME") {
+        if (!getline(line)) fail("truncated frame");
+      } else if (item.starts_with("BOX BOUNDS")) {
+        read_box(item, frame.box);
+        have_box = true;
+      } else if (item.starts_with("ATOMS")) {
+        if (!natoms) fail("ITEM: ATOMS before ITEM: NUMBER OF ATOMS");
+        if (!have_box) fail("ITEM: ATOMS before ITEM: BOX BOUNDS");
+        read_atoms(item.substr(5), *natoms, frame);
+        return true;
+      } else {
+        fail(fmt::format("unsupported section 'ITEM: {}'", item));
+      }
+    }
+  }
+
+  const fs::path& path() const { return path_; }
+  std::int64_t line() const { return lineno_; }
+
+ private:
+  [[noreturn]] void fail(const std::string& what) const {
+    throw InputError(path_, fmt::format("line {}: {}", lineno_, what));
+  }
+
+  bool getline(std::string& line) {
+    if (!std::getline(in_, line)) return false;
+    ++lineno_;
+    return true;
+  }
+
+  void expect_item(const std::string& line, std::string_view name) {
+    std::string_view l = trim(line);
+    if (!l.starts_with("ITEM:") || trim(l.substr(5)) != name)
+      fail(fmt::format("expected 'ITEM: {}', found '{}'", name, l));
+  }
+
+  std::int64_t read_int_line(std::string_view what) {
+    std::string line;
+    if (!getline(line)) fail(fmt::format("truncated frame (missing {})", what));
+    auto v = to_int(trim(line));
+    if (!v) fail(fmt::format("malformed {} '{}'", what, trim(line)));
+    return *v;
+  }
+
+  void read_box(std::string_view item, Box& box) {
+    auto tags = split_ws(item.substr(std::string_view("BOX BOUNDS").size()));
+    bool triclinic = tags.size() >= 3 && tags[0] == "xy" && tags[1] == "xz" && tags[2] == "yz";
+    std::size_t nbound = triclinic ? tags.size() - 3 : tags.size();
+    if (nbound != 3) fail("BOX BOUNDS must list three boundary flags");
+    for (std::size_t k = triclinic ? 3 : 0; k < tags.size(); ++k)
+      if (tags[k] != "pp") fail(fmt::format("boundary '{}' is not periodic (pp)", tags[k]));
+    std::array<std::array<double, 3>, 3> b{};
+    for (int r = 0; r < 3; ++r) {
+      std::string line;
+      if (!getline(line)) fail("truncated BOX BOUNDS");
+      auto tok = split_ws(line);
+      std::size_t want = triclinic ? 3 : 2;
+      if (tok.size() != want)
+        fail(fmt::format("malformed BOX BOUNDS line, expected {} numbers", want));
+      for (std::size_t c = 0; c < want; ++c) {
+        auto v = to_double(tok[c]);
+        if (!v) fail(fmt::format("malformed number '{}' in BOX BOUNDS", tok[c]));
+        b[r][c] = *v;
+      }
+    }
+    if (triclinic) {
+      box.xy = b[0][2];
+      box.xz = b[1][2];
+      box.yz = b[2][2];
+      // The dump lists the bounding box of the parallelepiped; undo that.
+      const double xmin = std::min({0.0, box.xy, box.xz, box.xy + box.xz});
+      const double xmax = std::max({0.0, box.xy, box.xz, box.xy + box.xz});
+      box.xlo = b[0][0] - xmin;
+      box.xhi = b[0][1] - xmax;
+      box.ylo = b[1][0] - std::min(0.0, box.yz);
+      box.yhi = b[1][1] - std::max(0.0, box.yz);
+    } else {
+      box.xy = box.xz = box.yz = 0.0;
+      box.xlo = b[0][0];
+      box.xhi = b[0][1];
+      box.ylo = b[1][0];
+      box.yhi = b[1][1];
+    }
+    box.zlo = b[2][0];
+    box.zhi = b[2][1];
+    if (!(box.lx() > 0 && box.ly() > 0 && box.lz() > 0)) fail("box with a non-positive edge");
+  }
+
+  void read_atoms(std::string_view header, std::int64_t natoms, DumpFrame& frame) {
+    auto names = split_ws(header);
+    if (!same_names(names, cached_names_)) {
+      cached_names_.assign(names.begin(), names.end());
+      for (std::size_t k = 0; k < kColumns.size(); ++k) {
+        auto it = std::find(names.begin(), names.end(), kColumns[k]);
+        if (it == names.end())
+          fail(fmt::format("missing column '{}' in ITEM: ATOMS (needs: id diameter mass x y z ix "
+                           "iy iz vx vy vz omegax omegay omegaz f_vpa)",
+                           kColumns[k]));
+        index_[k] = static_cast<std::size_t>(it - names.begin());
+      }
+    }
+    const std::size_t ncol = names.size();
+    const std::size_t nk = kColumns.size();
+    const auto n = static_cast<std::size_t>(natoms);
+    std::vector<double> raw(n * nk);
+    std::vector<std::int64_t> ids(n);
+    std::string line;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!getline(line))
+        fail(fmt::format("truncated ITEM: ATOMS section ({} of {} atoms)", i, n));
+      auto tok = split_ws(line);
+      if (tok.size() != ncol)
+        fail(fmt::format("malformed atom line: {} columns, header lists {}", tok.size(), ncol));
+      for (std::size_t k = 0; k < nk; ++k) {
+        auto sv = tok[index_[k]];
+        if (k == cId) {
+          auto v = to_int(sv);
+          if (!v) fail(fmt::format("malformed atom id '{}'", sv));
+          ids[i] = *v;
+          raw[i * nk + k] = static_cast<double>(*v);
+        } else {
+          auto v = to_double(sv);
+          if (!v || !std::isfinite(*v))
+            fail(fmt::format("malformed value '{}' in column {}", sv, kColumns[k]));
+          raw[i * nk + k] = *v;
+        }
+      }
+    }
+    // order by id
+    std::vector<std::size_t> order(n);
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return ids[a] < ids[b]; });
+    frame.id.resize(n);
+    frame.values.resize(n * nk);
+    for (std::size_t r = 0; r < n; ++r) {
+      frame.id[r] = ids[order[r]];
+      std::copy_n(raw.begin() + static_cast<std::ptrdiff_t>(order[r] * nk), nk,
+                  frame.values.begin() + static_cast<std::ptrdiff_t>(r * nk));
+    }
+    for (std::size_t r = 1; r < n; ++r)
+      if (frame.id[r] == frame.id[r - 1])
+        fail(fmt::format("frame at timestep {} lists atom id {} twice", frame.step, frame.id[r]));
+  }
+
+  fs::path path_;
+  std::ifstream in_;
+  std::int64_t lineno_ = 0;
+  // Header of the previous frame, so that an unchanged header is not resolved again.
+  std::vector<std::string> cached_names_;
+  std::array<std::size_t, kColumns.size()> index_{};
+
+  static bool same_names(const std::vector<std::string_view>& a, const std::vector<std::string>& b) {
+    return std::equal(a.begin(), a.end(), b.begin(), b.end());
+  }
+};
+
+// ---- scene text -----------------------------------------------------------------------------
+
+std::string toml_string(std::string_view s) {
+  std::string out = "\"";
+  for (char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      case '\r': break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20)
+          out += fmt::format("\\u{:04x}", static_cast<int>(c));
+        else
+          out += c;
+    }
+  }
+  return out + "\"";
+}
+
+bool bare_key(std::string_view k) {
+  if (k.empty()) return false;
+  return std::all_of(k.begin(), k.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+           c == '-';
+  });
+}
+
+std::string toml_value(const std::string& v) {
+  if (auto i = to_int(v)) return fmt::format("{}", *i);
+  if (auto d = to_double(v); d && std::isfinite(*d)) return fmt::format("{}", *d);
+  return toml_string(v);
+}
+
+std::string make_scene(const ImportLammpsOptions& opt, const StressFile& stress,
+                       const std::string& deck_text) {
+  std::string s;
+  s += "# LAMMPS run converted by `granular-analysis import-lammps`.\n";
+  s += "# [lammps] holds the deck's -var values, recovered from the '#granular-lammps-params'\n";
+  s += "# line of the stress file; the deck text follows as comment lines starting with '#|'.\n";
+  s += "# Import conventions: x wrapped in the Lees-Edwards frame (offset = xz tilt mod Lx), y and z\n";
+  s += "# unwrapped with the image flags; lab velocity shifted by -gdot*Lz/2 (LAMMPS streams at\n";
+  s += "# gdot*(z - zlo), this package at gdot*(z - Lz/2)); step 0 = start of the fixed-volume\n";
+  s += "# shear after compression, so strain = gdot*step*dt includes the preparation strain.\n";
+  s += "engine = \"lammps\"\nflow = \"homogeneous_shear\"\n\n[lammps]\n";
+  for (const auto& key : stress.param_order) {
+    const auto& v = stress.params.at(key);
+    s += fmt::format("{} = {}\n", bare_key(key) ? key : toml_string(key), toml_value(v));
+  }
+  s += "\n[lammps.import]\n";
+  s += fmt::format("deck = {}\n", toml_string(opt.deck.string()));
+  s += fmt::format("stress = {}\n", toml_string(opt.stress.string()));
+  s += "dumps = [";
+  for (std::size_t i = 0; i < opt.dumps.size(); ++i)
+    s += (i ? ", " : "") + toml_string(opt.dumps[i].string());
+  s += "]\n\n# ---- deck text ----\n";
+  std::istringstream deck(deck_text);
+  std::string line;
+  while (std::getline(deck, line)) {
+    std::string clean;
+    for (char c : line)
+      if (c == '\t' || static_cast<unsigned char>(c) >= 0x20) clean += c;
+    s += "#| " + clean + "\n";
+  }
+  return s;
+}
+
+}  // namespace
+
+void import_lammps(const ImportLammpsOptions& options) {
+  if (options.dumps.empty()) throw std::runtime_error("import-lammps: no dump file given");
+  if (options.out_dir.empty()) throw std::runtime_error("import-lammps: no output folder given");
+
+  const StressFile stress = read_stress(options.stress);
+  const double gdot = param_double(stress, options.stress, "gdot");
+  const double dt = param_double(stress, options.stress, "dt");
+  const std::int64_t nsample = param_int(stress, options.stress, "nsample");
+  const std::int64_t seed = param_int(stress, options.stress, "seed");
+  if (!(dt > 0.0)) throw InputError(options.stress, fmt::format("parameter dt={} is not positive", dt));
+  if (nsample <= 0)
+    throw InputError(options.stress, fmt::format("parameter nsample={} is not positive", nsample));
+
+  std::string deck_text;
+  {
+    std::ifstream in(options.deck, std::ios::binary);
+    if (!in) throw InputError(options.deck, "cannot be opened");
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    deck_text = ss.str();
+    if (deck_text.empty()) throw InputError(options.deck, "is empty");
+  }
+
+  fs::create_directories(options.out_dir);
+  const fs::path final_path = options.out_dir / "trajectory.h5";
+  const fs::path tmp_path = options.out_dir / "trajectory.h5.importing";
+
+  granular::h5md::RunInfo info;
+  info.scene_toml = make_scene(options, stress, deck_text);
+  info.scene_file = options.deck.string();
+  info.flow = "homogeneous_shear";
+  info.engine = "lammps";
+  info.seed = seed;
+  info.shear_rate = gdot;
+  info.dt = dt;
+
+  const std::size_t nk = kColumns.size();
+  std::optional<granular::h5md::Writer> writer;
+  std::vector<std::int64_t> ids0;
+  Box box0;
+  std::int64_t prev_step = 0;
+  std::vector<double> position, velocity, omega, nonaffine;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+
+  try {
+    for (const auto& dump_path : options.dumps) {
+      DumpReader reader(dump_path);
+      DumpFrame frame;
+      bool any = false;
+      while (reader.next(frame)) {
+        any = true;
+        const std::size_t n = frame.id.size();
+        const Box& box = frame.box;
+        auto fail = [&](const std::string& what) -> void {
+          throw InputError(dump_path,
+                           fmt::format("frame at timestep {} (ending line {}): {}", frame.step,
+                                       reader.line(), what));
+        };
+        if (std::abs(box.xy) > 1e-12 * box.lx() || std::abs(box.yz) > 1e-12 * box.ly())
+          fail("xy or yz tilt is not zero: only shear in x with gradient z (xz tilt) is supported");
+
+        if (!writer) {
+          ids0 = frame.id;
+          box0 = box;
+          std::vector<std::int64_t> id_out(n);
+          std::vector<double> diameter(n), mass(n);
+          double solid = 0.0;
+          for (std::size_t i = 0; i < n; ++i) {
+            id_out[i] = static_cast<std::int64_t>(i);
+            diameter[i] = frame.values[i * nk + cDiam];
+            mass[i] = frame.values[i * nk + cMass];
+            solid += std::numbers::pi / 6.0 * diameter[i] * diameter[i] * diameter[i];
+          }
+          info.box = {box.lx(), box.ly(), box.lz()};
+          info.phi = solid / (box.lx() * box.ly() * box.lz());
+          if (stress.params.contains("N") && param_int(stress, options.stress, "N") !=
+                                                 static_cast<std::int64_t>(n))
+            fail(fmt::format("{} atoms, the stress file's parameter line says N={}", n,
+                             stress.params.at("N")));
+          writer.emplace(tmp_path, info, id_out, diameter, mass);
+          position.resize(3 * n);
+          velocity.resize(3 * n);
+          omega.resize(3 * n);
+          nonaffine.assign(n, 0.0);
+        } else {
+          if (frame.step == prev_step) continue;  // repeated frame at a file boundary
+          if (frame.step < prev_step)
+            fail(fmt::format("timestep goes back (previous frame {})", prev_step));
+          if (frame.step - prev_step != nsample)
+            fail(fmt::format("frames {} steps apart, the averaging interval is nsample={} steps: "
+                             "the non-affine displacement cannot be integrated",
+                             frame.step - prev_step, nsample));
+          if (n != ids0.size())
+            fail(fmt::format("{} atoms, the first frame has {}", n, ids0.size()));
+          if (frame.id != ids0) fail("the atom ids differ from those of the first frame");
+          const double tol = 1e-9;
+          if (std::abs(box.lx() - box0.lx()) > tol * box0.lx() ||
+              std::abs(box.ly() - box0.ly()) > tol * box0.ly() ||
+              std::abs(box.lz() - box0.lz()) > tol * box0.lz())
+            fail(fmt::format("box edges {} {} {} differ from the first frame's {} {} {} (the "
+                             "measuring window must have a fixed box)",
+                             box.lx(), box.ly(), box.lz(), box0.lx(), box0.ly(), box0.lz()));
+          const double interval = static_cast<double>(frame.step - prev_step) * dt;
+          for (std::size_t i = 0; i < n; ++i) nonaffine[i] += frame.values[i * nk + cVpa] * interval;
+        }
+
+        const double lx = box.lx(), ly = box.ly(), lz = box.lz();
+        double sum_v2 = 0.0, ke = 0.0, ke_lab = 0.0, rot = 0.0;
+        for (std::size_t i = 0; i < n; ++i) {
+          const double* v = &frame.values[i * nk];
+          const double zr = v[cZ] - box.zlo;
+          const double k = std::floor(zr / lz);  // images to move down to enter [0, Lz)
+          double zw = zr - k * lz;
+          if (zw >= lz) zw -= lz;
+          if (zw < 0.0) zw = 0.0;
+          const double xs = v[cX] - box.xlo - k * box.xz;
+          position[3 * i + 0] = wrap_into(xs, lx);
+          position[3 * i + 1] = v[cY] - box.ylo + v[cIy] * ly;
+          position[3 * i + 2] = zr + v[cIz] * lz;
+          const double vpx = v[cVx] - gdot * zr;  // peculiar, LAMMPS streaming profile
+          velocity[3 * i + 0] = vpx + gdot * (zw - 0.5 * lz);
+          velocity[3 * i + 1] = v[cVy];
+          velocity[3 * i + 2] = v[cVz];
+          omega[3 * i + 0] = v[cWx];
+          omega[3 * i + 1] = v[cWy];
+          omega[3 * i + 2] = v[cWz];
+          const double p2 = vpx * vpx + v[cVy] * v[cVy] + v[cVz] * v[cVz];
+          const double l2 = velocity[3 * i] * velocity[3 * i] + v[cVy] * v[cVy] + v[cVz] * v[cVz];
+          const double m = v[cMass];
+          const double r = 0.5 * v[cDiam];
+          sum_v2 += p2;
+          ke += 0.5 * m * p2;
+          ke_lab += 0.5 * m * l2;
+          rot += 0.5 * 0.4 * m * r * r * (v[cWx] * v[cWx] + v[cWy] * v[cWy] + v[cWz] * v[cWz]);
+        }
+
+        auto row = stress.rows.find(frame.step);
+        if (row == stress.rows.end())
+          throw InputError(options.stress,
+                           fmt::format("no row for timestep {} (a frame of {})", frame.step,
+                                       dump_path.string()));
+        granular::h5md::ObservableSample sample;
+        const double time = static_cast<double>(frame.step) * dt;
+        sample.strain = gdot * time;
+        // LAMMPS order xx yy zz xy xz yz -> symmetric row-major 3x3
+        auto fill = [](std::array<double, 9>& t, const double* p) {
+          t = {p[0], p[3], p[4], p[3], p[1], p[5], p[4], p[5], p[2]};
+        };
+        fill(sample.stress_contact, row->second.data());
+        fill(sample.stress_kinetic, row->second.data() + 6);
+        sample.temperature = sum_v2 / (3.0 * static_cast<double>(n));
+        sample.kinetic_energy = ke;
+        sample.kinetic_energy_lab = ke_lab;
+        sample.rotational_energy = rot;
+        sample.elastic_energy = nan;
+        sample.work_shear = nan;
+        sample.dissipated_normal = nan;
+        sample.dissipated_tangential = nan;
+        sample.dissipated_sliding = nan;
+
+        granular::h5md::FrameView view;
+        view.step = frame.step;
+        view.time = time;
+        view.lees_edwards_offset = wrap_into(box.xz, lx);
+        view.position = position;
+        view.nonaffine_displacement = nonaffine;
+        view.velocity = velocity;
+        view.angular_velocity = omega;
+        writer->append(view, sample);
+        prev_step = frame.step;
+      }
+      if (!any) throw InputError(dump_path, "no frame");
+    }
+    if (!writer) throw std::runtime_error("import-lammps: no frame in the dumps");
+    writer->mark_complete();
+    writer.reset();
+    fs::rename(tmp_path, final_path);
+  } catch (...) {
+    writer.reset();
+    std::error_code ec;
+    fs::remove(tmp_path, ec);
+    throw;
+  }
+}
+
+}  // namespace granular_analysis

@@ -1,0 +1,220 @@
+#include "synthetic_trajectory.hpp"
+
+#include <hdf5.h>
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+namespace granular_analysis::testing {
+
+namespace {
+
+class File {
+ public:
+  File(const std::filesystem::path& path, std::string omit)
+      : id_(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT)),
+        omit_(std::move(omit)) {
+    if (id_ < 0) throw std::runtime_error("cannot create " + path.string());
+  }
+  ~File() { H5Fclose(id_); }
+  File(const File&) = delete;
+  File& operator=(const File&) = delete;
+
+  hid_t group(const std::string& path) {
+    const hid_t link_properties = H5Pcreate(H5P_LINK_CREATE);
+    H5Pset_create_intermediate_group(link_properties, 1);
+    const hid_t g = H5Gcreate2(id_, path.c_str(), link_properties, H5P_DEFAULT, H5P_DEFAULT);
+    H5Pclose(link_properties);
+    return g;
+  }
+
+  void dataset(const std::string& path, const std::vector<hsize_t>& dims, hid_t type,
+               const void* data) {
+    if (path == omit_) return;
+    const hid_t link_properties = H5Pcreate(H5P_LINK_CREATE);
+    H5Pset_create_intermediate_group(link_properties, 1);
+    const hid_t space = H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
+    const hid_t set =
+        H5Dcreate2(id_, path.c_str(), type, space, link_properties, H5P_DEFAULT, H5P_DEFAULT);
+    H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
+    H5Dclose(set);
+    H5Sclose(space);
+    H5Pclose(link_properties);
+  }
+
+  // A time-dependent element: step, time and value.
+  void series(const std::string& path, const std::vector<hsize_t>& value_dims,
+              const std::vector<double>& value, const std::vector<std::int64_t>& step,
+              const std::vector<double>& time) {
+    const std::vector<hsize_t> frame_dims{time.size()};
+    dataset(path + "/step", frame_dims, H5T_NATIVE_INT64, step.data());
+    dataset(path + "/time", frame_dims, H5T_NATIVE_DOUBLE, time.data());
+    dataset(path + "/value", value_dims, H5T_NATIVE_DOUBLE, value.data());
+  }
+
+ private:
+  hid_t id_;
+  std::string omit_;
+};
+
+void attribute(hid_t object, const char* name, hid_t type, const void* value) {
+  const hid_t space = H5Screate(H5S_SCALAR);
+  const hid_t attr = H5Acreate2(object, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
+  H5Awrite(attr, type, value);
+  H5Aclose(attr);
+  H5Sclose(space);
+}
+
+// Variable-length, as h5py and most writers produce.
+void text_attribute(hid_t object, const char* name, const std::string& value) {
+  const hid_t type = H5Tcopy(H5T_C_S1);
+  H5Tset_size(type, H5T_VARIABLE);
+  const char* data = value.c_str();
+  attribute(object, name, type, &data);
+  H5Tclose(type);
+}
+
+// Fixed-length, NUL padded: the reader must accept both string flavours.
+void fixed_text_attribute(hid_t object, const char* name, const std::string& value) {
+  const hid_t type = H5Tcopy(H5T_C_S1);
+  H5Tset_size(type, value.size() + 4);
+  H5Tset_strpad(type, H5T_STR_NULLPAD);
+  std::string padded = value;
+  padded.resize(value.size() + 4, '\0');
+  attribute(object, name, type, padded.data());
+  H5Tclose(type);
+}
+
+}  // namespace
+
+void write_synthetic_trajectory(const std::filesystem::path& path, const SyntheticSpec& spec) {
+  const std::size_t N = spec.N;
+  const std::size_t F = spec.frames;
+  const double dt = spec.frame_interval;
+  const double gdot = spec.shear_rate;
+  const double L = spec.L;
+  std::mt19937_64 random(spec.seed);
+  std::normal_distribution<double> gaussian(0.0, 1.0);
+  std::uniform_real_distribution<double> uniform(0.0, L);
+
+  File file(path, spec.omit);
+  {
+    const hid_t h5md = file.group("/h5md");
+    const int version[2] = {1, 1};
+    const hsize_t two = 2;
+    const hid_t space = H5Screate_simple(1, &two, nullptr);
+    const hid_t attr = H5Acreate2(h5md, "version", H5T_NATIVE_INT, space, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(attr, H5T_NATIVE_INT, version);
+    H5Aclose(attr);
+    H5Sclose(space);
+    H5Gclose(h5md);
+  }
+  {
+    const hid_t parameters = file.group("/parameters");
+    text_attribute(parameters, "scene", "[flow]\ntype = \"homogeneous_shear\"\n");
+    text_attribute(parameters, "scene_file", "synthetic.toml");
+    text_attribute(parameters, "version", "0.0.0-synthetic");
+    const std::int64_t seed = static_cast<std::int64_t>(spec.seed);
+    attribute(parameters, "seed", H5T_NATIVE_INT64, &seed);
+    fixed_text_attribute(parameters, "flow", spec.flow);
+    const std::int64_t n = static_cast<std::int64_t>(N);
+    attribute(parameters, "N", H5T_NATIVE_INT64, &n);
+    attribute(parameters, "shear_rate", H5T_NATIVE_DOUBLE, &gdot);
+    const double step_dt = dt / 10.0;
+    attribute(parameters, "dt", H5T_NATIVE_DOUBLE, &step_dt);
+    const double phi = 0.55;
+    attribute(parameters, "phi", H5T_NATIVE_DOUBLE, &phi);
+    text_attribute(parameters, "engine", "synthetic");
+    attribute(parameters, "complete", H5T_NATIVE_INT, &spec.complete);
+    H5Gclose(parameters);
+  }
+
+  const double edges[3] = {L, L, L};
+  file.dataset("/particles/all/box/edges", {3}, H5T_NATIVE_DOUBLE, edges);
+  std::vector<std::int64_t> id(N);
+  std::vector<double> diameter(N, 1.0);
+  std::vector<double> mass(N, 1.0);
+  for (std::size_t i = 0; i < N; ++i) id[i] = static_cast<std::int64_t>(i);
+  file.dataset("/particles/all/id", {N}, H5T_NATIVE_INT64, id.data());
+  file.dataset("/particles/all/diameter", {N}, H5T_NATIVE_DOUBLE, diameter.data());
+  file.dataset("/particles/all/mass", {N}, H5T_NATIVE_DOUBLE, mass.data());
+
+  std::vector<std::int64_t> step(F);
+  std::vector<double> time(F);
+  for (std::size_t f = 0; f < F; ++f) {
+    step[f] = static_cast<std::int64_t>(10 * f);
+    time[f] = static_cast<double>(f) * dt;
+  }
+
+  // Brownian walks; x_na and z share a Gaussian so that <dx_na dz> = 2 D_xz t.
+  const double step_sd = std::sqrt(2.0 * spec.D * dt);
+  const double rho_xz = spec.D_xz / spec.D;
+  std::vector<double> position(F * N * 3);
+  std::vector<double> nonaffine(F * N);
+  std::vector<double> velocity(F * N * 3);
+  std::vector<double> angular_velocity(F * N * 3, 0.0);
+  std::vector<double> x_unwrapped(N);
+  for (std::size_t i = 0; i < N; ++i) {
+    x_unwrapped[i] = uniform(random);
+    position[3 * i + 1] = uniform(random);
+    position[3 * i + 2] = uniform(random);
+  }
+  for (std::size_t f = 0; f < F; ++f) {
+    for (std::size_t i = 0; i < N; ++i) {
+      double* r = &position[3 * (f * N + i)];
+      if (f > 0) {
+        const double* previous = &position[3 * ((f - 1) * N + i)];
+        const double g_x = gaussian(random);
+        const double g_y = gaussian(random);
+        const double g_z = gaussian(random);
+        const double dz = step_sd * g_z;
+        const double dx = step_sd * (rho_xz * g_z + std::sqrt(1.0 - rho_xz * rho_xz) * g_x);
+        nonaffine[f * N + i] = nonaffine[(f - 1) * N + i] + dx;
+        x_unwrapped[i] += dx;
+        r[1] = previous[1] + step_sd * g_y;
+        r[2] = previous[2] + dz;
+      }
+      r[0] = x_unwrapped[i] - L * std::floor(x_unwrapped[i] / L);
+      const double z_wrapped = r[2] - L * std::floor(r[2] / L);
+      const double sd = std::sqrt(spec.T);
+      double* v = &velocity[3 * (f * N + i)];
+      v[0] =
+          gdot * (z_wrapped - L / 2.0) + spec.mean_vx_drift_rate * time[f] + sd * gaussian(random);
+      v[1] = sd * gaussian(random);
+      v[2] = sd * gaussian(random);
+    }
+  }
+  file.series("/particles/all/position", {F, N, 3}, position, step, time);
+  file.series("/particles/all/nonaffine_displacement", {F, N}, nonaffine, step, time);
+  file.series("/particles/all/velocity", {F, N, 3}, velocity, step, time);
+  file.series("/particles/all/angular_velocity", {F, N, 3}, angular_velocity, step, time);
+  std::vector<double> offset(F);
+  for (std::size_t f = 0; f < F; ++f) {
+    const double shift = gdot * L * time[f];
+    offset[f] = shift - L * std::floor(shift / L);
+  }
+  file.series("/particles/all/box/lees_edwards_offset", {F}, offset, step, time);
+
+  std::vector<double> strain(F);
+  std::vector<double> contact(9 * F, 0.0);
+  std::vector<double> kinetic(9 * F, 0.0);
+  std::vector<double> temperature(F, spec.T);
+  for (std::size_t f = 0; f < F; ++f) {
+    strain[f] = gdot * time[f];
+    // Small uncorrelated noise so that the block intervals are finite.
+    const double noise = 1.0 + 0.02 * gaussian(random);
+    double* c = &contact[9 * f];
+    double* k = &kinetic[9 * f];
+    c[0] = c[4] = c[8] = spec.p_contact * noise;
+    c[2] = c[6] = -spec.mu_contact * spec.p_contact * noise;
+    k[0] = k[4] = k[8] = spec.p_kinetic;
+  }
+  file.series("/observables/strain", {F}, strain, step, time);
+  file.series("/observables/stress_contact", {F, 3, 3}, contact, step, time);
+  file.series("/observables/stress_kinetic", {F, 3, 3}, kinetic, step, time);
+  file.series("/observables/temperature", {F}, temperature, step, time);
+}
+
+}  // namespace granular_analysis::testing
