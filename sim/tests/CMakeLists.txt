@@ -36,3 +36,8 @@ granular_bad_input(missing_file "nonexistent.toml: cannot open the scene file"
                    run ${CMAKE_CURRENT_SOURCE_DIR}/bad/nonexistent.toml --out ${bad_out})
 granular_bad_input(window "run.sample_every = 5 must not exceed run.strain_measure = 1"
                    run ${scene} --out ${bad_out} --set run.strain_measure=1 --set run.sample_every=5)
+
+add_test(NAME sim.resume_after_kill
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/resume_after_kill.sh $<TARGET_FILE:granular-sim>
+                 $<TARGET_FILE:granular-analysis> ${scene} ${CMAKE_BINARY_DIR}/test-out/sim/resume)
+set_tests_properties(sim.resume_after_kill PROPERTIES LABELS "quick;stability" TIMEOUT 120)
