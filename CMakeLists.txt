@@ -36,4 +36,4 @@ include(GoogleTest)
 add_subdirectory(sim)
 add_subdirectory(analysis)
 add_subdirectory(ctest)
-add_subdirectory(figures)
+
