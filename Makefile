@@ -31,7 +31,7 @@ figures: build
 	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure -L figure
 
 bench: build
-	scripts/bench $(BUILD)
+	BUILD_DIR=$(CURDIR)/$(BUILD) scripts/bench
 
 clean:
 	rm -rf build build-paper build-debug

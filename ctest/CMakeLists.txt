@@ -1,0 +1,162 @@
+# Cross-engine tests: the checker (granular-check), the LAMMPS reference deck and its importer,
+# and the `validation` chain (granular-sim against LAMMPS on the same homogeneous shear).
+# Chains are declared with the helpers of GranularTests.cmake; their outputs go under
+# ${CMAKE_BINARY_DIR}/runs/<chain>/.
+
+include(${CMAKE_CURRENT_SOURCE_DIR}/GranularTests.cmake)
+get_filename_component(granular_root ${CMAKE_CURRENT_SOURCE_DIR} DIRECTORY)
+
+add_executable(granular-check src/check.cpp)
+target_link_libraries(granular-check PRIVATE
+  CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+
+set(GRANULAR_LAMMPS_DECK ${CMAKE_CURRENT_SOURCE_DIR}/lammps/homogeneous_shear.lmp)
+set(check_data ${CMAKE_CURRENT_SOURCE_DIR}/data/check)
+set(import_data ${CMAKE_CURRENT_SOURCE_DIR}/data/import_lammps)
+
+# Executables of the other parts, by target when they exist (build/bin/...).
+if(TARGET granular-sim)
+  set(granular_sim_exe $<TARGET_FILE:granular-sim>)
+else()
+  set(granular_sim_exe ${CMAKE_BINARY_DIR}/bin/granular-sim)
+endif()
+if(TARGET granular-analysis)
+  set(granular_analysis_exe $<TARGET_FILE:granular-analysis>)
+else()
+  set(granular_analysis_exe ${CMAKE_BINARY_DIR}/bin/granular-analysis)
+endif()
+set(granular_check_exe $<TARGET_FILE:granular-check>)
+# analysis/CMakeLists.txt compiles the import-lammps subcommand only when its source exists.
+if(TARGET granular-analysis AND EXISTS ${granular_root}/analysis/src/import_lammps.cpp)
+  set(granular_have_importer TRUE)
+else()
+  set(granular_have_importer FALSE)
+endif()
+
+# ---- the checker itself (fast, label quick) ----------------------------------------------------
+add_test(NAME check.compare_pass
+         COMMAND granular-check compare ${check_data}/a.json ${check_data}/b_close.json
+                 --tolerances ${CMAKE_CURRENT_SOURCE_DIR}/validation_homogeneous.toml)
+add_test(NAME check.compare_fail
+         COMMAND granular-check compare ${check_data}/a.json ${check_data}/b_far.json
+                 --tolerances ${CMAKE_CURRENT_SOURCE_DIR}/validation_homogeneous.toml)
+set_tests_properties(check.compare_fail PROPERTIES WILL_FAIL TRUE)
+add_test(NAME check.values_pass
+         COMMAND granular-check values ${check_data}/a.json --tolerances ${check_data}/values.toml)
+add_test(NAME check.values_fail
+         COMMAND granular-check values ${check_data}/a.json --tolerances ${check_data}/values_fail.toml)
+set_tests_properties(check.values_fail PROPERTIES WILL_FAIL TRUE)
+add_test(NAME check.missing_path
+         COMMAND granular-check compare ${check_data}/a.json ${check_data}/b_close.json
+                 --tolerances ${check_data}/missing_path.toml)
+set_tests_properties(check.missing_path PROPERTIES
+  PASS_REGULAR_EXPRESSION "a.json: no value at 'D.zx.value'")
+set_tests_properties(check.compare_pass check.compare_fail check.values_pass check.values_fail
+                     check.missing_path PROPERTIES LABELS "quick;check")
+
+# ---- importer on hand-written dumps (fast, label quick) -----------------------------------------
+if(granular_have_importer)
+  granular_chain(import_lammps LABELS quick import_lammps)
+  granular_chain_dir(dir import_lammps)
+  granular_add_step(CHAIN import_lammps STEP tiny OUTPUT_DIR ${dir}/tiny TIMEOUT 60
+    COMMAND ${granular_analysis_exe} import-lammps ${import_data}/tiny.dump
+            --stress ${import_data}/tiny_stress.txt --deck ${import_data}/tiny_deck.lmp --out .)
+  foreach(bad IN ITEMS malformed missing_column different_n)
+    set(expect_malformed "tiny_malformed.dump: line [0-9]+: malformed atom line")
+    set(expect_missing_column "tiny_missing_column.dump: line [0-9]+: missing column 'f_vpa'")
+    set(expect_different_n "tiny_different_n.dump: frame at timestep 110 .*3 atoms, the first frame has 2")
+    add_test(NAME import_lammps.${bad}
+             COMMAND ${granular_analysis_exe} import-lammps ${import_data}/tiny_${bad}.dump
+                     --stress ${import_data}/tiny_stress.txt --deck ${import_data}/tiny_deck.lmp
+                     --out ${dir}/${bad})
+    set_tests_properties(import_lammps.${bad} PROPERTIES
+      PASS_REGULAR_EXPRESSION "${expect_${bad}}" LABELS "quick;import_lammps" TIMEOUT 60)
+  endforeach()
+endif()
+
+# ---- LAMMPS deck ---------------------------------------------------------------------------
+set(lammps_missing_message
+    "LAMMPS (lmp) not found: install the Debian package lammps (scripts/install-deps)")
+
+# Arguments of one LAMMPS run of the deck in the step's output folder (the cwd).
+function(granular_lammps_command var)
+  set(${var} ${LAMMPS_EXECUTABLE} -in ${GRANULAR_LAMMPS_DECK} -log log.lammps -screen none
+             -var outdir . ${ARGN} PARENT_SCOPE)
+endfunction()
+
+# Smoke chain (about 10 s): the deck runs through compression, preparation and a short
+# measuring window, and the importer converts its output.
+granular_chain(lammps_smoke LABELS validation lammps)
+if(LAMMPS_EXECUTABLE)
+  granular_chain_dir(dir lammps_smoke)
+  granular_lammps_command(cmd -var N 300 -var L 7 -var phi 0.5 -var strain_compress 0.2
+                          -var strain_prepare 0.2 -var strain_measure 0.5 -var sample_every 0.05)
+  granular_add_step(CHAIN lammps_smoke STEP run OUTPUT_DIR ${dir} LOG log.lammps TIMEOUT 300
+                    COMMAND ${cmd})
+  if(granular_have_importer)
+    granular_add_step(CHAIN lammps_smoke STEP import OUTPUT_DIR ${dir} REQUIRES run TIMEOUT 120
+      COMMAND ${granular_analysis_exe} import-lammps dump.meas.lammpstrj --stress stress.txt
+              --deck ${GRANULAR_LAMMPS_DECK} --out .)
+  endif()
+else()
+  granular_add_skip(lammps_smoke run "${lammps_missing_message}")
+endif()
+
+# ---- validation chain: granular-sim against LAMMPS ----------------------------------------
+# The same homogeneous shear in both engines, then granular-analysis diffusion on each, then
+# granular-check compare with validation_homogeneous.toml. Strains are chosen for a run of a few
+# minutes per engine on one core (LAMMPS: about 3.3 s per strain unit at N = 1040).
+set(GRANULAR_VALIDATION_PHI 0.55 CACHE STRING "validation chain: solid fraction")
+set(GRANULAR_VALIDATION_CELL 10 CACHE STRING "validation chain: cubic cell edge (d)")
+set(GRANULAR_VALIDATION_N 1040 CACHE STRING "validation chain: LAMMPS particle count (phi*V/(pi/6*1.01))")
+set(GRANULAR_VALIDATION_SHEAR_RATE 1.0e-3 CACHE STRING "validation chain: shear rate")
+set(GRANULAR_VALIDATION_DT 0.0447142515 CACHE STRING "validation chain: LAMMPS timestep (t_c/50)")
+set(GRANULAR_VALIDATION_STRAIN_PREPARE 10 CACHE STRING "validation chain: preparation strain")
+set(GRANULAR_VALIDATION_STRAIN_MEASURE 40 CACHE STRING "validation chain: measuring strain")
+set(GRANULAR_VALIDATION_SAMPLE_EVERY 0.1 CACHE STRING "validation chain: strain between frames")
+set(GRANULAR_VALIDATION_SEED 12345 CACHE STRING "validation chain: LAMMPS seed")
+
+granular_chain(validation LABELS validation)
+set(cell ${GRANULAR_VALIDATION_CELL})
+if(LAMMPS_EXECUTABLE)
+  granular_chain_dir(lammps_dir validation lammps)
+  granular_chain_dir(sim_dir validation granular-sim)
+
+  granular_lammps_command(cmd
+    -var N ${GRANULAR_VALIDATION_N} -var L ${cell} -var phi ${GRANULAR_VALIDATION_PHI}
+    -var seed ${GRANULAR_VALIDATION_SEED} -var gdot ${GRANULAR_VALIDATION_SHEAR_RATE}
+    -var dt ${GRANULAR_VALIDATION_DT}
+    -var strain_prepare ${GRANULAR_VALIDATION_STRAIN_PREPARE}
+    -var strain_measure ${GRANULAR_VALIDATION_STRAIN_MEASURE}
+    -var sample_every ${GRANULAR_VALIDATION_SAMPLE_EVERY})
+  granular_add_step(CHAIN validation STEP lammps.run OUTPUT_DIR ${lammps_dir} LOG log.lammps
+                    TIMEOUT 3600 COMMAND ${cmd})
+  granular_add_step(CHAIN validation STEP lammps.import OUTPUT_DIR ${lammps_dir}
+                    REQUIRES lammps.run TIMEOUT 600
+    COMMAND ${granular_analysis_exe} import-lammps dump.meas.lammpstrj --stress stress.txt
+            --deck ${GRANULAR_LAMMPS_DECK} --out .)
+  granular_add_step(CHAIN validation STEP lammps.analysis OUTPUT_DIR ${lammps_dir}
+                    REQUIRES lammps.import TIMEOUT 1200
+    COMMAND ${granular_analysis_exe} diffusion trajectory.h5 --out .)
+
+  granular_add_step(CHAIN validation STEP granular-sim.run OUTPUT_DIR ${sim_dir} TIMEOUT 3600
+    COMMAND ${granular_sim_exe} run ${granular_root}/sim/scenes/homogeneous_shear.toml
+            --out . --quiet
+            --set "cell.size=[${cell},${cell},${cell}]"
+            --set particles.phi=${GRANULAR_VALIDATION_PHI}
+            --set flow.shear_rate=${GRANULAR_VALIDATION_SHEAR_RATE}
+            --set run.strain_prepare=${GRANULAR_VALIDATION_STRAIN_PREPARE}
+            --set run.strain_measure=${GRANULAR_VALIDATION_STRAIN_MEASURE}
+            --set run.sample_every=${GRANULAR_VALIDATION_SAMPLE_EVERY})
+  granular_add_step(CHAIN validation STEP granular-sim.analysis OUTPUT_DIR ${sim_dir}
+                    REQUIRES granular-sim.run TIMEOUT 1200
+    COMMAND ${granular_analysis_exe} diffusion trajectory.h5 --out .)
+
+  granular_chain_dir(dir validation)
+  granular_add_step(CHAIN validation STEP compare OUTPUT_DIR ${dir}
+                    REQUIRES lammps.analysis granular-sim.analysis TIMEOUT 60
+    COMMAND ${granular_check_exe} compare ${lammps_dir}/diffusion.json ${sim_dir}/diffusion.json
+            --tolerances ${CMAKE_CURRENT_SOURCE_DIR}/validation_homogeneous.toml)
+else()
+  granular_add_skip(validation lammps "${lammps_missing_message}")
+endif()

@@ -1,0 +1,115 @@
+# Helpers to declare chains of CTest tests (simulation -> analysis -> check) joined by fixtures.
+#
+# A chain is a named group of steps. Each step is one CTest test named <chain>.<step>; it is the
+# FIXTURES_SETUP of a fixture of the same name, and lists the steps it needs with REQUIRES, so
+# that `ctest -R <chain>.compare` runs the whole chain in order, and a failed step marks the steps
+# after it as not run instead of running them on missing data.
+#
+#   granular_chain_dir(<var> <chain> [<sub>...])
+#       sets <var> to ${CMAKE_BINARY_DIR}/runs/<chain>[/<sub>...], the output folder of a chain.
+#
+#   granular_add_step(CHAIN <chain> STEP <step>
+#                     COMMAND <cmd> [<arg>...]
+#                     [REQUIRES <step>...]          steps of the same chain that must run first
+#                     [OUTPUT_DIR <dir>]             created before the command runs; its cwd
+#                     [LOG <file>]                   printed (last lines) if the command fails
+#                     [LABELS <label>...]            added to the chain's labels
+#                     [TIMEOUT <s>]                  default 1800
+#                     [PROCESSORS <n>]               default 1
+#                     [RESOURCE_LOCK <name>...]
+#                     [WILL_FAIL] [PASS_REGULAR_EXPRESSION <re>] [FAIL_REGULAR_EXPRESSION <re>])
+#       The command runs through ctest/run_step.cmake: the output folder is created, the command
+#       runs in it, and a non-zero exit fails the test with the tail of LOG. Arguments are CMake
+#       list elements: none may contain a ';' (write a script for shell one-liners).
+#
+#   granular_chain(<chain> LABELS <label>...)
+#       sets the labels every later step of <chain> gets (e.g. "validation", "figure", "slow").
+#
+#   granular_add_skip(<chain> <step> <message> [LABELS <label>...])
+#       registers <chain>.<step> that prints <message> and is reported as skipped
+#       (SKIP_RETURN_CODE), for chains whose prerequisites (e.g. lmp) are missing.
+
+include_guard(GLOBAL)
+
+set(GRANULAR_RUN_STEP_SCRIPT ${CMAKE_CURRENT_LIST_DIR}/run_step.cmake)
+set(GRANULAR_SKIP_RETURN_CODE 77)
+
+function(granular_chain_dir var chain)
+  set(dir ${CMAKE_BINARY_DIR}/runs/${chain})
+  foreach(sub IN LISTS ARGN)
+    string(APPEND dir /${sub})
+  endforeach()
+  set(${var} ${dir} PARENT_SCOPE)
+endfunction()
+
+function(granular_chain chain)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "LABELS")
+  set_property(GLOBAL PROPERTY GRANULAR_CHAIN_LABELS_${chain} "${arg_LABELS}")
+endfunction()
+
+function(granular_add_step)
+  cmake_parse_arguments(PARSE_ARGV 0 arg "WILL_FAIL"
+                        "CHAIN;STEP;OUTPUT_DIR;LOG;TIMEOUT;PROCESSORS;PASS_REGULAR_EXPRESSION;FAIL_REGULAR_EXPRESSION"
+                        "COMMAND;REQUIRES;LABELS;RESOURCE_LOCK")
+  if("${arg_CHAIN}" STREQUAL "" OR "${arg_STEP}" STREQUAL "" OR "${arg_COMMAND}" STREQUAL "")
+    message(FATAL_ERROR "granular_add_step: CHAIN, STEP and COMMAND are required")
+  endif()
+  if(arg_UNPARSED_ARGUMENTS)
+    message(FATAL_ERROR "granular_add_step(${arg_CHAIN}.${arg_STEP}): unknown arguments ${arg_UNPARSED_ARGUMENTS}")
+  endif()
+  set(name ${arg_CHAIN}.${arg_STEP})
+  if(NOT arg_OUTPUT_DIR)
+    granular_chain_dir(arg_OUTPUT_DIR ${arg_CHAIN})
+  endif()
+  if(NOT arg_TIMEOUT)
+    set(arg_TIMEOUT 1800)
+  endif()
+  if(NOT arg_PROCESSORS)
+    set(arg_PROCESSORS 1)
+  endif()
+  add_test(NAME ${name}
+           COMMAND ${CMAKE_COMMAND} -DGRANULAR_STEP=${name} -DOUTPUT_DIR=${arg_OUTPUT_DIR}
+                   -DLOG=${arg_LOG} -P ${GRANULAR_RUN_STEP_SCRIPT} -- ${arg_COMMAND})
+  get_property(chain_labels GLOBAL PROPERTY GRANULAR_CHAIN_LABELS_${arg_CHAIN})
+  set(labels ${chain_labels} ${arg_LABELS})
+  set(required)
+  foreach(step IN LISTS arg_REQUIRES)
+    list(APPEND required ${arg_CHAIN}.${step})
+  endforeach()
+  set_tests_properties(${name} PROPERTIES
+    FIXTURES_SETUP ${name}
+    TIMEOUT ${arg_TIMEOUT}
+    PROCESSORS ${arg_PROCESSORS})
+  if(labels)
+    set_tests_properties(${name} PROPERTIES LABELS "${labels}")
+  endif()
+  if(required)
+    set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED "${required}")
+  endif()
+  if(arg_RESOURCE_LOCK)
+    set_tests_properties(${name} PROPERTIES RESOURCE_LOCK "${arg_RESOURCE_LOCK}")
+  endif()
+  if(arg_WILL_FAIL)
+    set_tests_properties(${name} PROPERTIES WILL_FAIL TRUE)
+  endif()
+  if(arg_PASS_REGULAR_EXPRESSION)
+    set_tests_properties(${name} PROPERTIES PASS_REGULAR_EXPRESSION "${arg_PASS_REGULAR_EXPRESSION}")
+  endif()
+  if(arg_FAIL_REGULAR_EXPRESSION)
+    set_tests_properties(${name} PROPERTIES FAIL_REGULAR_EXPRESSION "${arg_FAIL_REGULAR_EXPRESSION}")
+  endif()
+endfunction()
+
+function(granular_add_skip chain step message)
+  cmake_parse_arguments(PARSE_ARGV 3 arg "" "" "LABELS")
+  set(name ${chain}.${step})
+  # cmake -P cannot choose its exit code before CMake 3.29: use the shell.
+  add_test(NAME ${name}
+           COMMAND sh -c "printf '%s\\n' \"$1\"; exit ${GRANULAR_SKIP_RETURN_CODE}" sh "${message}")
+  get_property(chain_labels GLOBAL PROPERTY GRANULAR_CHAIN_LABELS_${chain})
+  set(labels ${chain_labels} ${arg_LABELS})
+  set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE ${GRANULAR_SKIP_RETURN_CODE})
+  if(labels)
+    set_tests_properties(${name} PROPERTIES LABELS "${labels}")
+  endif()
+endfunction()
