@@ -70,6 +70,7 @@ void NeighbourList::build(const Particles& p, const Cell& cell) {
       candidates_.clear();
       for (long dz = -1; dz <= 1; ++dz) {
         const long jz_raw = iz + dz;
+        if (!cell.periodic_z && (jz_raw < 0 || jz_raw >= nc[2])) continue;
         // x cells of the neighbouring row, shifted where the row is a Lees-Edwards image.
         long x_first = ix - 1, x_last = ix + 1;
         if (jz_raw >= nc[2]) {

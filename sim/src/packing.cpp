@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -14,6 +15,28 @@ namespace {
 // Uniform double in [0,1) from the raw 64-bit stream: fixed across standard libraries, so a
 // seed gives the same packing everywhere.
 double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+// Numbers the particles slab by slab in z (then y, x), so that neighbours in space are neighbours
+// in memory. Shear mixes x but hardly z over a run, so the order stays good for the force loop.
+void sort_by_position(System& s) {
+  const std::size_t n = s.p.n;
+  std::array<long, 3> nb{};
+  for (int d = 0; d < 3; ++d) nb[d] = std::max(1L, static_cast<long>(s.cell.L[d] / 1.5));
+  std::vector<std::pair<long, std::size_t>> key(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::array<long, 3> b{};
+    for (int d = 0; d < 3; ++d)
+      b[d] = std::clamp(static_cast<long>(s.p.x[3 * i + d] / s.cell.L[d] * static_cast<double>(nb[d])), 0L, nb[d] - 1);
+    key[i] = {(b[2] * nb[1] + b[1]) * nb[0] + b[0], i};
+  }
+  std::sort(key.begin(), key.end());
+  const Particles old = s.p;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = key[k].second;
+    s.p.set_radius(k, old.radius[i]);
+    for (int d = 0; d < 3; ++d) s.p.x[3 * k + d] = old.x[3 * i + d];
+  }
+}
+
 }  // namespace
 
 double solid_fraction(const System& s) {
@@ -83,8 +106,9 @@ void insert_random(System& s, const InsertionSpec& spec) {
     if (!placed)
       throw std::runtime_error(fmt::format("cannot insert particle {} of {} at phi_insert = {:g}", i, n,
                                            spec.phi_insert));
-    s.p.v[3 * i] = s.cell.streaming_velocity(s.p.x[3 * i + 2]);
   }
+  sort_by_position(s);
+  for (std::size_t i = 0; i < n; ++i) s.p.v[3 * i] = s.cell.streaming_velocity(s.p.x[3 * i + 2]);
 }
 
 }  // namespace granular

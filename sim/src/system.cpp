@@ -33,7 +33,7 @@ void System::drift() {
 
     // Lees-Edwards crossing: x shifts by the offset and v_x by the image velocity, so that the
     // peculiar velocity is continuous. The kinetic-energy jump is work done by the boundary.
-    if (x[2] >= L[2] || x[2] < 0.0) {
+    if (cell.periodic_z && (x[2] >= L[2] || x[2] < 0.0)) {
       const double s = x[2] >= L[2] ? 1.0 : -1.0;
       x[2] -= s * L[2];
       x[0] -= s * cell.offset;
@@ -47,8 +47,10 @@ void System::drift() {
       x[1] -= s * L[1];
       p.image[3 * i + 1] += static_cast<std::int64_t>(s);
     }
-    x[0] -= L[0] * std::floor(x[0] / L[0]);
+    const double wraps = std::floor(x[0] / L[0]);
+    x[0] -= L[0] * wraps;
     if (x[0] >= L[0]) x[0] = 0.0;  // rounding of a value just below zero
+    p.image[3 * i] += static_cast<std::int64_t>(wraps);
   }
   time += dt;
   ++step;
@@ -59,6 +61,7 @@ void System::advance() {
   kick();
   drift();
   compute_forces();
+  if (body_force.g != 0.0) apply_body_force();
   kick();
   account_dissipation();
   if (accumulate_stress) accumulate_kinetic_stress();
@@ -83,6 +86,42 @@ void System::account_dissipation() {
   budget.dissipated_normal += diss_n;
   budget.dissipated_tangential += diss_t;
   budget.dissipated_sliding += diss_s;
+  // Power delivered by the walls: minus the force on each wall particle times its velocity.
+  double wall_power = 0.0;
+  for (std::size_t i = 0; i < p.n; ++i)
+    if (p.species[i] != 0)
+      wall_power -= p.f[3 * i] * p.v[3 * i] + p.f[3 * i + 1] * p.v[3 * i + 1] + p.f[3 * i + 2] * p.v[3 * i + 2];
+  budget.work_walls += wall_power * dt;
+}
+
+void System::apply_body_force() {
+  for (std::size_t i = 0; i < p.n; ++i)
+    if (p.species[i] == 0) p.f[3 * i + 2] += p.mass[i] * body_force.g * (p.x[3 * i + 2] > body_force.z0 ? 1.0 : -1.0);
+}
+
+void System::accumulate_layer_stress() {
+  const double h = layer_thickness;
+  const auto layers = static_cast<std::size_t>(std::llround(cell.L[2] / h));
+  if (stress.layer_contact.size() != 9 * layers) stress.layer_contact.assign(9 * layers, 0.0);
+  const double inv_v = 1.0 / (cell.L[0] * cell.L[1] * h);
+  const auto layer_of = [&](double z) {
+    return static_cast<std::size_t>(std::clamp(std::floor(z / h), 0.0, static_cast<double>(layers - 1)));
+  };
+  for (const TouchingPair& c : touching_) {
+    const double b[3] = {c.r * c.n[0], c.r * c.n[1], c.r * c.n[2]};  // x_i - x_j
+    const double z_i = p.x[3 * c.i + 2], z_j = z_i - b[2];
+    const double lo = std::min(z_i, z_j), hi = std::max(z_i, z_j);
+    const std::size_t l_lo = layer_of(lo), l_hi = layer_of(hi);
+    for (std::size_t l = l_lo; l <= l_hi; ++l) {
+      // Share of the branch vector inside layer l (all of it when the branch lies in one layer).
+      const double share = l_lo == l_hi ? 1.0
+                                        : (std::min(hi, (static_cast<double>(l) + 1.0) * h) -
+                                           std::max(lo, static_cast<double>(l) * h)) / (hi - lo);
+      double* out = &stress.layer_contact[9 * l];
+      for (int a = 0; a < 3; ++a)
+        for (int k = 0; k < 3; ++k) out[3 * a + k] += share * b[a] * c.f[k] * inv_v;
+    }
+  }
 }
 
 void System::rescale(double s) {
@@ -142,9 +181,9 @@ void System::compute_forces() {
         for (int b = 0; b < 3; ++b) virial[3 * a + b] += rvec[a] * c.force[b];
 
       elastic += 0.5 * contact.k_n * g.delta * g.delta + e_t;
-      touching_.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), static_cast<double>(s),
-                           {g.n[0], g.n[1], g.n[2]}, c.damping_force, {c.force_t[0], c.force_t[1], c.force_t[2]},
-                           e_t - e_t_old, c.sliding});
+      touching_.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), static_cast<double>(s), r,
+                           {g.n[0], g.n[1], g.n[2]}, {c.force[0], c.force[1], c.force[2]}, c.damping_force,
+                           {c.force_t[0], c.force_t[1], c.force_t[2]}, e_t - e_t_old, c.sliding});
       work += s * U * c.force[0] * dt;
       max_ov = std::max(max_ov, g.delta / (2.0 * std::min(R_i, p.radius[j])));
     }
@@ -157,6 +196,7 @@ void System::compute_forces() {
   if (accumulate_stress) {
     const double inv_v = 1.0 / cell.volume();
     for (int c = 0; c < 9; ++c) stress.contact[c] += virial[c] * inv_v;
+    if (layer_thickness > 0.0) accumulate_layer_stress();
   }
 }
 

@@ -1,7 +1,8 @@
 #pragma once
-// Periodic cell [0,Lx) x [0,Ly) x [0,Lz) with Lees-Edwards boundaries in z: the image above the
-// top boundary is shifted by `offset` in x and moves at +shear_rate*Lz. With shear_rate = 0 it
-// is a plain periodic cell. Streaming profile u(z) = shear_rate (z - Lz/2).
+// Cell [0,Lx) x [0,Ly) x [0,Lz), periodic in x and y. In z either Lees-Edwards boundaries (the
+// image above the top boundary is shifted by `offset` in x and moves at +shear_rate*Lz; with
+// shear_rate = 0 a plain periodic cell) or no periodicity at all (`periodic_z = false`, the
+// concave flow, bounded by particle walls). Streaming profile u(z) = shear_rate (z - Lz/2).
 #include <array>
 #include <cmath>
 
@@ -11,6 +12,7 @@ struct Cell {
   std::array<double, 3> L{1.0, 1.0, 1.0};
   double shear_rate = 0.0;
   double offset = 0.0;  // in [0, Lx)
+  bool periodic_z = true;
 
   double image_velocity() const { return shear_rate * L[2]; }
   double streaming_velocity(double z) const { return shear_rate * (z - 0.5 * L[2]); }
@@ -27,11 +29,11 @@ struct Cell {
     dz = xi[2] - xj[2];
     dx = xi[0] - xj[0];
     int s = 0;
-    if (dz > 0.5 * L[2]) {
+    if (periodic_z && dz > 0.5 * L[2]) {
       s = 1;
       dz -= L[2];
       dx -= offset;
-    } else if (dz < -0.5 * L[2]) {
+    } else if (periodic_z && dz < -0.5 * L[2]) {
       s = -1;
       dz += L[2];
       dx += offset;

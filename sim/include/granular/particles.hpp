@@ -17,9 +17,14 @@ struct Particles {
   std::vector<std::int64_t> image;  // 3n image counters (the x entry is unused)
   std::vector<double> nonaffine_dx;  // integral of v_x - u(z)
   std::vector<double> radius, mass, inertia, inv_mass, inv_inertia;
+  // 0 flowing; 1, 2 bottom and top wall: moved rigidly at a prescribed velocity, which the
+  // integrator keeps because their inverse mass and inertia are zero.
+  std::vector<std::int64_t> species;
 
   void resize(std::size_t count);
   void set_radius(std::size_t i, double radius);
+  // Makes particle i part of a rigid wall moving at velocity (vx, 0, 0) without rotation.
+  void make_wall(std::size_t i, std::int64_t wall_species, double vx);
 };
 
 }  // namespace granular

@@ -17,6 +17,7 @@ namespace granular {
 // Cumulative energies since the last reset.
 struct EnergyBudget {
   double work_shear = 0.0;
+  double work_walls = 0.0;
   double dissipated_normal = 0.0;
   double dissipated_tangential = 0.0;
   double dissipated_sliding = 0.0;
@@ -25,7 +26,14 @@ struct EnergyBudget {
 struct StressSums {
   std::array<double, 9> contact{};  // sum over steps of (1/V) sum_c r (x) F
   std::array<double, 9> kinetic{};  // sum over steps of (1/V) sum_i m v' (x) v'
+  std::vector<double> layer_contact;  // 9 per layer: sum over steps of the layer contact stress
   std::int64_t steps = 0;
+};
+
+// Body force m g sign(z - z0) e_z on every particle (walls do not respond: zero inverse mass).
+struct BodyForce {
+  double g = 0.0;
+  double z0 = 0.0;
 };
 
 class System {
@@ -40,6 +48,9 @@ class System {
   EnergyBudget budget;
   StressSums stress;
   bool accumulate_stress = true;
+  BodyForce body_force;
+  // Layers of this thickness in z collect the contact stress (0: none).
+  double layer_thickness = 0.0;
 
   // Forces for the current state (call once before the first step).
   void compute_forces();
@@ -57,6 +68,8 @@ class System {
   void kick();
   void accumulate_kinetic_stress();
   void account_dissipation();
+  void apply_body_force();
+  void accumulate_layer_stress();
 
   // What the dissipation accounting needs of each touching pair, kept from the force loop until
   // the velocities of the same step are known: the work of a force evaluated at step n is
@@ -64,7 +77,9 @@ class System {
   struct TouchingPair {
     std::uint32_t i, j;
     double s;                   // Lees-Edwards image shift of j
+    double r;                   // centre distance
     double n[3];
+    double f[3];                // total force on i
     double damping_force;       // normal dashpot force magnitude along n, m_eff gamma_n v_n
     double f_t[3];              // tangential force on i
     double spring_energy_gain;  // change of 1/2 k_t |xi|^2 over this step
