@@ -9,7 +9,7 @@
 #include "granular/scene.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"granular-sim: DEM simulation of sheared granular flows (homogeneous shear)"};
+  CLI::App app{"granular-sim: DEM simulation of sheared granular flows (homogeneous shear, concave flow)"};
   app.require_subcommand(1);
 
   std::string scene_file;
@@ -42,6 +42,9 @@ int main(int argc, char** argv) {
   } catch (const granular::SceneError& e) {
     fmt::print(stderr, "granular-sim: {}\n", e.what());
     return 2;
+  } catch (const granular::FlowSplit& e) {
+    fmt::print(stderr, "granular-sim: {}\n", e.what());
+    return 4;
   } catch (const granular::UnstableRun& e) {
     fmt::print(stderr, "granular-sim: {}/trajectory.h5 left incomplete: {}\n", out, e.what());
     return 3;

@@ -22,6 +22,7 @@ std::array<double, 21> scalars(const System& s) {
   a[7] = s.budget.dissipated_tangential;
   a[8] = s.budget.dissipated_sliding;
   for (int c = 0; c < 9; ++c) a[9 + c] = s.stress.contact[c];
+  a[18] = s.budget.work_walls;
   return a;
 }
 }  // namespace
@@ -46,6 +47,7 @@ void write_checkpoint(const std::filesystem::path& file, const System& s, const 
       hdf5::write_dataset(id, name, std::span<const double>(*v), {n, 3});
     hdf5::write_dataset(id, "image", std::span<const std::int64_t>(s.p.image), {n, 3});
     hdf5::write_dataset(id, "nonaffine_dx", std::span<const double>(s.p.nonaffine_dx), {n});
+    hdf5::write_dataset(id, "species", std::span<const std::int64_t>(s.p.species), {n});
     const auto nl = s.neighbours.state();
     hdf5::write_dataset(id, "neighbours/start", std::span<const std::uint32_t>(nl.start), {nl.start.size()});
     hdf5::write_dataset(id, "neighbours/j", std::span<const std::uint32_t>(nl.j), {nl.j.size()});
@@ -75,7 +77,7 @@ CheckpointInfo read_checkpoint(const std::filesystem::path& file, System& s) {
   s.time = sc[0];
   s.cell.L = {sc[1], sc[2], sc[3]};
   s.cell.offset = sc[4];
-  s.budget = {sc[5], sc[6], sc[7], sc[8]};
+  s.budget = {sc[5], sc[18], sc[6], sc[7], sc[8]};
   for (int c = 0; c < 9; ++c) s.stress.contact[c] = sc[9 + c];
   const auto sk = hdf5::read_doubles(id, "stress_kinetic");
   std::copy(sk.begin(), sk.end(), s.stress.kinetic.begin());
@@ -86,6 +88,7 @@ CheckpointInfo read_checkpoint(const std::filesystem::path& file, System& s) {
   s.p.torque = hdf5::read_doubles(id, "torque");
   s.p.image = hdf5::read_int64s(id, "image");
   s.p.nonaffine_dx = hdf5::read_doubles(id, "nonaffine_dx");
+  s.p.species = hdf5::read_int64s(id, "species");
   NeighbourList::State nl;
   nl.start = hdf5::read_uint32s(id, "neighbours/start");
   nl.j = hdf5::read_uint32s(id, "neighbours/j");

@@ -18,9 +18,9 @@ struct Element {
 };
 
 // Every time-dependent element of the file; the order is the order of FrameView/ObservableSample.
-std::vector<Element> elements(std::size_t n) {
+std::vector<Element> elements(std::size_t n, std::size_t layers) {
   const hsize_t N = n;
-  return {
+  std::vector<Element> e = {
       {"/particles/all/box/lees_edwards_offset", {}, false},
       {"/particles/all/position", {N, 3}, true},
       {"/particles/all/nonaffine_displacement", {N}, true},
@@ -39,6 +39,11 @@ std::vector<Element> elements(std::size_t n) {
       {"/observables/dissipated_tangential", {}, false},
       {"/observables/dissipated_sliding", {}, false},
   };
+  if (layers > 0) {
+    e.push_back({"/observables/layer_stress_contact", {layers, 3, 3}, false});
+    e.push_back({"/observables/work_walls", {}, false});
+  }
+  return e;
 }
 
 hid_t as_file(std::int64_t id) { return static_cast<hid_t>(id); }
@@ -46,8 +51,9 @@ hid_t as_file(std::int64_t id) { return static_cast<hid_t>(id); }
 }  // namespace
 
 Writer::Writer(const std::filesystem::path& path, const RunInfo& info, std::span<const std::int64_t> id,
-               std::span<const double> diameter, std::span<const double> mass)
-    : n_(id.size()) {
+               std::span<const double> diameter, std::span<const double> mass,
+               std::span<const std::int64_t> species)
+    : n_(id.size()), layers_(static_cast<std::size_t>(info.layers)) {
   const hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   if (f < 0) throw std::runtime_error(path.string() + ": cannot create file");
   file_ = f;
@@ -75,17 +81,28 @@ Writer::Writer(const std::filesystem::path& path, const RunInfo& info, std::span
     hdf5::write_attr(par.get(), "dt", info.dt);
     hdf5::write_attr(par.get(), "phi", info.phi);
     hdf5::write_attr(par.get(), "complete", std::int64_t{0});
+    if (layers_ > 0) {
+      hdf5::write_attr(par.get(), "g", info.g);
+      hdf5::write_attr(par.get(), "wall_velocity", info.wall_velocity);
+      hdf5::write_attr(par.get(), "wall_thickness", info.wall_thickness);
+      hdf5::write_attr(par.get(), "flow_height", info.flow_height);
+      hdf5::write_attr(par.get(), "layer_thickness", info.layer_thickness);
+    }
   }
   {
     auto box = hdf5::create_group(f, "/particles/all/box");
     hdf5::write_attr(box.get(), "dimension", std::int64_t{3});
-    hdf5::write_attr_strings(box.get(), "boundary", {"periodic", "periodic", "periodic"});
+    hdf5::write_attr_strings(box.get(), "boundary",
+                             {"periodic", "periodic", layers_ > 0 ? "none" : "periodic"});
     hdf5::write_dataset(f, "/particles/all/box/edges", std::span<const double>(info.box), {3});
   }
   hdf5::write_dataset(f, "/particles/all/id", id, {n_});
   hdf5::write_dataset(f, "/particles/all/diameter", diameter, {n_});
   hdf5::write_dataset(f, "/particles/all/mass", mass, {n_});
-  for (const auto& e : elements(n_)) {
+  const std::vector<std::int64_t> no_species(species.empty() ? n_ : 0, 0);
+  hdf5::write_dataset(f, "/particles/all/species", species.empty() ? std::span<const std::int64_t>(no_species) : species,
+                      {n_});
+  for (const auto& e : elements(n_, layers_)) {
     const std::string p = e.path;
     hdf5::create_extendible(f, p + "/step", H5T_NATIVE_INT64, {});
     hdf5::create_extendible(f, p + "/time", H5T_NATIVE_DOUBLE, {});
@@ -101,7 +118,11 @@ Writer::Writer(const std::filesystem::path& path, std::int64_t frames_to_keep) {
   auto par = hdf5::open_group(f, "/parameters");
   n_ = static_cast<std::size_t>(hdf5::read_attr_int(par.get(), "N"));
   hdf5::write_attr(par.get(), "complete", std::int64_t{0});
-  for (const auto& e : elements(n_)) {
+  if (hdf5::exists(f, "/observables/layer_stress_contact")) {
+    layers_ = static_cast<std::size_t>(std::llround(hdf5::read_doubles(f, "/particles/all/box/edges")[2] /
+                                                    hdf5::read_attr_double(par.get(), "layer_thickness")));
+  }
+  for (const auto& e : elements(n_, layers_)) {
     const std::string p = e.path;
     for (const char* leaf : {"/step", "/time", "/value"}) hdf5::truncate_frames(f, p + leaf, frames_to_keep);
   }
@@ -122,7 +143,8 @@ void Writer::append(const FrameView& frame, const ObservableSample& s) {
   check(frame.nonaffine_displacement, 1, "nonaffine_displacement");
   check(frame.velocity, 3, "velocity");
   check(frame.angular_velocity, 3, "angular_velocity");
-  const std::array<const double*, 17> data{&frame.lees_edwards_offset,
+  if (s.layer_stress_contact.size() != 9 * layers_) throw std::runtime_error("h5md: wrong size of layer_stress_contact");
+  std::vector<const double*> data{&frame.lees_edwards_offset,
                                            frame.position.data(),
                                            frame.nonaffine_displacement.data(),
                                            frame.velocity.data(),
@@ -139,7 +161,11 @@ void Writer::append(const FrameView& frame, const ObservableSample& s) {
                                            &s.dissipated_normal,
                                            &s.dissipated_tangential,
                                            &s.dissipated_sliding};
-  const auto list = elements(n_);
+  if (layers_ > 0) {
+    data.push_back(s.layer_stress_contact.data());
+    data.push_back(&s.work_walls);
+  }
+  const auto list = elements(n_, layers_);
   for (std::size_t e = 0; e < list.size(); ++e) {
     const std::string p = list[e].path;
     hdf5::append_frame(f, p + "/step", H5T_NATIVE_INT64, &frame.step, frames_);
@@ -147,6 +173,11 @@ void Writer::append(const FrameView& frame, const ObservableSample& s) {
     hdf5::append_frame(f, p + "/value", H5T_NATIVE_DOUBLE, data[e], frames_);
   }
   ++frames_;
+}
+
+void Writer::set_attribute(const std::string& name, std::int64_t value) {
+  auto par = hdf5::open_group(as_file(file_), "/parameters");
+  hdf5::write_attr(par.get(), name, value);
 }
 
 void Writer::flush() { H5Fflush(as_file(file_), H5F_SCOPE_GLOBAL); }

@@ -127,6 +127,27 @@ void write_dataset(hid_t loc, const std::string& path, std::span<const std::uint
 std::vector<double> read_doubles(hid_t loc, const std::string& path) {
   return read_raw<double>(loc, path, H5T_NATIVE_DOUBLE);
 }
+std::vector<double> read_frame(hid_t loc, const std::string& path, std::size_t frame) {
+  if (!exists(loc, path)) fail("missing dataset " + path);
+  Handle ds{check(H5Dopen2(loc, path.c_str(), H5P_DEFAULT), "dataset " + path), H5Dclose};
+  Handle space{H5Dget_space(ds.get()), H5Sclose};
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+  H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  if (dims.empty() || frame >= dims[0]) fail(path + " has no frame " + std::to_string(frame));
+  std::vector<hsize_t> start(dims.size(), 0), count = dims;
+  start[0] = frame;
+  count[0] = 1;
+  H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
+  Handle mem{H5Screate_simple(rank, count.data(), nullptr), H5Sclose};
+  hsize_t size = 1;
+  for (std::size_t d = 1; d < dims.size(); ++d) size *= dims[d];
+  std::vector<double> out(size);
+  if (H5Dread(ds.get(), H5T_NATIVE_DOUBLE, mem.get(), space.get(), H5P_DEFAULT, out.data()) < 0)
+    fail("reading " + path);
+  return out;
+}
+
 std::vector<std::int64_t> read_int64s(hid_t loc, const std::string& path) {
   return read_raw<std::int64_t>(loc, path, H5T_NATIVE_INT64);
 }

@@ -10,6 +10,7 @@
 
 #include "granular/checkpoint.hpp"
 #include "granular/h5md.hpp"
+#include "granular/hdf5_util.hpp"
 #include "granular/packing.hpp"
 #include "granular/progress.hpp"
 #include "granular/system.hpp"
@@ -23,19 +24,29 @@ namespace granular {
 
 namespace {
 
+// Steps of each phase. Homogeneous shear: compress, prepare, measure. Concave flow: compress and
+// `homogeneous` in the Lees-Edwards cell (skipped when the state comes from initial.from), then
+// the walls and the body force are switched on for prepare and measure.
 struct Schedule {
-  std::int64_t compress = 0, prepare = 0, measure = 0, sample = 0;
-  std::int64_t measure_start() const { return compress + prepare; }
-  std::int64_t total() const { return compress + prepare + measure; }
+  std::int64_t compress = 0, homogeneous = 0, prepare = 0, measure = 0, sample = 0;
+  std::int64_t switch_step() const { return compress + homogeneous; }
+  std::int64_t measure_start() const { return compress + homogeneous + prepare; }
+  std::int64_t total() const { return measure_start() + measure; }
   bool sample_point(std::int64_t step) const {
     const std::int64_t k = step - measure_start();
     return ((k % sample) + sample) % sample == 0;
   }
 };
 
-h5md::ObservableSample observe(const System& s, const StateSummary& sum) {
+bool is_concave(const Scene& scene) { return scene.flow == "concave"; }
+
+std::size_t layer_count(const Scene& scene) {
+  return is_concave(scene) ? static_cast<std::size_t>(std::llround(scene.cell_size[2] / scene.layer_thickness)) : 0;
+}
+
+h5md::ObservableSample observe(const System& s, const StateSummary& sum, double shear_rate, std::size_t layers) {
   h5md::ObservableSample o;
-  o.strain = s.cell.shear_rate * s.time;
+  o.strain = shear_rate * s.time;
   const double inv = s.stress.steps > 0 ? 1.0 / static_cast<double>(s.stress.steps) : std::nan("");
   for (int c = 0; c < 9; ++c) {
     o.stress_contact[c] = s.stress.contact[c] * inv;
@@ -50,27 +61,37 @@ h5md::ObservableSample observe(const System& s, const StateSummary& sum) {
   o.dissipated_normal = s.budget.dissipated_normal;
   o.dissipated_tangential = s.budget.dissipated_tangential;
   o.dissipated_sliding = s.budget.dissipated_sliding;
+  if (layers > 0) {
+    o.layer_stress_contact.assign(9 * layers, 0.0);
+    for (std::size_t k = 0; k < std::min(o.layer_stress_contact.size(), s.stress.layer_contact.size()); ++k)
+      o.layer_stress_contact[k] = s.stress.layer_contact[k] * inv;
+    o.work_walls = s.budget.work_walls;
+  }
   return o;
 }
 
-void append_frame(h5md::Writer& w, const System& s, const StateSummary& sum, std::vector<double>& unwrapped) {
+// Positions as written: y and z unwrapped; x wrapped in the Lees-Edwards frame, or unwrapped
+// where there is no Lees-Edwards boundary (concave flow).
+void append_frame(h5md::Writer& w, const System& s, const StateSummary& sum, const Scene& scene,
+                  std::vector<double>& unwrapped) {
   const Particles& p = s.p;
   unwrapped = p.x;
+  const int first = is_concave(scene) ? 0 : 1;
   for (std::size_t i = 0; i < p.n; ++i)
-    for (int d = 1; d < 3; ++d) unwrapped[3 * i + d] += static_cast<double>(p.image[3 * i + d]) * s.cell.L[d];
+    for (int d = first; d < 3; ++d) unwrapped[3 * i + d] += static_cast<double>(p.image[3 * i + d]) * s.cell.L[d];
   h5md::FrameView f{s.step, s.time, s.cell.offset, unwrapped, p.nonaffine_dx, p.v, p.w};
-  w.append(f, observe(s, sum));
+  w.append(f, observe(s, sum, scene.shear_rate, layer_count(scene)));
 }
 
-void check_stability(const System& s, const StateSummary& sum, double dt_over_tc) {
+void check_stability(const System& s, const StateSummary& sum, const Scene& scene) {
   constexpr double max_overlap = 0.2;  // of the smaller diameter; dense flows stay below 1e-2
   if (!std::isfinite(sum.kinetic_energy_lab) || !std::isfinite(s.elastic_energy()) ||
       s.max_relative_overlap() > max_overlap)
     throw UnstableRun(fmt::format(
         "unstable dynamics at step {} (strain {:.3g}): maximum overlap {:.3g} of the smaller diameter "
         "(limit {}), kinetic energy {:.3g}; reduce run.dt_over_tc (now {:g})",
-        s.step, s.cell.shear_rate * s.time, s.max_relative_overlap(), max_overlap, sum.kinetic_energy_lab,
-        dt_over_tc));
+        s.step, scene.shear_rate * s.time, s.max_relative_overlap(), max_overlap, sum.kinetic_energy_lab,
+        scene.dt_over_tc));
 }
 
 void print_timing(const char* phase, std::int64_t steps, std::size_t n, double wall) {
@@ -80,12 +101,75 @@ void print_timing(const char* phase, std::int64_t steps, std::size_t n, double w
   std::fflush(stdout);
 }
 
+// Concave flow boundaries: particles in the bottom / top wall_thickness become rigid walls at
+// -V / +V (when assign_walls; a resumed run has its species already), z is no longer periodic,
+// the body force and the layer stresses are on.
+void switch_to_concave(System& s, const Scene& scene, bool assign_walls) {
+  const double V = scene.wall_velocity(), Lz = scene.cell_size[2];
+  for (std::size_t i = 0; i < s.p.n; ++i) {
+    std::int64_t species = s.p.species[i];
+    if (assign_walls) {
+      const double z = s.p.x[3 * i + 2];
+      species = z < scene.wall_thickness ? 1 : (z >= Lz - scene.wall_thickness ? 2 : 0);
+    }
+    if (species == 1) s.p.make_wall(i, 1, -V);
+    if (species == 2) s.p.make_wall(i, 2, V);
+    if (assign_walls) s.p.image[3 * i] = 0;
+  }
+  s.cell.shear_rate = 0.0;
+  s.cell.offset = 0.0;
+  s.cell.periodic_z = false;
+  s.body_force = {scene.g, 0.5 * Lz};
+  s.layer_thickness = scene.layer_thickness;
+}
+
+// The last frame of a homogeneous-shear trajectory as initial state.
+void load_initial_state(System& s, const Scene& scene) {
+  const std::string file = scene.initial_from;
+  auto bad = [&](const std::string& what) { return SceneError(scene.file + ": initial.from = \"" + file + "\": " + what); };
+  hdf5::Handle f{H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
+  if (f.get() < 0) throw bad("not a readable HDF5 file");
+  try {
+    auto par = hdf5::open_group(f.get(), "/parameters");
+    if (hdf5::read_attr_int(par.get(), "complete") != 1) throw bad("the run that wrote it is incomplete");
+    if (hdf5::read_attr_string(par.get(), "flow") != "homogeneous_shear") throw bad("not a homogeneous-shear trajectory");
+    const auto edges = hdf5::read_doubles(f.get(), "/particles/all/box/edges");
+    for (int d = 0; d < 3; ++d)
+      if (std::abs(edges[d] - scene.cell_size[d]) > 1e-9)
+        throw bad(fmt::format("its cell [{:g}, {:g}, {:g}] differs from cell.size [{:g}, {:g}, {:g}]", edges[0],
+                              edges[1], edges[2], scene.cell_size[0], scene.cell_size[1], scene.cell_size[2]));
+    const auto diameter = hdf5::read_doubles(f.get(), "/particles/all/diameter");
+    const std::size_t n = diameter.size();
+    const auto frames = hdf5::read_doubles(f.get(), "/particles/all/position/time").size();
+    s.p.resize(n);
+    for (std::size_t i = 0; i < n; ++i) s.p.set_radius(i, 0.5 * diameter[i]);
+    s.p.x = hdf5::read_frame(f.get(), "/particles/all/position/value", frames - 1);
+    s.p.v = hdf5::read_frame(f.get(), "/particles/all/velocity/value", frames - 1);
+    s.p.w = hdf5::read_frame(f.get(), "/particles/all/angular_velocity/value", frames - 1);
+    for (std::size_t i = 0; i < n; ++i)
+      for (int d = 0; d < 3; ++d) s.p.x[3 * i + d] -= scene.cell_size[d] * std::floor(s.p.x[3 * i + d] / scene.cell_size[d]);
+  } catch (const std::runtime_error& e) {
+    if (dynamic_cast<const SceneError*>(&e)) throw;
+    throw bad(e.what());
+  }
+  s.cell.L = scene.cell_size;
+}
+
+double central_solid_fraction(const System& s, double z0) {
+  double volume = 0.0;
+  for (std::size_t i = 0; i < s.p.n; ++i)
+    if (s.p.species[i] == 0 && std::abs(s.p.x[3 * i + 2] - z0) < 1.0) volume += 4.0 / 3.0 * std::numbers::pi * std::pow(s.p.radius[i], 3);
+  return volume / (2.0 * s.cell.L[0] * s.cell.L[1]);
+}
+
 }  // namespace
 
 void run_scene(const Scene& scene, const RunOptions& opt) {
   std::filesystem::create_directories(opt.out_dir);
   const auto traj_path = opt.out_dir / "trajectory.h5";
   const auto ckpt_path = opt.out_dir / "checkpoint.h5";
+  const bool concave = is_concave(scene);
+  const bool from_file = concave && !scene.initial_from.empty();
 
   System s;
   s.contact = make_contact_params(scene.k_n, scene.kt_over_kn, scene.friction, scene.restitution, scene.damping);
@@ -96,32 +180,46 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
 
   const double steps_per_strain = 1.0 / (scene.shear_rate * s.dt);
   Schedule sched;
-  sched.compress = std::llround(scene.strain_compress * steps_per_strain);
+  if (!from_file) {
+    sched.compress = std::llround(scene.strain_compress * steps_per_strain);
+    sched.homogeneous = concave ? std::llround(scene.strain_homogeneous * steps_per_strain) : 0;
+  }
   sched.prepare = std::llround(scene.strain_prepare * steps_per_strain);
   sched.sample = std::max<std::int64_t>(1, std::llround(scene.sample_every * steps_per_strain));
   sched.measure = sched.sample * std::max<std::int64_t>(1, std::llround(scene.strain_measure / scene.sample_every));
 
   std::unique_ptr<h5md::Writer> writer;
   const std::array<double, 3> target = scene.cell_size;
-  double L_insert = 0.0;
+  const double L_insert = target[0] * std::cbrt(scene.phi / scene.phi_insert);
   if (opt.resume && std::filesystem::exists(ckpt_path)) {
     const CheckpointInfo info = read_checkpoint(ckpt_path, s);
     if (info.scene_toml != scene.resolved_toml)
       throw SceneError(scene.file + ": the scene (after --set) differs from the one of the run in " +
                        opt.out_dir.string() + "; resume needs the same scene and overrides");
-    writer = std::make_unique<h5md::Writer>(traj_path, info.frames);
-    L_insert = target[0] * std::cbrt(scene.phi / scene.phi_insert);
+    if (concave && s.step >= sched.switch_step()) switch_to_concave(s, scene, false);
+    if (info.frames > 0) writer = std::make_unique<h5md::Writer>(traj_path, info.frames);
     if (!opt.quiet) fmt::print(stderr, "resuming {} at step {} ({} frames kept)\n", traj_path.string(), s.step, info.frames);
   } else {
-    insert_random(s, {target, scene.phi, scene.phi_insert, scene.diameter_range, static_cast<std::uint64_t>(scene.seed)});
-    L_insert = s.cell.L[0];
+    if (from_file) {
+      load_initial_state(s, scene);
+    } else {
+      insert_random(s, {target, scene.phi, scene.phi_insert, scene.diameter_range,
+                        static_cast<std::uint64_t>(scene.seed)});
+    }
+    if (concave && sched.switch_step() == 0) switch_to_concave(s, scene, true);
     s.compute_forces();
+    if (!opt.quiet)
+      fmt::print(stderr, "{}: N = {}, phi = {:.4f}, dt = {:.5g} (t_c/{:g}), {} steps ({} compress, {} homogeneous, "
+                 "{} prepare, {} measure)\n", scene.file, s.p.n, solid_fraction(s) * s.cell.volume() /
+                 (target[0] * target[1] * target[2]), s.dt, 1.0 / scene.dt_over_tc, sched.total(), sched.compress,
+                 sched.homogeneous, sched.prepare, sched.measure);
+  }
+
+  auto open_writer = [&] {
     std::vector<std::int64_t> ids(s.p.n);
     std::iota(ids.begin(), ids.end(), 0);
     std::vector<double> diam(s.p.n);
     for (std::size_t i = 0; i < s.p.n; ++i) diam[i] = 2.0 * s.p.radius[i];
-    double vol = 0.0;
-    for (double d : diam) vol += std::numbers::pi / 6.0 * d * d * d;
     h5md::RunInfo info;
     info.scene_toml = scene.resolved_toml;
     info.scene_file = scene.file;
@@ -130,14 +228,18 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
     info.seed = scene.seed;
     info.shear_rate = scene.shear_rate;
     info.dt = s.dt;
-    info.phi = vol / (target[0] * target[1] * target[2]);
+    info.phi = solid_fraction(s);
     info.box = target;
-    writer = std::make_unique<h5md::Writer>(traj_path, info, ids, diam, s.p.mass);
-    if (!opt.quiet)
-      fmt::print(stderr, "{}: N = {}, phi = {:.4f}, dt = {:.5g} (t_c/{:g}), {} steps ({} compress, {} prepare, {} measure)\n",
-                 scene.file, s.p.n, info.phi, s.dt, 1.0 / scene.dt_over_tc, sched.total(), sched.compress,
-                 sched.prepare, sched.measure);
-  }
+    if (concave) {
+      info.g = scene.g;
+      info.wall_velocity = scene.wall_velocity();
+      info.wall_thickness = scene.wall_thickness;
+      info.flow_height = scene.flow_height();
+      info.layer_thickness = scene.layer_thickness;
+      info.layers = static_cast<std::int64_t>(layer_count(scene));
+    }
+    writer = std::make_unique<h5md::Writer>(traj_path, info, ids, diam, s.p.mass, s.p.species);
+  };
 
   std::vector<double> unwrapped;
   struct Phase {
@@ -145,15 +247,16 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
     std::int64_t begin, end;
   };
   const Phase phases[] = {{"compress", 0, sched.compress},
-                          {"prepare", sched.compress, sched.measure_start()},
+                          {"homogeneous", sched.compress, sched.switch_step()},
+                          {"prepare", sched.switch_step(), sched.measure_start()},
                           {"measure", sched.measure_start(), sched.total()}};
   for (const Phase& ph : phases) {
-    // A fresh run writes the first frame at the start of the measuring window.
-    if (ph.begin == sched.measure_start() && s.step == ph.begin && writer->frames() == 0) {
+    // The first frame opens the measuring window.
+    if (ph.begin == sched.measure_start() && s.step == ph.begin && !writer) {
+      open_writer();
       s.budget = {};
       std::fill(s.p.nonaffine_dx.begin(), s.p.nonaffine_dx.end(), 0.0);
-      const StateSummary sum = summarize(s);
-      append_frame(*writer, s, sum, unwrapped);
+      append_frame(*writer, s, summarize(s), scene, unwrapped);
       writer->flush();
       s.stress = {};
       write_checkpoint(ckpt_path, s, {scene.resolved_toml, writer->frames()});
@@ -173,21 +276,37 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
       }
       s.advance();
       if (s.step == sched.compress) remove_peculiar_momentum(s);
+      if (concave && s.step == sched.switch_step()) {
+        switch_to_concave(s, scene, true);
+        s.neighbours.build(s.p, s.cell);  // pairs through the former z boundary are gone
+        s.compute_forces();
+      }
       progress.update(s.step - ph.begin);
       if (!sched.sample_point(s.step)) continue;
       const StateSummary sum = summarize(s);
-      check_stability(s, sum, scene.dt_over_tc);
+      check_stability(s, sum, scene);
       if (s.step == sched.measure_start()) continue;  // the first frame is written by the next phase
       if (s.step > sched.measure_start()) {
-        append_frame(*writer, s, sum, unwrapped);
+        append_frame(*writer, s, sum, scene, unwrapped);
         writer->flush();
       }
       s.stress = {};
-      write_checkpoint(ckpt_path, s, {scene.resolved_toml, writer->frames()});
+      write_checkpoint(ckpt_path, s, {scene.resolved_toml, writer ? writer->frames() : 0});
     }
     progress.finish();
-    print_timing(ph.name, s.step - first,  s.p.n,
+    print_timing(ph.name, s.step - first, s.p.n,
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  if (concave) {
+    const double centre = central_solid_fraction(s, 0.5 * target[2]);
+    const bool split = centre < 0.05;
+    writer->set_attribute("split_into_blocks", split ? 1 : 0);
+    writer->mark_complete();
+    if (split)
+      throw FlowSplit(fmt::format("{}: the flow has split into two solid blocks (solid fraction {:.3g} within 1 d of "
+                                  "the mid-plane at the end of the run, g = {:g}); the trajectory is kept but is not a "
+                                  "flow to analyse", traj_path.string(), centre, scene.g));
+    return;
   }
   writer->mark_complete();
 }

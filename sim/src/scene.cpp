@@ -25,12 +25,25 @@ struct Key {
   bool min_open, max_open;  // exclusive bounds
   const char* help;
   std::vector<std::string> choices = {};
+  const char* only_for = nullptr;  // a flow.kind the key belongs to; nullptr: every flow
 };
 
 const std::vector<Key>& keys() {
   static const std::vector<Key> k = {
-      {"flow.kind", Kind::string, 0, 0, false, false, "flow configuration", {"homogeneous_shear"}},
-      {"flow.shear_rate", Kind::number, 0, 0.1, true, false, "imposed shear rate gdot (1/tau_s)"},
+      {"flow.kind", Kind::string, 0, 0, false, false, "flow configuration", {"homogeneous_shear", "concave"}},
+      {"flow.shear_rate", Kind::number, 0, 0.1, true, false,
+       "imposed shear rate gdot (1/tau_s); concave flow: the global 2V/H"},
+      {"flow.g", Kind::number, 0, 1e-2, false, false, "concave flow: body-force acceleration g", {}, "concave"},
+      {"flow.wall_thickness", Kind::number, 0, 10, true, false,
+       "concave flow: thickness of each particle wall (d)", {}, "concave"},
+      {"flow.layer_thickness", Kind::number, 0, 10, true, false,
+       "concave flow: thickness of the layers that collect the contact stress (d)", {}, "concave"},
+      {"initial.from", Kind::string, 0, 0, false, false,
+       "concave flow: homogeneous-shear trajectory.h5 whose last frame is the initial state (\"\" = prepare it here)",
+       {}, "concave"},
+      {"run.strain_homogeneous", Kind::number, 0, 1e5, false, false,
+       "concave flow: homogeneous shear before the walls and the body force are switched on (when initial.from = \"\")",
+       {}, "concave"},
       {"cell.size", Kind::vec3, 4, 1000, false, false, "cell edges [Lx, Ly, Lz] in d"},
       {"particles.phi", Kind::number, 0, 0.7, true, false, "target solid fraction"},
       {"particles.phi_insert", Kind::number, 0, 0.3, true, false,
@@ -59,6 +72,7 @@ const std::vector<Key>& keys() {
 }
 
 std::string range_text(const Key& k) {
+  if (k.kind == Kind::string && k.choices.empty()) return "a string";
   if (!k.choices.empty()) {
     std::string s = "one of";
     for (const auto& c : k.choices) s += " \"" + c + "\"";
@@ -127,6 +141,16 @@ Scene load_scene(const std::filesystem::path& file, const std::vector<std::strin
     }
   }
 
+  // The flow kind decides which keys belong to the scene.
+  std::string kind;
+  if (const auto* n = find(t, "flow.kind"); n && n->is_string()) kind = *n->value<std::string>();
+  const auto applies = [&](const Key& k) { return k.only_for == nullptr || kind == k.only_for; };
+  const auto is_flow_specific = [&](const std::string& path) {
+    for (const auto& k : keys())
+      if (path == k.path) return k.only_for != nullptr;
+    return false;
+  };
+
   // Unknown sections and keys.
   for (auto&& [section, node] : t) {
     const auto* sec = node.as_table();
@@ -134,8 +158,10 @@ Scene load_scene(const std::filesystem::path& file, const std::vector<std::strin
     for (auto&& [key, value] : *sec) {
       const std::string path = fmt::format("{}.{}", section.str(), key.str());
       bool known = false;
-      for (const auto& k : keys()) known = known || path == k.path;
-      if (!known) throw err(fmt::format("unknown key {} (see granular-sim keys)", path));
+      for (const auto& k : keys()) known = known || (path == k.path && applies(k));
+      if (!known)
+        throw err(fmt::format("unknown key {}{} (see granular-sim keys)", path,
+                              is_flow_specific(path) ? fmt::format(" for flow.kind = \"{}\"", kind) : ""));
     }
   }
 
@@ -178,6 +204,11 @@ Scene load_scene(const std::filesystem::path& file, const std::vector<std::strin
          s.damping = *n->value<std::string>() == "exact" ? DampingConvention::exact : DampingConvention::lammps;
        }},
       {"neighbour.skin", [&](const Key& k, const toml::node* n) { s.skin = number(k, n); }},
+      {"flow.g", [&](const Key& k, const toml::node* n) { s.g = number(k, n); }},
+      {"flow.wall_thickness", [&](const Key& k, const toml::node* n) { s.wall_thickness = number(k, n); }},
+      {"flow.layer_thickness", [&](const Key& k, const toml::node* n) { s.layer_thickness = number(k, n); }},
+      {"initial.from", [&](const Key&, const toml::node* n) { s.initial_from = *n->value<std::string>(); }},
+      {"run.strain_homogeneous", [&](const Key& k, const toml::node* n) { s.strain_homogeneous = number(k, n); }},
       {"run.dt_over_tc", [&](const Key& k, const toml::node* n) { s.dt_over_tc = number(k, n); }},
       {"run.strain_compress", [&](const Key& k, const toml::node* n) { s.strain_compress = number(k, n); }},
       {"run.strain_prepare", [&](const Key& k, const toml::node* n) { s.strain_prepare = number(k, n); }},
@@ -186,13 +217,14 @@ Scene load_scene(const std::filesystem::path& file, const std::vector<std::strin
   };
 
   for (const auto& k : keys()) {
+    if (!applies(k)) continue;
     const toml::node* n = find(t, k.path);
     if (!n) throw err(fmt::format("missing key {} ({}, {})", k.path, k.help, range_text(k)));
     switch (k.kind) {
       case Kind::string: {
         const auto v = n->value<std::string>();
         if (!n->is_string()) throw err(fmt::format("{} must be a string, {}", k.path, range_text(k)));
-        bool ok = false;
+        bool ok = k.choices.empty();
         for (const auto& c : k.choices) ok = ok || *v == c;
         if (!ok) throw err(fmt::format("{} = \"{}\" is not {}", k.path, *v, range_text(k)));
         break;
@@ -213,6 +245,18 @@ Scene load_scene(const std::filesystem::path& file, const std::vector<std::strin
   if (s.sample_every > s.strain_measure)
     throw err(fmt::format("run.sample_every = {:g} must not exceed run.strain_measure = {:g}", s.sample_every,
                           s.strain_measure));
+  if (s.flow == "concave") {
+    const double H = s.cell_size[2] - 2.0 * s.wall_thickness;
+    if (H < 4.0)
+      throw err(fmt::format("cell.size z = {:g} leaves a flow height {:g} < 4 d between walls of flow.wall_thickness = {:g}",
+                            s.cell_size[2], H, s.wall_thickness));
+    const double layers = s.cell_size[2] / s.layer_thickness;
+    if (std::abs(layers - std::round(layers)) > 1e-9)
+      throw err(fmt::format("flow.layer_thickness = {:g} must divide the cell height {:g}", s.layer_thickness,
+                            s.cell_size[2]));
+    if (!s.initial_from.empty() && !std::filesystem::exists(s.initial_from))
+      throw err(fmt::format("initial.from = \"{}\": no such file", s.initial_from));
+  }
   if (s.phi_insert >= s.phi)
     throw err(fmt::format("particles.phi_insert = {:g} must be below particles.phi = {:g}", s.phi_insert, s.phi));
 
@@ -224,7 +268,9 @@ Scene load_scene(const std::filesystem::path& file, const std::vector<std::strin
 
 std::string describe_scene_keys() {
   std::string out;
-  for (const auto& k : keys()) out += fmt::format("  {:<28} {} ({})\n", k.path, k.help, range_text(k));
+  for (const auto& k : keys())
+    out += fmt::format("  {:<24} {} ({}){}\n", k.path, k.help, range_text(k),
+                       k.only_for ? fmt::format(" [flow.kind = {}]", k.only_for) : "");
   return out;
 }
 

@@ -203,6 +203,7 @@ void System::compute_forces() {
 void System::accumulate_kinetic_stress() {
   std::array<double, 9> k{};
   for (std::size_t i = 0; i < p.n; ++i) {
+    if (p.species[i] != 0) continue;  // walls are boundary, not material
     const double vp[3] = {p.v[3 * i] - cell.streaming_velocity(p.x[3 * i + 2]), p.v[3 * i + 1],
                           p.v[3 * i + 2]};
     for (int a = 0; a < 3; ++a)
@@ -217,7 +218,10 @@ StateSummary summarize(const System& s) {
   const Particles& p = s.p;
   StateSummary out;
   double v2 = 0.0;
+  std::size_t flowing = 0;
   for (std::size_t i = 0; i < p.n; ++i) {
+    if (p.species[i] != 0) continue;
+    ++flowing;
     const double vp[3] = {p.v[3 * i] - s.cell.streaming_velocity(p.x[3 * i + 2]), p.v[3 * i + 1],
                           p.v[3 * i + 2]};
     double vp2 = 0.0, vl2 = 0.0, w2 = 0.0;
@@ -232,7 +236,7 @@ StateSummary summarize(const System& s) {
     out.kinetic_energy_lab += 0.5 * p.mass[i] * vl2;
     out.rotational_energy += 0.5 * p.inertia[i] * w2;
   }
-  out.temperature = p.n ? v2 / (3.0 * static_cast<double>(p.n)) : 0.0;
+  out.temperature = flowing ? v2 / (3.0 * static_cast<double>(flowing)) : 0.0;
   return out;
 }
 
@@ -241,7 +245,8 @@ void remove_peculiar_momentum(System& s) {
   double mass = 0.0;
   for (double m : s.p.mass) mass += m;
   for (std::size_t i = 0; i < s.p.n; ++i)
-    for (int d = 0; d < 3; ++d) s.p.v[3 * i + d] -= sum.peculiar_momentum[d] / mass;
+    if (s.p.species[i] == 0)
+      for (int d = 0; d < 3; ++d) s.p.v[3 * i + d] -= sum.peculiar_momentum[d] / mass;
 }
 
 }  // namespace granular

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <span>
 #include <string>
+#include <vector>
 
 namespace granular::h5md {
 
@@ -21,6 +22,13 @@ struct RunInfo {
   double dt = 0.0;
   double phi = 0.0;  // actual solid fraction
   std::array<double, 3> box{};
+  // concave flow (layers > 0): walls, body force and per-layer observables
+  double g = 0.0;
+  double wall_velocity = 0.0;
+  double wall_thickness = 0.0;
+  double flow_height = 0.0;
+  double layer_thickness = 0.0;
+  std::int64_t layers = 0;
 };
 
 struct FrameView {
@@ -47,6 +55,9 @@ struct ObservableSample {
   double dissipated_normal = 0.0;
   double dissipated_tangential = 0.0;
   double dissipated_sliding = 0.0;
+  // concave flow only
+  std::vector<double> layer_stress_contact;  // layers x 9
+  double work_walls = 0.0;
 };
 
 class Writer {
@@ -54,7 +65,8 @@ class Writer {
   // Creates (truncates) the file, writes /h5md, /parameters (complete = 0) and the
   // time-independent particle data.
   Writer(const std::filesystem::path& path, const RunInfo& info, std::span<const std::int64_t> id,
-         std::span<const double> diameter, std::span<const double> mass);
+         std::span<const double> diameter, std::span<const double> mass,
+         std::span<const std::int64_t> species = {});
   // Reopens an existing file for appending (resume); keeps the first `frames_to_keep` frames.
   Writer(const std::filesystem::path& path, std::int64_t frames_to_keep);
   ~Writer();
@@ -70,10 +82,12 @@ class Writer {
   // Raw HDF5 file id, for writers of extra groups (e.g. /checkpoint).
   std::int64_t file_id() const { return file_; }
   std::size_t particles() const { return n_; }
+  void set_attribute(const std::string& name, std::int64_t value);
 
  private:
   std::int64_t file_ = -1;
   std::size_t n_ = 0;
+  std::size_t layers_ = 0;
   std::int64_t frames_ = 0;
 };
 

@@ -57,6 +57,8 @@ void write_dataset(hid_t loc, const std::string& path, std::span<const std::int6
 void write_dataset(hid_t loc, const std::string& path, std::span<const std::uint32_t> data,
                    const std::vector<hsize_t>& dims);
 std::vector<double> read_doubles(hid_t loc, const std::string& path);
+// One frame (first index) of a dataset growing along its first dimension.
+std::vector<double> read_frame(hid_t loc, const std::string& path, std::size_t frame);
 std::vector<std::int64_t> read_int64s(hid_t loc, const std::string& path);
 std::vector<std::uint32_t> read_uint32s(hid_t loc, const std::string& path);
 std::string read_attr_string(hid_t obj, const std::string& name);

@@ -21,6 +21,12 @@ class UnstableRun : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A concave flow whose centre has emptied: two solid blocks, not a flow (exit status 4).
+class FlowSplit : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 void run_scene(const Scene& scene, const RunOptions& options);
 
 }  // namespace granular

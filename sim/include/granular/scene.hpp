@@ -22,7 +22,7 @@ struct Scene {
   std::string file;
   std::string resolved_toml;  // the scene after overrides, as TOML text
 
-  std::string flow;  // "homogeneous_shear"
+  std::string flow;  // "homogeneous_shear" or "concave"
   std::array<double, 3> cell_size{};
   double phi = 0.0;
   double phi_insert = 0.0;
@@ -34,6 +34,15 @@ struct Scene {
   double skin = 0.0;
   double dt_over_tc = 0.0;
   double strain_compress = 0.0, strain_prepare = 0.0, strain_measure = 0.0, sample_every = 0.0;
+
+  // concave flow only
+  double g = 0.0;
+  double wall_thickness = 0.0;
+  double layer_thickness = 0.0;
+  std::string initial_from;
+  double strain_homogeneous = 0.0;
+  double flow_height() const { return cell_size[2] - 2.0 * wall_thickness; }
+  double wall_velocity() const { return 0.5 * shear_rate * flow_height(); }
 };
 
 // Loads `file`, applies `overrides` ("section.key=value", value in TOML syntax or a bare
