@@ -114,7 +114,8 @@ void switch_to_concave(System& s, const Scene& scene, bool assign_walls) {
     }
     if (species == 1) s.p.make_wall(i, 1, -V);
     if (species == 2) s.p.make_wall(i, 2, V);
-    if (assign_walls) s.p.image[3 * i] = 0;
+    if (assign_walls)  // positions are counted from the switch on
+      for (int d = 0; d < 3; ++d) s.p.image[3 * i + d] = 0;
   }
   s.cell.shear_rate = 0.0;
   s.cell.offset = 0.0;

@@ -61,7 +61,6 @@ void System::advance() {
   kick();
   drift();
   compute_forces();
-  if (body_force.g != 0.0) apply_body_force();
   kick();
   account_dissipation();
   if (accumulate_stress) accumulate_kinetic_stress();
@@ -193,6 +192,7 @@ void System::compute_forces() {
   contacts_ = static_cast<std::int64_t>(touching_.size());
   budget.work_shear += work;
   budget.dissipated_tangential += released;
+  if (body_force.g != 0.0) apply_body_force();
   if (accumulate_stress) {
     const double inv_v = 1.0 / cell.volume();
     for (int c = 0; c < 9; ++c) stress.contact[c] += virial[c] * inv_v;
