@@ -275,6 +275,10 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
         s.rescale(edge(s.step + 1) / edge(s.step));
         if (s.step + 1 == sched.compress) s.cell.L = target;  // no rounding residue in the final cell
       }
+      // Stresses are needed from the interval that ends at the first frame on, the energy budget
+      // from the first frame on.
+      s.accumulate_stress = s.step >= sched.measure_start() - sched.sample;
+      s.track_energy = s.step >= sched.measure_start();
       s.advance();
       if (s.step == sched.compress) remove_peculiar_momentum(s);
       if (concave && s.step == sched.switch_step()) {

@@ -62,7 +62,7 @@ void System::advance() {
   drift();
   compute_forces();
   kick();
-  account_dissipation();
+  if (track_energy) account_dissipation();
   if (accumulate_stress) accumulate_kinetic_stress();
 }
 
@@ -139,6 +139,8 @@ void System::compute_forces() {
   double elastic = 0.0, work = 0.0, max_ov = 0.0, released = 0.0;
   touching_.clear();
   std::array<double, 9> virial{};
+  const bool record_pairs = track_energy || (accumulate_stress && layer_thickness > 0.0);
+  std::int64_t touching = 0;
 
   for (std::size_t i = 0; i < p.n; ++i) {
     const Eigen::Vector3d v_i(&p.v[3 * i]);
@@ -180,7 +182,9 @@ void System::compute_forces() {
         for (int b = 0; b < 3; ++b) virial[3 * a + b] += rvec[a] * c.force[b];
 
       elastic += 0.5 * contact.k_n * g.delta * g.delta + e_t;
-      touching_.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), static_cast<double>(s), r,
+      ++touching;
+      if (record_pairs)
+        touching_.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), static_cast<double>(s), r,
                            {g.n[0], g.n[1], g.n[2]}, {c.force[0], c.force[1], c.force[2]}, c.damping_force,
                            {c.force_t[0], c.force_t[1], c.force_t[2]}, e_t - e_t_old, c.sliding});
       work += s * U * c.force[0] * dt;
@@ -189,7 +193,7 @@ void System::compute_forces() {
   }
   elastic_energy_ = elastic;
   max_overlap_ = max_ov;
-  contacts_ = static_cast<std::int64_t>(touching_.size());
+  contacts_ = touching;
   budget.work_shear += work;
   budget.dissipated_tangential += released;
   if (body_force.g != 0.0) apply_body_force();

@@ -47,7 +47,10 @@ class System {
   std::int64_t step = 0;
   EnergyBudget budget;
   StressSums stress;
+  // Diagnostics a run can skip where it does not report them (before the measuring window);
+  // they never change the trajectory.
   bool accumulate_stress = true;
+  bool track_energy = true;
   BodyForce body_force;
   // Layers of this thickness in z collect the contact stress (0: none).
   double layer_thickness = 0.0;
