@@ -23,6 +23,20 @@ struct Cell {
     if (offset < 0.0) offset += L[0];
   }
 
+  // Nearest image of a difference of two wrapped coordinates (|d| < 2 L, with the offset
+  // shift): branches rather than a division, since most pairs need no wrap at all.
+  static double nearest(double d, double length) {
+    const double half = 0.5 * length;
+    if (d > half) {
+      d -= length;
+      if (d > half) d -= length;
+    } else if (d < -half) {
+      d += length;
+      if (d < -half) d += length;
+    }
+    return d;
+  }
+
   // Minimum-image separation x_i - x_j; returns the z image shift s of j (-1, 0, +1): j is
   // taken at x_j + s (offset, 0, Lz), moving with v_j + s image_velocity() e_x.
   int separation(const double* xi, const double* xj, double& dx, double& dy, double& dz) const {
@@ -38,9 +52,8 @@ struct Cell {
       dz += L[2];
       dx += offset;
     }
-    dx -= L[0] * std::nearbyint(dx / L[0]);
-    dy = xi[1] - xj[1];
-    dy -= L[1] * std::nearbyint(dy / L[1]);
+    dx = nearest(dx, L[0]);
+    dy = nearest(xi[1] - xj[1], L[1]);
     return s;
   }
 };
