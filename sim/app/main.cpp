@@ -46,7 +46,9 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "granular-sim: {}\n", e.what());
     return 4;
   } catch (const granular::UnstableRun& e) {
-    fmt::print(stderr, "granular-sim: {}/trajectory.h5 left incomplete: {}\n", out, e.what());
+    // Frames written before the stop stay readable; the file is marked incomplete (or absent
+    // when the measuring window had not started).
+    fmt::print(stderr, "granular-sim: stopped, {}/trajectory.h5 is not complete: {}\n", out, e.what());
     return 3;
   } catch (const std::exception& e) {
     fmt::print(stderr, "granular-sim: {}\n", e.what());
