@@ -2,9 +2,13 @@
 # granular-analysis command line front end.
 
 set(granular_analysis_sources
+  src/concave_diffusion.cpp
   src/diffusion.cpp
   src/fit.cpp
   src/msd.cpp
+  src/output.cpp
+  src/profiles.cpp
+  src/profiles_output.cpp
   src/statistics.cpp
   src/trajectory.cpp)
 
@@ -21,6 +25,8 @@ target_include_directories(granular_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/
 target_compile_definitions(granular_analysis PUBLIC GRANULAR_VERSION="${PROJECT_VERSION}")
 target_link_libraries(granular_analysis PUBLIC
   Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+# ParaView output (profiles.vtp, particle snapshots) through VTK's own XML writers.
+target_link_libraries(granular_analysis PRIVATE VTK::IOXML VTK::CommonCore VTK::CommonDataModel)
 if(TARGET hdf5::hdf5)
   target_link_libraries(granular_analysis PUBLIC hdf5::hdf5)
 else()

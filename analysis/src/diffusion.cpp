@@ -89,41 +89,19 @@ LagWindow choose_lag_window(const Trajectory& trajectory, double sqrt_T,
 
 nlohmann::json estimate(double value, double ci95) { return {{"value", value}, {"ci95", ci95}}; }
 
-struct ComponentFit {
-  double D = 0.0;
-  double intercept = 0.0;
-  std::vector<double> D_blocks;
-  double alpha = std::numeric_limits<double>::quiet_NaN();
-  std::vector<double> alpha_blocks;
-};
-
 // msd = a + 2 D t over the fit lags, for the whole window and for each block.
-ComponentFit fit_component(const DisplacementCorrelation& correlation,
-                           const std::vector<std::size_t>& fit_rows,
-                           const std::vector<double>& lag_times, bool diagonal) {
-  const auto fit_values = [&](auto&& value_of_row) {
-    std::vector<double> values;
-    values.reserve(fit_rows.size());
-    for (const std::size_t row : fit_rows) values.push_back(value_of_row(row));
-    return values;
-  };
-  ComponentFit result;
-  const std::vector<double> msd =
-      fit_values([&](std::size_t row) { return correlation.mean[row]; });
-  const LineFit line = fit_line(lag_times, msd);
-  result.D = line.slope / 2.0;
-  result.intercept = line.intercept;
-  if (diagonal) result.alpha = fit_power_law(lag_times, msd).exponent;
-
-  for (Eigen::Index block = 0; block < correlation.block_mean.cols(); ++block) {
-    const std::vector<double> block_msd = fit_values([&](std::size_t row) {
-      return correlation.block_mean(static_cast<Eigen::Index>(row), block);
-    });
-    result.D_blocks.push_back(fit_line(lag_times, block_msd).slope / 2.0);
-    if (diagonal && std::ranges::all_of(block_msd, [](double v) { return v > 0.0; }))
-      result.alpha_blocks.push_back(fit_power_law(lag_times, block_msd).exponent);
-  }
-  return result;
+MsdFit fit_component(const DisplacementCorrelation& correlation,
+                     const std::vector<std::size_t>& fit_rows,
+                     const std::vector<double>& lag_times, bool diagonal) {
+  std::vector<double> msd;
+  msd.reserve(fit_rows.size());
+  for (const std::size_t row : fit_rows) msd.push_back(correlation.mean[row]);
+  std::vector<std::vector<double>> block_msd(static_cast<std::size_t>(correlation.block_mean.cols()));
+  for (std::size_t block = 0; block < block_msd.size(); ++block)
+    for (const std::size_t row : fit_rows)
+      block_msd[block].push_back(correlation.block_mean(static_cast<Eigen::Index>(row),
+                                                        static_cast<Eigen::Index>(block)));
+  return fit_msd(lag_times, msd, block_msd, diagonal);
 }
 
 }  // namespace
@@ -217,7 +195,7 @@ HomogeneousDiffusion analyse_homogeneous_diffusion(const Trajectory& trajectory,
   nlohmann::json D_json;
   const auto add_component = [&](const char* name, const DisplacementCorrelation& correlation,
                                  bool diagonal, const char* source) {
-    const ComponentFit fit = fit_component(correlation, fit_rows, fit_lag_times, diagonal);
+    const MsdFit fit = fit_component(correlation, fit_rows, fit_lag_times, diagonal);
     std::vector<double> scaled_T_blocks(B);
     for (std::size_t b = 0; b < B; ++b)
       scaled_T_blocks[b] = fit.D_blocks[b] / (d * std::sqrt(T_blocks[b]));

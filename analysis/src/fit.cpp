@@ -1,6 +1,7 @@
 #include "granular_analysis/fit.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <vector>
@@ -35,6 +36,21 @@ PowerLawFit fit_power_law(std::span<const double> x, std::span<const double> y) 
   }
   const LineFit line = fit_line(log_x, log_y);
   return {std::exp(line.intercept), line.slope};
+}
+
+MsdFit fit_msd(std::span<const double> lag_times, std::span<const double> msd,
+               const std::vector<std::vector<double>>& block_msd, bool diagonal) {
+  MsdFit result;
+  const LineFit line = fit_line(lag_times, msd);
+  result.D = line.slope / 2.0;
+  result.intercept = line.intercept;
+  if (diagonal) result.alpha = fit_power_law(lag_times, msd).exponent;
+  for (const std::vector<double>& block : block_msd) {
+    result.D_blocks.push_back(fit_line(lag_times, block).slope / 2.0);
+    if (diagonal && std::ranges::all_of(block, [](double v) { return v > 0.0; }))
+      result.alpha_blocks.push_back(fit_power_law(lag_times, block).exponent);
+  }
+  return result;
 }
 
 }  // namespace granular_analysis

@@ -1,17 +1,21 @@
 // granular-analysis: command line front end of the analysis library.
-// Exit codes: 0 success, 2 bad input (file, option), 1 internal failure.
+// Exit codes: 0 success, 2 bad input (file, option), 1 internal failure, 4 concave flow split
+// into two solid blocks (profiles and diffusion; the JSON is written with split_into_blocks).
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
 #include <filesystem>
-#include <fstream>
-#include <functional>
 #include <iostream>
+#include <limits>
+#include <optional>
 #include <string>
-#include <system_error>
 
+#include "granular_analysis/concave_diffusion.hpp"
 #include "granular_analysis/diffusion.hpp"
 #include "granular_analysis/error.hpp"
+#include "granular_analysis/output.hpp"
+#include "granular_analysis/profiles.hpp"
+#include "granular_analysis/profiles_output.hpp"
 #include "granular_analysis/trajectory.hpp"
 #ifdef GRANULAR_HAVE_IMPORT_LAMMPS
 #include "granular_analysis/import_lammps.hpp"
@@ -22,35 +26,45 @@ using namespace granular_analysis;
 
 namespace {
 
-// Readers treat an existing output as finished, so it appears only once fully written.
-void write_atomically(const fs::path& target, const std::function<void(std::ostream&)>& write) {
-  const fs::path partial = target.string() + ".tmp";
-  {
-    std::ofstream out(partial);
-    if (!out) throw InputError(partial, "cannot be created");
-    write(out);
-    out.close();
-    if (!out) {
-      fs::remove(partial);
-      throw InputError(partial, "write failed");
-    }
-  }
-  std::error_code error;
-  fs::rename(partial, target, error);
-  if (error)
-    throw InputError(target, "cannot rename from " + partial.string() + ": " + error.message());
+constexpr int exit_split = 4;
+
+int fail(const std::string& message, int code) {
+  std::cerr << "granular-analysis: " << message << '\n';
+  return code;
 }
 
-void create_output_directory(const fs::path& dir) {
-  std::error_code error;
-  fs::create_directories(dir, error);
-  if (error || !fs::is_directory(dir))
-    throw InputError(dir, "cannot create output directory" + (error ? ": " + error.message() : ""));
+std::string split_message(const fs::path& trajectory_path, double centre_phi) {
+  return fmt::format(
+      "{}: the flow has split into two solid blocks (centre solid fraction {:.3g}); not analysed "
+      "as a flow",
+      trajectory_path.string(), centre_phi);
 }
 
-void run_diffusion(const fs::path& trajectory_path, const fs::path& out_dir,
-                   const DiffusionOptions& options) {
+void warn_not_stationary(const fs::path& trajectory_path, const std::string& worst) {
+  std::cerr << "granular-analysis: " << trajectory_path.string()
+            << ": warning: not stationary (" << worst << "); see stationarity in the JSON\n";
+}
+
+int run_diffusion(const fs::path& trajectory_path, const fs::path& out_dir,
+                  const DiffusionOptions& options, const ConcaveDiffusionOptions& concave_options,
+                  bool from_strain_given) {
   const Trajectory trajectory(trajectory_path);
+  if (trajectory.parameters().flow == "concave") {
+    const ConcaveDiffusion result = analyse_concave_diffusion(trajectory, concave_options);
+    create_output_directory(out_dir);
+    if (!result.split_into_blocks)
+      write_atomically(out_dir / "msd_layers.dat", [&](std::ostream& out) {
+        write_layer_msd_table(out, result.msd, trajectory_path.string());
+      });
+    write_atomically(out_dir / "diffusion.json",
+                     [&](std::ostream& out) { out << result.summary.dump(2) << '\n'; });
+    if (result.split_into_blocks)
+      return fail(split_message(trajectory_path, result.centre_phi), exit_split);
+    if (!result.stationary) warn_not_stationary(trajectory_path, result.stationarity_summary);
+    return 0;
+  }
+  if (from_strain_given)
+    throw InputError(trajectory_path, "--from-strain applies to the concave flow only");
   const HomogeneousDiffusion result = analyse_homogeneous_diffusion(trajectory, options);
   create_output_directory(out_dir);
   write_atomically(out_dir / "msd.dat", [&](std::ostream& out) {
@@ -59,11 +73,37 @@ void run_diffusion(const fs::path& trajectory_path, const fs::path& out_dir,
   // Written last: its presence means the whole analysis succeeded.
   write_atomically(out_dir / "diffusion.json",
                    [&](std::ostream& out) { out << result.summary.dump(2) << '\n'; });
+  return 0;
 }
 
-int fail(const std::string& message, int code) {
-  std::cerr << "granular-analysis: " << message << '\n';
-  return code;
+int run_profiles(const fs::path& trajectory_path, const fs::path& out_dir, double from_strain,
+                 const ProfilesOptions& options, std::optional<std::size_t> snapshot_every) {
+  const Trajectory trajectory(trajectory_path);
+  const LayerSamples samples = sample_layers(trajectory, from_strain);
+  ProfilesResult result = analyse_profiles(trajectory, samples, options);
+  create_output_directory(out_dir);
+  const std::size_t every = snapshot_every.value_or(default_snapshot_every(samples.size()));
+  if (every > 0) {
+    const std::vector<SnapshotEntry> snapshots =
+        write_particle_snapshots(trajectory, samples, result.profile, out_dir, every);
+    result.summary["snapshots"] = {{"every", every},
+                                   {"count", snapshots.size()},
+                                   {"collection", "snapshots.pvd"}};
+  } else {
+    result.summary["snapshots"] = nullptr;
+  }
+  write_atomically(out_dir / "profiles.dat", [&](std::ostream& out) {
+    write_profiles_table(out, result.columns, trajectory_path.string());
+  });
+  write_profiles_h5(out_dir / "profiles.h5", result.columns, result.summary);
+  write_profiles_vtp(out_dir / "profiles.vtp", result.columns, samples.geometry);
+  // Written last: its presence means every other output is complete.
+  write_atomically(out_dir / "profiles.json",
+                   [&](std::ostream& out) { out << result.summary.dump(2) << '\n'; });
+  if (result.split_into_blocks)
+    return fail(split_message(trajectory_path, result.centre_phi), exit_split);
+  if (!result.stationary) warn_not_stationary(trajectory_path, result.stationarity_summary);
+  return 0;
 }
 
 }  // namespace
@@ -76,9 +116,12 @@ int main(int argc, char** argv) {
   fs::path trajectory_path;
   fs::path out_dir;
   DiffusionOptions diffusion_options;
-  CLI::App* diffusion = app.add_subcommand("diffusion",
-                                           "Homogeneous shear: MSD tensor, D, T, stresses -> "
-                                           "DIR/diffusion.json, DIR/msd.dat");
+  ConcaveDiffusionOptions concave_options;
+  double from_strain = -std::numeric_limits<double>::infinity();
+  CLI::App* diffusion = app.add_subcommand(
+      "diffusion",
+      "Homogeneous shear: MSD tensor, D, T, stresses -> DIR/diffusion.json, DIR/msd.dat; "
+      "concave flow: per-layer D -> DIR/diffusion.json, DIR/msd_layers.dat");
   diffusion->add_option("trajectory", trajectory_path, "trajectory.h5")->required();
   diffusion->add_option("--out", out_dir, "output directory")->required();
   diffusion
@@ -92,6 +135,33 @@ int main(int argc, char** argv) {
                    "number of blocks for the confidence intervals (at most; at least 4)")
       ->check(CLI::Range(4, 64))
       ->capture_default_str();
+  diffusion
+      ->add_option("--min-segments", concave_options.min_segments,
+                   "concave flow: independent piece segments a lag needs to be fitted")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  diffusion->add_option("--from-strain", from_strain,
+                        "concave flow: average over the frames with strain >= this");
+
+  ProfilesOptions profiles_options;
+  double profiles_from_strain = -std::numeric_limits<double>::infinity();
+  std::optional<std::size_t> snapshot_every;
+  CLI::App* profiles = app.add_subcommand(
+      "profiles",
+      "Concave flow: layer profiles (u, shear rate, T, phi, stress, I) -> DIR/profiles.json, "
+      ".dat, .h5, .vtp, snapshots/ and snapshots.pvd");
+  profiles->add_option("trajectory", trajectory_path, "trajectory.h5")->required();
+  profiles->add_option("--out", out_dir, "output directory")->required();
+  profiles->add_option("--from-strain", profiles_from_strain,
+                       "average over the frames with strain >= this (default: all frames)");
+  profiles
+      ->add_option("--blocks", profiles_options.max_blocks,
+                   "number of blocks for the confidence intervals (at most)")
+      ->check(CLI::Range(4, 64))
+      ->capture_default_str();
+  profiles->add_option("--snapshot-every", snapshot_every,
+                       "particle snapshot every K frames of the window (0: none; default: about "
+                       "20 snapshots)");
 
 #ifdef GRANULAR_HAVE_IMPORT_LAMMPS
   ImportLammpsOptions import_options;
@@ -117,8 +187,17 @@ int main(int argc, char** argv) {
         return fail(fmt::format("--fit-min {} and --fit-max {} must satisfy 0 < min < max",
                                 diffusion_options.tau_min, diffusion_options.tau_max),
                     2);
-      run_diffusion(trajectory_path, out_dir, diffusion_options);
+      concave_options.tau_min = diffusion_options.tau_min;
+      concave_options.tau_max = diffusion_options.tau_max;
+      concave_options.max_blocks = diffusion_options.max_blocks;
+      concave_options.profiles.max_blocks = diffusion_options.max_blocks;
+      concave_options.from_strain = from_strain;
+      return run_diffusion(trajectory_path, out_dir, diffusion_options, concave_options,
+                           diffusion->count("--from-strain") > 0);
     }
+    if (profiles->parsed())
+      return run_profiles(trajectory_path, out_dir, profiles_from_strain, profiles_options,
+                          snapshot_every);
 #ifdef GRANULAR_HAVE_IMPORT_LAMMPS
     if (import->parsed()) {
       // The importer reports malformed input as std::runtime_error naming the file.

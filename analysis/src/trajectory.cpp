@@ -157,6 +157,13 @@ Trajectory::Trajectory(const std::filesystem::path& path) : path_(path) {
     parameters_.N = attributes.integer("N");
     parameters_.shear_rate = attributes.real("shear_rate");
     parameters_.phi = attributes.real("phi");
+    if (parameters_.flow == "concave") {
+      parameters_.g = attributes.real("g");
+      parameters_.wall_velocity = attributes.real("wall_velocity");
+      parameters_.wall_thickness = attributes.real("wall_thickness");
+      parameters_.flow_height = attributes.real("flow_height");
+      parameters_.layer_thickness = attributes.real("layer_thickness");
+    }
 
     const std::string edges_path = std::string(particles_group) + "/box/edges";
     if (!path_exists(file_, edges_path)) throw InputError(path, "missing dataset " + edges_path);
@@ -283,6 +290,52 @@ std::vector<Eigen::Matrix3d> Trajectory::observable_tensor(std::string_view name
   for (std::size_t f = 0; f < frames(); ++f)
     tensors[f] = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(&values[9 * f]);
   return tensors;
+}
+
+std::vector<std::vector<Eigen::Matrix3d>> Trajectory::observable_layer_tensors(
+    std::string_view name, std::size_t layers) const {
+  const std::string path = fmt::format("/observables/{}", name);
+  const Handle dataset(open_series(path, {layers, 3, 3}), H5Dclose);
+  std::vector<double> values(9 * layers * frames());
+  if (H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0)
+    throw InputError(path_, fmt::format("cannot read {}/value", path));
+  std::vector<std::vector<Eigen::Matrix3d>> tensors(frames(),
+                                                    std::vector<Eigen::Matrix3d>(layers));
+  for (std::size_t f = 0; f < frames(); ++f)
+    for (std::size_t l = 0; l < layers; ++l)
+      tensors[f][l] = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(
+          &values[9 * (f * layers + l)]);
+  return tensors;
+}
+
+std::int64_t Trajectory::open_particle_dataset(std::string_view element) const {
+  const std::string path = fmt::format("{}/{}", particles_group, element);
+  if (!path_exists(file_, path)) throw InputError(path_, "missing dataset " + path);
+  const hid_t dataset = H5Dopen2(file_, path.c_str(), H5P_DEFAULT);
+  if (dataset < 0) throw InputError(path_, "cannot open dataset " + path);
+  const std::vector<std::size_t> shape = dataset_shape(dataset);
+  if (shape != std::vector<std::size_t>{particles_}) {
+    H5Dclose(dataset);
+    throw InputError(path_, fmt::format("dataset {} has shape {}, expected [{}] (N)", path,
+                                        shape_text(shape), particles_));
+  }
+  return dataset;
+}
+
+std::vector<std::int64_t> Trajectory::particle_integers(std::string_view element) const {
+  const Handle dataset(open_particle_dataset(element), H5Dclose);
+  std::vector<std::int64_t> values(particles_);
+  if (H5Dread(dataset.get(), H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0)
+    throw InputError(path_, fmt::format("cannot read {}/{}", particles_group, element));
+  return values;
+}
+
+std::vector<double> Trajectory::particle_reals(std::string_view element) const {
+  const Handle dataset(open_particle_dataset(element), H5Dclose);
+  std::vector<double> values(particles_);
+  if (H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0)
+    throw InputError(path_, fmt::format("cannot read {}/{}", particles_group, element));
+  return values;
 }
 
 }  // namespace granular_analysis

@@ -3,8 +3,10 @@ target_include_directories(granular_analysis_synthetic PUBLIC ${CMAKE_CURRENT_SO
 target_link_libraries(granular_analysis_synthetic PUBLIC granular_analysis)
 
 add_executable(granular_analysis_tests
-  test_diffusion.cpp test_fit.cpp test_statistics.cpp test_trajectory.cpp)
-target_link_libraries(granular_analysis_tests PRIVATE granular_analysis_synthetic GTest::gtest_main)
+  test_concave_diffusion.cpp test_diffusion.cpp test_fit.cpp test_profiles.cpp
+  test_profiles_output.cpp test_statistics.cpp test_trajectory.cpp)
+target_link_libraries(granular_analysis_tests PRIVATE granular_analysis_synthetic GTest::gtest_main
+  VTK::IOXML VTK::IOXMLParser VTK::CommonCore VTK::CommonDataModel)
 # Prefixed: sim/ discovers its own GoogleTest suites into the same CTest namespace.
 gtest_discover_tests(granular_analysis_tests TEST_PREFIX analysis. PROPERTIES LABELS quick)
 
@@ -37,5 +39,65 @@ analysis_cli_test(incomplete ${cli_dir}/incomplete.h5 2
   "^granular-analysis: [^\n]*incomplete.h5: incomplete trajectory")
 analysis_cli_test(missing_dataset ${cli_dir}/missing_nonaffine.h5 2
   "missing_nonaffine.h5: missing dataset /particles/all/nonaffine_displacement/value")
-analysis_cli_test(unsupported_flow ${cli_dir}/concave.h5 2 "concave.h5: .*not supported yet")
+analysis_cli_test(unsupported_flow ${cli_dir}/other_flow.h5 2 "other_flow.h5: .*not supported yet")
 analysis_cli_test(homogeneous ${cli_dir}/good.h5 0)
+
+# Concave flow: `profiles` and `diffusion` (options: SUBCOMMAND, EXPECT_RC, STDERR_REGEX,
+# EXPECT_FILES, JSON_FILE + JSON_REGEX, ARGS).
+function(analysis_cli_run name)
+  cmake_parse_arguments(PARSE_ARGV 1 run "" "TRAJECTORY;SUBCOMMAND;EXPECT_RC;STDERR_REGEX;JSON_FILE;JSON_REGEX"
+    "EXPECT_FILES;ARGS")
+  set(extra -DSUBCOMMAND=${run_SUBCOMMAND})
+  foreach(key STDERR_REGEX JSON_FILE JSON_REGEX)
+    if(DEFINED run_${key})
+      list(APPEND extra "-D${key}=${run_${key}}")
+    endif()
+  endforeach()
+  if(run_EXPECT_FILES)
+    string(REPLACE ";" "|" files "${run_EXPECT_FILES}")
+    list(APPEND extra "-DEXPECT_FILES=${files}")
+  endif()
+  if(run_ARGS)
+    string(REPLACE ";" "|" args "${run_ARGS}")
+    list(APPEND extra "-DARGS=${args}")
+  endif()
+  add_test(NAME analysis.cli.${name}
+    COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:granular-analysis>
+      -DTRAJECTORY=${cli_dir}/${run_TRAJECTORY} -DOUT=${cli_dir}/out_${name}
+      -DEXPECT_RC=${run_EXPECT_RC} ${extra} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_cli.cmake)
+  set_tests_properties(analysis.cli.${name} PROPERTIES
+    LABELS quick FIXTURES_REQUIRED analysis_cli_files)
+endfunction()
+
+analysis_cli_run(concave_profiles TRAJECTORY concave.h5 SUBCOMMAND profiles EXPECT_RC 0
+  EXPECT_FILES profiles.json profiles.dat profiles.h5 profiles.vtp snapshots.pvd
+    snapshots/frame_00000.vtp
+  JSON_FILE profiles.json JSON_REGEX "\"split_into_blocks\": false")
+analysis_cli_run(concave_profiles_from_strain TRAJECTORY concave.h5 SUBCOMMAND profiles
+  EXPECT_RC 0 ARGS --from-strain 2 --snapshot-every 0
+  EXPECT_FILES profiles.json profiles.vtp
+  JSON_FILE profiles.json JSON_REGEX "\"from_strain\": 2\\.0")
+analysis_cli_run(concave_diffusion TRAJECTORY concave.h5 SUBCOMMAND diffusion EXPECT_RC 0
+  EXPECT_FILES diffusion.json msd_layers.dat
+  JSON_FILE diffusion.json JSON_REGEX "\"used_for_scalings\": true")
+analysis_cli_run(concave_split TRAJECTORY concave_split.h5 SUBCOMMAND profiles EXPECT_RC 4
+  STDERR_REGEX "^granular-analysis: [^\n]*concave_split.h5: the flow has split into two solid blocks \\(centre solid fraction 0\\); not analysed as a flow\n$"
+  EXPECT_FILES profiles.json
+  JSON_FILE profiles.json JSON_REGEX "\"split_into_blocks\": true")
+analysis_cli_run(concave_split_diffusion TRAJECTORY concave_split.h5 SUBCOMMAND diffusion
+  EXPECT_RC 4 STDERR_REGEX "concave_split.h5: the flow has split into two solid blocks"
+  EXPECT_FILES diffusion.json JSON_FILE diffusion.json JSON_REGEX "\"split_into_blocks\": true")
+analysis_cli_run(concave_no_layer_stress TRAJECTORY concave_no_layer_stress.h5
+  SUBCOMMAND profiles EXPECT_RC 2
+  STDERR_REGEX "^granular-analysis: [^\n]*concave_no_layer_stress.h5: missing dataset /observables/layer_stress_contact/value\n$")
+analysis_cli_run(concave_no_species TRAJECTORY concave_no_species.h5 SUBCOMMAND profiles
+  EXPECT_RC 2
+  STDERR_REGEX "^granular-analysis: [^\n]*concave_no_species.h5: missing dataset /particles/all/species\n$")
+analysis_cli_run(concave_no_species_diffusion TRAJECTORY concave_no_species.h5
+  SUBCOMMAND diffusion EXPECT_RC 2 STDERR_REGEX "concave_no_species.h5: missing dataset /particles/all/species\n$")
+analysis_cli_run(concave_not_stationary TRAJECTORY concave_nonstationary.h5 SUBCOMMAND profiles
+  EXPECT_RC 0 ARGS --snapshot-every 0
+  STDERR_REGEX "^granular-analysis: [^\n]*concave_nonstationary.h5: warning: not stationary \\(T (differs|drifts)"
+  JSON_FILE profiles.json JSON_REGEX "\"stationary\": false")
+analysis_cli_run(profiles_homogeneous TRAJECTORY good.h5 SUBCOMMAND profiles EXPECT_RC 2
+  STDERR_REGEX "good.h5: layer profiles need the concave flow")

@@ -3,6 +3,7 @@
 #include <hdf5.h>
 
 #include <cmath>
+#include <numbers>
 #include <random>
 #include <stdexcept>
 #include <vector>
@@ -215,6 +216,206 @@ void write_synthetic_trajectory(const std::filesystem::path& path, const Synthet
   file.series("/observables/stress_contact", {F, 3, 3}, contact, step, time);
   file.series("/observables/stress_kinetic", {F, 3, 3}, kinetic, step, time);
   file.series("/observables/temperature", {F}, temperature, step, time);
+}
+
+double ConcaveSpec::u_of(double z) const {
+  if (linear_profile) return wall_velocity * (z - z0()) / (H() / 2.0);
+  return wall_velocity * std::tanh((z - z0()) / profile_width) /
+         std::tanh(H() / (2.0 * profile_width));
+}
+
+void write_synthetic_concave_trajectory(const std::filesystem::path& path,
+                                        const ConcaveSpec& spec) {
+  const std::size_t F = spec.frames;
+  const double dt = spec.frame_interval;
+  const double h = spec.h;
+  const auto L = static_cast<std::size_t>(std::round(spec.Lz / h));
+  const auto centre = [&](std::size_t l) { return (static_cast<double>(l) + 0.5) * h; };
+  const auto wall_layer = [&](std::size_t l) {
+    return centre(l) < spec.wall_thickness || centre(l) > spec.Lz - spec.wall_thickness;
+  };
+  const auto open_layer = [&](std::size_t l) {
+    return !wall_layer(l) && !(std::abs(centre(l) - spec.z0()) < spec.empty_half_width);
+  };
+  std::mt19937_64 random(spec.seed);
+  std::normal_distribution<double> gaussian(0.0, 1.0);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+
+  // Particles: flowing first, then the walls.
+  std::vector<std::int64_t> species;
+  std::vector<std::size_t> layer;  // current layer (flowing), fixed layer (walls)
+  std::vector<double> diameter;
+  for (std::size_t l = 0; l < L; ++l)
+    if (open_layer(l))
+      for (std::size_t k = 0; k < spec.per_layer; ++k) {
+        species.push_back(0);
+        layer.push_back(l);
+        diameter.push_back(0.9 + 0.2 * unit(random));
+      }
+  for (std::size_t l = 0; l < L; ++l)
+    if (wall_layer(l))
+      for (std::size_t k = 0; k < spec.wall_per_layer; ++k) {
+        species.push_back(centre(l) < spec.z0() ? 1 : 2);
+        layer.push_back(l);
+        diameter.push_back(1.0);
+      }
+  const std::size_t N = species.size();
+  std::vector<double> mass(N);
+  std::vector<std::int64_t> id(N);
+  for (std::size_t i = 0; i < N; ++i) {
+    mass[i] = diameter[i] * diameter[i] * diameter[i];
+    id[i] = static_cast<std::int64_t>(i);
+  }
+
+  File file(path, spec.omit);
+  {
+    const hid_t h5md = file.group("/h5md");
+    const int version[2] = {1, 1};
+    const hsize_t two = 2;
+    const hid_t space = H5Screate_simple(1, &two, nullptr);
+    const hid_t attr = H5Acreate2(h5md, "version", H5T_NATIVE_INT, space, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(attr, H5T_NATIVE_INT, version);
+    H5Aclose(attr);
+    H5Sclose(space);
+    H5Gclose(h5md);
+  }
+  const double shear_rate = 2.0 * spec.wall_velocity / spec.H();
+  {
+    const hid_t parameters = file.group("/parameters");
+    text_attribute(parameters, "scene", "[flow]\ntype = \"concave\"\n");
+    text_attribute(parameters, "scene_file", "synthetic_concave.toml");
+    text_attribute(parameters, "version", "0.0.0-synthetic");
+    const std::int64_t seed = static_cast<std::int64_t>(spec.seed);
+    attribute(parameters, "seed", H5T_NATIVE_INT64, &seed);
+    fixed_text_attribute(parameters, "flow", "concave");
+    const std::int64_t n = static_cast<std::int64_t>(N);
+    attribute(parameters, "N", H5T_NATIVE_INT64, &n);
+    attribute(parameters, "shear_rate", H5T_NATIVE_DOUBLE, &shear_rate);
+    const double step_dt = dt / 10.0;
+    attribute(parameters, "dt", H5T_NATIVE_DOUBLE, &step_dt);
+    const double phi = 0.55;
+    attribute(parameters, "phi", H5T_NATIVE_DOUBLE, &phi);
+    text_attribute(parameters, "engine", "synthetic");
+    attribute(parameters, "complete", H5T_NATIVE_INT, &spec.complete);
+    attribute(parameters, "g", H5T_NATIVE_DOUBLE, &spec.g);
+    attribute(parameters, "wall_velocity", H5T_NATIVE_DOUBLE, &spec.wall_velocity);
+    attribute(parameters, "wall_thickness", H5T_NATIVE_DOUBLE, &spec.wall_thickness);
+    const double H = spec.H();
+    attribute(parameters, "flow_height", H5T_NATIVE_DOUBLE, &H);
+    attribute(parameters, "layer_thickness", H5T_NATIVE_DOUBLE, &spec.h);
+    H5Gclose(parameters);
+  }
+  const double edges[3] = {spec.Lx, spec.Ly, spec.Lz};
+  file.dataset("/particles/all/box/edges", {3}, H5T_NATIVE_DOUBLE, edges);
+  file.dataset("/particles/all/id", {N}, H5T_NATIVE_INT64, id.data());
+  file.dataset("/particles/all/diameter", {N}, H5T_NATIVE_DOUBLE, diameter.data());
+  file.dataset("/particles/all/mass", {N}, H5T_NATIVE_DOUBLE, mass.data());
+  file.dataset("/particles/all/species", {N}, H5T_NATIVE_INT64, species.data());
+
+  std::vector<std::int64_t> step(F);
+  std::vector<double> time(F);
+  for (std::size_t f = 0; f < F; ++f) {
+    step[f] = static_cast<std::int64_t>(10 * f);
+    time[f] = static_cast<double>(f) * dt;
+  }
+  const double window = time.back() - time.front();
+  const double omega = 2.0 * std::numbers::pi / spec.u_period;
+  // Mean x velocity of a particle at height z in layer l at time t.
+  const auto mean_u = [&](std::size_t l, double z, double t) {
+    return (spec.linear_profile ? spec.u_of(z) : spec.u_of(centre(l))) +
+           spec.u_amplitude * std::sin(omega * t);
+  };
+
+  std::vector<double> position(F * N * 3);
+  std::vector<double> velocity(F * N * 3);
+  std::vector<double> angular_velocity(F * N * 3);
+  std::vector<double> nonaffine(F * N);
+  std::vector<double> x0(N);
+  for (std::size_t i = 0; i < N; ++i) {
+    double* r = &position[3 * i];
+    x0[i] = spec.Lx * unit(random);
+    r[0] = x0[i];
+    r[1] = spec.Ly * unit(random);
+    r[2] = species[i] == 0 ? (static_cast<double>(layer[i]) + unit(random)) * h : centre(layer[i]);
+  }
+  for (std::size_t f = 0; f < F; ++f) {
+    const double t = time[f];
+    const double T = spec.T * (1.0 + spec.T_growth * t / window);
+    for (std::size_t i = 0; i < N; ++i) {
+      double* r = &position[3 * (f * N + i)];
+      double* v = &velocity[3 * (f * N + i)];
+      double* w = &angular_velocity[3 * (f * N + i)];
+      if (species[i] != 0) {
+        const double V = species[i] == 1 ? -spec.wall_velocity : spec.wall_velocity;
+        r[0] = x0[i] + V * t;
+        if (f > 0) {
+          r[1] = position[3 * ((f - 1) * N + i) + 1];
+          r[2] = position[3 * ((f - 1) * N + i) + 2];
+        }
+        v[0] = V;
+        v[1] = v[2] = w[0] = w[1] = w[2] = 0.0;
+        nonaffine[f * N + i] = r[0] - x0[i];
+        continue;
+      }
+      if (f > 0) {
+        const double* previous = &position[3 * ((f - 1) * N + i)];
+        r[0] = previous[0];
+        r[1] = previous[1];
+        r[2] = previous[2];
+        if (unit(random) < spec.hop_probability) {
+          const std::size_t target = unit(random) < 0.5 ? layer[i] - 1 : layer[i] + 1;
+          if (target < L && open_layer(target)) {
+            layer[i] = target;
+            r[2] = (static_cast<double>(target) + unit(random)) * h;
+          }
+        } else if (unit(random) < spec.redraw_probability) {
+          r[2] = (static_cast<double>(layer[i]) + unit(random)) * h;
+        }
+        const double D = spec.D_of_layer_centre(centre(layer[i]));
+        const double step_sd = std::sqrt(2.0 * D * dt);
+        r[0] += dt * (mean_u(layer[i], r[2], time[f - 1]) + mean_u(layer[i], r[2], t)) / 2.0 +
+                step_sd * gaussian(random);
+        r[1] += step_sd * gaussian(random);
+      }
+      const double sd = std::sqrt(T);
+      v[0] = mean_u(layer[i], r[2], t) + sd * gaussian(random);
+      v[1] = sd * gaussian(random);
+      v[2] = sd * gaussian(random);
+      for (int a = 0; a < 3; ++a) w[a] = 0.01 * gaussian(random);
+      nonaffine[f * N + i] = r[0] - x0[i];
+    }
+  }
+  file.series("/particles/all/position", {F, N, 3}, position, step, time);
+  file.series("/particles/all/nonaffine_displacement", {F, N}, nonaffine, step, time);
+  file.series("/particles/all/velocity", {F, N, 3}, velocity, step, time);
+  file.series("/particles/all/angular_velocity", {F, N, 3}, angular_velocity, step, time);
+
+  // Observables.
+  const double rho = 6.0 / std::numbers::pi;
+  const double phi_nominal = static_cast<double>(spec.per_layer) * std::numbers::pi / 6.0 * 1.01 /
+                             (spec.Lx * spec.Ly * h);
+  std::vector<double> strain(F), temperature(F, spec.T), zeros(F, 0.0);
+  std::vector<double> contact(9 * F, 0.0), kinetic(9 * F, 0.0), layers(9 * F * L, 0.0);
+  for (std::size_t f = 0; f < F; ++f) {
+    strain[f] = shear_rate * time[f];
+    for (int a = 0; a < 3; ++a) {
+      contact[9 * f + 4 * a] = spec.p_contact;
+      kinetic[9 * f + 4 * a] = 0.01 * spec.p_contact;
+    }
+    for (std::size_t l = 0; l < L; ++l) {
+      double* c = &layers[9 * (f * L + l)];
+      const double p = spec.p_contact + rho * spec.g * phi_nominal * std::abs(centre(l) - spec.z0());
+      const double noise = 1.0 + 0.02 * gaussian(random);
+      c[0] = c[4] = c[8] = p * noise;
+      c[2] = c[6] = -spec.mu_contact * spec.p_contact * noise;
+    }
+  }
+  file.series("/observables/strain", {F}, strain, step, time);
+  file.series("/observables/stress_contact", {F, 3, 3}, contact, step, time);
+  file.series("/observables/stress_kinetic", {F, 3, 3}, kinetic, step, time);
+  file.series("/observables/temperature", {F}, temperature, step, time);
+  file.series("/observables/work_walls", {F}, zeros, step, time);
+  file.series("/observables/layer_stress_contact", {F, L, 3, 3}, layers, step, time);
 }
 
 }  // namespace granular_analysis::testing

@@ -166,10 +166,11 @@ TEST(Diffusion, ShortWindowIsRefusedSayingByHowMuch) {
 }
 
 TEST(Diffusion, OtherFlowsAreNotSupportedYet) {
+  // The concave flow has its own analysis (analyse_concave_diffusion); any other flow is refused.
   SyntheticSpec spec;
   spec.frames = 20;
-  spec.flow = "concave";
-  const auto path = granular_analysis::testing::temporary_path("concave.h5");
+  spec.flow = "plane_couette";
+  const auto path = granular_analysis::testing::temporary_path("other_flow.h5");
   granular_analysis::testing::write_synthetic_trajectory(path, spec);
   const Trajectory trajectory(path);
   EXPECT_THROW(

@@ -22,8 +22,36 @@ int main(int argc, char** argv) {
   SyntheticSpec missing;
   missing.omit = "/particles/all/nonaffine_displacement/value";
   write_synthetic_trajectory(dir / "missing_nonaffine.h5", missing);
-  SyntheticSpec concave;
-  concave.flow = "concave";
-  write_synthetic_trajectory(dir / "concave.h5", concave);
+  SyntheticSpec other_flow;
+  other_flow.flow = "plane_couette";
+  write_synthetic_trajectory(dir / "other_flow.h5", other_flow);
+
+  using granular_analysis::testing::ConcaveSpec;
+  using granular_analysis::testing::write_synthetic_concave_trajectory;
+  ConcaveSpec concave;
+  concave.frames = 401;
+  concave.per_layer = 30;
+  concave.wall_per_layer = 10;
+  write_synthetic_concave_trajectory(dir / "concave.h5", concave);
+  ConcaveSpec small;
+  small.frames = 60;
+  small.per_layer = 5;
+  small.wall_per_layer = 5;
+  ConcaveSpec split = small;
+  split.empty_half_width = 3.0;
+  write_synthetic_concave_trajectory(dir / "concave_split.h5", split);
+  ConcaveSpec no_layer_stress = small;
+  no_layer_stress.omit = "/observables/layer_stress_contact/value";
+  write_synthetic_concave_trajectory(dir / "concave_no_layer_stress.h5", no_layer_stress);
+  ConcaveSpec no_species = small;
+  no_species.omit = "/particles/all/species";
+  write_synthetic_concave_trajectory(dir / "concave_no_species.h5", no_species);
+  ConcaveSpec growing = small;
+  growing.frames = 200;
+  growing.per_layer = 20;
+  growing.T_growth = 2.0;  // T triples over the window; nothing else changes
+  growing.hop_probability = 0.0;
+  growing.redraw_probability = 0.5;
+  write_synthetic_concave_trajectory(dir / "concave_nonstationary.h5", growing);
   return 0;
 }

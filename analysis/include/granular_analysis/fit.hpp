@@ -1,6 +1,8 @@
 #pragma once
 // Least-squares fits of MSD curves over a lag window.
+#include <limits>
 #include <span>
+#include <vector>
 
 namespace granular_analysis {
 
@@ -20,5 +22,19 @@ struct PowerLawFit {
 
 // y = prefactor * x^exponent, by a straight line in log y against log x. Needs x, y > 0.
 PowerLawFit fit_power_law(std::span<const double> x, std::span<const double> y);
+
+// An MSD curve fitted over a lag window, for the whole measuring window and for each block.
+struct MsdFit {
+  double D = 0.0;          // slope / 2 of msd = a + 2 D t
+  double intercept = 0.0;  // a
+  std::vector<double> D_blocks;
+  double alpha = std::numeric_limits<double>::quiet_NaN();  // log-log slope (diagonal only)
+  std::vector<double> alpha_blocks;  // only when every block's values are positive
+};
+
+// lag_times and msd: the fitted lags; block_msd[b]: block b's MSD at the same lags. With
+// `diagonal`, alpha from fit_power_law (the values must then be positive).
+MsdFit fit_msd(std::span<const double> lag_times, std::span<const double> msd,
+               const std::vector<std::vector<double>>& block_msd, bool diagonal);
 
 }  // namespace granular_analysis

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -28,6 +29,13 @@ struct RunParameters {
   std::int64_t N = 0;
   double shear_rate = 0.0;
   double phi = 0.0;
+  // Concave flow only (flow == "concave"; NaN otherwise): body-force acceleration g, wall
+  // velocity V, wall thickness, flow height H = Lz - 2 wall_thickness, layer thickness h.
+  double g = std::numeric_limits<double>::quiet_NaN();
+  double wall_velocity = std::numeric_limits<double>::quiet_NaN();
+  double wall_thickness = std::numeric_limits<double>::quiet_NaN();
+  double flow_height = std::numeric_limits<double>::quiet_NaN();
+  double layer_thickness = std::numeric_limits<double>::quiet_NaN();
 };
 
 class Trajectory {
@@ -57,10 +65,19 @@ class Trajectory {
   // /observables/<name>/value, shape [F] and [F][3][3].
   std::vector<double> observable(std::string_view name) const;
   std::vector<Eigen::Matrix3d> observable_tensor(std::string_view name) const;
+  // /observables/<name>/value of shape [F][layers][3][3] (per-layer tensors): [frame][layer].
+  std::vector<std::vector<Eigen::Matrix3d>> observable_layer_tensors(std::string_view name,
+                                                                     std::size_t layers) const;
+  // Time-independent per-particle datasets /particles/all/<element>, shape [N]
+  // ("species", "diameter", "mass", "id").
+  std::vector<std::int64_t> particle_integers(std::string_view element) const;
+  std::vector<double> particle_reals(std::string_view element) const;
 
  private:
   // Opens <path>/value after checking it exists with the given trailing dimensions after [F].
   std::int64_t open_series(const std::string& path, const std::vector<std::size_t>& trailing) const;
+  // Opens /particles/all/<element> after checking it exists with shape [N].
+  std::int64_t open_particle_dataset(std::string_view element) const;
 
   std::filesystem::path path_;
   std::int64_t file_ = -1;

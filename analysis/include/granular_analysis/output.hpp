@@ -1,0 +1,22 @@
+#pragma once
+// Output files appear only once complete: everything is written under a temporary name
+// (target + ".tmp") and renamed, so a reader never takes a half-written file for a result.
+#include <filesystem>
+#include <functional>
+#include <iosfwd>
+
+namespace granular_analysis {
+
+// Writes through a stream into target.tmp, then renames it to target. InputError on failure.
+void write_atomically(const std::filesystem::path& target,
+                      const std::function<void(std::ostream&)>& write);
+
+// For writers that take a file name (HDF5, VTK): write(partial) must create the file `partial`;
+// it is then renamed to target (and removed if write throws).
+void write_file_atomically(const std::filesystem::path& target,
+                           const std::function<void(const std::filesystem::path&)>& write);
+
+// Creates dir (and parents); InputError if it cannot.
+void create_output_directory(const std::filesystem::path& dir);
+
+}  // namespace granular_analysis

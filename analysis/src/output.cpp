@@ -1,0 +1,63 @@
+#include "granular_analysis/output.hpp"
+
+#include <fstream>
+#include <system_error>
+
+#include "granular_analysis/error.hpp"
+
+namespace fs = std::filesystem;
+
+namespace granular_analysis {
+
+namespace {
+
+fs::path partial_name(const fs::path& target) { return target.string() + ".tmp"; }
+
+void commit(const fs::path& partial, const fs::path& target) {
+  std::error_code error;
+  fs::rename(partial, target, error);
+  if (error) {
+    fs::remove(partial, error);
+    throw InputError(target, "cannot rename from " + partial.string() + ": " + error.message());
+  }
+}
+
+}  // namespace
+
+void write_atomically(const fs::path& target, const std::function<void(std::ostream&)>& write) {
+  const fs::path partial = partial_name(target);
+  {
+    std::ofstream out(partial);
+    if (!out) throw InputError(partial, "cannot be created");
+    write(out);
+    out.close();
+    if (!out) {
+      fs::remove(partial);
+      throw InputError(partial, "write failed");
+    }
+  }
+  commit(partial, target);
+}
+
+void write_file_atomically(const fs::path& target,
+                           const std::function<void(const fs::path&)>& write) {
+  const fs::path partial = partial_name(target);
+  try {
+    write(partial);
+  } catch (...) {
+    std::error_code ignored;
+    fs::remove(partial, ignored);
+    throw;
+  }
+  if (!fs::exists(partial)) throw InputError(partial, "was not written");
+  commit(partial, target);
+}
+
+void create_output_directory(const fs::path& dir) {
+  std::error_code error;
+  fs::create_directories(dir, error);
+  if (error || !fs::is_directory(dir))
+    throw InputError(dir, "cannot create output directory" + (error ? ": " + error.message() : ""));
+}
+
+}  // namespace granular_analysis

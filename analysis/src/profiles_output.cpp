@@ -1,0 +1,252 @@
+#include "granular_analysis/profiles_output.hpp"
+
+#include <fmt/format.h>
+#include <hdf5.h>
+#include <vtkCellArray.h>
+#include <vtkDoubleArray.h>
+#include <vtkIntArray.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyLine.h>
+#include <vtkTypeInt64Array.h>
+#include <vtkXMLPolyDataWriter.h>
+
+#include <cmath>
+#include <ostream>
+
+#include "granular_analysis/error.hpp"
+#include "granular_analysis/output.hpp"
+
+namespace fs = std::filesystem;
+
+namespace granular_analysis {
+
+namespace {
+
+void write_vtp(const fs::path& target, vtkPolyData* data) {
+  write_file_atomically(target, [&](const fs::path& partial) {
+    vtkNew<vtkXMLPolyDataWriter> writer;
+    writer->SetFileName(partial.c_str());
+    writer->SetInputData(data);
+    writer->SetDataModeToAppended();
+    writer->EncodeAppendedDataOff();
+    if (writer->Write() != 1) throw InputError(partial, "VTK writer failed");
+  });
+}
+
+vtkNew<vtkDoubleArray> double_array(const std::string& name, int components, vtkIdType tuples) {
+  vtkNew<vtkDoubleArray> array;
+  array->SetName(name.c_str());
+  array->SetNumberOfComponents(components);
+  array->SetNumberOfTuples(tuples);
+  return array;
+}
+
+void string_attribute(hid_t object, const char* name, const std::string& value) {
+  const hid_t type = H5Tcopy(H5T_C_S1);
+  H5Tset_size(type, H5T_VARIABLE);
+  H5Tset_cset(type, H5T_CSET_UTF8);
+  const hid_t space = H5Screate(H5S_SCALAR);
+  const hid_t attribute = H5Acreate2(object, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
+  const char* data = value.c_str();
+  const herr_t status = H5Awrite(attribute, type, &data);
+  H5Aclose(attribute);
+  H5Sclose(space);
+  H5Tclose(type);
+  if (status < 0) throw std::runtime_error(std::string("cannot write HDF5 attribute ") + name);
+}
+
+void double_dataset(hid_t file, const std::string& name, const std::vector<double>& values,
+                    const std::string& description) {
+  const hsize_t dims[1] = {values.size()};
+  const hid_t space = H5Screate_simple(1, dims, nullptr);
+  const hid_t set = H5Dcreate2(file, name.c_str(), H5T_NATIVE_DOUBLE, space, H5P_DEFAULT,
+                               H5P_DEFAULT, H5P_DEFAULT);
+  if (set < 0) {
+    H5Sclose(space);
+    throw std::runtime_error("cannot create HDF5 dataset " + name);
+  }
+  const herr_t status =
+      H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data());
+  string_attribute(set, "description", description);
+  H5Dclose(set);
+  H5Sclose(space);
+  if (status < 0) throw std::runtime_error("cannot write HDF5 dataset " + name);
+}
+
+}  // namespace
+
+void write_profiles_table(std::ostream& out, const std::vector<ProfileColumn>& columns,
+                          const std::string& trajectory_path) {
+  out << "# granular-analysis profiles " << GRANULAR_VERSION << ": layer profiles of "
+      << trajectory_path << "\n"
+      << "# one row per layer; <name>_ci95 is the 95% block half-width of the column before it; "
+         "nan where undefined\n#";
+  std::size_t index = 1;
+  for (const ProfileColumn& column : columns) {
+    out << fmt::format(" {}:{}", index++, column.name);
+    if (!column.ci95.empty()) out << fmt::format(" {}:{}_ci95", index++, column.name);
+  }
+  out << '\n';
+  const std::size_t rows = columns.empty() ? 0 : columns.front().values.size();
+  for (std::size_t r = 0; r < rows; ++r) {
+    bool first = true;
+    for (const ProfileColumn& column : columns) {
+      const auto put = [&](double v) {
+        out << (first ? "" : " ") << (std::isfinite(v) ? fmt::format("{:.9g}", v) : "nan");
+        first = false;
+      };
+      put(column.values[r]);
+      if (!column.ci95.empty()) put(column.ci95[r]);
+    }
+    out << '\n';
+  }
+}
+
+void write_profiles_h5(const fs::path& target, const std::vector<ProfileColumn>& columns,
+                       const nlohmann::json& summary) {
+  write_file_atomically(target, [&](const fs::path& partial) {
+    const hid_t file = H5Fcreate(partial.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    if (file < 0) throw InputError(partial, "cannot be created");
+    try {
+      string_attribute(file, "trajectory", summary.value("trajectory", ""));
+      string_attribute(file, "analysis_version", GRANULAR_VERSION);
+      string_attribute(file, "summary_json", summary.dump());
+      for (const ProfileColumn& column : columns) {
+        double_dataset(file, column.name, column.values, column.description);
+        if (!column.ci95.empty())
+          double_dataset(file, column.name + "_ci95", column.ci95,
+                         "95% block half-width of " + column.name);
+      }
+    } catch (const std::runtime_error& e) {
+      H5Fclose(file);
+      throw InputError(partial, e.what());
+    }
+    if (H5Fclose(file) < 0) throw InputError(partial, "cannot be closed");
+  });
+}
+
+void write_profiles_vtp(const fs::path& target, const std::vector<ProfileColumn>& columns,
+                        const LayerGeometry& geometry) {
+  const auto L = static_cast<vtkIdType>(geometry.count);
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  vtkNew<vtkPolyLine> line;
+  line->GetPointIds()->SetNumberOfIds(L);
+  for (vtkIdType l = 0; l < L; ++l) {
+    points->InsertNextPoint(geometry.Lx / 2.0, geometry.Ly / 2.0,
+                            geometry.centre(static_cast<std::size_t>(l)));
+    line->GetPointIds()->SetId(l, l);
+  }
+  vtkNew<vtkCellArray> lines;
+  lines->InsertNextCell(line);
+  vtkNew<vtkPolyData> data;
+  data->SetPoints(points);
+  data->SetLines(lines);
+  const auto add = [&](const std::string& name, const std::vector<double>& values) {
+    vtkNew<vtkDoubleArray> array = double_array(name, 1, L);
+    for (vtkIdType l = 0; l < L; ++l) array->SetValue(l, values[static_cast<std::size_t>(l)]);
+    data->GetPointData()->AddArray(array);
+  };
+  for (const ProfileColumn& column : columns) {
+    add(column.name, column.values);
+    if (!column.ci95.empty()) add(column.name + "_ci95", column.ci95);
+  }
+  write_vtp(target, data);
+}
+
+std::size_t default_snapshot_every(std::size_t window_frames) {
+  return std::max<std::size_t>(1, (window_frames + 19) / 20);
+}
+
+std::vector<SnapshotEntry> write_particle_snapshots(const Trajectory& trajectory,
+                                                    const LayerSamples& samples,
+                                                    const Profile& profile, const fs::path& dir,
+                                                    std::size_t every) {
+  const LayerGeometry& geometry = samples.geometry;
+  const std::vector<std::int64_t> species = trajectory.particle_integers("species");
+  const std::vector<std::int64_t> id = trajectory.particle_integers("id");
+  const std::vector<double> diameter = trajectory.particle_reals("diameter");
+  const auto N = static_cast<vtkIdType>(trajectory.particles());
+  create_output_directory(dir / "snapshots");
+
+  std::vector<SnapshotEntry> entries;
+  for (std::size_t k = 0; k < samples.size(); k += every) {
+    const std::size_t f = samples.first_frame + k;
+    const ParticleVectors position = trajectory.frame_vectors("position", f);
+    const ParticleVectors velocity = trajectory.frame_vectors("velocity", f);
+    const ParticleVectors angular = trajectory.frame_vectors("angular_velocity", f);
+
+    vtkNew<vtkPoints> points;
+    points->SetDataTypeToDouble();
+    points->SetNumberOfPoints(N);
+    vtkNew<vtkCellArray> vertices;
+    vtkNew<vtkDoubleArray> radius = double_array("radius", 1, N);
+    vtkNew<vtkDoubleArray> v = double_array("velocity", 3, N);
+    vtkNew<vtkDoubleArray> w = double_array("angular_velocity", 3, N);
+    vtkNew<vtkDoubleArray> peculiar = double_array("peculiar_velocity", 3, N);
+    vtkNew<vtkIntArray> kind;
+    kind->SetName("species");
+    kind->SetNumberOfTuples(N);
+    vtkNew<vtkIntArray> wall;
+    wall->SetName("wall");
+    wall->SetNumberOfTuples(N);
+    vtkNew<vtkTypeInt64Array> ids;
+    ids->SetName("id");
+    ids->SetNumberOfTuples(N);
+    for (vtkIdType i = 0; i < N; ++i) {
+      const auto p = static_cast<std::size_t>(i);
+      const double z = position(i, 2);
+      points->SetPoint(i, wrap(position(i, 0), geometry.Lx), wrap(position(i, 1), geometry.Ly), z);
+      vertices->InsertNextCell(1, &i);
+      radius->SetValue(i, diameter[p] / 2.0);
+      v->SetTuple3(i, velocity(i, 0), velocity(i, 1), velocity(i, 2));
+      w->SetTuple3(i, angular(i, 0), angular(i, 1), angular(i, 2));
+      double mean_x = 0.0;
+      if (species[p] == 0) {
+        const std::size_t l = geometry.index(z);
+        const double gdot = std::isfinite(profile.shear_rate[l]) ? profile.shear_rate[l] : 0.0;
+        mean_x = std::isfinite(profile.u[l]) ? profile.u[l] + gdot * (z - geometry.centre(l))
+                                             : 0.0;
+      } else {
+        mean_x = species[p] == 1 ? -geometry.wall_velocity : geometry.wall_velocity;
+      }
+      peculiar->SetTuple3(i, velocity(i, 0) - mean_x, velocity(i, 1), velocity(i, 2));
+      kind->SetValue(i, static_cast<int>(species[p]));
+      wall->SetValue(i, species[p] == 0 ? 0 : 1);
+      ids->SetValue(i, id[p]);
+    }
+    vtkNew<vtkPolyData> data;
+    data->SetPoints(points);
+    data->SetVerts(vertices);
+    data->GetPointData()->AddArray(radius);
+    data->GetPointData()->AddArray(v);
+    data->GetPointData()->AddArray(w);
+    data->GetPointData()->AddArray(peculiar);
+    data->GetPointData()->AddArray(kind);
+    data->GetPointData()->AddArray(wall);
+    data->GetPointData()->AddArray(ids);
+    data->GetPointData()->SetActiveScalars("radius");
+
+    const std::string name = fmt::format("frame_{:05d}.vtp", f);
+    write_vtp(dir / "snapshots" / name, data);
+    entries.push_back({f, samples.time[k], samples.strain[k], "snapshots/" + name});
+  }
+
+  write_atomically(dir / "snapshots.pvd", [&](std::ostream& out) {
+    out << "<?xml version=\"1.0\"?>\n"
+        << "<!-- granular-analysis profiles " << GRANULAR_VERSION
+        << ": particle snapshots; timestep = simulation time -->\n"
+        << "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+        << "  <Collection>\n";
+    for (const SnapshotEntry& entry : entries)
+      out << fmt::format("    <DataSet timestep=\"{:.17g}\" group=\"\" part=\"0\" file=\"{}\"/>\n",
+                         entry.time, entry.file);
+    out << "  </Collection>\n</VTKFile>\n";
+  });
+  return entries;
+}
+
+}  // namespace granular_analysis

@@ -1,0 +1,239 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+#include <string>
+
+#include "granular_analysis/concave_diffusion.hpp"
+#include "granular_analysis/profiles.hpp"
+#include "granular_analysis/statistics.hpp"
+#include "granular_analysis/trajectory.hpp"
+#include "synthetic_trajectory.hpp"
+#include "temporary_path.hpp"
+
+using namespace granular_analysis;
+using granular_analysis::testing::ConcaveSpec;
+using granular_analysis::testing::temporary_path;
+using granular_analysis::testing::write_synthetic_concave_trajectory;
+
+namespace {
+
+LayerGeometry four_layers() {
+  LayerGeometry geometry;
+  geometry.Lx = geometry.Ly = 10.0;
+  geometry.Lz = 4.0;
+  geometry.h = 1.0;
+  geometry.count = 4;
+  geometry.z0 = 2.0;
+  return geometry;
+}
+
+}  // namespace
+
+TEST(LayerPieceMsd, PairsOnlyInsidePiecesAndBlocks) {
+  // Particle 0: layer 1 for frames 0..4, layer 2 for frames 5..9, moving at c along x.
+  // Particle 1: a wall particle (not flowing) that must be ignored.
+  const std::size_t F = 10;
+  const double c = 0.3;
+  FrameSeries x(F, 2), y(F, 2), z(F, 2);
+  for (std::size_t f = 0; f < F; ++f) {
+    const auto r = static_cast<Eigen::Index>(f);
+    x(r, 0) = c * static_cast<double>(f);
+    y(r, 0) = 0.0;
+    z(r, 0) = f < 5 ? 1.5 : 2.2;
+    x(r, 1) = 100.0 * static_cast<double>(f);
+    y(r, 1) = 0.0;
+    z(r, 1) = 0.5;
+  }
+  const LayerGeometry geometry = four_layers();
+  const Eigen::MatrixXd advection = Eigen::MatrixXd::Zero(F, 4);
+  const std::vector<double> u_mean(4, 0.0);
+  const std::vector<std::size_t> lags{1, 2, 3};
+  const FrameBlocks blocks = split_frames(F, 3);  // edges 0, 3, 6, 9
+  const LayerPieceMsd msd =
+      layer_piece_msd(x, y, z, {true, false}, geometry, advection, u_mean, 1.0, lags, blocks);
+  EXPECT_EQ(msd.pieces[0], 0u);
+  EXPECT_EQ(msd.pieces[1], 1u);
+  EXPECT_EQ(msd.pieces[2], 1u);
+  for (std::size_t j = 0; j < lags.size(); ++j) {
+    const double k = static_cast<double>(lags[j]);
+    for (const std::size_t l : {1, 2}) {
+      const MsdSums& all = msd.at(l, j, 0);
+      EXPECT_EQ(all.count, 5.0 - k) << l << " lag " << k;
+      EXPECT_NEAR(all.xx_instantaneous / all.count, c * c * k * k, 1e-12);
+      EXPECT_NEAR(all.xx_time_averaged / all.count, c * c * k * k, 1e-12);
+      EXPECT_EQ(all.yy, 0.0);
+      EXPECT_EQ(msd.segments[l * lags.size() + j], std::floor(4.0 / k));
+    }
+    EXPECT_EQ(msd.at(0, j, 0).count, 0.0);
+  }
+  // Layer 1's piece (frames 0..4) in block 0 (frames 0..3) and block 1 (3..6): pairs within.
+  EXPECT_EQ(msd.at(1, 0, 1).count, 3.0);
+  EXPECT_EQ(msd.at(1, 1, 1).count, 2.0);
+  EXPECT_EQ(msd.at(1, 2, 1).count, 1.0);
+  EXPECT_EQ(msd.at(1, 0, 2).count, 1.0);  // (3, 4)
+  EXPECT_EQ(msd.at(1, 1, 2).count, 0.0);
+  // Layer 2's piece (5..9): block 1 has (5, 6); block 2 (6..9) has 3, 2, 1.
+  EXPECT_EQ(msd.at(2, 0, 2).count, 1.0);
+  EXPECT_EQ(msd.at(2, 0, 3).count, 3.0);
+  EXPECT_EQ(msd.at(2, 2, 3).count, 1.0);
+}
+
+TEST(LayerPieceMsd, AdvectionIsRemovedBothWays) {
+  const std::size_t F = 12;
+  FrameSeries x(F, 1), y(F, 1), z(F, 1);
+  const double u = 0.25, dt = 2.0;
+  for (std::size_t f = 0; f < F; ++f) {
+    const auto r = static_cast<Eigen::Index>(f);
+    x(r, 0) = u * dt * static_cast<double>(f);
+    y(r, 0) = 0.0;
+    z(r, 0) = 1.5;
+  }
+  std::vector<std::vector<double>> u_instant(F, std::vector<double>(4, u));
+  u_instant[3][1] = std::nan("");  // an empty layer in one frame falls back to the mean
+  const std::vector<double> u_mean{0.0, u, 0.0, 0.0};
+  const Eigen::MatrixXd advection = advection_integral(u_instant, u_mean, dt);
+  EXPECT_NEAR(advection(11, 1), u * dt * 11.0, 1e-12);
+  const LayerPieceMsd msd = layer_piece_msd(x, y, z, {true}, four_layers(), advection, u_mean, dt,
+                                            {1, 2, 5}, split_frames(F, 2));
+  for (std::size_t j = 0; j < 3; ++j) {
+    EXPECT_NEAR(msd.at(1, j, 0).xx_instantaneous, 0.0, 1e-20);
+    EXPECT_NEAR(msd.at(1, j, 0).xx_time_averaged, 0.0, 1e-20);
+  }
+}
+
+namespace {
+
+// Synthetic concave runs analysed once: a steady profile, and a profile whose every layer
+// velocity oscillates coherently in time.
+class ConcaveDiffusionRuns : public ::testing::Test {
+ protected:
+  static ConcaveSpec steady() { return {}; }
+  static ConcaveSpec oscillating() {
+    ConcaveSpec s;
+    s.u_amplitude = 0.08;
+    s.u_period = 400.0;
+    s.seed = 99;
+    return s;
+  }
+  static void SetUpTestSuite() {
+    steady_ = new ConcaveDiffusion(run(steady(), "steady.h5"));
+    oscillating_ = new ConcaveDiffusion(run(oscillating(), "oscillating.h5"));
+  }
+  static void TearDownTestSuite() {
+    delete steady_;
+    delete oscillating_;
+  }
+  static ConcaveDiffusion run(const ConcaveSpec& spec, const std::string& name) {
+    const auto path = temporary_path(name);
+    write_synthetic_concave_trajectory(path, spec);
+    ConcaveDiffusion result;
+    {
+      const Trajectory trajectory(path);
+      result = analyse_concave_diffusion(trajectory, {});
+    }
+    std::filesystem::remove(path);
+    return result;
+  }
+  static ConcaveDiffusion* steady_;
+  static ConcaveDiffusion* oscillating_;
+};
+
+ConcaveDiffusion* ConcaveDiffusionRuns::steady_ = nullptr;
+ConcaveDiffusion* ConcaveDiffusionRuns::oscillating_ = nullptr;
+
+}  // namespace
+
+TEST_F(ConcaveDiffusionRuns, SteadyProfileBothCorrectionsRecoverTheLayerDiffusivity) {
+  const ConcaveSpec spec = steady();
+  const nlohmann::json& layers = steady_->summary["layers"];
+  ASSERT_EQ(layers.size(), 20u);
+  int checks = 0, covered = 0;
+  for (std::size_t l = 2; l < 18; ++l) {
+    const nlohmann::json& layer = layers[l];
+    const double D_true = spec.D_of_layer_centre(layer["z"].get<double>());
+    ASSERT_TRUE(layer["D"].is_object()) << l << ": " << layer["not_used_because"];
+    for (const char* name : {"xx_instantaneous", "xx_time_averaged", "yy"}) {
+      const nlohmann::json& D = layer["D"][name];
+      const double value = D["value"], ci95 = D["ci95"];
+      EXPECT_GT(ci95, 0.0);
+      EXPECT_LT(ci95, 0.3 * D_true) << l << " " << name;
+      EXPECT_NEAR(value, D_true, 2.5 * ci95) << l << " " << name;
+      covered += std::abs(value - D_true) < ci95;
+      ++checks;
+      EXPECT_NEAR(D["alpha"].get<double>(), 1.0, 0.1) << l << " " << name;
+      EXPECT_NEAR(D["D_over_d_sqrtT"]["value"].get<double>(),
+                  value / std::sqrt(layer["T"].get<double>()), 1e-12);
+      EXPECT_NEAR(D["D_over_gdot_d2"]["value"].get<double>(),
+                  value / std::abs(layer["shear_rate"].get<double>()), 1e-9);
+    }
+    const nlohmann::json& xy = layer["D"]["xy"];
+    EXPECT_NEAR(xy["value"].get<double>(), 0.0, 2.5 * xy["ci95"].get<double>()) << l;
+    EXPECT_TRUE(xy["alpha"].is_null());
+    // Walls adjacent: layers 2 and 17 are not used for the scalings.
+    EXPECT_EQ(layer["used_for_scalings"].get<bool>(), l != 2 && l != 17) << l;
+  }
+  // A 95% interval: most checks cover the true value.
+  EXPECT_GE(covered, checks * 3 / 4) << covered << " of " << checks;
+  for (const std::size_t l : {0, 1, 18, 19}) {
+    EXPECT_TRUE(layers[l]["D"].is_null());
+    EXPECT_FALSE(layers[l]["used_for_scalings"].get<bool>());
+    EXPECT_EQ(layers[l]["not_used_because"].get<std::string>(), "wall layer");
+  }
+  EXPECT_FALSE(steady_->summary["split_into_blocks"].get<bool>());
+}
+
+TEST_F(ConcaveDiffusionRuns, FitWindowFollowsTheRulePerLayer) {
+  const ConcaveDiffusionOptions options;
+  const nlohmann::json& summary = steady_->summary;
+  for (std::size_t l = 2; l < 18; ++l) {
+    const nlohmann::json& window = summary["layers"][l]["fit_window"];
+    const double tau_min = window["lag_min"]["rescaled"], tau_max = window["lag_max"]["rescaled"];
+    EXPECT_GE(tau_min, options.tau_min);
+    EXPECT_LE(tau_max, options.tau_max);
+    EXPECT_GE(window["n_lags"].get<int>(), 3);
+    EXPECT_GE(window["segments_at_lag_max"].get<double>(), 800.0);
+    // 40 particles over 600 frames hold fewer than 800 segments of 150 frames (window/4).
+    EXPECT_EQ(window["limited_by"].get<std::string>(), "independent segments");
+    EXPECT_GT(summary["layers"][l]["n_pieces"].get<int>(), 40);
+  }
+  EXPECT_NE(summary["fit_window"]["rule"].get<std::string>().find("min_segments = 800"),
+            std::string::npos);
+  EXPECT_GE(summary["statistics"]["blocks"].get<int>(), 4);
+}
+
+TEST_F(ConcaveDiffusionRuns, FluctuatingProfileSuperDiffusiveOnlyWithTheTimeAveragedMean) {
+  const ConcaveSpec spec = oscillating();
+  const nlohmann::json& layers = oscillating_->summary["layers"];
+  for (std::size_t l = 3; l < 17; ++l) {
+    const double D_true = spec.D_of_layer_centre(layers[l]["z"].get<double>());
+    const nlohmann::json& instantaneous = layers[l]["D"]["xx_instantaneous"];
+    const nlohmann::json& averaged = layers[l]["D"]["xx_time_averaged"];
+    EXPECT_NEAR(instantaneous["value"].get<double>(), D_true,
+                2.5 * instantaneous["ci95"].get<double>())
+        << l;
+    EXPECT_NEAR(instantaneous["alpha"].get<double>(), 1.0, 0.1) << l;
+    EXPECT_GT(averaged["alpha"].get<double>(), 1.3) << l;
+    EXPECT_GT(averaged["value"].get<double>(), 2.0 * D_true) << l;
+  }
+}
+
+TEST_F(ConcaveDiffusionRuns, LayerMsdTable) {
+  std::ostringstream out;
+  write_layer_msd_table(out, steady_->msd, "steady.h5");
+  const std::string text = out.str();
+  EXPECT_NE(text.find("# z lag tau msd_xx_i msd_xx_ii msd_yy msd_xy count"), std::string::npos);
+  // One block of rows per layer holding flowing particles, separated for gnuplot's index.
+  std::size_t blocks = 1, position = 0;
+  while ((position = text.find("\n\n\n", position)) != std::string::npos) {
+    ++blocks;
+    position += 3;
+  }
+  EXPECT_EQ(blocks, 16u);
+  const LayerMsdRow& row = steady_->msd.front();
+  EXPECT_EQ(row.layer, 2u);
+  EXPECT_EQ(row.lag_frames, 1u);
+  EXPECT_NEAR(row.tau, row.lag_time * std::sqrt(steady_->summary["layers"][2]["T"].get<double>()),
+              1e-12);
+}
