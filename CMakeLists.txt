@@ -50,3 +50,4 @@ add_subdirectory(sim)
 add_subdirectory(analysis)
 add_subdirectory(ctest)
 
+add_subdirectory(figures)

@@ -2,13 +2,14 @@
 # (scripts/install-deps), configures and builds first.
 #   make figures   regenerate every figure of the paper (small tier; TIER=paper for the paper tier)
 #   make test      the whole CTest suite on 2 cores
+#   make paper     the literate reproduction document (build/paper/)
 #   make bench     granular-sim against LAMMPS on the same decks
 TIER ?= small
 PRESET := $(if $(filter paper,$(TIER)),paper,release)
 BUILD := $(if $(filter paper,$(TIER)),build-paper,build)
 JOBS ?= 2
 
-.PHONY: all deps build test quick figures bench clean
+.PHONY: all deps build test quick figures paper bench clean
 
 all: build
 
@@ -29,6 +30,11 @@ quick: build
 
 figures: build
 	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure -L figure
+
+# The literate document build/paper/reproduction.md (HTML/PDF where pandoc/LaTeX exist); runs
+# whatever figures are not yet made.
+paper: build
+	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure -R '^paper\.build$$'
 
 bench: build
 	BUILD_DIR=$(CURDIR)/$(BUILD) scripts/bench

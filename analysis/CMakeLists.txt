@@ -5,10 +5,12 @@ set(granular_analysis_sources
   src/concave_diffusion.cpp
   src/diffusion.cpp
   src/fit.cpp
+  src/kinetic_theory.cpp
   src/msd.cpp
   src/output.cpp
   src/profiles.cpp
   src/profiles_output.cpp
+  src/scaling.cpp
   src/statistics.cpp
   src/trajectory.cpp)
 

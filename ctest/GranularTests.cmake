@@ -31,8 +31,10 @@
 
 include_guard(GLOBAL)
 
-set(GRANULAR_RUN_STEP_SCRIPT ${CMAKE_CURRENT_LIST_DIR}/run_step.cmake)
-set(GRANULAR_SKIP_RETURN_CODE 77)
+# Cache entries, so that every directory that uses the helpers sees them (the include guard
+# makes later includes no-ops).
+set(GRANULAR_RUN_STEP_SCRIPT ${CMAKE_CURRENT_LIST_DIR}/run_step.cmake CACHE INTERNAL "")
+set(GRANULAR_SKIP_RETURN_CODE 77 CACHE INTERNAL "")
 
 function(granular_chain_dir var chain)
   set(dir ${CMAKE_BINARY_DIR}/runs/${chain})

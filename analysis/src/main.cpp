@@ -16,6 +16,7 @@
 #include "granular_analysis/output.hpp"
 #include "granular_analysis/profiles.hpp"
 #include "granular_analysis/profiles_output.hpp"
+#include "granular_analysis/scaling.hpp"
 #include "granular_analysis/trajectory.hpp"
 #ifdef GRANULAR_HAVE_IMPORT_LAMMPS
 #include "granular_analysis/import_lammps.hpp"
@@ -163,6 +164,33 @@ int main(int argc, char** argv) {
                        "particle snapshot every K frames of the window (0: none; default: about "
                        "20 snapshots)");
 
+  ScalingOptions scaling_options;
+  CLI::App* scaling = app.add_subcommand(
+      "scaling",
+      "Figures 1-4 and the supplementary analysis: collect diffusion.json of homogeneous and "
+      "concave runs into tables and DIR/scaling.json (the paper's claims quantified)");
+  scaling->add_option("--homogeneous", scaling_options.homogeneous,
+                      "homogeneous-shear run folders (diffusion.json)")->required();
+  scaling->add_option("--concave", scaling_options.concave,
+                      "concave-flow run folders (diffusion.json, profiles.json)");
+  scaling->add_option("--out", scaling_options.out_dir, "output directory")->required();
+  scaling->add_option("--snapshot-homogeneous", scaling_options.snapshot_homogeneous,
+                      "trajectory.h5 whose last frame is written as snapshot_homogeneous.dat");
+  scaling->add_option("--snapshot-concave", scaling_options.snapshot_concave,
+                      "trajectory.h5 whose last frame is written as snapshot_concave.dat");
+  scaling->add_option("--layers", scaling_options.layers,
+                      "concave layers in the scalings: analysis (used_for_scalings) or fitted")
+      ->capture_default_str();
+  scaling->add_option("--profiles-phi", scaling_options.profiles_phi,
+                      "mean solid fraction of the concave runs drawn in Fig. 2")->capture_default_str();
+  scaling->add_option("--restitution", scaling_options.kinetic_theory.restitution,
+                      "e in the kinetic-theory diffusivity")->capture_default_str();
+  scaling->add_option("--phi-c", scaling_options.kinetic_theory.phi_c,
+                      "solid fraction where the diverging g0 is infinite")->capture_default_str();
+  scaling->add_option("--bootstrap", scaling_options.bootstrap_draws,
+                      "bootstrap draws for the spread metric")->capture_default_str();
+  
+
 #ifdef GRANULAR_HAVE_IMPORT_LAMMPS
   ImportLammpsOptions import_options;
   CLI::App* import =
@@ -194,6 +222,10 @@ int main(int argc, char** argv) {
       concave_options.from_strain = from_strain;
       return run_diffusion(trajectory_path, out_dir, diffusion_options, concave_options,
                            diffusion->count("--from-strain") > 0);
+    }
+    if (scaling->parsed()) {
+      run_scaling(scaling_options);
+      return 0;
     }
     if (profiles->parsed())
       return run_profiles(trajectory_path, out_dir, profiles_from_strain, profiles_options,

@@ -4,7 +4,7 @@ target_link_libraries(granular_analysis_synthetic PUBLIC granular_analysis)
 
 add_executable(granular_analysis_tests
   test_concave_diffusion.cpp test_diffusion.cpp test_fit.cpp test_profiles.cpp
-  test_profiles_output.cpp test_statistics.cpp test_trajectory.cpp)
+  test_profiles_output.cpp test_scaling.cpp test_statistics.cpp test_trajectory.cpp)
 target_link_libraries(granular_analysis_tests PRIVATE granular_analysis_synthetic GTest::gtest_main
   VTK::IOXML VTK::IOXMLParser VTK::CommonCore VTK::CommonDataModel)
 # Prefixed: sim/ discovers its own GoogleTest suites into the same CTest namespace.

@@ -1,0 +1,44 @@
+#include "granular_analysis/kinetic_theory.hpp"
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace granular_analysis {
+
+namespace {
+
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+
+double carnahan_starling(double phi) {
+  const double one_minus = 1.0 - phi;
+  return (1.0 - 0.5 * phi) / (one_minus * one_minus * one_minus);
+}
+
+}  // namespace
+
+std::string_view rdf_name(ContactRdf rdf) {
+  return rdf == ContactRdf::carnahan_starling ? "carnahan_starling" : "diverging";
+}
+
+std::string_view rdf_formula(ContactRdf rdf) {
+  if (rdf == ContactRdf::carnahan_starling) return "g0 = (1 - phi/2) / (1 - phi)^3";
+  return "g0 = (1 - phi/2)/(1 - phi)^3 for phi < phi_f; "
+         "g0_CS(phi_f) (phi_c - phi_f) / (phi_c - phi) for phi_f <= phi < phi_c";
+}
+
+double contact_rdf(ContactRdf rdf, double phi, const KineticTheory& kt) {
+  if (!(phi > 0.0 && phi < 1.0)) return nan;
+  if (rdf == ContactRdf::carnahan_starling || phi < kt.phi_f) return carnahan_starling(phi);
+  if (!(phi < kt.phi_c)) return nan;
+  // Continuous with Carnahan-Starling at phi_f, so the two curves differ only in the dense range.
+  return carnahan_starling(kt.phi_f) * (kt.phi_c - kt.phi_f) / (kt.phi_c - phi);
+}
+
+double kinetic_theory_D_over_d_sqrtT(ContactRdf rdf, double phi, const KineticTheory& kt) {
+  const double g0 = contact_rdf(rdf, phi, kt);
+  if (!std::isfinite(g0)) return nan;
+  return std::sqrt(std::numbers::pi) / (8.0 * (1.0 + kt.restitution) * phi * g0);
+}
+
+}  // namespace granular_analysis

@@ -1,0 +1,150 @@
+// The scaling collection (granular-analysis scaling) and the kinetic-theory diffusivity, against
+// values worked out by hand from their formulas.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <string>
+
+#include "granular_analysis/error.hpp"
+#include "granular_analysis/kinetic_theory.hpp"
+#include "granular_analysis/scaling.hpp"
+#include "temporary_path.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace granular_analysis;
+
+TEST(KineticTheory, CarnahanStarlingAtHalfPacking) {
+  // g0(0.5) = 0.75 / 0.125 = 6; D* = sqrt(pi) / (8 * 1.7 * 0.5 * 6).
+  EXPECT_DOUBLE_EQ(contact_rdf(ContactRdf::carnahan_starling, 0.5), 6.0);
+  EXPECT_NEAR(kinetic_theory_D_over_d_sqrtT(ContactRdf::carnahan_starling, 0.5),
+              std::sqrt(std::numbers::pi) / 40.8, 1e-15);
+}
+
+TEST(KineticTheory, DivergingFormJoinsCarnahanStarlingAndDivergesAtPhiC) {
+  const KineticTheory kt;
+  const double below = contact_rdf(ContactRdf::diverging, kt.phi_f - 1e-12, kt);
+  const double above = contact_rdf(ContactRdf::diverging, kt.phi_f + 1e-12, kt);
+  EXPECT_NEAR(below, above, 1e-9);
+  // Halfway between phi_f and phi_c the diverging g0 is twice its value at phi_f.
+  EXPECT_NEAR(contact_rdf(ContactRdf::diverging, 0.5 * (kt.phi_f + kt.phi_c), kt),
+              2.0 * contact_rdf(ContactRdf::carnahan_starling, kt.phi_f, kt), 1e-9);
+  EXPECT_TRUE(std::isnan(contact_rdf(ContactRdf::diverging, kt.phi_c, kt)));
+  EXPECT_TRUE(std::isnan(kinetic_theory_D_over_d_sqrtT(ContactRdf::carnahan_starling, 0.0)));
+}
+
+TEST(Scaling, InterpolatesLinearlyInsideTheRangeOnly) {
+  const std::vector<double> x{0.5, 0.55, 0.6}, y{1.0, 2.0, 4.0};
+  EXPECT_DOUBLE_EQ(interpolate_linear(x, y, 0.525), 1.5);
+  EXPECT_DOUBLE_EQ(interpolate_linear(x, y, 0.6), 4.0);
+  EXPECT_DOUBLE_EQ(interpolate_linear(x, y, 0.5), 1.0);
+  EXPECT_TRUE(std::isnan(interpolate_linear(x, y, 0.49)));
+}
+
+TEST(Scaling, SpreadIsTheRmsOfTheLogRatio) {
+  SpreadInput in;
+  in.hom_phi = {0.5, 0.6};
+  in.hom_value = {1.0, 1.0};
+  // ln 2 and ln(1/2): RMS ln 2; the point at 0.7 is outside the homogeneous range.
+  in.concave_phi = {0.52, 0.58, 0.7};
+  in.concave_value = {2.0, 0.5, 1.0};
+  const Spread s = collapse_spread(in);
+  EXPECT_EQ(s.points, 2u);
+  EXPECT_EQ(s.outside_range, 1u);
+  EXPECT_NEAR(s.value, std::log(2.0), 1e-14);
+}
+
+namespace {
+
+json estimate(double v, double ci) { return {{"value", v}, {"ci95", ci}}; }
+
+json homogeneous(double phi, double Dyy, double Dxx, double T) {
+  const double gdot = 1e-3;
+  auto component = [&](double D) {
+    return json{{"value", D},
+                {"ci95", 0.1 * D},
+                {"alpha", 1.0},
+                {"alpha_ci95", 0.02},
+                {"D_over_gdot_d2", estimate(D / gdot, 0.1 * D / gdot)},
+                {"D_over_d_sqrtT", estimate(D / std::sqrt(T), 0.1 * D / std::sqrt(T))}};
+  };
+  return {{"flow", "homogeneous_shear"}, {"phi", phi}, {"T", T}, {"shear_rate", gdot},
+          {"D", {{"yy", component(Dyy)}, {"xx", component(Dxx)}}}};
+}
+
+json concave_layer(int index, double phi, double Dyy, double Dxx, double T, double gdot, bool used) {
+  auto component = [&](double D) {
+    return json{{"value", D},
+                {"ci95", 0.1 * D},
+                {"alpha", 1.05},
+                {"alpha_ci95", 0.05},
+                {"D_over_gdot_d2", estimate(D / gdot, 0.1 * D / gdot)},
+                {"D_over_d_sqrtT", estimate(D / std::sqrt(T), 0.1 * D / std::sqrt(T))}};
+  };
+  return {{"layer", index}, {"z", index + 0.5}, {"wall", false}, {"phi", phi}, {"u", 0.0},
+          {"T", T}, {"shear_rate", gdot}, {"dgradT_over_T", 0.1}, {"used_for_scalings", used},
+          {"D", {{"yy", component(Dyy)}, {"xx_instantaneous", component(Dxx)},
+                 {"xx_time_averaged", component(Dxx)}}}};
+}
+
+void write(const fs::path& file, const json& doc) {
+  fs::create_directories(file.parent_path());
+  std::ofstream(file) << doc.dump(1);
+}
+
+}  // namespace
+
+TEST(Scaling, CollectsRunsAndQuantifiesTheClaims) {
+  const fs::path root = granular_analysis::testing::temporary_path("scaling");
+  fs::remove_all(root);
+  // Homogeneous: D/(gdot d^2) = 1 and 2 at phi 0.5 and 0.6, T = 1e-6 (sqrt T = gdot).
+  write(root / "h1/diffusion.json", homogeneous(0.5, 2e-3, 3e-3, 1e-6));
+  write(root / "h2/diffusion.json", homogeneous(0.6, 1e-3, 2e-3, 1e-6));
+  // Concave at phi 0.55: D/(gdot d^2) = 3 against a homogeneous 1.5 (ln 2 off); with the same T
+  // as the homogeneous runs the temperature scaling is off by ln 2 as well, unless T is 4x
+  // larger (sqrt 2x): then D/(d sqrt T) = 1.5e-3/1e-3 = 1.5, on the curve.
+  json concave = {{"flow", "concave"},
+                  {"scene", "[flow]\ng = 2e-06\n[particles]\nphi = 0.55\n"},
+                  {"split_into_blocks", false},
+                  {"stationary", true},
+                  {"layers", {concave_layer(9, 0.55, 3e-3, 4e-3, 4e-6, 1e-3, true),
+                              concave_layer(10, 0.55, 3e-3, 4e-3, 4e-6, 1e-3, false)}}};
+  write(root / "c1/diffusion.json", concave);
+  json split = {{"flow", "concave"},
+                {"scene", "[flow]\ng = 1e-05\n[particles]\nphi = 0.55\n"},
+                {"split_into_blocks", true},
+                {"layers", json::array()}};
+  write(root / "c2/diffusion.json", split);
+
+  ScalingOptions options;
+  options.homogeneous = {root / "h2", root / "h1"};
+  options.concave = {root / "c1", root / "c2"};
+  options.out_dir = root / "out";
+  options.bootstrap_draws = 200;
+  const json s = run_scaling(options);
+
+  EXPECT_TRUE(fs::exists(root / "out/scaling.json"));
+  EXPECT_TRUE(fs::exists(root / "out/concave.dat"));
+  EXPECT_EQ(s["counts"]["concave_layers_used"], 1);
+  EXPECT_EQ(s["split_runs"].size(), 1u);
+  EXPECT_EQ(s["split_runs"][0]["case"], "phi550_g1e-05");
+  EXPECT_TRUE(s["concave"].contains("phi550_g2e-06"));
+  const json& yy = s["claims"]["spread"]["yy"];
+  EXPECT_NEAR(yy["shear_rate_scaling"]["value"].get<double>(), std::log(2.0), 1e-12);
+  EXPECT_NEAR(yy["temperature_scaling"]["value"].get<double>(), 0.0, 1e-12);
+  EXPECT_EQ(s["claims"]["Dxx_gt_Dyy"]["all"]["fraction"].get<double>(), 1.0);
+  const double ratio = s["claims"]["kinetic_theory_yy"]["carnahan_starling"]["ratio_measured_over_theory"][0];
+  EXPECT_NEAR(ratio, 2.0 / kinetic_theory_D_over_d_sqrtT(ContactRdf::carnahan_starling, 0.5), 1e-9);
+  fs::remove_all(root);
+}
+
+TEST(Scaling, MissingRunFolderIsAnInputError) {
+  ScalingOptions options;
+  options.homogeneous = {"/nonexistent/run"};
+  options.out_dir = granular_analysis::testing::temporary_path("out");
+  EXPECT_THROW(run_scaling(options), InputError);
+}

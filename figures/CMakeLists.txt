@@ -1,0 +1,208 @@
+# The figures of Artoni, Larcher, Jenkins, Richard, "Self-Diffusion in Inhomogeneous Granular
+# Shearing Flows", as CTest chains (label `figure`).
+#
+# The simulations and their analyses are shared steps of one chain, `figdata`; each figure is a
+# chain of its own (plot -> checks) that requires the shared `figdata.scaling` step through its
+# fixture, so `ctest -R fig3` runs the simulations, the analyses and the scaling first. The set
+# of simulations is the tier (GRANULAR_TIER = small | paper, set by the CMake presets); see
+# figures/README.md for what each tier runs and costs.
+
+include(${PROJECT_SOURCE_DIR}/ctest/GranularTests.cmake)
+
+if(TARGET granular-sim)
+  set(fig_sim $<TARGET_FILE:granular-sim>)
+else()
+  set(fig_sim ${CMAKE_BINARY_DIR}/bin/granular-sim)
+endif()
+set(fig_analysis $<TARGET_FILE:granular-analysis>)
+set(fig_check $<TARGET_FILE:granular-check>)
+set(fig_scenes ${PROJECT_SOURCE_DIR}/sim/scenes)
+set(fig_allow_split ${CMAKE_CURRENT_SOURCE_DIR}/allow_split.cmake)
+set(fig_data_small ${PROJECT_SOURCE_DIR}/data-small)
+
+# ---- tiers ------------------------------------------------------------------------------------
+# Concave cases are <phi>:<g>; g is written as `granular-analysis scaling` names its cases
+# (printf %.0e), so test names, folders and the keys of scaling.json agree.
+if(GRANULAR_TIER STREQUAL "small")
+  set(fig_hom_cell 10)
+  set(fig_hom_phis 0.50 0.53 0.55 0.57 0.58)
+  set(fig_hom_prepare 5)
+  set(fig_hom_measure 25)
+  set(fig_hom_sample 0.1)
+  set(fig_concave_cell 10,10,20)
+  set(fig_init_prepare 5)
+  set(fig_concave_cases 0.55:1e-07 0.55:1e-06 0.55:2e-06 0.55:3e-06 0.53:1e-06 0.53:3e-06
+                        0.57:1e-06 0.57:5e-06)
+  set(fig_concave_prepare 10)
+  set(fig_concave_measure 15)
+  # A 10 d x 10 d cross-section and a 15-strain window leave most layers' D_yy with a 95%
+  # interval above the analysis's 30% rule: every fitted layer is drawn, with its error bar.
+  set(fig_layers fitted)
+  set(fig_concave_sample 0.05)
+  # Wall-clock limits per step (one core), about three times the measured time, so that a run
+  # far beyond its budget fails instead of holding the suite.
+  set(fig_hom_timeout 300)
+  set(fig_init_timeout 600)
+  set(fig_concave_timeout 900)
+  set(fig_analysis_timeout 300)
+elseif(GRANULAR_TIER STREQUAL "paper")
+  set(fig_hom_cell 20)
+  set(fig_hom_phis 0.49 0.51 0.53 0.55 0.56 0.57 0.58 0.587)
+  set(fig_hom_prepare 100)
+  set(fig_hom_measure 100)
+  set(fig_hom_sample 0.1)
+  set(fig_concave_cell 20,20,20)
+  set(fig_init_prepare 100)
+  set(fig_concave_cases)
+  foreach(phi IN ITEMS 0.53 0.55 0.57)
+    foreach(g IN ITEMS 1e-07 1e-06 2e-06 3e-06 5e-06 1e-05)
+      list(APPEND fig_concave_cases ${phi}:${g})
+    endforeach()
+  endforeach()
+  set(fig_layers analysis)
+  set(fig_concave_prepare 150)
+  set(fig_concave_measure 100)
+  set(fig_concave_sample 0.05)
+  set(fig_hom_timeout 43200)
+  set(fig_init_timeout 43200)
+  set(fig_concave_timeout 86400)
+  set(fig_analysis_timeout 7200)
+else()
+  message(FATAL_ERROR "GRANULAR_TIER must be small or paper (is '${GRANULAR_TIER}')")
+endif()
+
+# Case keys as in scaling.json: phi550, phi550_g1e-06.
+function(fig_phi_key var phi)
+  string(REGEX REPLACE "^0\\." "" frac "${phi}")
+  string(SUBSTRING "${frac}000" 0 3 frac)
+  set(${var} phi${frac} PARENT_SCOPE)
+endfunction()
+
+# ---- shared simulations and analyses ----------------------------------------------------------
+granular_chain(figdata LABELS figure)
+set(fig_hom_dirs)
+set(fig_hom_steps)
+foreach(phi IN LISTS fig_hom_phis)
+  fig_phi_key(key ${phi})
+  granular_chain_dir(dir figdata hs_${key})
+  granular_add_step(CHAIN figdata STEP hs_${key}.run OUTPUT_DIR ${dir} TIMEOUT ${fig_hom_timeout}
+    COMMAND ${fig_sim} run ${fig_scenes}/homogeneous_shear.toml --out . --quiet
+            --set "cell.size=[${fig_hom_cell},${fig_hom_cell},${fig_hom_cell}]"
+            --set particles.phi=${phi}
+            --set run.strain_prepare=${fig_hom_prepare}
+            --set run.strain_measure=${fig_hom_measure}
+            --set run.sample_every=${fig_hom_sample})
+  granular_add_step(CHAIN figdata STEP hs_${key}.diffusion OUTPUT_DIR ${dir}
+                    REQUIRES hs_${key}.run TIMEOUT ${fig_analysis_timeout}
+    COMMAND ${fig_analysis} diffusion trajectory.h5 --out .)
+  list(APPEND fig_hom_dirs ${dir})
+  list(APPEND fig_hom_steps hs_${key}.diffusion)
+endforeach()
+
+# Initial states of the concave flow: homogeneous shear in the concave cell, one per mean phi.
+set(fig_init_phis)
+foreach(case IN LISTS fig_concave_cases)
+  string(REPLACE ":" ";" parts ${case})
+  list(GET parts 0 phi)
+  list(APPEND fig_init_phis ${phi})
+endforeach()
+list(REMOVE_DUPLICATES fig_init_phis)
+foreach(phi IN LISTS fig_init_phis)
+  fig_phi_key(key ${phi})
+  granular_chain_dir(dir figdata init_${key})
+  granular_add_step(CHAIN figdata STEP init_${key}.run OUTPUT_DIR ${dir} TIMEOUT ${fig_init_timeout}
+    COMMAND ${fig_sim} run ${fig_scenes}/homogeneous_shear.toml --out . --quiet
+            --set "cell.size=[${fig_concave_cell}]"
+            --set particles.phi=${phi}
+            --set run.strain_prepare=${fig_init_prepare}
+            --set run.strain_measure=0.5 --set run.sample_every=0.5)
+endforeach()
+
+# A concave run that splits into two solid blocks (granular-sim and granular-analysis exit 4)
+# passes through allow_split.cmake, which leaves a `split_into_blocks` marker; the scaling lists
+# it under split_runs and leaves it out of every metric.
+set(fig_concave_dirs)
+set(fig_concave_steps)
+foreach(case IN LISTS fig_concave_cases)
+  string(REPLACE ":" ";" parts ${case})
+  list(GET parts 0 phi)
+  list(GET parts 1 g)
+  fig_phi_key(pkey ${phi})
+  set(key ${pkey}_g${g})
+  granular_chain_dir(init_dir figdata init_${pkey})
+  granular_chain_dir(dir figdata concave_${key})
+  granular_add_step(CHAIN figdata STEP concave_${key}.run OUTPUT_DIR ${dir}
+                    REQUIRES init_${pkey}.run TIMEOUT ${fig_concave_timeout}
+    COMMAND ${CMAKE_COMMAND} -P ${fig_allow_split} --
+            ${fig_sim} run ${fig_scenes}/concave_flow.toml --out . --quiet
+            --set "cell.size=[${fig_concave_cell}]"
+            --set "initial.from=${init_dir}/trajectory.h5"
+            --set flow.g=${g} --set particles.phi=${phi}
+            --set run.strain_prepare=${fig_concave_prepare}
+            --set run.strain_measure=${fig_concave_measure}
+            --set run.sample_every=${fig_concave_sample})
+  granular_add_step(CHAIN figdata STEP concave_${key}.profiles OUTPUT_DIR ${dir}
+                    REQUIRES concave_${key}.run TIMEOUT ${fig_analysis_timeout}
+    COMMAND ${CMAKE_COMMAND} -P ${fig_allow_split} -- ${fig_analysis} profiles trajectory.h5 --out .)
+  granular_add_step(CHAIN figdata STEP concave_${key}.diffusion OUTPUT_DIR ${dir}
+                    REQUIRES concave_${key}.profiles TIMEOUT ${fig_analysis_timeout}
+    COMMAND ${CMAKE_COMMAND} -P ${fig_allow_split} -- ${fig_analysis} diffusion trajectory.h5 --out .)
+  list(APPEND fig_concave_dirs ${dir})
+  list(APPEND fig_concave_steps concave_${key}.diffusion)
+endforeach()
+
+# Fig. 1 snapshots: the homogeneous initial state at phi 0.55 (a 20 d tall cell, like the
+# concave one) and the most inhomogeneous concave run at phi 0.55 that the tier has.
+fig_phi_key(fig1_key 0.55)
+granular_chain_dir(fig1_homogeneous figdata init_${fig1_key})
+set(fig1_concave_g 3e-06)
+granular_chain_dir(fig1_concave figdata concave_${fig1_key}_g${fig1_concave_g})
+granular_chain_dir(fig_scaling_dir figdata scaling)
+granular_add_step(CHAIN figdata STEP scaling OUTPUT_DIR ${fig_scaling_dir}
+                  REQUIRES ${fig_hom_steps} ${fig_concave_steps} TIMEOUT 600
+  COMMAND ${fig_analysis} scaling --out . --layers ${fig_layers} --homogeneous ${fig_hom_dirs} --concave ${fig_concave_dirs}
+          --snapshot-homogeneous ${fig1_homogeneous}/trajectory.h5
+          --snapshot-concave ${fig1_concave}/trajectory.h5)
+
+# A figure step needs the shared scaling: CTest fixtures across chains.
+function(fig_requires_scaling test)
+  set_property(TEST ${test} APPEND PROPERTY FIXTURES_REQUIRED figdata.scaling)
+endfunction()
+
+# Plot step of figure <fig>: gnuplot -c plot.gp <scaling dir> [<extra>...], run in the figure's
+# output folder, so fig<N>.pdf and fig<N>.png land in build/runs/<fig>/.
+function(fig_plot fig)
+  granular_chain(${fig} LABELS figure)
+  granular_add_step(CHAIN ${fig} STEP plot TIMEOUT 120
+    COMMAND ${GNUPLOT} -c ${CMAKE_CURRENT_SOURCE_DIR}/${fig}/plot.gp ${fig_scaling_dir} ${ARGN})
+  fig_requires_scaling(${fig}.plot)
+endfunction()
+
+# The claims of the figure, as bounds on measured quantities of scaling.json (tolerances.toml).
+function(fig_check_claims fig)
+  granular_add_step(CHAIN ${fig} STEP check.claims TIMEOUT 60
+    COMMAND ${fig_check} values ${fig_scaling_dir}/scaling.json
+            --tolerances ${CMAKE_CURRENT_SOURCE_DIR}/${fig}/tolerances.toml)
+  fig_requires_scaling(${fig}.check.claims)
+endfunction()
+
+# Regression against data-small/<fig>_reference.toml, written by make_references.cmake from a
+# run of the small tier (command in data-small/README.md).
+function(fig_check_regression fig)
+  set(reference ${fig_data_small}/${fig}_reference.toml)
+  if(GRANULAR_TIER STREQUAL "small" AND EXISTS ${reference})
+    granular_add_step(CHAIN ${fig} STEP check.regression TIMEOUT 60
+      COMMAND ${fig_check} values ${fig_scaling_dir}/scaling.json --tolerances ${reference})
+    fig_requires_scaling(${fig}.check.regression)
+  else()
+    granular_add_skip(${fig} check.regression
+      "no reference values for the ${GRANULAR_TIER} tier (data-small/ holds those of the small tier)")
+  endif()
+endfunction()
+
+add_subdirectory(fig1)
+add_subdirectory(fig2)
+add_subdirectory(fig3)
+add_subdirectory(fig4)
+add_subdirectory(figS)
+add_subdirectory(${PROJECT_SOURCE_DIR}/paper ${CMAKE_BINARY_DIR}/paper-build)

@@ -1,0 +1,32 @@
+# Runs a concave-flow step that may legitimately find the flow split into two solid blocks:
+#   cmake -P allow_split.cmake -- <cmd> <arg>...
+# Exit 0 passes; exit 4 (granular-sim and granular-analysis: split into two solid blocks) writes
+# the marker file `split_into_blocks` in the working directory and passes too, so that the run
+# is recorded and left out of the scalings instead of failing the figures; anything else fails.
+cmake_minimum_required(VERSION 3.25)
+
+set(command)
+set(after_separator FALSE)
+math(EXPR last "${CMAKE_ARGC} - 1")
+foreach(i RANGE ${last})
+  if(after_separator)
+    list(APPEND command "${CMAKE_ARGV${i}}")
+  elseif(CMAKE_ARGV${i} STREQUAL "--")
+    set(after_separator TRUE)
+  endif()
+endforeach()
+if("${command}" STREQUAL "")
+  message(FATAL_ERROR "allow_split.cmake: no command after --")
+endif()
+
+execute_process(COMMAND ${command} RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(err)
+  message("${err}")
+endif()
+list(JOIN command " " shown)
+if(rc STREQUAL "4")
+  file(WRITE split_into_blocks "${shown}\n${err}")
+  message(STATUS "split into two solid blocks: recorded (split_into_blocks), left out of the scalings")
+elseif(NOT rc STREQUAL "0")
+  message(FATAL_ERROR "exit ${rc}: ${shown}")
+endif()

@@ -1,0 +1,61 @@
+# Supplementary analysis of the paper: layer MSDs of one concave run against the rescaled lag
+# tau = lag sqrt(T)/d, (a) transverse, (b) streamwise with the instantaneous (solid) and the
+# time-averaged (dashed) mean-flow correction, colour = layer height; (c) alpha(z) of that run;
+# (d) alpha_xx against d grad(T)/T for every concave run, where super-diffusion shows.
+#   gnuplot -c plot.gp <scaling folder> <run folder> <phi_mean> <g>
+data = ARG1
+run = ARG2
+eval "case_phi_wanted = " . ARG3
+eval "case_g_wanted = " . ARG4
+here = ARG0[1:strstrt(ARG0, "plot.gp") - 1]
+load here . "../common/style.gp"
+load data . "/alpha_layers.gp"
+msd = run . "/msd_layers.dat"
+alpha = data . "/alpha_layers.dat"
+stats msd using 1 nooutput
+n_layers = STATS_blocks
+block = 0
+do for [k = 1:n_alpha] { if (near(alpha_phi[k], case_phi_wanted) && near(alpha_g[k], case_g_wanted)) { block = k } }
+
+do for [out = 1:2] {
+  if (out == 1) { set terminal pdfcairo size 10in, 8in font "Helvetica,11"; set output "figS.pdf" }
+  if (out == 2) { set terminal pngcairo size 1300, 1040 font "Helvetica,11"; set output "figS.png" }
+  set multiplot layout 2, 2 title sprintf("concave flow, {/Symbol f} = %.2f, g = %.0e", case_phi_wanted, case_g_wanted)
+  set logscale xy
+  set format y "10^{%L}"
+  set xlabel "{/Symbol D}t T^{1/2} / d"
+  set cblabel "z / d"
+  set title "(a)"
+  set ylabel "<{/Symbol D}y^2> / d^2"
+  plot for [l = 0:n_layers - 1] msd index l using 3:6:1 with lines lc palette notitle, \
+       x * x / 10 with lines dt 3 lc rgb "grey" title "slope 2", x / 5 with lines dt 2 lc rgb "black" title "slope 1"
+  set title "(b)"
+  set ylabel "<{/Symbol D}x^2> / d^2"
+  plot for [l = 0:n_layers - 1] msd index l using 3:4:1 with lines lc palette notitle, \
+       for [l = 0:n_layers - 1] msd index l using 3:5:1 with lines dt 2 lc palette notitle, \
+       x / 5 with lines dt 2 lc rgb "black" title "slope 1"
+  unset logscale
+  set format y "%g"
+  unset colorbox
+  set title "(c)"
+  set xlabel "z / d"
+  set ylabel "{/Symbol a}"
+  set key top center font ",9"
+  set yrange [0.6:1.8]
+  if (block > 0) {
+    plot alpha index (block - 1) using 1:2:3 with yerrorlines pt 7 lc rgb "#33638D" title "xx, instantaneous mean flow", \
+         alpha index (block - 1) using 1:4:5 with yerrorlines pt 6 dt 2 lc rgb "#B5367A" title "xx, time-averaged mean flow", \
+         alpha index (block - 1) using 1:6:7 with yerrorlines pt 5 lc rgb "#21908C" title "yy", \
+         1 with lines lc rgb "black" dt 3 notitle
+  } else {
+    plot NaN title "no alpha for this run"
+  }
+  set title "(d)"
+  set xlabel "|d {/Symbol \321}T / T|"
+  set key top left
+  plot alpha using (abs($8)):2 with points pt 7 ps 0.6 lc rgb "#33638D" title "xx, instantaneous", \
+       alpha using (abs($8)):4 with points pt 6 ps 0.6 lc rgb "#B5367A" title "xx, time-averaged", \
+       1 with lines lc rgb "black" dt 3 notitle
+  set autoscale y
+  unset multiplot
+}
