@@ -1,5 +1,5 @@
 # Runs a concave-flow step that may legitimately find the flow split into two solid blocks:
-#   cmake -P allow_split.cmake -- <cmd> <arg>...
+#   cmake [-DSKIP_IF_SPLIT=1] -P allow_split.cmake -- <cmd> <arg>...
 # Exit 0 passes; exit 4 (granular-sim and granular-analysis: split into two solid blocks) writes
 # the marker file `split_into_blocks` in the working directory and passes too, so that the run
 # is recorded and left out of the scalings instead of failing the figures; anything else fails.
@@ -17,6 +17,12 @@ foreach(i RANGE ${last})
 endforeach()
 if("${command}" STREQUAL "")
   message(FATAL_ERROR "allow_split.cmake: no command after --")
+endif()
+
+# -DSKIP_IF_SPLIT=1: a check of a flow property, which means nothing once the run has split.
+if(SKIP_IF_SPLIT AND EXISTS split_into_blocks)
+  message(STATUS "the run split into two solid blocks: nothing to check")
+  return()
 endif()
 
 execute_process(COMMAND ${command} RESULT_VARIABLE rc ERROR_VARIABLE err)
