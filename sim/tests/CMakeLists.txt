@@ -50,3 +50,14 @@ add_test(NAME sim.stability.large_timestep
                  -DCODE=3 "-DREGEX=unstable dynamics at step [0-9]+ .*reduce run.dt_over_tc \\(now 0.5\\)"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_error.cmake)
 set_tests_properties(sim.stability.large_timestep PROPERTIES LABELS stability TIMEOUT 120)
+
+set(concave_scene ${CMAKE_CURRENT_SOURCE_DIR}/../scenes/concave_flow.toml)
+granular_bad_input(concave_negative_g "concave_flow.toml: flow.g = -1e-06 is outside \\[0, 0.01\\]"
+                   run ${concave_scene} --out ${bad_out} --set flow.g=-1e-6)
+granular_bad_input(concave_key_in_homogeneous_scene
+                   "unknown key flow.g for flow.kind = \"homogeneous_shear\""
+                   run ${scene} --out ${bad_out} --set flow.g=1e-6)
+granular_bad_input(concave_missing_initial_state "initial.from = \"/nonexistent/trajectory.h5\": no such file"
+                   run ${concave_scene} --out ${bad_out} --set initial.from=\"/nonexistent/trajectory.h5\")
+granular_bad_input(concave_walls_too_thick "leaves a flow height 0 < 4 d"
+                   run ${concave_scene} --out ${bad_out} --set flow.wall_thickness=10)
