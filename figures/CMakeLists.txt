@@ -38,6 +38,9 @@ if(GRANULAR_TIER STREQUAL "small")
   # A 10 d x 10 d cross-section and a 15-strain window leave most layers' D_yy with a 95%
   # interval above the analysis's 30% rule: every fitted layer is drawn, with its error bar.
   set(fig_layers fitted)
+  # Independent trajectory pieces per fitted lag: the analysis's default (800, about 5% on each
+  # MSD point) needs longer windows than this tier's; 200 doubles the interval instead.
+  set(fig_min_segments 200)
   set(fig_concave_sample 0.05)
   # Wall-clock limits per step (one core), about three times the measured time, so that a run
   # far beyond its budget fails instead of holding the suite.
@@ -60,6 +63,7 @@ elseif(GRANULAR_TIER STREQUAL "paper")
     endforeach()
   endforeach()
   set(fig_layers analysis)
+  set(fig_min_segments 800)
   set(fig_concave_prepare 150)
   set(fig_concave_measure 100)
   set(fig_concave_sample 0.05)
@@ -146,7 +150,8 @@ foreach(case IN LISTS fig_concave_cases)
     COMMAND ${CMAKE_COMMAND} -P ${fig_allow_split} -- ${fig_analysis} profiles trajectory.h5 --out .)
   granular_add_step(CHAIN figdata STEP concave_${key}.diffusion OUTPUT_DIR ${dir}
                     REQUIRES concave_${key}.profiles TIMEOUT ${fig_analysis_timeout}
-    COMMAND ${CMAKE_COMMAND} -P ${fig_allow_split} -- ${fig_analysis} diffusion trajectory.h5 --out .)
+    COMMAND ${CMAKE_COMMAND} -P ${fig_allow_split} -- ${fig_analysis} diffusion trajectory.h5 --out .
+            --min-segments ${fig_min_segments})
   # Mechanics of the measured profiles: z-momentum balance d(sigma_zz)/dz = phi rho g sign(z - z0)
   # and uniform sigma_xz (the tolerances in momentum_balance.toml).
   granular_add_step(CHAIN figdata STEP concave_${key}.momentum OUTPUT_DIR ${dir}
