@@ -153,11 +153,14 @@ foreach(case IN LISTS fig_concave_cases)
     COMMAND ${CMAKE_COMMAND} -P ${fig_allow_split} -- ${fig_analysis} diffusion trajectory.h5 --out .
             --min-segments ${fig_min_segments})
   # Mechanics of the measured profiles: z-momentum balance d(sigma_zz)/dz = phi rho g sign(z - z0)
-  # and uniform sigma_xz (the tolerances in momentum_balance.toml).
-  granular_add_step(CHAIN figdata STEP concave_${key}.momentum OUTPUT_DIR ${dir}
-                    REQUIRES concave_${key}.profiles TIMEOUT 60
-    COMMAND ${CMAKE_COMMAND} -DSKIP_IF_SPLIT=1 -P ${fig_allow_split} --
-            ${fig_check} values profiles.json --tolerances ${CMAKE_CURRENT_SOURCE_DIR}/momentum_balance.toml)
+  # and uniform sigma_xz (momentum_balance.toml). At g = 1e-7 the body force is below the noise of
+  # the layer stresses of a short run, so the check starts at g = 1e-6.
+  if(g GREATER_EQUAL 1e-6)
+    granular_add_step(CHAIN figdata STEP concave_${key}.momentum OUTPUT_DIR ${dir}
+                      REQUIRES concave_${key}.profiles TIMEOUT 60
+      COMMAND ${CMAKE_COMMAND} -DSKIP_IF_SPLIT=1 -P ${fig_allow_split} --
+              ${fig_check} values profiles.json --tolerances ${CMAKE_CURRENT_SOURCE_DIR}/momentum_balance.toml)
+  endif()
   list(APPEND fig_concave_dirs ${dir})
   list(APPEND fig_concave_steps concave_${key}.diffusion)
 endforeach()

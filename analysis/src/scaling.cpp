@@ -372,7 +372,9 @@ json run_scaling(const ScalingOptions& options) {
     throw InputError(options.out_dir, "--layers must be analysis or fitted, not '" + options.layers + "'");
   auto selected = [&](const json& layer) {
     if (options.layers == "analysis") return layer.value("used_for_scalings", false);
-    const std::string why = layer.value("not_used_because", std::string());
+    // A layer that is used has no reason (null).
+    const auto reason = layer.find("not_used_because");
+    const std::string why = reason != layer.end() && reason->is_string() ? reason->get<std::string>() : "";
     const bool excluded_by_position = why == "wall layer" || why == "adjacent to a wall layer";
     return !excluded_by_position && std::isfinite(at_path(layer, "D.yy.value")) &&
            std::isfinite(at_path(layer, std::string("D.") + concave_xx + ".value"));
