@@ -188,7 +188,7 @@ endfunction()
 function(fig_plot fig)
   granular_chain(${fig} LABELS figure)
   granular_add_step(CHAIN ${fig} STEP plot TIMEOUT 120
-    COMMAND ${GNUPLOT} -c ${CMAKE_CURRENT_SOURCE_DIR}/${fig}/plot.gp ${fig_scaling_dir} ${ARGN})
+    COMMAND ${GNUPLOT} -c ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/${fig}/plot.gp ${fig_scaling_dir} ${ARGN})
   fig_requires_scaling(${fig}.plot)
 endfunction()
 
@@ -196,7 +196,7 @@ endfunction()
 function(fig_check_claims fig)
   granular_add_step(CHAIN ${fig} STEP check.claims TIMEOUT 60
     COMMAND ${fig_check} values ${fig_scaling_dir}/scaling.json
-            --tolerances ${CMAKE_CURRENT_SOURCE_DIR}/${fig}/tolerances.toml)
+            --tolerances ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/${fig}/tolerances.toml)
   fig_requires_scaling(${fig}.check.claims)
 endfunction()
 
