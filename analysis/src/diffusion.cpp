@@ -1,4 +1,5 @@
 #include "granular_analysis/diffusion.hpp"
+#include "granular_analysis/profiles.hpp"
 
 #include <fmt/format.h>
 
@@ -226,16 +227,7 @@ HomogeneousDiffusion analyse_homogeneous_diffusion(const Trajectory& trajectory,
 
   HomogeneousDiffusion result;
   nlohmann::json& s = result.summary;
-  s["trajectory"] = trajectory.path().string();
-  s["scene"] = run.scene;
-  s["version"] = run.version;
-  s["analysis_version"] = GRANULAR_VERSION;
-  s["seed"] = run.seed;
-  s["engine"] = run.engine;
-  s["flow"] = run.flow;
-  s["phi"] = run.phi;
-  s["N"] = run.N;
-  s["shear_rate"] = gdot;
+  s = provenance(trajectory);
   s["frames"] = trajectory.frames();
   s["frame_interval"] = dt;
   s["window_time"] = trajectory.window_time();

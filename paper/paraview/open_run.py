@@ -8,7 +8,8 @@ rightwards as in Fig. 1 of the paper).
 
 The first opens a ParaView window; the second renders the last snapshot to a PNG without a
 display (Debian 12: packages paraview, python3-paraview and xvfb; pvbatch3.11 is Debian's name
-of pvbatch).
+of pvbatch; python3-paraview conflicts with libvtk9-dev, the build's VTK, so use a machine
+without the build dependencies).
 RUN_DIR is a folder where `granular-analysis profiles` has written its output.
 """
 import argparse
