@@ -4,16 +4,7 @@
 # command's exit code and the last lines of LOG (relative to OUTPUT_DIR) if it exits non-zero.
 cmake_minimum_required(VERSION 3.25)
 
-set(command)
-set(after_separator FALSE)
-math(EXPR last "${CMAKE_ARGC} - 1")
-foreach(i RANGE ${last})
-  if(after_separator)
-    list(APPEND command "${CMAKE_ARGV${i}}")
-  elseif(CMAKE_ARGV${i} STREQUAL "--")
-    set(after_separator TRUE)
-  endif()
-endforeach()
+include(${CMAKE_CURRENT_LIST_DIR}/command_after_separator.cmake)
 if("${command}" STREQUAL "")
   message(FATAL_ERROR "${GRANULAR_STEP}: no command after --")
 endif()

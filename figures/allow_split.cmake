@@ -5,16 +5,7 @@
 # is recorded and left out of the scalings instead of failing the figures; anything else fails.
 cmake_minimum_required(VERSION 3.25)
 
-set(command)
-set(after_separator FALSE)
-math(EXPR last "${CMAKE_ARGC} - 1")
-foreach(i RANGE ${last})
-  if(after_separator)
-    list(APPEND command "${CMAKE_ARGV${i}}")
-  elseif(CMAKE_ARGV${i} STREQUAL "--")
-    set(after_separator TRUE)
-  endif()
-endforeach()
+include(${CMAKE_CURRENT_LIST_DIR}/../ctest/command_after_separator.cmake)
 if("${command}" STREQUAL "")
   message(FATAL_ERROR "allow_split.cmake: no command after --")
 endif()

@@ -57,10 +57,8 @@ void NeighbourList::build(const Particles& p, const Cell& cell) {
     cell_members_.resize(n);
     for (std::size_t i = 0; i < n; ++i) ++cell_start_[cell_of(i) + 1];
     for (std::size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
-    {
-      std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-      for (std::size_t i = 0; i < n; ++i) cell_members_[fill[cell_of(i)]++] = static_cast<std::uint32_t>(i);
-    }
+    cell_fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) cell_members_[cell_fill_[cell_of(i)]++] = static_cast<std::uint32_t>(i);
     const long k_shift = static_cast<long>(std::floor(cell.offset / cs[0]));
     for (std::size_t i = 0; i < n; ++i) {
       const std::size_t ci = cell_of(i);

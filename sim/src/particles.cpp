@@ -9,6 +9,7 @@ void Particles::resize(std::size_t count) {
   for (auto* a : {&x, &v, &w, &f, &torque}) a->assign(3 * n, 0.0);
   image.assign(3 * n, 0);
   species.assign(n, 0);
+  walls.clear();
   nonaffine_dx.assign(n, 0.0);
   for (auto* a : {&radius, &mass, &inertia, &inv_mass, &inv_inertia}) a->assign(n, 0.0);
 }
@@ -22,6 +23,7 @@ void Particles::set_radius(std::size_t i, double r) {
 }
 
 void Particles::make_wall(std::size_t i, std::int64_t wall_species, double vx) {
+  if (inv_mass[i] != 0.0) walls.push_back(static_cast<std::uint32_t>(i));  // not yet a wall
   species[i] = wall_species;
   inv_mass[i] = 0.0;
   inv_inertia[i] = 0.0;

@@ -87,9 +87,8 @@ void System::account_dissipation() {
   budget.dissipated_sliding += diss_s;
   // Power delivered by the walls: minus the force on each wall particle times its velocity.
   double wall_power = 0.0;
-  for (std::size_t i = 0; i < p.n; ++i)
-    if (p.species[i] != 0)
-      wall_power -= p.f[3 * i] * p.v[3 * i] + p.f[3 * i + 1] * p.v[3 * i + 1] + p.f[3 * i + 2] * p.v[3 * i + 2];
+  for (const std::size_t i : p.walls)
+    wall_power -= p.f[3 * i] * p.v[3 * i] + p.f[3 * i + 1] * p.v[3 * i + 1] + p.f[3 * i + 2] * p.v[3 * i + 2];
   budget.work_walls += wall_power * dt;
 }
 

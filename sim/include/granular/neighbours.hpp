@@ -53,7 +53,7 @@ class NeighbourList {
   double max_cutoff_ = 0.0;
   std::int64_t builds_ = 0;
   // scratch, kept to avoid allocation in the step
-  std::vector<std::uint32_t> new_start_, new_j_, cell_start_, cell_members_, candidates_;
+  std::vector<std::uint32_t> new_start_, new_j_, cell_start_, cell_members_, cell_fill_, candidates_;
   std::vector<double> new_xi_;
 };
 

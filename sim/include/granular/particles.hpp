@@ -20,6 +20,7 @@ struct Particles {
   // 0 flowing; 1, 2 bottom and top wall: moved rigidly at a prescribed velocity, which the
   // integrator keeps because their inverse mass and inertia are zero.
   std::vector<std::int64_t> species;
+  std::vector<std::uint32_t> walls;  // indices with species != 0, for the loops that need only them
 
   void resize(std::size_t count);
   void set_radius(std::size_t i, double radius);
