@@ -11,7 +11,7 @@ add_library(granular_sim STATIC
   src/scene.cpp
   src/system.cpp)
 target_include_directories(granular_sim PUBLIC include ${HDF5_C_INCLUDE_DIRS})
-target_link_libraries(granular_sim PUBLIC Eigen3::Eigen fmt::fmt ${HDF5_C_LIBRARIES}
+target_link_libraries(granular_sim PUBLIC Eigen3::Eigen fmt::fmt OpenMP::OpenMP_CXX ${HDF5_C_LIBRARIES}
                                      PRIVATE tomlplusplus::tomlplusplus)
 target_compile_definitions(granular_sim PRIVATE GRANULAR_VERSION="${PROJECT_VERSION}")
 

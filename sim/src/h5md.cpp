@@ -76,6 +76,7 @@ Writer::Writer(const std::filesystem::path& path, const RunInfo& info, std::span
     hdf5::write_attr(par.get(), "engine", info.engine);
     hdf5::write_attr(par.get(), "flow", info.flow);
     hdf5::write_attr(par.get(), "seed", info.seed);
+    hdf5::write_attr(par.get(), "threads", info.threads);
     hdf5::write_attr(par.get(), "N", static_cast<std::int64_t>(n_));
     hdf5::write_attr(par.get(), "shear_rate", info.shear_rate);
     hdf5::write_attr(par.get(), "dt", info.dt);

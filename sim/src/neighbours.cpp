@@ -1,5 +1,7 @@
 #include "granular/neighbours.hpp"
 
+#include "granular/parallel.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -11,8 +13,9 @@ std::size_t wrap_index(long i, long n) { return static_cast<std::size_t>(((i % n
 
 bool NeighbourList::needs_rebuild() const {
   if (start_.empty()) return true;
-  double max2 = 0.0;
   const std::size_t n = disp_.size() / 3;
+  double max2 = 0.0;  // a maximum does not depend on the order of evaluation
+#pragma omp parallel for num_threads(threads) if (threads > 1) reduction(max : max2) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     const double d2 = disp_[3 * i] * disp_[3 * i] + disp_[3 * i + 1] * disp_[3 * i + 1] +
                       disp_[3 * i + 2] * disp_[3 * i + 2];
@@ -32,82 +35,101 @@ void NeighbourList::build(const Particles& p, const Cell& cell) {
   for (int d = 0; d < 3; ++d) nc[d] = static_cast<long>(std::floor(cell.L[d] / max_cutoff_));
   const bool use_cells = nc[0] >= 4 && nc[1] >= 3 && nc[2] >= 3;
 
-  candidates_.clear();
+  const auto chunks = static_cast<std::size_t>(std::max(threads, 1));
+  chunk_j_.resize(chunks);
+  chunk_candidates_.resize(chunks);
   new_start_.assign(n + 1, 0);
-  new_j_.clear();
 
-  auto consider = [&](std::size_t i, std::size_t j) {
+  auto consider = [&](std::vector<std::uint32_t>& out, std::size_t i, std::size_t j) {
     double dx, dy, dz;
     cell.separation(&p.x[3 * i], &p.x[3 * j], dx, dy, dz);
     const double rc = p.radius[i] + p.radius[j] + skin;
-    if (dx * dx + dy * dy + dz * dz < rc * rc) candidates_.push_back(static_cast<std::uint32_t>(j));
+    if (dx * dx + dy * dy + dz * dz < rc * rc) out.push_back(static_cast<std::uint32_t>(j));
   };
 
+  std::array<double, 3> cs{};
+  long k_shift = 0;
   if (use_cells) {
     const std::size_t ncell = static_cast<std::size_t>(nc[0] * nc[1] * nc[2]);
-    std::array<double, 3> cs{};
     for (int d = 0; d < 3; ++d) cs[d] = cell.L[d] / static_cast<double>(nc[d]);
-    auto cell_of = [&](std::size_t i) {
+    cell_index_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
       std::array<long, 3> c{};
-      for (int d = 0; d < 3; ++d)
-        c[d] = std::clamp(static_cast<long>(p.x[3 * i + d] / cs[d]), 0L, nc[d] - 1);
-      return static_cast<std::size_t>((c[2] * nc[1] + c[1]) * nc[0] + c[0]);
-    };
+      for (int d = 0; d < 3; ++d) c[d] = std::clamp(static_cast<long>(p.x[3 * i + d] / cs[d]), 0L, nc[d] - 1);
+      cell_index_[i] = static_cast<std::uint32_t>((c[2] * nc[1] + c[1]) * nc[0] + c[0]);
+    }
     cell_start_.assign(ncell + 1, 0);
     cell_members_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) ++cell_start_[cell_of(i) + 1];
+    for (std::size_t i = 0; i < n; ++i) ++cell_start_[cell_index_[i] + 1];
     for (std::size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
     cell_fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) cell_members_[cell_fill_[cell_of(i)]++] = static_cast<std::uint32_t>(i);
-    const long k_shift = static_cast<long>(std::floor(cell.offset / cs[0]));
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t ci = cell_of(i);
-      const long ix = static_cast<long>(ci % static_cast<std::size_t>(nc[0]));
-      const long iy = static_cast<long>((ci / static_cast<std::size_t>(nc[0])) % static_cast<std::size_t>(nc[1]));
-      const long iz = static_cast<long>(ci / static_cast<std::size_t>(nc[0] * nc[1]));
-      candidates_.clear();
-      for (long dz = -1; dz <= 1; ++dz) {
-        const long jz_raw = iz + dz;
-        if (!cell.periodic_z && (jz_raw < 0 || jz_raw >= nc[2])) continue;
-        // x cells of the neighbouring row, shifted where the row is a Lees-Edwards image.
-        long x_first = ix - 1, x_last = ix + 1;
-        if (jz_raw >= nc[2]) {
-          x_first = ix - k_shift - 2;
-          x_last = ix - k_shift + 1;
-        } else if (jz_raw < 0) {
-          x_first = ix + k_shift - 1;
-          x_last = ix + k_shift + 2;
-        }
-        const std::size_t jz = wrap_index(jz_raw, nc[2]);
-        for (long dy = -1; dy <= 1; ++dy) {
-          const std::size_t jy = wrap_index(iy + dy, nc[1]);
-          for (long jx_raw = x_first; jx_raw <= x_last; ++jx_raw) {
-            const std::size_t jx = wrap_index(jx_raw, nc[0]);
-            const std::size_t cj = (jz * static_cast<std::size_t>(nc[1]) + jy) * static_cast<std::size_t>(nc[0]) + jx;
-            for (std::size_t m = cell_start_[cj]; m < cell_start_[cj + 1]; ++m) {
-              const std::size_t j = cell_members_[m];
-              if (j > i) consider(i, j);
+    for (std::size_t i = 0; i < n; ++i) cell_members_[cell_fill_[cell_index_[i]]++] = static_cast<std::uint32_t>(i);
+    k_shift = static_cast<long>(std::floor(cell.offset / cs[0]));
+  }
+
+  // Candidates of each i, in chunks of consecutive i; each chunk fills its own list.
+  for_chunks(static_cast<int>(chunks), [&](int chunk) {
+    std::vector<std::uint32_t>& out = chunk_j_[static_cast<std::size_t>(chunk)];
+    std::vector<std::uint32_t>& candidates = chunk_candidates_[static_cast<std::size_t>(chunk)];
+    out.clear();
+    const int nchunks = static_cast<int>(chunks);
+    for (std::size_t i = chunk_begin(n, chunk, nchunks); i < chunk_begin(n, chunk + 1, nchunks); ++i) {
+      candidates.clear();
+      if (use_cells) {
+        const std::size_t ci = cell_index_[i];
+        const long ix = static_cast<long>(ci % static_cast<std::size_t>(nc[0]));
+        const long iy = static_cast<long>((ci / static_cast<std::size_t>(nc[0])) % static_cast<std::size_t>(nc[1]));
+        const long iz = static_cast<long>(ci / static_cast<std::size_t>(nc[0] * nc[1]));
+        for (long dz = -1; dz <= 1; ++dz) {
+          const long jz_raw = iz + dz;
+          if (!cell.periodic_z && (jz_raw < 0 || jz_raw >= nc[2])) continue;
+          // x cells of the neighbouring row, shifted where the row is a Lees-Edwards image.
+          long x_first = ix - 1, x_last = ix + 1;
+          if (jz_raw >= nc[2]) {
+            x_first = ix - k_shift - 2;
+            x_last = ix - k_shift + 1;
+          } else if (jz_raw < 0) {
+            x_first = ix + k_shift - 1;
+            x_last = ix + k_shift + 2;
+          }
+          const std::size_t jz = wrap_index(jz_raw, nc[2]);
+          for (long dy = -1; dy <= 1; ++dy) {
+            const std::size_t jy = wrap_index(iy + dy, nc[1]);
+            for (long jx_raw = x_first; jx_raw <= x_last; ++jx_raw) {
+              const std::size_t jx = wrap_index(jx_raw, nc[0]);
+              const std::size_t cj =
+                  (jz * static_cast<std::size_t>(nc[1]) + jy) * static_cast<std::size_t>(nc[0]) + jx;
+              for (std::size_t m = cell_start_[cj]; m < cell_start_[cj + 1]; ++m) {
+                const std::size_t j = cell_members_[m];
+                if (j > i) consider(candidates, i, j);
+              }
             }
           }
         }
+        std::sort(candidates.begin(), candidates.end());
+      } else {
+        for (std::size_t j = i + 1; j < n; ++j) consider(candidates, i, j);
       }
-      std::sort(candidates_.begin(), candidates_.end());
-      new_j_.insert(new_j_.end(), candidates_.begin(), candidates_.end());
-      new_start_[i + 1] = static_cast<std::uint32_t>(new_j_.size());
+      out.insert(out.end(), candidates.begin(), candidates.end());
+      new_start_[i + 1] = static_cast<std::uint32_t>(candidates.size());
     }
-  } else {
-    for (std::size_t i = 0; i < n; ++i) {
-      candidates_.clear();
-      for (std::size_t j = i + 1; j < n; ++j) consider(i, j);
-      new_j_.insert(new_j_.end(), candidates_.begin(), candidates_.end());
-      new_start_[i + 1] = static_cast<std::uint32_t>(new_j_.size());
-    }
-  }
+  });
+  for (std::size_t i = 0; i < n; ++i) new_start_[i + 1] += new_start_[i];
+  new_j_.resize(new_start_[n]);
+  new_xi_.resize(3 * new_j_.size());
 
-  // Carry the springs over: both lists are sorted by j within each i, so a merge finds them.
-  new_xi_.assign(3 * new_j_.size(), 0.0);
-  if (!start_.empty()) {
-    for (std::size_t i = 0; i < n; ++i) {
+  // Concatenate the chunks and carry the springs over: both lists are sorted by j within each i,
+  // so a merge finds them.
+  const bool carry = !start_.empty();
+  for_chunks(static_cast<int>(chunks), [&](int chunk) {
+    const int nchunks = static_cast<int>(chunks);
+    const std::size_t i0 = chunk_begin(n, chunk, nchunks), i1 = chunk_begin(n, chunk + 1, nchunks);
+    const std::vector<std::uint32_t>& in = chunk_j_[static_cast<std::size_t>(chunk)];
+    std::copy(in.begin(), in.end(), new_j_.begin() + static_cast<std::ptrdiff_t>(new_start_[i0]));
+    std::fill(new_xi_.begin() + 3 * static_cast<std::ptrdiff_t>(new_start_[i0]),
+              new_xi_.begin() + 3 * static_cast<std::ptrdiff_t>(new_start_[i1]), 0.0);
+    if (!carry) return;
+    for (std::size_t i = i0; i < i1; ++i) {
       std::size_t a = start_[i];
       const std::size_t a_end = start_[i + 1];
       for (std::size_t b = new_start_[i]; b < new_start_[i + 1] && a < a_end; ++b) {
@@ -117,7 +139,7 @@ void NeighbourList::build(const Particles& p, const Cell& cell) {
         }
       }
     }
-  }
+  });
   std::swap(start_, new_start_);
   std::swap(j_, new_j_);
   std::swap(xi_, new_xi_);

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <memory>
 #include <numbers>
@@ -94,11 +95,20 @@ void check_stability(const System& s, const StateSummary& sum, const Scene& scen
         scene.dt_over_tc));
 }
 
-void print_timing(const char* phase, std::int64_t steps, std::size_t n, double wall) {
+// One line per phase on stdout and appended to OUT/timing.txt (a resumed run appends its own
+// phases, so the file sums to the cost of the whole run).
+void print_timing(const std::filesystem::path& file, const char* phase, std::int64_t steps, std::size_t n,
+                  double wall, int threads) {
   if (steps <= 0) return;
-  fmt::print("timing phase={} steps={} particles={} wall_s={:.3f} particle_steps_per_s={:.4g}\n", phase, steps, n,
-             wall, static_cast<double>(steps) * static_cast<double>(n) / std::max(wall, 1e-9));
+  const std::string line =
+      fmt::format("timing phase={} steps={} particles={} wall_s={:.3f} particle_steps_per_s={:.4g} threads={}\n", phase,
+                  steps, n, wall, static_cast<double>(steps) * static_cast<double>(n) / std::max(wall, 1e-9), threads);
+  fmt::print("{}", line);
   std::fflush(stdout);
+  if (std::FILE* f = std::fopen(file.c_str(), "a")) {
+    std::fputs(line.c_str(), f);
+    std::fclose(f);
+  }
 }
 
 // Concave flow boundaries: particles in the bottom / top wall_thickness become rigid walls at
@@ -178,6 +188,7 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
   s.dt = scene.dt_over_tc * t_c;
   s.cell.shear_rate = scene.shear_rate;
   s.neighbours.skin = scene.skin;
+  s.threads = opt.threads;
 
   const double steps_per_strain = 1.0 / (scene.shear_rate * s.dt);
   Schedule sched;
@@ -201,6 +212,7 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
     if (info.frames > 0) writer = std::make_unique<h5md::Writer>(traj_path, info.frames);
     if (!opt.quiet) fmt::print(stderr, "resuming {} at step {} ({} frames kept)\n", traj_path.string(), s.step, info.frames);
   } else {
+    std::filesystem::remove(opt.out_dir / "timing.txt");  // a fresh run starts its cost from zero
     if (from_file) {
       load_initial_state(s, scene);
     } else {
@@ -227,6 +239,7 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
     info.version = GRANULAR_VERSION;
     info.flow = scene.flow;
     info.seed = scene.seed;
+    info.threads = opt.threads;
     info.shear_rate = scene.shear_rate;
     info.dt = s.dt;
     info.phi = solid_fraction(s);
@@ -299,8 +312,8 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
       write_checkpoint(ckpt_path, s, {scene.resolved_toml, writer ? writer->frames() : 0});
     }
     progress.finish();
-    print_timing(ph.name, s.step - first, s.p.n,
-                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    print_timing(opt.out_dir / "timing.txt", ph.name, s.step - first, s.p.n,
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), opt.threads);
   }
   if (concave) {
     const double centre = central_solid_fraction(s, 0.5 * target[2]);

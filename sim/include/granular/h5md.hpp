@@ -18,6 +18,7 @@ struct RunInfo {
   std::string engine = "granular-sim";
   std::string version;  // package version of the writer
   std::int64_t seed = 0;
+  std::int64_t threads = 1;  // threads of the step: the order of force sums depends on it
   double shear_rate = 0.0;
   double dt = 0.0;
   double phi = 0.0;  // actual solid fraction

@@ -14,6 +14,9 @@ namespace granular {
 class NeighbourList {
  public:
   double skin = 0.2;
+  // Chunks of the build and of the rebuild test (see parallel.hpp); the list itself does not
+  // depend on it.
+  int threads = 1;
 
   // Builds the list for the current positions, carrying springs over from the previous list.
   void build(const Particles& p, const Cell& cell);
@@ -53,7 +56,8 @@ class NeighbourList {
   double max_cutoff_ = 0.0;
   std::int64_t builds_ = 0;
   // scratch, kept to avoid allocation in the step
-  std::vector<std::uint32_t> new_start_, new_j_, cell_start_, cell_members_, cell_fill_, candidates_;
+  std::vector<std::uint32_t> new_start_, new_j_, cell_start_, cell_members_, cell_fill_, cell_index_;
+  std::vector<std::vector<std::uint32_t>> chunk_j_, chunk_candidates_;
   std::vector<double> new_xi_;
 };
 

@@ -13,6 +13,7 @@ struct RunOptions {
   std::filesystem::path out_dir;
   bool resume = false;
   bool quiet = false;
+  int threads = 1;  // OpenMP threads of the step (results deterministic for a fixed count)
 };
 
 // A run that stopped because the dynamics became unphysical (e.g. timestep too large).

@@ -4,6 +4,7 @@
 // It also keeps the energy budget and the interval sums of the stress tensor, because both are
 // by-products of the force loop.
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -54,6 +55,9 @@ class System {
   BodyForce body_force;
   // Layers of this thickness in z collect the contact stress (0: none).
   double layer_thickness = 0.0;
+  // Worker threads of the step (OpenMP). Results are deterministic for a fixed count; a
+  // different count changes the order of force sums, so trajectories agree only to rounding.
+  int threads = 1;
 
   // Forces for the current state (call once before the first step).
   void compute_forces();
@@ -88,7 +92,23 @@ class System {
     double spring_energy_gain;  // change of 1/2 k_t |xi|^2 over this step
     bool sliding;
   };
-  std::vector<TouchingPair> touching_;
+  // What one thread accumulates over its range of particles i: scalars, the touching pairs in
+  // order of i, and (for threads after the first) its own force and torque arrays, summed into
+  // the particles' arrays in thread order.
+  struct Partial {
+    double elastic = 0.0, work = 0.0, max_overlap = 0.0, released = 0.0, shear_crossings = 0.0;
+    std::array<double, 9> virial{}, kinetic{};
+    std::int64_t touching = 0;
+    std::vector<TouchingPair> pairs;
+    std::vector<double> f, torque;
+  };
+  void pair_forces(std::size_t i_begin, std::size_t i_end, double U, bool record_pairs, double* f,
+                   double* torque, Partial& out);
+  // Splits the particles into `threads` ranges of about equal neighbour-list length.
+  void update_ranges();
+  std::vector<Partial> partials_;
+  std::vector<std::size_t> ranges_;  // threads + 1 particle indices
+  std::int64_t ranges_build_ = -1;    // neighbour build the ranges were made for
   double elastic_energy_ = 0.0;
   double max_overlap_ = 0.0;
   std::int64_t contacts_ = 0;

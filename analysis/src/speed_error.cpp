@@ -1,0 +1,218 @@
+#include "granular_analysis/speed_error.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "granular_analysis/error.hpp"
+#include "granular_analysis/output.hpp"
+
+namespace granular_analysis {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// The compared quantities, in the units that make runs at different shear rates comparable
+// (d = m = 1, see sim/README.md): T/(gdot d)^2, p/(gdot^2 d^2) and D/(gdot d^2).
+struct Quantity {
+  const char* name;
+  double value = 0.0, ci95 = 0.0;
+};
+
+struct Run {
+  std::string name;
+  fs::path dir;
+  double shear_rate = 0.0, dt_over_tc = 0.0, cell = 0.0, strain_prepare = 0.0, strain_measure = 0.0,
+         sample_every = 0.0;
+  double particle_steps = 0.0, wall_s = 0.0;
+  std::int64_t N = 0;
+  std::vector<Quantity> q;  // T, p, D_yy, D_xx
+};
+
+json read_json(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) throw InputError(file, "cannot open (run granular-analysis diffusion first)");
+  try {
+    return json::parse(in);
+  } catch (const json::exception& e) {
+    throw InputError(file, std::string("not valid JSON: ") + e.what());
+  }
+}
+
+double number_at(const json& j, const json::json_pointer& ptr, const fs::path& file) {
+  if (!j.contains(ptr) || !j.at(ptr).is_number())
+    throw InputError(file, fmt::format("no number at '{}'", ptr.to_string()));
+  return j.at(ptr).get<double>();
+}
+
+double scene_number(const toml::table& scene, const char* path, const fs::path& file) {
+  const auto node = scene.at_path(path);
+  if (const auto v = node.value<double>()) return *v;
+  throw InputError(file, fmt::format("the recorded scene has no number {}", path));
+}
+
+Run read_run(const std::string& name, const fs::path& dir) {
+  Run r;
+  r.name = name;
+  r.dir = dir;
+  const fs::path jfile = dir / "diffusion.json";
+  const json j = read_json(jfile);
+  if (j.value("flow", std::string()) != "homogeneous_shear")
+    throw InputError(jfile, "not a homogeneous-shear analysis");
+  toml::table scene;
+  try {
+    scene = toml::parse(j.at("scene").get<std::string>());
+  } catch (const std::exception& e) {
+    throw InputError(jfile, std::string("the recorded scene does not parse: ") + e.what());
+  }
+  r.shear_rate = scene_number(scene, "flow.shear_rate", jfile);
+  r.dt_over_tc = scene_number(scene, "run.dt_over_tc", jfile);
+  r.strain_prepare = scene_number(scene, "run.strain_prepare", jfile);
+  r.strain_measure = scene_number(scene, "run.strain_measure", jfile);
+  r.sample_every = scene_number(scene, "run.sample_every", jfile);
+  if (const auto* size = scene.at_path("cell.size").as_array(); size && !size->empty())
+    r.cell = size->front().value<double>().value_or(0.0);
+  r.N = j.value("N", std::int64_t{0});
+
+  const double g = r.shear_rate;
+  using ptr = json::json_pointer;
+  r.q.push_back({"T", number_at(j, ptr("/T"), jfile) / (g * g), number_at(j, ptr("/T_ci95"), jfile) / (g * g)});
+  r.q.push_back({"p", number_at(j, ptr("/pressure"), jfile) / (g * g),
+                 number_at(j, ptr("/pressure_ci95"), jfile) / (g * g)});
+  for (const char* c : {"yy", "xx"})
+    r.q.push_back({c[0] == 'y' ? "D_yy" : "D_xx", number_at(j, ptr(fmt::format("/D/{}/value", c)), jfile) / g,
+                   number_at(j, ptr(fmt::format("/D/{}/ci95", c)), jfile) / g});
+
+  // Cost: every phase of the run, from the timing lines granular-sim appends to timing.txt.
+  const fs::path tfile = dir / "timing.txt";
+  std::ifstream in(tfile);
+  if (!in) throw InputError(tfile, "cannot open (written by granular-sim run)");
+  std::string line;
+  int lines = 0;
+  while (std::getline(in, line)) {
+    if (line.rfind("timing ", 0) != 0) continue;
+    std::istringstream words(line);
+    std::string word;
+    double steps = -1.0, particles = -1.0, wall = -1.0;
+    while (words >> word) {
+      const auto eq = word.find('=');
+      if (eq == std::string::npos) continue;
+      const std::string key = word.substr(0, eq), value = word.substr(eq + 1);
+      try {
+        if (key == "steps") steps = std::stod(value);
+        if (key == "particles") particles = std::stod(value);
+        if (key == "wall_s") wall = std::stod(value);
+      } catch (const std::exception&) {
+        throw InputError(tfile, fmt::format("malformed value in '{}'", line));
+      }
+    }
+    if (steps < 0 || particles < 0 || wall < 0) throw InputError(tfile, fmt::format("malformed line '{}'", line));
+    r.particle_steps += steps * particles;
+    r.wall_s += wall;
+    ++lines;
+  }
+  if (lines == 0) throw InputError(tfile, "no timing lines");
+  return r;
+}
+
+}  // namespace
+
+void run_speed_error(const SpeedErrorOptions& options) {
+  const Run ref = read_run("reference", options.reference);
+  std::vector<Run> runs;
+  for (const std::string& spec : options.cases) {
+    const auto eq = spec.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
+      throw std::invalid_argument(fmt::format("--case '{}': expected NAME=FOLDER", spec));
+    runs.push_back(read_run(spec.substr(0, eq), spec.substr(eq + 1)));
+  }
+
+  json out;
+  out["tolerance"] = options.tolerance;
+  out["quantities"] = "T/(gdot d)^2, p/(gdot^2 d^2) (d = m = 1), D_yy and D_xx /(gdot d^2)";
+  out["error_definition"] =
+      "rel = x/x_ref - 1; ci95 = sqrt((ci_x/x_ref)^2 + (x ci_ref/x_ref^2)^2), the 95% intervals of both runs combined";
+  auto settings = [](const Run& r) {
+    return json{{"folder", r.dir.string()},   {"N", r.N},
+                {"cell", r.cell},             {"shear_rate", r.shear_rate},
+                {"tau_gamma_over_tau_s", 1.0 / r.shear_rate},
+                {"dt_over_tc", r.dt_over_tc}, {"strain_prepare", r.strain_prepare},
+                {"strain_measure", r.strain_measure}, {"sample_every", r.sample_every},
+                {"particle_steps", r.particle_steps}, {"wall_s", r.wall_s}};
+  };
+  out["reference"] = settings(ref);
+  for (std::size_t k = 0; k < ref.q.size(); ++k)
+    out["reference"]["values"][ref.q[k].name] = {{"value", ref.q[k].value}, {"ci95", ref.q[k].ci95}};
+
+  std::ostringstream table;
+  table << "# speed against error: each run compared with the reference run " << ref.dir.string() << "\n"
+        << "# errors: rel = x/x_ref - 1 of T/(gdot d)^2, p/(gdot^2 d^2), D_yy/(gdot d^2), D_xx/(gdot d^2), each\n"
+        << "# followed by its ci95 (both runs' 95% intervals combined)\n"
+        << "# index name cell dt_over_tc tau_gamma_over_tau_s strain_prepare strain_measure sample_every "
+           "particle_steps wall_s cost_fraction T T_ci95 p p_ci95 D_yy D_yy_ci95 D_xx D_xx_ci95 max_abs within\n";
+  const Run* cheapest = nullptr;
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const Run& run = runs[r];
+    json c = settings(run);
+    c["cost_fraction"] = run.particle_steps / ref.particle_steps;
+    double worst = 0.0, worst_ci = 0.0;
+    std::string row = fmt::format("{} {} {:g} {:g} {:g} {:g} {:g} {:g} {:.6g} {:.4g} {:.4g}", r, run.name, run.cell,
+                                  run.dt_over_tc, 1.0 / run.shear_rate, run.strain_prepare, run.strain_measure,
+                                  run.sample_every, run.particle_steps, run.wall_s,
+                                  run.particle_steps / ref.particle_steps);
+    for (std::size_t k = 0; k < ref.q.size(); ++k) {
+      const Quantity& a = run.q[k];
+      const Quantity& b = ref.q[k];
+      const double rel = a.value / b.value - 1.0;
+      const double ci = std::hypot(a.ci95 / b.value, a.value * b.ci95 / (b.value * b.value));
+      c["errors"][a.name] = {{"rel", rel}, {"ci95", ci}, {"value", a.value}, {"value_ci95", a.ci95}};
+      row += fmt::format(" {:.4f} {:.4f}", rel, ci);
+      worst = std::max(worst, std::abs(rel));
+      worst_ci = std::max(worst_ci, ci);
+    }
+    const bool within = worst <= options.tolerance;
+    c["max_abs_rel"] = worst;
+    c["max_ci95"] = worst_ci;
+    c["within_tolerance"] = within;
+    // The deviation is measured, not just consistent with zero, only if the intervals are
+    // narrower than the tolerance.
+    c["resolved_at_tolerance"] = worst_ci < options.tolerance;
+    out["cases"][run.name] = c;
+    table << row << fmt::format(" {:.4f} {}\n", worst, within ? 1 : 0);
+    if (within && (!cheapest || run.particle_steps < cheapest->particle_steps)) cheapest = &run;
+  }
+  if (cheapest) {
+    out["cheapest_within_tolerance"] = {{"name", cheapest->name},
+                                        {"particle_steps", cheapest->particle_steps},
+                                        {"cost_fraction", cheapest->particle_steps / ref.particle_steps},
+                                        {"max_abs_rel", out["cases"][cheapest->name]["max_abs_rel"]},
+                                        {"max_ci95", out["cases"][cheapest->name]["max_ci95"]}};
+  } else {
+    out["cheapest_within_tolerance"] = nullptr;
+  }
+
+  create_output_directory(options.out_dir);
+  write_atomically(options.out_dir / "speed_vs_error.dat", [&](std::ostream& o) { o << table.str(); });
+  write_atomically(options.out_dir / "speed_vs_error.json", [&](std::ostream& o) { o << out.dump(2) << '\n'; });
+  std::cout << table.str();
+  if (cheapest)
+    std::cout << fmt::format("cheapest run within {:g}%: {} at {:.3g} of the reference cost (largest |error| {:.3f}, "
+                             "largest ci95 {:.3f})\n",
+                             100.0 * options.tolerance, cheapest->name, cheapest->particle_steps / ref.particle_steps,
+                             out["cases"][cheapest->name]["max_abs_rel"].get<double>(),
+                             out["cases"][cheapest->name]["max_ci95"].get<double>());
+  else
+    std::cout << fmt::format("no run is within {:g}% of the reference on all four quantities\n",
+                             100.0 * options.tolerance);
+}
+
+}  // namespace granular_analysis

@@ -1,0 +1,85 @@
+// Threads of the step: the force loop, neighbour list and integrator split into chunks give the
+// same physics as one thread (forces equal to rounding, the same neighbour list), and a fixed
+// thread count gives bit-identical trajectories.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "granular/packing.hpp"
+#include "granular/system.hpp"
+#include "granular/units.hpp"
+
+namespace {
+
+// A dense, sheared, overlapping packing: random loose insertion at phi 0.3 in a 14 d cell,
+// squeezed affinely to phi ~ 0.52, with random velocities on top of the shear profile.
+granular::System dense_system(int threads) {
+  granular::System s;
+  s.contact = granular::make_contact_params(1.0, 2.0 / 7.0, 0.5, 0.7, granular::DampingConvention::lammps);
+  s.cell = {{14.0, 14.0, 14.0}, 1e-3, 0.0};
+  granular::InsertionSpec spec;
+  spec.target_cell = s.cell.L;
+  spec.phi = 0.3;
+  spec.phi_insert = 0.3;
+  spec.diameter_range = {0.9, 1.1};
+  spec.seed = 7;
+  granular::insert_random(s, spec);
+  s.rescale(std::cbrt(0.3 / 0.52));
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> gauss(0.0, 0.01);
+  for (double& v : s.p.v) v += gauss(rng);
+  for (double& w : s.p.w) w = gauss(rng);
+  s.dt = 0.02 * granular::contact_time(1.0, 0.5, s.contact.gamma_n_reference);
+  s.neighbours.skin = 0.1;
+  s.threads = threads;
+  s.compute_forces();
+  return s;
+}
+
+double max_abs(const std::vector<double>& a) {
+  double m = 0.0;
+  for (double x : a) m = std::max(m, std::abs(x));
+  return m;
+}
+
+TEST(Threads, ForcesMatchOneThread) {
+  const granular::System one = dense_system(1);
+  ASSERT_GT(one.p.n, 1500u);
+  ASSERT_GT(one.contacts(), static_cast<std::int64_t>(one.p.n));  // really dense
+  for (int threads : {2, 3, 4}) {
+    const granular::System many = dense_system(threads);
+    EXPECT_EQ(many.neighbours.entries(), one.neighbours.entries());
+    EXPECT_EQ(many.contacts(), one.contacts());
+    const double scale_f = max_abs(one.p.f), scale_t = max_abs(one.p.torque);
+    double df = 0.0, dt = 0.0;
+    for (std::size_t k = 0; k < one.p.f.size(); ++k) {
+      df = std::max(df, std::abs(many.p.f[k] - one.p.f[k]));
+      dt = std::max(dt, std::abs(many.p.torque[k] - one.p.torque[k]));
+    }
+    EXPECT_LT(df, 1e-12 * scale_f) << threads << " threads";
+    EXPECT_LT(dt, 1e-12 * scale_t) << threads << " threads";
+    EXPECT_NEAR(many.elastic_energy(), one.elastic_energy(), 1e-12 * one.elastic_energy());
+  }
+}
+
+TEST(Threads, FixedCountIsBitIdenticalAndCloseToOneThread) {
+  granular::System a = dense_system(2), b = dense_system(2), one = dense_system(1);
+  for (int k = 0; k < 200; ++k) {
+    a.advance();
+    b.advance();
+    one.advance();
+  }
+  EXPECT_EQ(a.p.x, b.p.x);
+  EXPECT_EQ(a.p.v, b.p.v);
+  EXPECT_EQ(a.p.w, b.p.w);
+  EXPECT_EQ(a.budget.work_shear, b.budget.work_shear);
+  // Over 200 steps the rounding differences of the force sums have not grown beyond 1e-9 d.
+  double dx = 0.0;
+  for (std::size_t k = 0; k < a.p.x.size(); ++k) dx = std::max(dx, std::abs(a.p.x[k] - one.p.x[k]));
+  EXPECT_LT(dx, 1e-9);
+  EXPECT_GT(a.neighbours.builds(), 1);  // the rebuild path ran with threads as well
+}
+
+}  // namespace
