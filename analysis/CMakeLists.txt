@@ -11,6 +11,7 @@ set(granular_analysis_sources
   src/profiles.cpp
   src/profiles_output.cpp
   src/scaling.cpp
+  src/speed_error.cpp
   src/statistics.cpp
   src/trajectory.cpp)
 

@@ -17,6 +17,7 @@
 #include "granular_analysis/profiles.hpp"
 #include "granular_analysis/profiles_output.hpp"
 #include "granular_analysis/scaling.hpp"
+#include "granular_analysis/speed_error.hpp"
 #include "granular_analysis/trajectory.hpp"
 #ifdef GRANULAR_HAVE_IMPORT_LAMMPS
 #include "granular_analysis/import_lammps.hpp"
@@ -191,6 +192,19 @@ int main(int argc, char** argv) {
                       "bootstrap draws for the spread metric")->capture_default_str();
   
 
+  SpeedErrorOptions speed_options;
+  CLI::App* speed = app.add_subcommand(
+      "speed-error",
+      "Speed against error: homogeneous runs with cheaper settings compared with a reference run "
+      "(T, p, D_yy, D_xx) against their cost -> DIR/speed_vs_error.dat, DIR/speed_vs_error.json");
+  speed->add_option("--reference", speed_options.reference,
+                    "reference run folder (diffusion.json, timing.txt)")->required();
+  speed->add_option("--case", speed_options.cases, "NAME=FOLDER of a compared run (repeatable)")->required();
+  speed->add_option("--tolerance", speed_options.tolerance, "relative deviation called within")
+      ->check(CLI::Range(1e-6, 1.0))
+      ->capture_default_str();
+  speed->add_option("--out", speed_options.out_dir, "output directory")->required();
+
 #ifdef GRANULAR_HAVE_IMPORT_LAMMPS
   ImportLammpsOptions import_options;
   CLI::App* import =
@@ -225,6 +239,14 @@ int main(int argc, char** argv) {
     }
     if (scaling->parsed()) {
       run_scaling(scaling_options);
+      return 0;
+    }
+    if (speed->parsed()) {
+      try {
+        run_speed_error(speed_options);
+      } catch (const std::invalid_argument& e) {
+        return fail(e.what(), 2);
+      }
       return 0;
     }
     if (profiles->parsed())
