@@ -37,6 +37,7 @@ void write_checkpoint(const std::filesystem::path& file, const System& s, const 
     auto root = hdf5::open_group(id, "/");
     hdf5::write_attr(root.get(), "scene", info.scene_toml);
     hdf5::write_attr(root.get(), "frames", info.frames);
+    hdf5::write_attr(root.get(), "energy_reference", info.energy_reference);
     hdf5::write_attr(root.get(), "step", s.step);
     hdf5::write_attr(root.get(), "stress_steps", s.stress.steps);
     const auto sc = scalars(s);
@@ -68,6 +69,7 @@ CheckpointInfo read_checkpoint(const std::filesystem::path& file, System& s) {
   CheckpointInfo info;
   info.scene_toml = hdf5::read_attr_string(root.get(), "scene");
   info.frames = hdf5::read_attr_int(root.get(), "frames");
+  info.energy_reference = hdf5::read_attr_double(root.get(), "energy_reference");
   s.step = hdf5::read_attr_int(root.get(), "step");
   s.stress.steps = hdf5::read_attr_int(root.get(), "stress_steps");
   const auto radius = hdf5::read_doubles(id, "radius");

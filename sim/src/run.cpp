@@ -72,7 +72,7 @@ h5md::ObservableSample observe(const System& s, const StateSummary& sum, double 
 
 // Positions as written: y and z unwrapped; x wrapped in the Lees-Edwards frame, or unwrapped
 // where there is no Lees-Edwards boundary (concave flow).
-void append_frame(h5md::Writer& w, const System& s, const StateSummary& sum, const Scene& scene,
+h5md::ObservableSample append_frame(h5md::Writer& w, const System& s, const StateSummary& sum, const Scene& scene,
                   std::vector<double>& unwrapped) {
   const Particles& p = s.p;
   unwrapped = p.x;
@@ -80,11 +80,16 @@ void append_frame(h5md::Writer& w, const System& s, const StateSummary& sum, con
   for (std::size_t i = 0; i < p.n; ++i)
     for (int d = first; d < 3; ++d) unwrapped[3 * i + d] += static_cast<double>(p.image[3 * i + d]) * s.cell.L[d];
   h5md::FrameView f{s.step, s.time, s.cell.offset, unwrapped, p.nonaffine_dx, p.v, p.w};
-  w.append(f, observe(s, sum, scene.shear_rate, layer_count(scene)));
+  const h5md::ObservableSample o = observe(s, sum, scene.shear_rate, layer_count(scene));
+  w.append(f, o);
+  return o;
 }
 
+// Largest overlap (of the smaller diameter) a run or an initial state may have; dense flows stay
+// below 1e-2.
+constexpr double max_overlap = 0.2;
+
 void check_stability(const System& s, const StateSummary& sum, const Scene& scene) {
-  constexpr double max_overlap = 0.2;  // of the smaller diameter; dense flows stay below 1e-2
   if (!std::isfinite(sum.kinetic_energy_lab) || !std::isfinite(s.elastic_energy()) ||
       s.max_relative_overlap() > max_overlap)
     throw UnstableRun(fmt::format(
@@ -92,6 +97,65 @@ void check_stability(const System& s, const StateSummary& sum, const Scene& scen
         "(limit {}), kinetic energy {:.3g}; reduce run.dt_over_tc (now {:g})",
         s.step, scene.shear_rate * s.time, s.max_relative_overlap(), max_overlap, sum.kinetic_energy_lab,
         scene.dt_over_tc));
+}
+
+// The energy the budget accounts for: kinetic (lab frame), rotational, elastic and, with the body
+// force of the concave flow, its potential -m g |z - z0| for the flowing particles.
+double budget_energy(const System& s, const StateSummary& sum) {
+  double e = sum.kinetic_energy_lab + sum.rotational_energy + s.elastic_energy();
+  if (s.body_force.g != 0.0)
+    for (std::size_t i = 0; i < s.p.n; ++i)
+      if (s.p.species[i] == 0) e -= s.p.mass[i] * s.body_force.g * std::abs(s.p.x[3 * i + 2] - s.body_force.z0);
+  return e;
+}
+
+// Energy-budget residual since the first frame: change of energy + dissipation - work of the
+// boundaries (Lees-Edwards or walls), relative to the energy turned over, the larger of the work
+// and the dissipation (the dissipation also takes up what the body force releases).
+double budget_relative_residual(const System& s, const StateSummary& sum, double energy_reference) {
+  const EnergyBudget& b = s.budget;
+  const double work = b.work_shear + b.work_walls;
+  const double dissipated = b.dissipated_normal + b.dissipated_tangential + b.dissipated_sliding;
+  return (budget_energy(s, sum) - energy_reference + dissipated - work) / std::max(std::abs(work), dissipated);
+}
+
+void check_energy_budget(double relative_residual, double window_strain, const System& s, const Scene& scene) {
+  if (!(std::abs(relative_residual) > scene.energy_tolerance)) return;
+  throw UnstableRun(fmt::format(
+      "energy budget does not close at step {} (strain {:.3g} of the measuring window): residual {:.3g} of "
+      "the energy turned over (limit run.energy_tolerance = {:g}); the timestep dt = t_c/{:.3g} is too large, reduce "
+      "run.dt_over_tc (now {:g})",
+      s.step, window_strain, relative_residual, scene.energy_tolerance, 1.0 / scene.dt_over_tc, scene.dt_over_tc));
+}
+
+// Flow regime over the frames of the measuring window written by this process: inertial number
+// I = gdot d / sqrt(p / rho), Bagnold-scaled pressure p / (rho d^2 gdot^2), stiffness-scaled
+// pressure p d / k_n, and the overlaps (d = 1, rho = 6/pi).
+struct RegimeSums {
+  double pressure = 0.0, max_overlap = 0.0, overlap_rms_bound = 0.0;
+  std::int64_t frames = 0;
+  void add(const h5md::ObservableSample& o, const System& s, double k_n) {
+    pressure += (o.stress_contact[0] + o.stress_contact[4] + o.stress_contact[8] + o.stress_kinetic[0] +
+                 o.stress_kinetic[4] + o.stress_kinetic[8]) / 3.0;
+    max_overlap = std::max(max_overlap, s.max_relative_overlap());
+    // The elastic energy holds the normal and the tangential springs: sqrt(2 E / (k_n contacts))
+    // bounds the rms normal overlap from above.
+    if (s.contacts() > 0) overlap_rms_bound += std::sqrt(2.0 * s.elastic_energy() / (k_n * static_cast<double>(s.contacts())));
+    ++frames;
+  }
+};
+
+constexpr double bagnold_jammed = 1e3;  // p / (rho d^2 gdot^2) above this: not an inertial flow
+
+void print_regime(const RegimeSums& r, const Scene& scene) {
+  if (r.frames == 0 || is_concave(scene)) return;
+  const double rho = 6.0 / std::numbers::pi, p = r.pressure / static_cast<double>(r.frames);
+  const double gdot = scene.shear_rate, I = gdot / std::sqrt(p / rho), bagnold = p / (rho * gdot * gdot);
+  fmt::print("regime phi={:g} I={:.4g} p_over_rho_d2_gdot2={:.4g} p_d_over_kn={:.4g} overlap_rms_bound={:.4g} "
+             "max_overlap={:.4g} label=\"{}\"\n",
+             scene.phi, I, bagnold, p / scene.k_n, r.overlap_rms_bound / static_cast<double>(r.frames), r.max_overlap,
+             std::isfinite(bagnold) && bagnold > bagnold_jammed ? "quasi-static or jammed" : "inertial");
+  std::fflush(stdout);
 }
 
 void print_timing(const char* phase, std::int64_t steps, std::size_t n, double wall) {
@@ -124,6 +188,26 @@ void switch_to_concave(System& s, const Scene& scene, bool assign_walls) {
   s.layer_thickness = scene.layer_thickness;
 }
 
+// Rejects an initial state with a pair overlapping by more than max_overlap of the smaller
+// diameter. Periodic in x and y; not through z, where the concave flow has its walls.
+template <class Bad>
+void check_initial_overlaps(const Particles& p, const std::array<double, 3>& L, const Bad& bad) {
+  for (std::size_t i = 0; i < p.n; ++i)
+    for (std::size_t j = i + 1; j < p.n; ++j) {
+      double r2 = 0.0;
+      for (int d = 0; d < 3; ++d) {
+        double dx = p.x[3 * i + d] - p.x[3 * j + d];
+        if (d < 2) dx -= L[d] * std::round(dx / L[d]);
+        r2 += dx * dx;
+      }
+      const double overlap = p.radius[i] + p.radius[j] - std::sqrt(r2);
+      const double smaller = 2.0 * std::min(p.radius[i], p.radius[j]);
+      if (overlap > max_overlap * smaller)
+        throw bad(fmt::format("particles {} and {} overlap by {:.3g} of the smaller diameter (limit {})", i, j,
+                              overlap / smaller, max_overlap));
+    }
+}
+
 // The last frame of a homogeneous-shear trajectory as initial state.
 void load_initial_state(System& s, const Scene& scene) {
   const std::string file = scene.initial_from;
@@ -142,13 +226,20 @@ void load_initial_state(System& s, const Scene& scene) {
     const auto diameter = hdf5::read_doubles(f.get(), "/particles/all/diameter");
     const std::size_t n = diameter.size();
     const auto frames = hdf5::read_doubles(f.get(), "/particles/all/position/time").size();
+    if (frames == 0 || n == 0) throw bad("holds no frame or no particle");
     s.p.resize(n);
     for (std::size_t i = 0; i < n; ++i) s.p.set_radius(i, 0.5 * diameter[i]);
     s.p.x = hdf5::read_frame(f.get(), "/particles/all/position/value", frames - 1);
     s.p.v = hdf5::read_frame(f.get(), "/particles/all/velocity/value", frames - 1);
     s.p.w = hdf5::read_frame(f.get(), "/particles/all/angular_velocity/value", frames - 1);
     for (std::size_t i = 0; i < n; ++i)
+      for (int d = 0; d < 3; ++d)
+        if (!std::isfinite(s.p.x[3 * i + d]) || !std::isfinite(s.p.v[3 * i + d]) || !std::isfinite(s.p.w[3 * i + d]))
+          throw bad(fmt::format("particle {} is not inside the cell: position ({:g}, {:g}, {:g}), velocity or "
+                                "angular velocity not finite", i, s.p.x[3 * i], s.p.x[3 * i + 1], s.p.x[3 * i + 2]));
+    for (std::size_t i = 0; i < n; ++i)
       for (int d = 0; d < 3; ++d) s.p.x[3 * i + d] -= scene.cell_size[d] * std::floor(s.p.x[3 * i + d] / scene.cell_size[d]);
+    check_initial_overlaps(s.p, scene.cell_size, bad);
   } catch (const std::runtime_error& e) {
     if (dynamic_cast<const SceneError*>(&e)) throw;
     throw bad(e.what());
@@ -166,6 +257,8 @@ double central_solid_fraction(const System& s, double z0) {
 }  // namespace
 
 void run_scene(const Scene& scene, const RunOptions& opt) {
+  // Failures are reported through exceptions naming the file, not the library's error stack.
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   std::filesystem::create_directories(opt.out_dir);
   const auto traj_path = opt.out_dir / "trajectory.h5";
   const auto ckpt_path = opt.out_dir / "checkpoint.h5";
@@ -192,13 +285,28 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
   std::unique_ptr<h5md::Writer> writer;
   const std::array<double, 3> target = scene.cell_size;
   const double L_insert = target[0] * std::cbrt(scene.phi / scene.phi_insert);
+  double energy_reference = 0.0;  // budget energy at the first frame
   if (opt.resume && std::filesystem::exists(ckpt_path)) {
-    const CheckpointInfo info = read_checkpoint(ckpt_path, s);
+    CheckpointInfo info;
+    try {
+      info = read_checkpoint(ckpt_path, s);
+    } catch (const std::runtime_error& e) {
+      throw SceneError(fmt::format("{}: cannot resume, the checkpoint is unreadable (truncated or damaged): {}",
+                                   ckpt_path.string(), e.what()));
+    }
+    energy_reference = info.energy_reference;
     if (info.scene_toml != scene.resolved_toml)
       throw SceneError(scene.file + ": the scene (after --set) differs from the one of the run in " +
                        opt.out_dir.string() + "; resume needs the same scene and overrides");
     if (concave && s.step >= sched.switch_step()) switch_to_concave(s, scene, false);
-    if (info.frames > 0) writer = std::make_unique<h5md::Writer>(traj_path, info.frames);
+    if (info.frames > 0) {
+      try {
+        writer = std::make_unique<h5md::Writer>(traj_path, info.frames);
+      } catch (const std::runtime_error& e) {
+        throw SceneError(fmt::format("{}: cannot resume, the trajectory is unreadable (truncated or damaged): {}",
+                                     traj_path.string(), e.what()));
+      }
+    }
     if (!opt.quiet) fmt::print(stderr, "resuming {} at step {} ({} frames kept)\n", traj_path.string(), s.step, info.frames);
   } else {
     if (from_file) {
@@ -243,6 +351,9 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
   };
 
   std::vector<double> unwrapped;
+  // Reported at the end (since the start or the resume of this process).
+  double largest_overlap = 0.0, budget_residual = 0.0, largest_budget_residual = 0.0;
+  RegimeSums regime;
   struct Phase {
     const char* name;
     std::int64_t begin, end;
@@ -257,10 +368,12 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
       open_writer();
       s.budget = {};
       std::fill(s.p.nonaffine_dx.begin(), s.p.nonaffine_dx.end(), 0.0);
-      append_frame(*writer, s, summarize(s), scene, unwrapped);
+      const StateSummary sum = summarize(s);
+      energy_reference = budget_energy(s, sum);
+      append_frame(*writer, s, sum, scene, unwrapped);
       writer->flush();
       s.stress = {};
-      write_checkpoint(ckpt_path, s, {scene.resolved_toml, writer->frames()});
+      write_checkpoint(ckpt_path, s, {scene.resolved_toml, writer->frames(), energy_reference});
     }
     if (s.step >= ph.end) continue;
     Progress progress(ph.name, ph.end - ph.begin, opt.quiet);
@@ -290,18 +403,29 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
       if (!sched.sample_point(s.step)) continue;
       const StateSummary sum = summarize(s);
       check_stability(s, sum, scene);
+      largest_overlap = std::max(largest_overlap, s.max_relative_overlap());
       if (s.step == sched.measure_start()) continue;  // the first frame is written by the next phase
       if (s.step > sched.measure_start()) {
-        append_frame(*writer, s, sum, scene, unwrapped);
+        budget_residual = budget_relative_residual(s, sum, energy_reference);
+        // Homogeneous shear only: in the concave flow the residual with the body-force potential
+        // does not shrink with dt (sim/README.md, Hard cases), so it is reported, not checked.
+        if (!concave)
+          check_energy_budget(budget_residual,
+                              scene.shear_rate * s.dt * static_cast<double>(s.step - sched.measure_start()), s, scene);
+        largest_budget_residual = std::max(largest_budget_residual, std::abs(budget_residual));
+        regime.add(append_frame(*writer, s, sum, scene, unwrapped), s, scene.k_n);
         writer->flush();
       }
       s.stress = {};
-      write_checkpoint(ckpt_path, s, {scene.resolved_toml, writer ? writer->frames() : 0});
+      write_checkpoint(ckpt_path, s, {scene.resolved_toml, writer ? writer->frames() : 0, energy_reference});
     }
     progress.finish();
     print_timing(ph.name, s.step - first, s.p.n,
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
+  fmt::print("stability max_overlap={:.4g} budget_residual={:.4g} max_budget_residual={:.4g} dt_over_tc={:g}\n",
+             largest_overlap, budget_residual, largest_budget_residual, scene.dt_over_tc);
+  print_regime(regime, scene);
   if (concave) {
     const double centre = central_solid_fraction(s, 0.5 * target[2]);
     const bool split = centre < 0.05;

@@ -67,6 +67,9 @@ const std::vector<Key>& keys() {
        "shear strain at fixed volume before the measuring window"},
       {"run.strain_measure", Kind::number, 0, 1e5, true, false, "length of the measuring window"},
       {"run.sample_every", Kind::number, 0, 1e3, true, false, "strain between frames"},
+      {"run.energy_tolerance", Kind::number, 0, 1, true, false,
+       "largest |energy-budget residual| / energy turned over in the measuring window before the run is stopped",
+       {}, "homogeneous_shear"},
   };
   return k;
 }
@@ -214,6 +217,7 @@ Scene load_scene(const std::filesystem::path& file, const std::vector<std::strin
       {"run.strain_prepare", [&](const Key& k, const toml::node* n) { s.strain_prepare = number(k, n); }},
       {"run.strain_measure", [&](const Key& k, const toml::node* n) { s.strain_measure = number(k, n); }},
       {"run.sample_every", [&](const Key& k, const toml::node* n) { s.sample_every = number(k, n); }},
+      {"run.energy_tolerance", [&](const Key& k, const toml::node* n) { s.energy_tolerance = number(k, n); }},
   };
 
   for (const auto& k : keys()) {

@@ -61,3 +61,59 @@ granular_bad_input(concave_missing_initial_state "initial.from = \"/nonexistent/
                    run ${concave_scene} --out ${bad_out} --set initial.from=\"/nonexistent/trajectory.h5\")
 granular_bad_input(concave_walls_too_thick "leaves a flow height 0 < 4 d"
                    run ${concave_scene} --out ${bad_out} --set flow.wall_thickness=10)
+
+# Hard cases (label stability): see the "Hard cases" section of sim/README.md.
+add_executable(sim_stability_tests test_initial_state.cpp)
+target_link_libraries(sim_stability_tests PRIVATE granular_sim GTest::gtest_main)
+target_compile_definitions(sim_stability_tests PRIVATE GRANULAR_SCENES="${CMAKE_CURRENT_SOURCE_DIR}/../scenes"
+                                                       GRANULAR_TEST_OUT="${CMAKE_BINARY_DIR}/test-out/sim/stability")
+add_test(NAME sim.stability.initial_state COMMAND sim_stability_tests)
+set_tests_properties(sim.stability.initial_state PROPERTIES LABELS "quick;stability" TIMEOUT 120)
+
+function(granular_bad_contact name regex)
+  granular_bad_input(${name} "${regex}" ${ARGN})
+  set_tests_properties(sim.bad_input.${name} PROPERTIES LABELS "quick;stability")
+endfunction()
+granular_bad_contact(zero_stiffness "homogeneous_shear.toml: contact.k_n = 0 is outside \\(0, inf\\]"
+                     run ${scene} --out ${bad_out} --set contact.k_n=0)
+granular_bad_contact(zero_restitution "homogeneous_shear.toml: contact.restitution = 0 is outside \\(0, 1\\]"
+                     run ${scene} --out ${bad_out} --set contact.restitution=0)
+granular_bad_contact(negative_restitution "contact.restitution = -0.5 is outside \\(0, 1\\]"
+                     run ${scene} --out ${bad_out} --set contact.restitution=-0.5)
+granular_bad_contact(negative_tangential_stiffness "contact.kt_over_kn = -0.1 is outside \\[0, 10\\]"
+                     run ${scene} --out ${bad_out} --set contact.kt_over_kn=-0.1)
+granular_bad_contact(concave_negative_friction "concave_flow.toml: contact.friction = -0.5 is outside \\[0, 10\\]"
+                     run ${concave_scene} --out ${bad_out} --set contact.friction=-0.5)
+granular_bad_contact(energy_tolerance_range "run.energy_tolerance = 0 is outside \\(0, 1\\]"
+                     run ${scene} --out ${bad_out} --set run.energy_tolerance=0)
+
+set(stability_dir ${CMAKE_CURRENT_SOURCE_DIR}/stability)
+set(stability_out ${CMAKE_BINARY_DIR}/test-out/sim/stability)
+add_test(NAME sim.stability.truncated_files
+         COMMAND ${stability_dir}/truncated_files.sh $<TARGET_FILE:granular-sim> $<TARGET_FILE:granular-analysis>
+                 ${scene} ${stability_out}/truncated)
+set_tests_properties(sim.stability.truncated_files PROPERTIES LABELS "quick;stability" TIMEOUT 120)
+
+# A timestep of t_c/5, t_c/4, t_c/3: stable (no overlap beyond 0.08 d) but the energy budget
+# fails to close by 2 to 8 % of the work; stopped at the first frame of the measuring window.
+foreach(case IN ITEMS "tc5;0.2;t_c/5" "tc4;0.25;t_c/4" "tc3;0.3333333333;t_c/3")
+  list(GET case 0 name)
+  list(GET case 1 ratio)
+  list(GET case 2 text)
+  add_test(NAME sim.stability.timestep_${name}
+           COMMAND ${stability_dir}/large_timestep.sh $<TARGET_FILE:granular-sim> $<TARGET_FILE:granular-analysis>
+                   ${scene} ${stability_out}/timestep_${name} ${ratio}
+                   "energy budget does not close at step [0-9]+ .*dt = ${text} is too large")
+  set_tests_properties(sim.stability.timestep_${name} PROPERTIES LABELS "quick;stability" TIMEOUT 120)
+endforeach()
+
+# Dense homogeneous shear around phi_c = 0.587: labels as measured (sim/README.md, Hard cases).
+foreach(case IN ITEMS "0.58;inertial;5e-4" "0.59;quasi-static or jammed;" "0.60;quasi-static or jammed;5e-4")
+  list(GET case 0 phi)
+  list(GET case 1 label)
+  list(GET case 2 gdot2)
+  add_test(NAME sim.stability.dense_phi_${phi}
+           COMMAND ${stability_dir}/jammed.sh $<TARGET_FILE:granular-sim> ${scene} ${stability_out}/dense_${phi}
+                   ${phi} "${label}" ${gdot2})
+  set_tests_properties(sim.stability.dense_phi_${phi} PROPERTIES LABELS stability TIMEOUT 300)
+endforeach()

@@ -12,6 +12,7 @@ namespace granular {
 struct CheckpointInfo {
   std::string scene_toml;   // must match the scene of the resumed run
   std::int64_t frames = 0;  // trajectory frames written when the checkpoint was taken
+  double energy_reference = 0.0;  // budget energy at the first frame (energy-budget monitor)
 };
 
 void write_checkpoint(const std::filesystem::path& file, const System& s, const CheckpointInfo& info);

@@ -34,6 +34,7 @@ struct Scene {
   double skin = 0.0;
   double dt_over_tc = 0.0;
   double strain_compress = 0.0, strain_prepare = 0.0, strain_measure = 0.0, sample_every = 0.0;
+  double energy_tolerance = 0.0;  // stop when |budget residual| exceeds this fraction of the work
 
   // concave flow only
   double g = 0.0;
