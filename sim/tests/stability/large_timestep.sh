@@ -11,8 +11,11 @@ rm -rf "$out"
 expect_one_line 3 "$regex" "$sim" run "$scene" --out "$out" --quiet --set cell.size=[8,8,8] \
   --set run.strain_compress=0.3 --set run.strain_prepare=0.3 --set run.dt_over_tc="$ratio"
 if [ -e "$out/trajectory.h5" ]; then
-  frames=$(h5ls -r "$out/trajectory.h5" | awk '$1 == "/particles/all/position/time" {print $3}' | tr -d '{}/')
+  # the frames written before the stop are intact: readable in full by the HDF5 library
+  frames=$(h5ls -r "$out/trajectory.h5" | sed -n 's|^/particles/all/position/time *Dataset {\([0-9]*\).*|\1|p')
   echo "frames kept: ${frames:-none}"
+  [ "${frames:-0}" -ge 1 ] || { echo "FAIL: no frame kept"; exit 1; }
+  h5dump -d /particles/all/position/value "$out/trajectory.h5" >/dev/null || { echo "FAIL: frames unreadable"; exit 1; }
   [ "$(h5dump -a /parameters/complete "$out/trajectory.h5" | grep -A1 'DATA {' | tail -1 | tr -d ' ')" = "(0):0" ] \
     || { echo "FAIL: trajectory not marked incomplete"; exit 1; }
   expect_one_line 2 "trajectory.h5: incomplete trajectory" "$analysis" diffusion "$out/trajectory.h5" --out "$out/analysis"
