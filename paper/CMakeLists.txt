@@ -7,10 +7,12 @@ granular_add_step(CHAIN paper STEP build OUTPUT_DIR ${paper_out} TIMEOUT 300
   COMMAND ${CMAKE_COMMAND} -DSCALING=${fig_scaling_dir}/scaling.json
           -DTEMPLATE=${CMAKE_CURRENT_SOURCE_DIR}/reproduction.md.in
           -DRUNS=${CMAKE_BINARY_DIR}/runs -DOUT=${paper_out} -DTIER=${GRANULAR_TIER}
+          -DSPEED=${CMAKE_BINARY_DIR}/runs/speed_vs_error/speed_vs_error.json
           -DPANDOC=${PANDOC_EXECUTABLE}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/build_paper.cmake)
 set_property(TEST paper.build APPEND PROPERTY FIXTURES_REQUIRED
-             figdata.scaling fig1.plot fig2.plot fig3.plot fig4.plot figS.plot)
+             figdata.scaling fig1.plot fig2.plot fig3.plot fig4.plot figS.plot
+             speed_vs_error.summary speed_vs_error.plot)
 # `make paper` (top-level Makefile): ctest --test-dir $(BUILD) -j $(JOBS) -R '^paper\.build$$'
 add_custom_target(paper
   COMMAND ${CMAKE_CTEST_COMMAND} --test-dir ${CMAKE_BINARY_DIR} -R "^paper[.]build$" --output-on-failure

@@ -1,6 +1,6 @@
 # Builds the literate reproduction document from the pipeline's outputs:
 #   cmake -DSCALING=<scaling.json> -DTEMPLATE=reproduction.md.in -DRUNS=<build>/runs -DOUT=<dir>
-#         -DTIER=small|paper [-DPANDOC=<pandoc>] -P build_paper.cmake
+#         -DTIER=small|paper [-DSPEED=<speed_vs_error.json>] [-DPANDOC=<pandoc>] -P build_paper.cmake
 # Every @NAME@ of the template is a value read here from scaling.json (no number is typed by
 # hand); the figures are copied beside the document. HTML with pandoc, PDF when pandoc also
 # finds a LaTeX engine.
@@ -67,6 +67,44 @@ value(T_RATIO claims profiles T_ratio_largest_g_over_smallest_g)
 value(D_YY_HOM_055 homogeneous phi550 D_yy_over_gdot_d2 value)
 value(D_YY_HOM_055_CI homogeneous phi550 D_yy_over_gdot_d2 ci95)
 string(TIMESTAMP BUILT "%Y-%m-%d %H:%M UTC" UTC)
+
+# Speed against error (figures/speed_vs_error): the conclusion's numbers and one table row per
+# run, from speed_vs_error.json.
+set(SVE_TABLE "| run | cost | T | p | D_yy | D_xx |\n|---|---|---|---|---|---|")
+set(SVE_CHEAPEST "n/a")
+set(SVE_CHEAPEST_COST "n/a")
+set(SVE_CHEAPEST_MAX "n/a")
+set(SVE_CHEAPEST_CI "n/a")
+set(SVE_REF_STEPS "n/a")
+if(SPEED AND EXISTS ${SPEED})
+  file(READ ${SPEED} doc)
+  value(SVE_CHEAPEST cheapest_within_tolerance name)
+  value(SVE_CHEAPEST_COST cheapest_within_tolerance cost_fraction)
+  value(SVE_CHEAPEST_MAX cheapest_within_tolerance max_abs_rel)
+  value(SVE_CHEAPEST_CI cheapest_within_tolerance max_ci95)
+  value(SVE_REF_STEPS reference particle_steps)
+  string(JSON ncases LENGTH "${doc}" cases)
+  math(EXPR last "${ncases} - 1")
+  foreach(k RANGE ${last})
+    string(JSON name MEMBER "${doc}" cases ${k})
+    value(cost cases ${name} cost_fraction)
+    set(row "| ${name} | ${cost} |")
+    foreach(q T p D_yy D_xx)
+      value(rel cases ${name} errors ${q} rel)
+      value(ci cases ${name} errors ${q} ci95)
+      string(APPEND row " ${rel} +- ${ci} |")
+    endforeach()
+    string(APPEND SVE_TABLE "\n${row}")
+  endforeach()
+  file(READ ${SCALING} doc)
+  foreach(ext png pdf)
+    get_filename_component(sve_dir ${SPEED} DIRECTORY)
+    if(EXISTS ${sve_dir}/speed_vs_error.${ext})
+      file(MAKE_DIRECTORY ${OUT}/figures)
+      file(COPY ${sve_dir}/speed_vs_error.${ext} DESTINATION ${OUT}/figures)
+    endif()
+  endforeach()
+endif()
 
 file(MAKE_DIRECTORY ${OUT}/figures)
 foreach(fig fig1 fig2 fig3 fig4 figS)

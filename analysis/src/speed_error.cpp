@@ -174,7 +174,15 @@ void run_speed_error(const SpeedErrorOptions& options) {
       const Quantity& b = ref.q[k];
       const double rel = a.value / b.value - 1.0;
       const double ci = std::hypot(a.ci95 / b.value, a.value * b.ci95 / (b.value * b.value));
-      c["errors"][a.name] = {{"rel", rel}, {"ci95", ci}, {"value", a.value}, {"value_ci95", a.ci95}};
+      // within: the deviation is at most the tolerance; resolved: the interval is narrower than
+      // the tolerance, so that a deviation of that size would have been seen.
+      c["errors"][a.name] = {{"rel", rel},
+                             {"ci95", ci},
+                             {"value", a.value},
+                             {"value_ci95", a.ci95},
+                             {"within_tolerance", std::abs(rel) <= options.tolerance},
+                             {"resolved_at_tolerance", ci < options.tolerance},
+                             {"significant", std::abs(rel) > ci}};
       row += fmt::format(" {:.4f} {:.4f}", rel, ci);
       worst = std::max(worst, std::abs(rel));
       worst_ci = std::max(worst_ci, ci);
@@ -189,6 +197,26 @@ void run_speed_error(const SpeedErrorOptions& options) {
     out["cases"][run.name] = c;
     table << row << fmt::format(" {:.4f} {}\n", worst, within ? 1 : 0);
     if (within && (!cheapest || run.particle_steps < cheapest->particle_steps)) cheapest = &run;
+  }
+  // Per quantity: the cheapest run within the tolerance among those whose interval resolves it.
+  for (std::size_t k = 0; k < ref.q.size(); ++k) {
+    const char* q = ref.q[k].name;
+    const Run* best = nullptr;
+    for (const Run& run : runs) {
+      const json& e = out["cases"][run.name]["errors"][q];
+      if (e["within_tolerance"].get<bool>() && e["resolved_at_tolerance"].get<bool>() &&
+          (!best || run.particle_steps < best->particle_steps))
+        best = &run;
+    }
+    if (best) {
+      const json& e = out["cases"][best->name]["errors"][q];
+      out["cheapest_resolved_within_tolerance"][q] = {{"name", best->name},
+                                                     {"cost_fraction", best->particle_steps / ref.particle_steps},
+                                                     {"rel", e["rel"]},
+                                                     {"ci95", e["ci95"]}};
+    } else {
+      out["cheapest_resolved_within_tolerance"][q] = nullptr;
+    }
   }
   if (cheapest) {
     out["cheapest_within_tolerance"] = {{"name", cheapest->name},
@@ -213,6 +241,15 @@ void run_speed_error(const SpeedErrorOptions& options) {
   else
     std::cout << fmt::format("no run is within {:g}% of the reference on all four quantities\n",
                              100.0 * options.tolerance);
+  for (const auto& [q, e] : out["cheapest_resolved_within_tolerance"].items()) {
+    if (e.is_null())
+      std::cout << fmt::format("{}: no run resolves {:g}% (every 95% interval is wider)\n", q, 100.0 * options.tolerance);
+    else
+      std::cout << fmt::format("{}: cheapest run within {:g}% with a narrower 95% interval: {} at {:.3g} of the "
+                               "reference cost ({:+.3f} +- {:.3f})\n",
+                               q, 100.0 * options.tolerance, e["name"].get<std::string>(),
+                               e["cost_fraction"].get<double>(), e["rel"].get<double>(), e["ci95"].get<double>());
+  }
 }
 
 }  // namespace granular_analysis

@@ -1,0 +1,59 @@
+# Speed against error (label `figure`): homogeneous shear at phi = 0.55, a reference run and runs
+# that change one setting at a time, then the best combination; `granular-analysis speed-error`
+# compares T, p, D_yy and D_xx with the reference against the cost of each run. See README.md.
+#
+# Every run is `granular-sim run sim/scenes/homogeneous_shear.toml` with these overrides; the
+# base of the one-at-a-time runs is the small tier of the figures (10 d cell, dt = t_c/50,
+# tau_gamma/tau_s = 1e3, 5 strain of preparation, 25 measured, a frame every 0.1 strain).
+set(sve_phi 0.55)
+set(sve_cases
+  # name      cell  dt/t_c  gdot       prepare  measure  sample
+  "reference  10    0.01    1e-3       10       40       0.1"
+  "base       10    0.02    1e-3       5        25       0.1"
+  "dt_tc10    10    0.1     1e-3       5        25       0.1"
+  "dt_tc25    10    0.04    1e-3       5        25       0.1"
+  "stiff_1e2  10    0.02    1e-2       5        25       0.1"
+  "stiff_3e2  10    0.02    3.333e-3   5        25       0.1"
+  "cell_6     6     0.02    1e-3       5        25       0.1"
+  "cell_8     8     0.02    1e-3       5        25       0.1"
+  "prepare_1  10    0.02    1e-3       1        25       0.1"
+  "measure_10 10    0.02    1e-3       5        10       0.1"
+  "sample_0.3 10    0.02    1e-3       5        25       0.3"
+  "combined   10    0.04    3.333e-3   5        25       0.1")
+
+granular_chain(speed_vs_error LABELS figure)
+set(sve_steps)
+set(sve_case_args)
+foreach(row IN LISTS sve_cases)
+  string(REGEX REPLACE " +" ";" f "${row}")
+  list(GET f 0 name)
+  list(GET f 1 cell)
+  list(GET f 2 dt)
+  list(GET f 3 gdot)
+  list(GET f 4 prepare)
+  list(GET f 5 measure)
+  list(GET f 6 sample)
+  granular_chain_dir(dir speed_vs_error ${name})
+  granular_add_step(CHAIN speed_vs_error STEP ${name}.run OUTPUT_DIR ${dir} TIMEOUT 900
+    COMMAND ${fig_sim} run ${fig_scenes}/homogeneous_shear.toml --out . --quiet
+            --set "cell.size=[${cell},${cell},${cell}]" --set particles.phi=${sve_phi}
+            --set run.dt_over_tc=${dt} --set flow.shear_rate=${gdot}
+            --set run.strain_prepare=${prepare} --set run.strain_measure=${measure}
+            --set run.sample_every=${sample})
+  granular_add_step(CHAIN speed_vs_error STEP ${name}.diffusion OUTPUT_DIR ${dir}
+                    REQUIRES ${name}.run TIMEOUT 300
+    COMMAND ${fig_analysis} diffusion trajectory.h5 --out .)
+  list(APPEND sve_steps ${name}.diffusion)
+  if(NOT name STREQUAL "reference")
+    list(APPEND sve_case_args --case ${name}=${dir})
+  endif()
+endforeach()
+
+granular_chain_dir(sve_dir speed_vs_error)
+granular_add_step(CHAIN speed_vs_error STEP summary OUTPUT_DIR ${sve_dir} REQUIRES ${sve_steps} TIMEOUT 60
+  COMMAND ${fig_analysis} speed-error --reference ${sve_dir}/reference ${sve_case_args} --out .)
+granular_add_step(CHAIN speed_vs_error STEP plot OUTPUT_DIR ${sve_dir} REQUIRES summary TIMEOUT 120
+  COMMAND ${GNUPLOT} -c ${CMAKE_CURRENT_SOURCE_DIR}/plot.gp ${sve_dir}/speed_vs_error.dat)
+granular_add_step(CHAIN speed_vs_error STEP check OUTPUT_DIR ${sve_dir} REQUIRES summary TIMEOUT 60
+  COMMAND ${fig_check} values ${sve_dir}/speed_vs_error.json
+          --tolerances ${CMAKE_CURRENT_SOURCE_DIR}/tolerances.toml)
