@@ -3,6 +3,7 @@ add_library(granular_sim STATIC
   src/contact_law.cpp
   src/h5md.cpp
   src/hdf5_util.cpp
+  src/lammps_export.cpp
   src/neighbours.cpp
   src/packing.cpp
   src/particles.cpp

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <exception>
 
+#include "granular/lammps_export.hpp"
 #include "granular/run.hpp"
 #include "granular/scene.hpp"
 
@@ -25,6 +26,12 @@ int main(int argc, char** argv) {
 
   auto* keys = app.add_subcommand("keys", "list the scene keys with their allowed ranges");
 
+  auto* lammps = app.add_subcommand(
+      "export-lammps", "write OUT/in.lammps and OUT/data.lammps, a LAMMPS deck that reproduces the scene");
+  lammps->add_option("scene", scene_file, "scene file (TOML)")->required();
+  lammps->add_option("--out", out, "output directory")->required();
+  lammps->add_option("--set", overrides, "override a scene key: section.key=value (repeatable)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -37,6 +44,12 @@ int main(int argc, char** argv) {
   }
   try {
     const granular::Scene scene = granular::load_scene(scene_file, overrides);
+    if (*lammps) {
+      const granular::LammpsDeck deck = granular::make_lammps_deck(scene);
+      granular::write_lammps_deck(deck, out);
+      fmt::print("{}/in.lammps, {}/data.lammps: {} particles\n", out, out, deck.particles);
+      return 0;
+    }
     opt.out_dir = out;
     granular::run_scene(scene, opt);
   } catch (const granular::SceneError& e) {

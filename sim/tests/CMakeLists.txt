@@ -1,5 +1,5 @@
 add_executable(sim_tests test_contact_law.cpp test_lees_edwards.cpp test_energy_budget.cpp test_run.cpp
-                         test_concave.cpp)
+                         test_concave.cpp test_lammps_export.cpp)
 target_link_libraries(sim_tests PRIVATE granular_sim GTest::gtest_main)
 target_compile_definitions(sim_tests PRIVATE GRANULAR_SCENES="${CMAKE_CURRENT_SOURCE_DIR}/../scenes"
                                              GRANULAR_TEST_OUT="${CMAKE_BINARY_DIR}/test-out/sim"
@@ -61,3 +61,16 @@ granular_bad_input(concave_missing_initial_state "initial.from = \"/nonexistent/
                    run ${concave_scene} --out ${bad_out} --set initial.from=\"/nonexistent/trajectory.h5\")
 granular_bad_input(concave_walls_too_thick "leaves a flow height 0 < 4 d"
                    run ${concave_scene} --out ${bad_out} --set flow.wall_thickness=10)
+
+# export-lammps: bad input is refused the same way (the deck is built before anything is written).
+set(bad_deck ${CMAKE_BINARY_DIR}/test-out/sim/bad_deck)
+granular_bad_input(export_lammps_unknown_key "homogeneous_shear.toml: unknown key run.strain_total"
+                   export-lammps ${scene} --out ${bad_deck} --set run.strain_total=3)
+granular_bad_input(export_lammps_range "particles.phi = 0.8 is outside \\(0, 0.7\\]"
+                   export-lammps ${scene} --out ${bad_deck} --set particles.phi=0.8)
+granular_bad_input(export_lammps_exact_damping
+                   "homogeneous_shear.toml: contact.damping = \"exact\" cannot be exported.*allowed for export-lammps: \"lammps\""
+                   export-lammps ${scene} --out ${bad_deck} --set contact.damping=exact)
+granular_bad_input(export_lammps_concave_without_state
+                   "concave_flow.toml: initial.from = \"\": export-lammps of a concave scene needs"
+                   export-lammps ${concave_scene} --out ${bad_deck})
