@@ -1,6 +1,18 @@
-// Conversion of the LAMMPS homogeneous-shear deck's output (ctest/lammps/homogeneous_shear.lmp)
-// into trajectory.h5 (sim/TRAJECTORY.md).
+// Conversion of LAMMPS output into trajectory.h5 (sim/TRAJECTORY.md): the homogeneous-shear deck
+// ctest/lammps/homogeneous_shear.lmp and the decks of granular-sim export-lammps.
 //
+// Concave flow (parameter flow=concave, boundary p p f): atom type 1 is flowing (species 0),
+// 2 and 3 the bottom and top walls (species 1, 2); x and y are unwrapped with the image flags,
+// z is not periodic, velocities are written as dumped (lab frame, no streaming shift), f_vpa is
+// the interval average of v_x and the non-affine displacement its running sum times nsample dt
+// (as granular-sim, whose streaming velocity is zero there). The layer contact stress comes from
+// --layer-stress: per layer the sum of LAMMPS's per-atom pair virials (compute stress/atom, in
+// pressure*volume, tension positive), averaged over each interval; it is written as
+// -sum / (Lx Ly h), compressive positive. Each atom's half of a pair virial counts in the layer
+// of its centre, where granular-sim shares a pair's virial between the layers its branch vector
+// crosses: the two agree for stresses uniform over a contact length.
+//
+// Homogeneous shear:
 // Frame conventions of the deck (triclinic box, fix deform xz erate, remap v):
 //   - the periodic lattice is spanned by (Lx,0,0), (0,Ly,0), (xz,0,Lz); the Lees-Edwards offset
 //     of the image above the top boundary is therefore xz mod Lx;
@@ -166,11 +178,57 @@ double param_double(const StressFile& s, const fs::path& path, const std::string
   return *v;
 }
 
+std::string param_text(const StressFile& s, const std::string& key, const std::string& fallback) {
+  auto it = s.params.find(key);
+  return it == s.params.end() ? fallback : it->second;
+}
+
 std::int64_t param_int(const StressFile& s, const fs::path& path, const std::string& key) {
   double v = param_double(s, path, key);
   if (v != std::floor(v) || std::abs(v) > 9.0e15)
     throw InputError(path, fmt::format("parameter {}={} is not an integer", key, v));
   return static_cast<std::int64_t>(v);
+}
+
+// ---- layer stress file (fix ave/chunk, norm none) ------------------------------------------------
+
+// timestep -> 6 values per layer (xx yy zz xy xz yz), as written.
+std::map<std::int64_t, std::vector<double>> read_layer_stress(const fs::path& path, std::size_t layers) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "cannot be opened");
+  std::map<std::int64_t, std::vector<double>> out;
+  std::string line;
+  std::int64_t lineno = 0;
+  auto fail = [&](const std::string& what) { throw InputError(path, fmt::format("line {}: {}", lineno, what)); };
+  while (std::getline(in, line)) {
+    ++lineno;
+    std::string_view l = trim(line);
+    if (l.empty() || l.front() == '#') continue;
+    auto head = split_ws(l);
+    if (head.size() != 3) fail("expected 'Timestep Number-of-chunks Total-count'");
+    auto step = to_int(head[0]);
+    auto rows = to_int(head[1]);
+    if (!step || !rows) fail("malformed 'Timestep Number-of-chunks Total-count' line");
+    if (*rows != static_cast<std::int64_t>(layers))
+      fail(fmt::format("{} chunks, the parameter line says layers={}", *rows, layers));
+    std::vector<double> values(6 * layers);
+    for (std::size_t r = 0; r < layers; ++r) {
+      if (!std::getline(in, line)) fail("truncated block");
+      ++lineno;
+      auto tok = split_ws(trim(line));
+      if (tok.size() != 9)
+        fail(fmt::format("malformed row: {} columns, expected 9 (chunk, coordinate, count, 6 components)",
+                         tok.size()));
+      for (std::size_t k = 0; k < 6; ++k) {
+        auto v = to_double(tok[k + 3]);
+        if (!v) fail(fmt::format("malformed number '{}'", tok[k + 3]));
+        values[6 * r + k] = *v;
+      }
+    }
+    if (!out.emplace(*step, std::move(values)).second) fail(fmt::format("duplicate timestep {}", *step));
+  }
+  if (out.empty()) throw InputError(path, "no data blocks");
+  return out;
 }
 
 // ---- dump reader ----------------------------------------------------------------------------
@@ -196,12 +254,13 @@ struct DumpFrame {
   Box box;
   // rows sorted by id, kColumns.size() values each
   std::vector<std::int64_t> id;
+  std::vector<std::int64_t> type;  // empty when the dump has no type column
   std::vector<double> values;  // N * kColumns.size()
 };
 
 class DumpReader {
  public:
-  explicit DumpReader(const fs::path& path) : path_(path), in_(path) {
+  DumpReader(const fs::path& path, bool fixed_z) : path_(path), in_(path), fixed_z_(fixed_z) {
     if (!in_) throw InputError(path, "cannot be opened");
   }
 
@@ -274,8 +333,14 @@ class DumpReader {
     bool triclinic = tags.size() >= 3 && tags[0] == "xy" && tags[1] == "xz" && tags[2] == "yz";
     std::size_t nbound = triclinic ? tags.size() - 3 : tags.size();
     if (nbound != 3) fail("BOX BOUNDS must list three boundary flags");
-    for (std::size_t k = triclinic ? 3 : 0; k < tags.size(); ++k)
-      if (tags[k] != "pp") fail(fmt::format("boundary '{}' is not periodic (pp)", tags[k]));
+    for (std::size_t k = triclinic ? 3 : 0; k < tags.size(); ++k) {
+      const bool z = k + 1 == tags.size();
+      if (z && fixed_z_) {
+        if (tags[k] != "ff") fail(fmt::format("z boundary '{}' is not fixed (ff), as a concave-flow deck has", tags[k]));
+      } else if (tags[k] != "pp") {
+        fail(fmt::format("boundary '{}' is not periodic (pp)", tags[k]));
+      }
+    }
     std::array<std::array<double, 3>, 3> b{};
     for (int r = 0; r < 3; ++r) {
       std::string line;
@@ -325,12 +390,14 @@ class DumpReader {
                            kColumns[k]));
         index_[k] = static_cast<std::size_t>(it - names.begin());
       }
+      auto t = std::find(names.begin(), names.end(), std::string_view("type"));
+      type_index_ = t == names.end() ? std::optional<std::size_t>() : static_cast<std::size_t>(t - names.begin());
     }
     const std::size_t ncol = names.size();
     const std::size_t nk = kColumns.size();
     const auto n = static_cast<std::size_t>(natoms);
     std::vector<double> raw(n * nk);
-    std::vector<std::int64_t> ids(n);
+    std::vector<std::int64_t> ids(n), types(type_index_ ? n : 0);
     std::string line;
     for (std::size_t i = 0; i < n; ++i) {
       if (!getline(line))
@@ -338,6 +405,11 @@ class DumpReader {
       auto tok = split_ws(line);
       if (tok.size() != ncol)
         fail(fmt::format("malformed atom line: {} columns, header lists {}", tok.size(), ncol));
+      if (type_index_) {
+        auto t = to_int(tok[*type_index_]);
+        if (!t) fail(fmt::format("malformed atom type '{}'", tok[*type_index_]));
+        types[i] = *t;
+      }
       for (std::size_t k = 0; k < nk; ++k) {
         auto sv = tok[index_[k]];
         if (k == cId) {
@@ -358,9 +430,11 @@ class DumpReader {
     std::iota(order.begin(), order.end(), std::size_t{0});
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return ids[a] < ids[b]; });
     frame.id.resize(n);
+    frame.type.resize(types.size());
     frame.values.resize(n * nk);
     for (std::size_t r = 0; r < n; ++r) {
       frame.id[r] = ids[order[r]];
+      if (!types.empty()) frame.type[r] = types[order[r]];
       std::copy_n(raw.begin() + static_cast<std::ptrdiff_t>(order[r] * nk), nk,
                   frame.values.begin() + static_cast<std::ptrdiff_t>(r * nk));
     }
@@ -375,6 +449,8 @@ class DumpReader {
   // Header of the previous frame, so that an unchanged header is not resolved again.
   std::vector<std::string> cached_names_;
   std::array<std::size_t, kColumns.size()> index_{};
+  std::optional<std::size_t> type_index_;
+  bool fixed_z_ = false;
 
   static bool same_names(const std::vector<std::string_view>& a, const std::vector<std::string>& b) {
     return std::equal(a.begin(), a.end(), b.begin(), b.end());
@@ -426,7 +502,8 @@ std::string make_scene(const ImportLammpsOptions& opt, const StressFile& stress,
   s += "# unwrapped with the image flags; lab velocity shifted by -gdot*Lz/2 (LAMMPS streams at\n";
   s += "# gdot*(z - zlo), this package at gdot*(z - Lz/2)); step 0 = start of the fixed-volume\n";
   s += "# shear after compression, so strain = gdot*step*dt includes the preparation strain.\n";
-  s += "engine = \"lammps\"\nflow = \"homogeneous_shear\"\n\n[lammps]\n";
+  s += fmt::format("engine = \"lammps\"\nflow = \"{}\"\n\n[lammps]\n",
+                   param_text(stress, "flow", "homogeneous_shear"));
   for (const auto& key : stress.param_order) {
     const auto& v = stress.params.at(key);
     s += fmt::format("{} = {}\n", bare_key(key) ? key : toml_string(key), toml_value(v));
@@ -434,9 +511,13 @@ std::string make_scene(const ImportLammpsOptions& opt, const StressFile& stress,
   s += "\n[lammps.import]\n";
   s += fmt::format("deck = {}\n", toml_string(opt.deck.string()));
   s += fmt::format("stress = {}\n", toml_string(opt.stress.string()));
+  if (!opt.layer_stress.empty())
+    s += fmt::format("layer_stress = {}\n", toml_string(opt.layer_stress.string()));
   s += "dumps = [";
-  for (std::size_t i = 0; i < opt.dumps.size(); ++i)
-    s += (i ? ", " : "") + toml_string(opt.dumps[i].string());
+  for (std::size_t i = 0; i < opt.dumps.size(); ++i) {
+    if (i > 0) s += ", ";
+    s += toml_string(opt.dumps[i].string());
+  }
   s += "]\n\n# ---- deck text ----\n";
   std::istringstream deck(deck_text);
   std::string line;
@@ -463,6 +544,22 @@ void import_lammps(const ImportLammpsOptions& options) {
   if (!(dt > 0.0)) throw InputError(options.stress, fmt::format("parameter dt={} is not positive", dt));
   if (nsample <= 0)
     throw InputError(options.stress, fmt::format("parameter nsample={} is not positive", nsample));
+  const std::string flow = param_text(stress, "flow", "homogeneous_shear");
+  if (flow != "homogeneous_shear" && flow != "concave")
+    throw InputError(options.stress, fmt::format("parameter flow={} is not homogeneous_shear or concave", flow));
+  const bool concave = flow == "concave";
+  std::size_t layers = 0;
+  std::map<std::int64_t, std::vector<double>> layer_rows;
+  if (concave) {
+    if (options.layer_stress.empty())
+      throw InputError(options.stress, "parameter flow=concave: the layer stress file is needed (--layer-stress)");
+    const std::int64_t l = param_int(stress, options.stress, "layers");
+    if (l <= 0) throw InputError(options.stress, fmt::format("parameter layers={} is not positive", l));
+    layers = static_cast<std::size_t>(l);
+    layer_rows = read_layer_stress(options.layer_stress, layers);
+  } else if (!options.layer_stress.empty()) {
+    throw InputError(options.layer_stress, "given for a homogeneous-shear run (parameter flow is not concave)");
+  }
 
   std::string deck_text;
   {
@@ -481,8 +578,16 @@ void import_lammps(const ImportLammpsOptions& options) {
   granular::h5md::RunInfo info;
   info.scene_toml = make_scene(options, stress, deck_text);
   info.scene_file = options.deck.string();
-  info.flow = "homogeneous_shear";
+  info.flow = flow;
   info.engine = "lammps";
+  if (concave) {
+    info.g = param_double(stress, options.stress, "g");
+    info.wall_velocity = param_double(stress, options.stress, "wall_velocity");
+    info.wall_thickness = param_double(stress, options.stress, "wall_thickness");
+    info.flow_height = param_double(stress, options.stress, "flow_height");
+    info.layer_thickness = param_double(stress, options.stress, "layer_thickness");
+    info.layers = static_cast<std::int64_t>(layers);
+  }
   info.seed = seed;
   info.shear_rate = gdot;
   info.dt = dt;
@@ -497,7 +602,7 @@ void import_lammps(const ImportLammpsOptions& options) {
 
   try {
     for (const auto& dump_path : options.dumps) {
-      DumpReader reader(dump_path);
+      DumpReader reader(dump_path, concave);
       DumpFrame frame;
       bool any = false;
       while (reader.next(frame)) {
@@ -517,8 +622,16 @@ void import_lammps(const ImportLammpsOptions& options) {
           box0 = box;
           std::vector<std::int64_t> id_out(n);
           std::vector<double> diameter(n), mass(n);
+          std::vector<std::int64_t> species(n, 0);
+          if (concave && frame.type.empty()) fail("a concave-flow dump needs the column 'type'");
           double solid = 0.0;
           for (std::size_t i = 0; i < n; ++i) {
+            if (concave) {
+              if (frame.type[i] < 1 || frame.type[i] > 3)
+                fail(fmt::format("atom {} has type {}; expected 1 (flowing), 2 or 3 (walls)", frame.id[i],
+                                 frame.type[i]));
+              species[i] = frame.type[i] - 1;
+            }
             id_out[i] = static_cast<std::int64_t>(i);
             diameter[i] = frame.values[i * nk + cDiam];
             mass[i] = frame.values[i * nk + cMass];
@@ -530,7 +643,10 @@ void import_lammps(const ImportLammpsOptions& options) {
                                                  static_cast<std::int64_t>(n))
             fail(fmt::format("{} atoms, the stress file's parameter line says N={}", n,
                              stress.params.at("N")));
-          writer.emplace(tmp_path, info, id_out, diameter, mass);
+          if (concave)
+            writer.emplace(tmp_path, info, id_out, diameter, mass, species);
+          else
+            writer.emplace(tmp_path, info, id_out, diameter, mass);
           position.resize(3 * n);
           velocity.resize(3 * n);
           omega.resize(3 * n);
@@ -561,6 +677,22 @@ void import_lammps(const ImportLammpsOptions& options) {
         double sum_v2 = 0.0, ke = 0.0, ke_lab = 0.0, rot = 0.0;
         for (std::size_t i = 0; i < n; ++i) {
           const double* v = &frame.values[i * nk];
+          if (concave) {
+            position[3 * i + 0] = v[cX] - box.xlo + v[cIx] * lx;
+            position[3 * i + 1] = v[cY] - box.ylo + v[cIy] * ly;
+            position[3 * i + 2] = v[cZ] - box.zlo;
+            for (int d = 0; d < 3; ++d) {
+              velocity[3 * i + d] = v[cVx + d];
+              omega[3 * i + d] = v[cWx + d];
+            }
+            const double v2 = v[cVx] * v[cVx] + v[cVy] * v[cVy] + v[cVz] * v[cVz];
+            const double m = v[cMass], r = 0.5 * v[cDiam];
+            sum_v2 += v2;
+            ke += 0.5 * m * v2;
+            ke_lab += 0.5 * m * v2;
+            rot += 0.5 * 0.4 * m * r * r * (v[cWx] * v[cWx] + v[cWy] * v[cWy] + v[cWz] * v[cWz]);
+            continue;
+          }
           const double zr = v[cZ] - box.zlo;
           const double k = std::floor(zr / lz);  // images to move down to enter [0, Lz)
           double zw = zr - k * lz;
@@ -610,11 +742,27 @@ void import_lammps(const ImportLammpsOptions& options) {
         sample.dissipated_normal = nan;
         sample.dissipated_tangential = nan;
         sample.dissipated_sliding = nan;
+        if (concave) {
+          auto lrow = layer_rows.find(frame.step);
+          if (lrow == layer_rows.end())
+            throw InputError(options.layer_stress, fmt::format("no block for timestep {} (a frame of {})",
+                                                               frame.step, dump_path.string()));
+          const double volume = lx * ly * info.layer_thickness;
+          sample.layer_stress_contact.assign(9 * layers, 0.0);
+          for (std::size_t l = 0; l < layers; ++l) {
+            std::array<double, 6> p{};
+            for (std::size_t k = 0; k < 6; ++k) p[k] = -lrow->second[6 * l + k] / volume;
+            std::array<double, 9> t{};
+            fill(t, p.data());
+            std::copy(t.begin(), t.end(), sample.layer_stress_contact.begin() + static_cast<std::ptrdiff_t>(9 * l));
+          }
+          sample.work_walls = nan;
+        }
 
         granular::h5md::FrameView view;
         view.step = frame.step;
         view.time = time;
-        view.lees_edwards_offset = wrap_into(box.xz, lx);
+        view.lees_edwards_offset = concave ? 0.0 : wrap_into(box.xz, lx);
         view.position = position;
         view.nonaffine_displacement = nonaffine;
         view.velocity = velocity;

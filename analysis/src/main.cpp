@@ -198,6 +198,8 @@ int main(int argc, char** argv) {
   import->add_option("dumps", import_options.dumps, "text dumps, in time order")->required();
   import->add_option("--stress", import_options.stress, "fix ave/time stress output")->required();
   import->add_option("--deck", import_options.deck, "LAMMPS input deck")->required();
+  import->add_option("--layer-stress", import_options.layer_stress,
+                     "concave flow: fix ave/time per-layer stress output (layer_stress.txt)");
   import->add_option("--out", import_options.out_dir, "output directory")->required();
 #endif
 

@@ -1,5 +1,6 @@
 #pragma once
-// Conversion of LAMMPS output (text dumps of the homogeneous-shear deck in ctest/lammps/)
+// Conversion of LAMMPS output (text dumps of the homogeneous-shear deck in ctest/lammps/, and of
+// the decks written by granular-sim export-lammps, homogeneous or concave)
 // into this package's trajectory.h5 layout (sim/TRAJECTORY.md), so that every analysis runs
 // unchanged on data produced by the reference engine.
 #include <filesystem>
@@ -11,6 +12,7 @@ struct ImportLammpsOptions {
   std::vector<std::filesystem::path> dumps;  // text dumps, frames in time order
   std::filesystem::path stress;              // fix ave/time output with the stress tensor parts
   std::filesystem::path deck;                // the LAMMPS input deck (recorded as the scene)
+  std::filesystem::path layer_stress;        // concave flow: per-layer summed per-atom virials
   std::filesystem::path out_dir;             // writes out_dir/trajectory.h5
 };
 
