@@ -160,3 +160,100 @@ if(LAMMPS_EXECUTABLE)
 else()
   granular_add_skip(validation lammps "${lammps_missing_message}")
 endif()
+
+# ---- validation_export: the export path (granular-sim export-lammps -> LAMMPS on 2 MPI ranks ->
+# import-lammps -> analysis) against granular-sim -> analysis, on a small homogeneous shear and a
+# small concave flow. Both at gdot = 1e-2, ten times the paper's rate, so that a strain costs a
+# tenth of the steps (a 2-rank run of this size is bound by the per-step message latency, not by
+# the force loop). Tolerances: validation_export_*.toml beside this file.
+find_program(GRANULAR_MPIRUN NAMES mpirun mpiexec)
+granular_chain(validation_export LABELS validation lammps)
+if(LAMMPS_EXECUTABLE AND GRANULAR_MPIRUN AND granular_have_importer)
+  # OpenMPI refuses root without the two variables (CI containers); yield_when_idle keeps a rank
+  # that waits for a message from spinning on a core the other rank needs.
+  set(lammps_mpi env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ${GRANULAR_MPIRUN}
+      --oversubscribe --bind-to none --mca mpi_yield_when_idle 1 -np 2
+      ${LAMMPS_EXECUTABLE} -in in.lammps -log log.lammps -screen none)
+  set(hom_scene ${granular_root}/sim/scenes/homogeneous_shear.toml)
+  set(con_scene ${granular_root}/sim/scenes/concave_flow.toml)
+
+  # Homogeneous shear: independent seeds, compared on T, pressure, mu and the diffusivities.
+  set(hom_set --set "cell.size=[8,8,8]" --set flow.shear_rate=1e-2 --set run.strain_prepare=5
+              --set run.strain_measure=30 --set run.sample_every=0.1)
+  granular_chain_dir(hom_sim validation_export homogeneous granular-sim)
+  granular_chain_dir(hom_lmp validation_export homogeneous lammps)
+  granular_add_step(CHAIN validation_export STEP homogeneous.granular-sim.run OUTPUT_DIR ${hom_sim}
+                    TIMEOUT 900
+    COMMAND ${granular_sim_exe} run ${hom_scene} --out . --quiet ${hom_set} --set particles.seed=1)
+  granular_add_step(CHAIN validation_export STEP homogeneous.granular-sim.analysis OUTPUT_DIR ${hom_sim}
+                    REQUIRES homogeneous.granular-sim.run TIMEOUT 300
+    COMMAND ${granular_analysis_exe} diffusion trajectory.h5 --out .)
+  granular_add_step(CHAIN validation_export STEP homogeneous.lammps.export OUTPUT_DIR ${hom_lmp}
+                    TIMEOUT 60
+    COMMAND ${granular_sim_exe} export-lammps ${hom_scene} --out . ${hom_set} --set particles.seed=2)
+  granular_add_step(CHAIN validation_export STEP homogeneous.lammps.run OUTPUT_DIR ${hom_lmp}
+                    REQUIRES homogeneous.lammps.export LOG log.lammps TIMEOUT 1800 PROCESSORS 2
+    COMMAND ${lammps_mpi})
+  granular_add_step(CHAIN validation_export STEP homogeneous.lammps.import OUTPUT_DIR ${hom_lmp}
+                    REQUIRES homogeneous.lammps.run TIMEOUT 300
+    COMMAND ${granular_analysis_exe} import-lammps dump.meas.lammpstrj --stress stress.txt
+            --deck in.lammps --out .)
+  granular_add_step(CHAIN validation_export STEP homogeneous.lammps.analysis OUTPUT_DIR ${hom_lmp}
+                    REQUIRES homogeneous.lammps.import TIMEOUT 300
+    COMMAND ${granular_analysis_exe} diffusion trajectory.h5 --out .)
+  granular_chain_dir(hom_dir validation_export homogeneous)
+  granular_add_step(CHAIN validation_export STEP homogeneous.compare OUTPUT_DIR ${hom_dir}
+                    REQUIRES homogeneous.lammps.analysis homogeneous.granular-sim.analysis TIMEOUT 60
+    COMMAND ${granular_check_exe} compare ${hom_lmp}/diffusion.json ${hom_sim}/diffusion.json
+            --tolerances ${CMAKE_CURRENT_SOURCE_DIR}/validation_export_homogeneous.toml)
+
+  # Concave flow: one homogeneous state (granular-sim) is the initial state of both engines.
+  set(con_cell --set "cell.size=[6,6,12]" --set flow.shear_rate=1e-2)
+  granular_chain_dir(con_init validation_export concave initial)
+  granular_chain_dir(con_sim validation_export concave granular-sim)
+  granular_chain_dir(con_lmp validation_export concave lammps)
+  set(con_set ${con_cell} --set flow.g=2e-4 --set run.strain_prepare=5 --set run.strain_measure=30
+              --set run.sample_every=0.05 --set initial.from=${con_init}/trajectory.h5)
+  granular_add_step(CHAIN validation_export STEP concave.initial OUTPUT_DIR ${con_init} TIMEOUT 300
+    COMMAND ${granular_sim_exe} run ${hom_scene} --out . --quiet ${con_cell} --set run.strain_prepare=5
+            --set run.strain_measure=0.1 --set run.sample_every=0.05)
+  granular_add_step(CHAIN validation_export STEP concave.granular-sim.run OUTPUT_DIR ${con_sim}
+                    REQUIRES concave.initial TIMEOUT 900
+    COMMAND ${granular_sim_exe} run ${con_scene} --out . --quiet ${con_set})
+  granular_add_step(CHAIN validation_export STEP concave.lammps.export OUTPUT_DIR ${con_lmp}
+                    REQUIRES concave.initial TIMEOUT 60
+    COMMAND ${granular_sim_exe} export-lammps ${con_scene} --out . ${con_set})
+  granular_add_step(CHAIN validation_export STEP concave.lammps.run OUTPUT_DIR ${con_lmp}
+                    REQUIRES concave.lammps.export LOG log.lammps TIMEOUT 1800 PROCESSORS 2
+    COMMAND ${lammps_mpi})
+  granular_add_step(CHAIN validation_export STEP concave.lammps.import OUTPUT_DIR ${con_lmp}
+                    REQUIRES concave.lammps.run TIMEOUT 300
+    COMMAND ${granular_analysis_exe} import-lammps dump.meas.lammpstrj --stress stress.txt
+            --deck in.lammps --layer-stress layer_stress.txt --out .)
+  # diffusion runs after profiles: both write into the same folder.
+  foreach(engine IN ITEMS granular-sim lammps)
+    if(engine STREQUAL "lammps")
+      set(ready concave.lammps.import)
+      set(dir ${con_lmp})
+    else()
+      set(ready concave.granular-sim.run)
+      set(dir ${con_sim})
+    endif()
+    granular_add_step(CHAIN validation_export STEP concave.${engine}.profiles OUTPUT_DIR ${dir}
+                      REQUIRES ${ready} TIMEOUT 300
+      COMMAND ${granular_analysis_exe} profiles trajectory.h5 --out . --snapshot-every 0)
+    granular_add_step(CHAIN validation_export STEP concave.${engine}.diffusion OUTPUT_DIR ${dir}
+                      REQUIRES concave.${engine}.profiles TIMEOUT 300
+      COMMAND ${granular_analysis_exe} diffusion trajectory.h5 --out . --min-segments 200)
+  endforeach()
+  granular_chain_dir(con_dir validation_export concave)
+  foreach(what IN ITEMS profiles diffusion)
+    granular_add_step(CHAIN validation_export STEP concave.compare.${what} OUTPUT_DIR ${con_dir}
+                      REQUIRES concave.lammps.${what} concave.granular-sim.${what} TIMEOUT 60
+      COMMAND ${granular_check_exe} compare ${con_lmp}/${what}.json ${con_sim}/${what}.json
+              --tolerances ${CMAKE_CURRENT_SOURCE_DIR}/validation_export_concave_${what}.toml)
+  endforeach()
+else()
+  granular_add_skip(validation_export lammps
+    "LAMMPS (lmp), mpirun or the importer not found: install lammps and openmpi-bin (scripts/install-deps)")
+endif()
