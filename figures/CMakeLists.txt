@@ -84,18 +84,38 @@ endfunction()
 
 # ---- shared simulations and analyses ----------------------------------------------------------
 granular_chain(figdata LABELS figure)
+
+# Trajectories made elsewhere, e.g. the paper tier run with LAMMPS on a cluster (granular-sim
+# export-lammps, lmp, granular-analysis import-lammps; README): with GRANULAR_FIGURE_RUNS set,
+# the run step of each case links <GRANULAR_FIGURE_RUNS>/<case>/trajectory.h5 (case = hs_phi550,
+# init_phi550, concave_phi550_g2e-06, ...) instead of running granular-sim; the analysis,
+# scaling, plots and checks are unchanged.
+set(GRANULAR_FIGURE_RUNS "" CACHE PATH
+    "folder with <case>/trajectory.h5 for every case, used instead of granular-sim runs")
+# fig_run_command(<var> <case> <granular-sim command>...): the run step's command.
+function(fig_run_command var case)
+  if(GRANULAR_FIGURE_RUNS)
+    set(${var} ${CMAKE_COMMAND} -E create_symlink ${GRANULAR_FIGURE_RUNS}/${case}/trajectory.h5
+               trajectory.h5 PARENT_SCOPE)
+  else()
+    set(${var} ${ARGN} PARENT_SCOPE)
+  endif()
+endfunction()
+
 set(fig_hom_dirs)
 set(fig_hom_steps)
 foreach(phi IN LISTS fig_hom_phis)
   fig_phi_key(key ${phi})
   granular_chain_dir(dir figdata hs_${key})
-  granular_add_step(CHAIN figdata STEP hs_${key}.run OUTPUT_DIR ${dir} TIMEOUT ${fig_hom_timeout}
-    COMMAND ${fig_sim} run ${fig_scenes}/homogeneous_shear.toml --out . --quiet
+  fig_run_command(cmd hs_${key}
+    ${fig_sim} run ${fig_scenes}/homogeneous_shear.toml --out . --quiet
             --set "cell.size=[${fig_hom_cell},${fig_hom_cell},${fig_hom_cell}]"
             --set particles.phi=${phi}
             --set run.strain_prepare=${fig_hom_prepare}
             --set run.strain_measure=${fig_hom_measure}
             --set run.sample_every=${fig_hom_sample})
+  granular_add_step(CHAIN figdata STEP hs_${key}.run OUTPUT_DIR ${dir} TIMEOUT ${fig_hom_timeout}
+    COMMAND ${cmd})
   granular_add_step(CHAIN figdata STEP hs_${key}.diffusion OUTPUT_DIR ${dir}
                     REQUIRES hs_${key}.run TIMEOUT ${fig_analysis_timeout}
     COMMAND ${fig_analysis} diffusion trajectory.h5 --out .)
@@ -114,12 +134,14 @@ list(REMOVE_DUPLICATES fig_init_phis)
 foreach(phi IN LISTS fig_init_phis)
   fig_phi_key(key ${phi})
   granular_chain_dir(dir figdata init_${key})
-  granular_add_step(CHAIN figdata STEP init_${key}.run OUTPUT_DIR ${dir} TIMEOUT ${fig_init_timeout}
-    COMMAND ${fig_sim} run ${fig_scenes}/homogeneous_shear.toml --out . --quiet
+  fig_run_command(cmd init_${key}
+    ${fig_sim} run ${fig_scenes}/homogeneous_shear.toml --out . --quiet
             --set "cell.size=[${fig_concave_cell}]"
             --set particles.phi=${phi}
             --set run.strain_prepare=${fig_init_prepare}
             --set run.strain_measure=0.5 --set run.sample_every=0.5)
+  granular_add_step(CHAIN figdata STEP init_${key}.run OUTPUT_DIR ${dir} TIMEOUT ${fig_init_timeout}
+    COMMAND ${cmd})
 endforeach()
 
 # A concave run that splits into two solid blocks (granular-sim and granular-analysis exit 4)
@@ -135,9 +157,8 @@ foreach(case IN LISTS fig_concave_cases)
   set(key ${pkey}_g${g})
   granular_chain_dir(init_dir figdata init_${pkey})
   granular_chain_dir(dir figdata concave_${key})
-  granular_add_step(CHAIN figdata STEP concave_${key}.run OUTPUT_DIR ${dir}
-                    REQUIRES init_${pkey}.run TIMEOUT ${fig_concave_timeout}
-    COMMAND ${CMAKE_COMMAND} -P ${fig_allow_split} --
+  fig_run_command(cmd concave_${key}
+    ${CMAKE_COMMAND} -P ${fig_allow_split} --
             ${fig_sim} run ${fig_scenes}/concave_flow.toml --out . --quiet
             --set "cell.size=[${fig_concave_cell}]"
             --set "initial.from=${init_dir}/trajectory.h5"
@@ -145,6 +166,9 @@ foreach(case IN LISTS fig_concave_cases)
             --set run.strain_prepare=${fig_concave_prepare}
             --set run.strain_measure=${fig_concave_measure}
             --set run.sample_every=${fig_concave_sample})
+  granular_add_step(CHAIN figdata STEP concave_${key}.run OUTPUT_DIR ${dir}
+                    REQUIRES init_${pkey}.run TIMEOUT ${fig_concave_timeout}
+    COMMAND ${cmd})
   granular_add_step(CHAIN figdata STEP concave_${key}.profiles OUTPUT_DIR ${dir}
                     REQUIRES concave_${key}.run TIMEOUT ${fig_analysis_timeout}
     COMMAND ${CMAKE_COMMAND} -P ${fig_allow_split} -- ${fig_analysis} profiles trajectory.h5 --out .)
