@@ -24,6 +24,10 @@ set(fig_data_small ${PROJECT_SOURCE_DIR}/data-small)
 # Concave cases are <phi>:<g>; g is written as `granular-analysis scaling` names its cases
 # (printf %.0e), so test names, folders and the keys of scaling.json agree.
 if(GRANULAR_TIER STREQUAL "small")
+  # dt = t_c/25, from the speed-against-error study (figures/speed_vs_error/README.md): up to
+  # t_c/10 no change of T, p, D_yy or D_xx is resolved beyond the runs' 95% intervals, and the
+  # energy budget still closes to about 1e-3; t_c/25 keeps a factor 2.5 of margin to that.
+  set(fig_dt_over_tc 0.04)
   set(fig_hom_cell 10)
   set(fig_hom_phis 0.50 0.53 0.55 0.57 0.58)
   set(fig_hom_prepare 5)
@@ -49,6 +53,7 @@ if(GRANULAR_TIER STREQUAL "small")
   set(fig_concave_timeout 900)
   set(fig_analysis_timeout 300)
 elseif(GRANULAR_TIER STREQUAL "paper")
+  set(fig_dt_over_tc 0.02)  # the paper's t_c/50
   set(fig_hom_cell 20)
   set(fig_hom_phis 0.49 0.51 0.53 0.55 0.56 0.57 0.58 0.587)
   set(fig_hom_prepare 100)
@@ -110,7 +115,7 @@ foreach(phi IN LISTS fig_hom_phis)
   fig_run_command(cmd hs_${key}
     ${fig_sim} run ${fig_scenes}/homogeneous_shear.toml --out . --quiet
             --set "cell.size=[${fig_hom_cell},${fig_hom_cell},${fig_hom_cell}]"
-            --set particles.phi=${phi}
+            --set particles.phi=${phi} --set run.dt_over_tc=${fig_dt_over_tc}
             --set run.strain_prepare=${fig_hom_prepare}
             --set run.strain_measure=${fig_hom_measure}
             --set run.sample_every=${fig_hom_sample})
@@ -137,7 +142,7 @@ foreach(phi IN LISTS fig_init_phis)
   fig_run_command(cmd init_${key}
     ${fig_sim} run ${fig_scenes}/homogeneous_shear.toml --out . --quiet
             --set "cell.size=[${fig_concave_cell}]"
-            --set particles.phi=${phi}
+            --set particles.phi=${phi} --set run.dt_over_tc=${fig_dt_over_tc}
             --set run.strain_prepare=${fig_init_prepare}
             --set run.strain_measure=0.5 --set run.sample_every=0.5)
   granular_add_step(CHAIN figdata STEP init_${key}.run OUTPUT_DIR ${dir} TIMEOUT ${fig_init_timeout}
@@ -162,7 +167,7 @@ foreach(case IN LISTS fig_concave_cases)
             ${fig_sim} run ${fig_scenes}/concave_flow.toml --out . --quiet
             --set "cell.size=[${fig_concave_cell}]"
             --set "initial.from=${init_dir}/trajectory.h5"
-            --set flow.g=${g} --set particles.phi=${phi}
+            --set flow.g=${g} --set particles.phi=${phi} --set run.dt_over_tc=${fig_dt_over_tc}
             --set run.strain_prepare=${fig_concave_prepare}
             --set run.strain_measure=${fig_concave_measure}
             --set run.sample_every=${fig_concave_sample})

@@ -80,8 +80,10 @@ void System::advance() {
 
 void System::account_dissipation() {
   const double U = cell.image_velocity();
-  double diss_n = 0.0, diss_t = 0.0, diss_s = 0.0;
-  for (const Partial& part : partials_) {
+  // Each chunk sums its own pairs; the sums are combined in chunk order.
+  for_chunks(threads, [&](int chunk) {
+    Partial& part = partials_[static_cast<std::size_t>(chunk)];
+    double sums[3] = {0.0, 0.0, 0.0};  // normal, tangential (sticking), sliding
     for (const TouchingPair& c : part.pairs) {
       const double* vi = &p.v[3 * c.i];
       const double* vj = &p.v[3 * c.j];
@@ -91,10 +93,17 @@ void System::account_dissipation() {
       const Eigen::Vector3d spin = p.radius[c.i] * Eigen::Vector3d(&p.w[3 * c.i]) +
                                    p.radius[c.j] * Eigen::Vector3d(&p.w[3 * c.j]);
       const Eigen::Vector3d v_slip = v_rel - vn * n - spin.cross(n);
-      diss_n += c.damping_force * vn * dt;
+      sums[0] += c.damping_force * vn * dt;
       const double lost_t = -Eigen::Vector3d(c.f_t).dot(v_slip) * dt - c.spring_energy_gain;
-      (c.sliding ? diss_s : diss_t) += lost_t;
+      sums[c.sliding ? 2 : 1] += lost_t;
     }
+    for (int k = 0; k < 3; ++k) part.dissipated[k] = sums[k];
+  });
+  double diss_n = 0.0, diss_t = 0.0, diss_s = 0.0;
+  for (const Partial& part : partials_) {
+    diss_n += part.dissipated[0];
+    diss_t += part.dissipated[1];
+    diss_s += part.dissipated[2];
   }
   budget.dissipated_normal += diss_n;
   budget.dissipated_tangential += diss_t;

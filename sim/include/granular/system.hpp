@@ -98,6 +98,7 @@ class System {
   struct Partial {
     double elastic = 0.0, work = 0.0, max_overlap = 0.0, released = 0.0, shear_crossings = 0.0;
     std::array<double, 9> virial{}, kinetic{};
+    std::array<double, 3> dissipated{};  // normal, tangential (sticking), sliding
     std::int64_t touching = 0;
     std::vector<TouchingPair> pairs;
     std::vector<double> f, torque;
