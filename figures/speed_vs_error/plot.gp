@@ -11,6 +11,8 @@ set ylabel "deviation from the reference (%)"
 set grid ytics lc rgb "#dddddd"
 set key top left box opaque
 tol = 5
+# Run names carry underscores, which enhanced text would take for subscripts: shown as hyphens.
+esc(s) = strstrt(s, "_") ? s[1:strstrt(s, "_") - 1] . "-" . esc(s[strstrt(s, "_") + 1:]) : s
 set style fill transparent solid 0.15 noborder
 set terminal pdfcairo size 11in, 4.5in font "Helvetica,10"
 set output "speed_vs_error.pdf"
@@ -25,12 +27,12 @@ do for [out = 1:2] {
        tol with filledcurves y1 = -tol lc rgb "#2ca02c" title "within 5 %", \
        data using ($11 * 0.96):(100 * $12):(100 * $13) with yerrorbars pt 7 ps 0.7 lc rgb "#d62728" title "T/({/Symbol g}@^{/Symbol \267} d)^2", \
        data using ($11 * 1.04):(100 * $14):(100 * $15) with yerrorbars pt 5 ps 0.7 lc rgb "#1f77b4" title "p/({/Symbol g}@^{/Symbol \267}^2 d^2)", \
-       data using 11:(100 * ($12 > $14 ? $12 : $14) + 4):2 with labels font ",7" rotate by 60 left notitle
+       data using 11:(100 * ($12 > $14 ? $12 : $14) + 4):(esc(stringcolumn(2))) with labels font ",7" rotate by 60 left notitle
   set title "(b) diffusivities"
   plot [0.01:1.5] [-60:60] \
        tol with filledcurves y1 = -tol lc rgb "#2ca02c" title "within 5 %", \
        data using ($11 * 0.96):(100 * $16):(100 * $17) with yerrorbars pt 9 ps 0.8 lc rgb "#9467bd" title "D_{yy}/({/Symbol g}@^{/Symbol \267} d^2)", \
        data using ($11 * 1.04):(100 * $18):(100 * $19) with yerrorbars pt 11 ps 0.8 lc rgb "#ff7f0e" title "D_{xx}/({/Symbol g}@^{/Symbol \267} d^2)", \
-       data using 11:(-55):2 with labels font ",7" rotate by 90 left notitle
+       data using 11:(-55):(esc(stringcolumn(2))) with labels font ",7" rotate by 90 left notitle
   unset multiplot
 }
