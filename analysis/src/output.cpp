@@ -60,4 +60,14 @@ void create_output_directory(const fs::path& dir) {
     throw InputError(dir, "cannot create output directory" + (error ? ": " + error.message() : ""));
 }
 
+nlohmann::json read_json(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) throw InputError(file, "no such file");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(file, std::string("not valid JSON (") + e.what() + ")");
+  }
+}
+
 }  // namespace granular_analysis

@@ -60,16 +60,6 @@ Estimate estimate_at(const json& doc, const std::string& path) {
   return {at_path(doc, path + ".value"), at_path(doc, path + ".ci95")};
 }
 
-json load(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(file, "no such file");
-  try {
-    return json::parse(in);
-  } catch (const json::exception& e) {
-    throw InputError(file, std::string("not valid JSON (") + e.what() + ")");
-  }
-}
-
 // The four scaled diffusivities of one point of Figs. 3 and 4, with alpha.
 struct Point {
   double phi = nan, T = nan, shear_rate = nan;
@@ -344,7 +334,7 @@ json run_scaling(const ScalingOptions& options) {
   std::vector<Point> hom;
   json hom_json = json::object();
   for (const fs::path& dir : options.homogeneous) {
-    const json d = load(dir / "diffusion.json");
+    const json d = read_json(dir / "diffusion.json");
     if (d.value("flow", std::string()) != "homogeneous_shear")
       throw InputError(dir / "diffusion.json", "not a homogeneous-shear analysis");
     hom.push_back(homogeneous_point(d));
@@ -384,7 +374,7 @@ json run_scaling(const ScalingOptions& options) {
   for (const fs::path& dir : options.concave) {
     ConcaveCase c;
     c.dir = dir;
-    c.diffusion = load(dir / "diffusion.json");
+    c.diffusion = read_json(dir / "diffusion.json");
     if (c.diffusion.value("flow", std::string()) != "concave")
       throw InputError(dir / "diffusion.json", "not a concave-flow analysis");
     c.phi_mean = scene_phi(c.diffusion);
@@ -393,7 +383,7 @@ json run_scaling(const ScalingOptions& options) {
     c.split = c.diffusion.value("split_into_blocks", false);
     c.stationary = c.diffusion.value("stationary", true);
     if (fs::exists(dir / "profiles.json")) {
-      const json profiles = load(dir / "profiles.json");
+      const json profiles = read_json(dir / "profiles.json");
       c.split = c.split || profiles.value("split_into_blocks", false);
       c.stationary = c.stationary && profiles.value("stationary", true);
     }

@@ -38,16 +38,6 @@ struct Run {
   std::vector<Quantity> q;  // T, p, D_yy, D_xx
 };
 
-json read_json(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(file, "cannot open (run granular-analysis diffusion first)");
-  try {
-    return json::parse(in);
-  } catch (const json::exception& e) {
-    throw InputError(file, std::string("not valid JSON: ") + e.what());
-  }
-}
-
 double number_at(const json& j, const json::json_pointer& ptr, const fs::path& file) {
   if (!j.contains(ptr) || !j.at(ptr).is_number())
     throw InputError(file, fmt::format("no number at '{}'", ptr.to_string()));

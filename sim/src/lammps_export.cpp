@@ -20,6 +20,7 @@
 
 #include "granular/hdf5_util.hpp"
 #include "granular/packing.hpp"
+#include "granular/run.hpp"
 #include "granular/system.hpp"
 #include "granular/units.hpp"
 
@@ -142,15 +143,13 @@ LammpsDeck make_lammps_deck(const Scene& scene) {
       make_contact_params(scene.k_n, scene.kt_over_kn, scene.friction, scene.restitution, scene.damping);
   const double gamma_n = c.gamma_n_reference, gamma_t = c.gamma_t_over_gamma_n * gamma_n;
   const double t_c = contact_time(scene.k_n, reference_m_eff, gamma_n);
-  const double dt = scene.dt_over_tc * t_c;
+  const double dt = scene_timestep(scene);
   const double gdot = scene.shear_rate;
-  const double sps = 1.0 / (gdot * dt);
-  const std::int64_t ns = std::max<std::int64_t>(1, std::llround(scene.sample_every * sps));
-  const std::int64_t ncomp = concave ? 0 : std::llround(scene.strain_compress * sps);
-  const std::int64_t nprep_sim = std::llround(scene.strain_prepare * sps);
+  // The steps of granular-sim's run (a concave scene is exported from initial.from: no compression).
+  const Schedule sched = make_schedule(scene, dt);
+  const std::int64_t ns = sched.sample, ncomp = sched.compress, nprep_sim = sched.prepare, nmeas = sched.measure;
   // Averaging fixes report on multiples of ns: the preparation is rounded up to one (>= ns).
   const std::int64_t nprep = std::max<std::int64_t>(ns, (nprep_sim + ns - 1) / ns * ns);
-  const std::int64_t nmeas = ns * std::max<std::int64_t>(1, std::llround(scene.strain_measure / scene.sample_every));
   if (!concave && ncomp < 1)
     throw SceneError(fmt::format("{}: run.strain_compress = {:g} is shorter than one step (allowed for "
                                  "export-lammps: at least gdot*dt = {:g})", scene.file, scene.strain_compress,

@@ -68,12 +68,11 @@ void NeighbourList::build(const Particles& p, const Cell& cell) {
   }
 
   // Candidates of each i, in chunks of consecutive i; each chunk fills its own list.
-  for_chunks(static_cast<int>(chunks), [&](int chunk) {
+  for_chunk_ranges(n, static_cast<int>(chunks), [&](int chunk, std::size_t i_begin, std::size_t i_end) {
     std::vector<std::uint32_t>& out = chunk_j_[static_cast<std::size_t>(chunk)];
     std::vector<std::uint32_t>& candidates = chunk_candidates_[static_cast<std::size_t>(chunk)];
     out.clear();
-    const int nchunks = static_cast<int>(chunks);
-    for (std::size_t i = chunk_begin(n, chunk, nchunks); i < chunk_begin(n, chunk + 1, nchunks); ++i) {
+    for (std::size_t i = i_begin; i < i_end; ++i) {
       candidates.clear();
       if (use_cells) {
         const std::size_t ci = cell_index_[i];
@@ -121,9 +120,7 @@ void NeighbourList::build(const Particles& p, const Cell& cell) {
   // Concatenate the chunks and carry the springs over: both lists are sorted by j within each i,
   // so a merge finds them.
   const bool carry = !start_.empty();
-  for_chunks(static_cast<int>(chunks), [&](int chunk) {
-    const int nchunks = static_cast<int>(chunks);
-    const std::size_t i0 = chunk_begin(n, chunk, nchunks), i1 = chunk_begin(n, chunk + 1, nchunks);
+  for_chunk_ranges(n, static_cast<int>(chunks), [&](int chunk, std::size_t i0, std::size_t i1) {
     const std::vector<std::uint32_t>& in = chunk_j_[static_cast<std::size_t>(chunk)];
     std::copy(in.begin(), in.end(), new_j_.begin() + static_cast<std::ptrdiff_t>(new_start_[i0]));
     std::fill(new_xi_.begin() + 3 * static_cast<std::ptrdiff_t>(new_start_[i0]),

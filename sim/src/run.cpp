@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <chrono>
-#include <cstdlib>
 #include <cmath>
 #include <memory>
 #include <numbers>
@@ -28,17 +27,6 @@ namespace {
 // Steps of each phase. Homogeneous shear: compress, prepare, measure. Concave flow: compress and
 // `homogeneous` in the Lees-Edwards cell (skipped when the state comes from initial.from), then
 // the walls and the body force are switched on for prepare and measure.
-struct Schedule {
-  std::int64_t compress = 0, homogeneous = 0, prepare = 0, measure = 0, sample = 0;
-  std::int64_t switch_step() const { return compress + homogeneous; }
-  std::int64_t measure_start() const { return compress + homogeneous + prepare; }
-  std::int64_t total() const { return measure_start() + measure; }
-  bool sample_point(std::int64_t step) const {
-    const std::int64_t k = step - measure_start();
-    return ((k % sample) + sample) % sample == 0;
-  }
-};
-
 bool is_concave(const Scene& scene) { return scene.flow == "concave"; }
 
 std::size_t layer_count(const Scene& scene) {
@@ -266,6 +254,25 @@ double central_solid_fraction(const System& s, double z0) {
 
 }  // namespace
 
+double scene_timestep(const Scene& scene) {
+  const ContactParams c =
+      make_contact_params(scene.k_n, scene.kt_over_kn, scene.friction, scene.restitution, scene.damping);
+  return scene.dt_over_tc * contact_time(scene.k_n, reference_m_eff, c.gamma_n_reference);
+}
+
+Schedule make_schedule(const Scene& scene, double dt) {
+  const double steps_per_strain = 1.0 / (scene.shear_rate * dt);
+  Schedule sched;
+  if (!(is_concave(scene) && !scene.initial_from.empty())) {
+    sched.compress = std::llround(scene.strain_compress * steps_per_strain);
+    sched.homogeneous = is_concave(scene) ? std::llround(scene.strain_homogeneous * steps_per_strain) : 0;
+  }
+  sched.prepare = std::llround(scene.strain_prepare * steps_per_strain);
+  sched.sample = std::max<std::int64_t>(1, std::llround(scene.sample_every * steps_per_strain));
+  sched.measure = sched.sample * std::max<std::int64_t>(1, std::llround(scene.strain_measure / scene.sample_every));
+  return sched;
+}
+
 void run_scene(const Scene& scene, const RunOptions& opt) {
   // Failures are reported through exceptions naming the file, not the library's error stack.
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
@@ -277,21 +284,11 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
 
   System s;
   s.contact = make_contact_params(scene.k_n, scene.kt_over_kn, scene.friction, scene.restitution, scene.damping);
-  const double t_c = contact_time(scene.k_n, reference_m_eff, s.contact.gamma_n_reference);
-  s.dt = scene.dt_over_tc * t_c;
+  s.dt = scene_timestep(scene);
   s.cell.shear_rate = scene.shear_rate;
   s.neighbours.skin = scene.skin;
   s.threads = opt.threads;
-
-  const double steps_per_strain = 1.0 / (scene.shear_rate * s.dt);
-  Schedule sched;
-  if (!from_file) {
-    sched.compress = std::llround(scene.strain_compress * steps_per_strain);
-    sched.homogeneous = concave ? std::llround(scene.strain_homogeneous * steps_per_strain) : 0;
-  }
-  sched.prepare = std::llround(scene.strain_prepare * steps_per_strain);
-  sched.sample = std::max<std::int64_t>(1, std::llround(scene.sample_every * steps_per_strain));
-  sched.measure = sched.sample * std::max<std::int64_t>(1, std::llround(scene.strain_measure / scene.sample_every));
+  const Schedule sched = make_schedule(scene, s.dt);
 
   std::unique_ptr<h5md::Writer> writer;
   const std::array<double, 3> target = scene.cell_size;

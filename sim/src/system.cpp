@@ -10,8 +10,8 @@ namespace granular {
 void System::kick() {
   const double h = 0.5 * dt;
   const std::size_t n = p.n;
-  for_chunks(threads, [&](int c) {
-    for (std::size_t i = chunk_begin(n, c, threads); i < chunk_begin(n, c + 1, threads); ++i) {
+  for_chunk_ranges(n, threads, [&](int, std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
       const double a = h * p.inv_mass[i];
       const double b = h * p.inv_inertia[i];
       for (int d = 0; d < 3; ++d) {
@@ -28,9 +28,9 @@ void System::drift() {
   const std::array<double, 3>& L = cell.L;
   const std::size_t n = p.n;
   partials_.resize(static_cast<std::size_t>(threads));
-  for_chunks(threads, [&](int c) {
+  for_chunk_ranges(n, threads, [&](int c, std::size_t begin, std::size_t end) {
     double crossing_work = 0.0;
-    for (std::size_t i = chunk_begin(n, c, threads); i < chunk_begin(n, c + 1, threads); ++i) {
+    for (std::size_t i = begin; i < end; ++i) {
       double* x = &p.x[3 * i];
       double* v = &p.v[3 * i];
       const double u_old = cell.streaming_velocity(x[2]);
@@ -262,8 +262,8 @@ void System::compute_forces() {
                 t, part);
   });
   if (chunks > 1) {
-    for_chunks(threads, [&](int c) {
-      for (std::size_t k = chunk_begin(n3, c, threads); k < chunk_begin(n3, c + 1, threads); ++k) {
+    for_chunk_ranges(n3, threads, [&](int, std::size_t begin, std::size_t end) {
+      for (std::size_t k = begin; k < end; ++k) {
         double fk = p.f[k], tk = p.torque[k];
         for (std::size_t o = 1; o < chunks; ++o) {
           fk += partials_[o].f[k];
@@ -302,9 +302,9 @@ void System::compute_forces() {
 void System::accumulate_kinetic_stress() {
   const std::size_t n = p.n;
   partials_.resize(static_cast<std::size_t>(threads));
-  for_chunks(threads, [&](int c) {
+  for_chunk_ranges(n, threads, [&](int c, std::size_t begin, std::size_t end) {
     std::array<double, 9> k{};
-    for (std::size_t i = chunk_begin(n, c, threads); i < chunk_begin(n, c + 1, threads); ++i) {
+    for (std::size_t i = begin; i < end; ++i) {
       if (p.species[i] != 0) continue;  // walls are boundary, not material
       const double vp[3] = {p.v[3 * i] - cell.streaming_velocity(p.x[3 * i + 2]), p.v[3 * i + 1],
                             p.v[3 * i + 2]};

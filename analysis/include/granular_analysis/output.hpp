@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <functional>
 #include <iosfwd>
+#include <nlohmann/json.hpp>
 
 namespace granular_analysis {
 
@@ -18,5 +19,9 @@ void write_file_atomically(const std::filesystem::path& target,
 
 // Creates dir (and parents); InputError if it cannot.
 void create_output_directory(const std::filesystem::path& dir);
+
+// Reads back a JSON output of an earlier step; InputError naming the file if it is missing or
+// not valid JSON.
+nlohmann::json read_json(const std::filesystem::path& file);
 
 }  // namespace granular_analysis

@@ -32,4 +32,10 @@ inline std::size_t chunk_begin(std::size_t n, int c, int chunks) {
   return n * static_cast<std::size_t>(c) / static_cast<std::size_t>(chunks);
 }
 
+// fn(c, begin, end) for the `chunks` equal pieces [begin, end) of [0, n), as for_chunks.
+template <class F>
+void for_chunk_ranges(std::size_t n, int chunks, F&& fn) {
+  for_chunks(chunks, [&](int c) { fn(c, chunk_begin(n, c, chunks), chunk_begin(n, c + 1, chunks)); });
+}
+
 }  // namespace granular

@@ -2,6 +2,7 @@
 // The run protocol of a scene: random loose insertion, compression to the target solid
 // fraction while shearing, a preparation strain at fixed volume, then the measuring window with
 // a frame every `run.sample_every` strain written to DIR/trajectory.h5.
+#include <cstdint>
 #include <filesystem>
 #include <stdexcept>
 
@@ -29,5 +30,22 @@ class FlowSplit : public std::runtime_error {
 };
 
 void run_scene(const Scene& scene, const RunOptions& options);
+
+// Step counts of the protocol, rounded from the scene's strains at its timestep; shared by the
+// run and by export-lammps, so that both take the same number of steps.
+struct Schedule {
+  std::int64_t compress = 0, homogeneous = 0, prepare = 0, measure = 0, sample = 0;
+  std::int64_t switch_step() const { return compress + homogeneous; }
+  std::int64_t measure_start() const { return compress + homogeneous + prepare; }
+  std::int64_t total() const { return measure_start() + measure; }
+  bool sample_point(std::int64_t step) const {
+    const std::int64_t k = step - measure_start();
+    return ((k % sample) + sample) % sample == 0;
+  }
+};
+// run.dt_over_tc times the contact time of the d-d pair.
+double scene_timestep(const Scene& scene);
+// A concave scene started from initial.from has no compression and no homogeneous phase.
+Schedule make_schedule(const Scene& scene, double dt);
 
 }  // namespace granular
