@@ -49,6 +49,7 @@ void write_checkpoint(const std::filesystem::path& file, const System& s, const 
     hdf5::write_dataset(id, "image", std::span<const std::int64_t>(s.p.image), {n, 3});
     hdf5::write_dataset(id, "nonaffine_dx", std::span<const double>(s.p.nonaffine_dx), {n});
     hdf5::write_dataset(id, "species", std::span<const std::int64_t>(s.p.species), {n});
+    hdf5::write_dataset(id, "id", std::span<const std::uint32_t>(s.p.id), {n});
     const auto nl = s.neighbours.state();
     hdf5::write_dataset(id, "neighbours/start", std::span<const std::uint32_t>(nl.start), {nl.start.size()});
     hdf5::write_dataset(id, "neighbours/j", std::span<const std::uint32_t>(nl.j), {nl.j.size()});
@@ -91,6 +92,8 @@ CheckpointInfo read_checkpoint(const std::filesystem::path& file, System& s) {
   s.p.image = hdf5::read_int64s(id, "image");
   s.p.nonaffine_dx = hdf5::read_doubles(id, "nonaffine_dx");
   s.p.species = hdf5::read_int64s(id, "species");
+  s.p.id = hdf5::read_uint32s(id, "id");
+  if (s.p.id.size() != s.p.n) throw std::runtime_error(file.string() + ": dataset id has the wrong length");
   NeighbourList::State nl;
   nl.start = hdf5::read_uint32s(id, "neighbours/start");
   nl.j = hdf5::read_uint32s(id, "neighbours/j");

@@ -13,15 +13,7 @@ std::size_t wrap_index(long i, long n) { return static_cast<std::size_t>(((i % n
 
 bool NeighbourList::needs_rebuild() const {
   if (start_.empty()) return true;
-  const std::size_t n = disp_.size() / 3;
-  double max2 = 0.0;  // a maximum does not depend on the order of evaluation
-#pragma omp parallel for num_threads(threads) if (threads > 1) reduction(max : max2) schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    const double d2 = disp_[3 * i] * disp_[3 * i] + disp_[3 * i + 1] * disp_[3 * i + 1] +
-                      disp_[3 * i + 2] * disp_[3 * i + 2];
-    max2 = std::max(max2, d2);
-  }
-  return 2.0 * std::sqrt(max2) + affine_strain_ * max_cutoff_ > skin;
+  return 2.0 * std::sqrt(max_disp_sq_) + affine_strain_ * max_cutoff_ > skin;
 }
 
 void NeighbourList::build(const Particles& p, const Cell& cell) {
@@ -141,8 +133,63 @@ void NeighbourList::build(const Particles& p, const Cell& cell) {
   std::swap(j_, new_j_);
   std::swap(xi_, new_xi_);
   disp_.assign(3 * n, 0.0);
+  max_disp_sq_ = 0.0;
   affine_strain_ = 0.0;
   ++builds_;
+  derive_entry_data();
+}
+
+void NeighbourList::permute(const std::vector<std::uint32_t>& new_of_old) {
+  const std::size_t n = new_of_old.size();
+  if (!disp_.empty()) {
+    new_xi_.resize(disp_.size());
+    for (std::size_t i = 0; i < n; ++i)
+      for (int d = 0; d < 3; ++d) new_xi_[3 * new_of_old[i] + d] = disp_[3 * i + d];
+    std::swap(disp_, new_xi_);
+  }
+  if (start_.empty()) return;
+  // Counting sort of the entries by their new first index, then by the second within it.
+  new_start_.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t k = start_[i]; k < start_[i + 1]; ++k)
+      ++new_start_[std::min(new_of_old[i], new_of_old[j_[k]]) + 1];
+  for (std::size_t i = 0; i < n; ++i) new_start_[i + 1] += new_start_[i];
+  cell_fill_.assign(new_start_.begin(), new_start_.end() - 1);
+  new_j_.resize(j_.size());
+  new_xi_.resize(xi_.size());
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t k = start_[i]; k < start_[i + 1]; ++k) {
+      const std::uint32_t a = new_of_old[i], b = new_of_old[j_[k]];
+      const double sign = a < b ? 1.0 : -1.0;  // the spring of (j, i) is minus that of (i, j)
+      const std::size_t slot = cell_fill_[std::min(a, b)]++;
+      new_j_[slot] = std::max(a, b);
+      for (int c = 0; c < 3; ++c) new_xi_[3 * slot + c] = sign * xi_[3 * k + c];
+    }
+  // Each particle has a handful of entries: insertion sort by j, springs alongside.
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t k = new_start_[i] + 1; k < new_start_[i + 1]; ++k)
+      for (std::size_t m = k; m > new_start_[i] && new_j_[m - 1] > new_j_[m]; --m) {
+        std::swap(new_j_[m - 1], new_j_[m]);
+        for (int c = 0; c < 3; ++c) std::swap(new_xi_[3 * (m - 1) + c], new_xi_[3 * m + c]);
+      }
+  std::swap(start_, new_start_);
+  std::swap(j_, new_j_);
+  std::swap(xi_, new_xi_);
+  derive_entry_data();
+}
+
+void NeighbourList::derive_entry_data() {
+  const std::size_t n = start_.empty() ? 0 : start_.size() - 1;
+  owner_.resize(j_.size());
+  touch_.resize(j_.size());
+  for (std::size_t i = 0; i < n; ++i)
+    std::fill(owner_.begin() + start_[i], owner_.begin() + start_[i + 1], static_cast<std::uint32_t>(i));
+  for (std::size_t k = 0; k < j_.size(); ++k)
+    touch_[k] = xi_[3 * k] != 0.0 || xi_[3 * k + 1] != 0.0 || xi_[3 * k + 2] != 0.0;
+  max_disp_sq_ = 0.0;
+  for (std::size_t i = 0; 3 * i + 2 < disp_.size(); ++i)
+    max_disp_sq_ = std::max(max_disp_sq_, disp_[3 * i] * disp_[3 * i] + disp_[3 * i + 1] * disp_[3 * i + 1] +
+                                              disp_[3 * i + 2] * disp_[3 * i + 2]);
 }
 
 NeighbourList::State NeighbourList::state() const {
@@ -157,6 +204,7 @@ void NeighbourList::restore(State s) {
   affine_strain_ = s.affine_strain;
   max_cutoff_ = s.max_cutoff;
   builds_ = s.builds;
+  derive_entry_data();
 }
 
 }  // namespace granular

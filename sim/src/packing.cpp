@@ -16,22 +16,12 @@ namespace {
 // seed gives the same packing everywhere.
 double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 // Numbers the particles slab by slab in z (then y, x), so that neighbours in space are neighbours
-// in memory. Shear mixes x but hardly z over a run, so the order stays good for the force loop.
+// in memory from the start (this order defines the particle ids).
 void sort_by_position(System& s) {
-  const std::size_t n = s.p.n;
-  std::array<long, 3> nb{};
-  for (int d = 0; d < 3; ++d) nb[d] = std::max(1L, static_cast<long>(s.cell.L[d] / 1.5));
-  std::vector<std::pair<long, std::size_t>> key(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    std::array<long, 3> b{};
-    for (int d = 0; d < 3; ++d)
-      b[d] = std::clamp(static_cast<long>(s.p.x[3 * i + d] / s.cell.L[d] * static_cast<double>(nb[d])), 0L, nb[d] - 1);
-    key[i] = {(b[2] * nb[1] + b[1]) * nb[0] + b[0], i};
-  }
-  std::sort(key.begin(), key.end());
+  const std::vector<std::uint32_t> order = spatial_order(s.p, s.cell.L, 1.5);
   const Particles old = s.p;
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::size_t i = key[k].second;
+  for (std::size_t k = 0; k < s.p.n; ++k) {
+    const std::size_t i = order[k];
     s.p.set_radius(k, old.radius[i]);
     for (int d = 0; d < 3; ++d) s.p.x[3 * k + d] = old.x[3 * i + d];
   }

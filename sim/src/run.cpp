@@ -61,14 +61,25 @@ h5md::ObservableSample observe(const System& s, const StateSummary& sum, double 
 
 // Positions as written: y and z unwrapped; x wrapped in the Lees-Edwards frame, or unwrapped
 // where there is no Lees-Edwards boundary (concave flow).
+// Scratch of append_frame, kept across frames.
+struct FrameBuffers {
+  std::vector<double> unwrapped, nonaffine_dx, v, w;
+};
+
 h5md::ObservableSample append_frame(h5md::Writer& w, const System& s, const StateSummary& sum, const Scene& scene,
-                  std::vector<double>& unwrapped) {
+                                    FrameBuffers& buffers) {
   const Particles& p = s.p;
-  unwrapped = p.x;
+  // Frames list the particles in id order, whatever the slot order of the moment.
+  std::vector<double>& unwrapped = buffers.unwrapped;
+  p.to_id_order(p.x, 3, unwrapped);
   const int first = is_concave(scene) ? 0 : 1;
   for (std::size_t i = 0; i < p.n; ++i)
-    for (int d = first; d < 3; ++d) unwrapped[3 * i + d] += static_cast<double>(p.image[3 * i + d]) * s.cell.L[d];
-  h5md::FrameView f{s.step, s.time, s.cell.offset, unwrapped, p.nonaffine_dx, p.v, p.w};
+    for (int d = first; d < 3; ++d)
+      unwrapped[3 * p.id[i] + d] += static_cast<double>(p.image[3 * i + d]) * s.cell.L[d];
+  p.to_id_order(p.nonaffine_dx, 1, buffers.nonaffine_dx);
+  p.to_id_order(p.v, 3, buffers.v);
+  p.to_id_order(p.w, 3, buffers.w);
+  h5md::FrameView f{s.step, s.time, s.cell.offset, unwrapped, buffers.nonaffine_dx, buffers.v, buffers.w};
   const h5md::ObservableSample o = observe(s, sum, scene.shear_rate, layer_count(scene));
   w.append(f, o);
   return o;
@@ -336,8 +347,11 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
   auto open_writer = [&] {
     std::vector<std::int64_t> ids(s.p.n);
     std::iota(ids.begin(), ids.end(), 0);
-    std::vector<double> diam(s.p.n);
-    for (std::size_t i = 0; i < s.p.n; ++i) diam[i] = 2.0 * s.p.radius[i];
+    std::vector<double> diam(s.p.n), mass;
+    std::vector<std::int64_t> species;
+    for (std::size_t i = 0; i < s.p.n; ++i) diam[s.p.id[i]] = 2.0 * s.p.radius[i];
+    s.p.to_id_order(s.p.mass, 1, mass);
+    s.p.to_id_order(s.p.species, 1, species);
     h5md::RunInfo info;
     info.scene_toml = scene.resolved_toml;
     info.scene_file = scene.file;
@@ -357,10 +371,10 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
       info.layer_thickness = scene.layer_thickness;
       info.layers = static_cast<std::int64_t>(layer_count(scene));
     }
-    writer = std::make_unique<h5md::Writer>(traj_path, info, ids, diam, s.p.mass, s.p.species);
+    writer = std::make_unique<h5md::Writer>(traj_path, info, ids, diam, mass, species);
   };
 
-  std::vector<double> unwrapped;
+  FrameBuffers frame_buffers;
   // Reported at the end (since the start or the resume of this process).
   double largest_overlap = 0.0, budget_residual = 0.0, largest_budget_residual = 0.0;
   RegimeSums regime;
@@ -380,7 +394,7 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
       std::fill(s.p.nonaffine_dx.begin(), s.p.nonaffine_dx.end(), 0.0);
       const StateSummary sum = summarize(s);
       energy_reference = budget_energy(s, sum);
-      append_frame(*writer, s, sum, scene, unwrapped);
+      append_frame(*writer, s, sum, scene, frame_buffers);
       writer->flush();
       s.stress = {};
       write_checkpoint(ckpt_path, s, {scene.resolved_toml, writer->frames(), energy_reference});
@@ -423,7 +437,7 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
           check_energy_budget(budget_residual,
                               scene.shear_rate * s.dt * static_cast<double>(s.step - sched.measure_start()), s, scene);
         largest_budget_residual = std::max(largest_budget_residual, std::abs(budget_residual));
-        regime.add(append_frame(*writer, s, sum, scene, unwrapped), s, scene.k_n);
+        regime.add(append_frame(*writer, s, sum, scene, frame_buffers), s, scene.k_n);
         writer->flush();
       }
       s.stress = {};

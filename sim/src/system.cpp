@@ -1,77 +1,127 @@
 #include "granular/system.hpp"
 
 #include "granular/parallel.hpp"
+#include "granular/units.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 namespace granular {
 
+namespace {
+// Half kick of particle i: v += h F/m, w += h T/I (both half kicks of the step use it).
+inline void half_kick(std::size_t i, double h, double* __restrict v, double* __restrict w,
+                      const double* __restrict f, const double* __restrict t, const double* __restrict inv_m,
+                      const double* __restrict inv_i) {
+  const double a = h * inv_m[i];
+  const double b = h * inv_i[i];
+  v[3 * i] += a * f[3 * i];
+  v[3 * i + 1] += a * f[3 * i + 1];
+  v[3 * i + 2] += a * f[3 * i + 2];
+  w[3 * i] += b * t[3 * i];
+  w[3 * i + 1] += b * t[3 * i + 1];
+  w[3 * i + 2] += b * t[3 * i + 2];
+}
+}  // namespace
+
 void System::kick() {
   const double h = 0.5 * dt;
-  const std::size_t n = p.n;
-  for_chunk_ranges(n, threads, [&](int, std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) {
-      const double a = h * p.inv_mass[i];
-      const double b = h * p.inv_inertia[i];
-      for (int d = 0; d < 3; ++d) {
-        p.v[3 * i + d] += a * p.f[3 * i + d];
-        p.w[3 * i + d] += b * p.torque[3 * i + d];
-      }
-    }
+  double* v = p.v.data();
+  double* w = p.w.data();
+  const double* f = p.f.data();
+  const double* t = p.torque.data();
+  const double* inv_m = p.inv_mass.data();
+  const double* inv_i = p.inv_inertia.data();
+  for_chunk_ranges(p.n, threads, [=](int, std::size_t begin, std::size_t end) {
+#pragma omp simd
+    for (std::size_t i = begin; i < end; ++i) half_kick(i, h, v, w, f, t, inv_m, inv_i);
   });
 }
 
-void System::drift() {
+void System::kick_drift() {
   cell.advance(dt);
   const double U = cell.image_velocity();
+  const double h = 0.5 * dt;
   const std::array<double, 3>& L = cell.L;
   const std::size_t n = p.n;
   partials_.resize(static_cast<std::size_t>(threads));
+  const double gdot = cell.shear_rate, z_mid = 0.5 * L[2], dt_step = dt;
   for_chunk_ranges(n, threads, [&](int c, std::size_t begin, std::size_t end) {
-    double crossing_work = 0.0;
-    for (std::size_t i = begin; i < end; ++i) {
-      double* x = &p.x[3 * i];
-      double* v = &p.v[3 * i];
-      const double u_old = cell.streaming_velocity(x[2]);
-      for (int d = 0; d < 3; ++d) x[d] += dt * v[d];
-      // Peculiar streamwise velocity along the step, with u(z) taken at the mean height.
-      const double vx_pec = v[0] - 0.5 * (u_old + cell.streaming_velocity(x[2]));
-      p.nonaffine_dx[i] += vx_pec * dt;
-      neighbours.add_displacement(i, vx_pec * dt, v[1] * dt, v[2] * dt);
-
-      // Lees-Edwards crossing: x shifts by the offset and v_x by the image velocity, so that the
-      // peculiar velocity is continuous. The kinetic-energy jump is work done by the boundary.
-      if (cell.periodic_z && (x[2] >= L[2] || x[2] < 0.0)) {
-        const double s = x[2] >= L[2] ? 1.0 : -1.0;
-        x[2] -= s * L[2];
-        x[0] -= s * cell.offset;
-        const double vx_old = v[0];
-        v[0] -= s * U;
-        crossing_work += 0.5 * p.mass[i] * (v[0] * v[0] - vx_old * vx_old);
-        p.image[3 * i + 2] += static_cast<std::int64_t>(s);
+    // Local copies: the compiler cannot tell that the stores below leave them alone.
+    const double hk = h, ht = dt_step, g = gdot, zm = z_mid;
+    double* __restrict x = p.x.data();
+    double* __restrict v = p.v.data();
+    double* __restrict w = p.w.data();
+    double* __restrict nonaffine = p.nonaffine_dx.data();
+    double* __restrict disp = neighbours.displacements();
+    const double* __restrict f = p.f.data();
+    const double* __restrict t = p.torque.data();
+    const double* __restrict inv_m = p.inv_mass.data();
+    const double* __restrict inv_i = p.inv_inertia.data();
+    double crossing_work = 0.0, max_disp_sq = 0.0;
+    // Blocks that stay in L1: a vectorised loop for the half kick and the drift, then the
+    // boundary crossings particle by particle.
+    constexpr std::size_t block = 256;
+    for (std::size_t b0 = begin; b0 < end; b0 += block) {
+      const std::size_t b1 = std::min(end, b0 + block);
+#pragma omp simd reduction(max : max_disp_sq)
+      for (std::size_t i = b0; i < b1; ++i) {
+        half_kick(i, hk, v, w, f, t, inv_m, inv_i);
+        // Drift; the peculiar streamwise velocity along the step takes u(z) at the mean height.
+        const double u_old = g * (x[3 * i + 2] - zm);
+        x[3 * i] += ht * v[3 * i];
+        x[3 * i + 1] += ht * v[3 * i + 1];
+        x[3 * i + 2] += ht * v[3 * i + 2];
+        const double vx_pec = v[3 * i] - 0.5 * (u_old + g * (x[3 * i + 2] - zm));
+        nonaffine[i] += vx_pec * ht;
+        disp[3 * i] += vx_pec * ht;
+        disp[3 * i + 1] += v[3 * i + 1] * ht;
+        disp[3 * i + 2] += v[3 * i + 2] * ht;
+        max_disp_sq = std::max(max_disp_sq, disp[3 * i] * disp[3 * i] + disp[3 * i + 1] * disp[3 * i + 1] +
+                                                disp[3 * i + 2] * disp[3 * i + 2]);
       }
-      if (x[1] >= L[1] || x[1] < 0.0) {
-        const double s = x[1] >= L[1] ? 1.0 : -1.0;
-        x[1] -= s * L[1];
-        p.image[3 * i + 1] += static_cast<std::int64_t>(s);
+      for (std::size_t i = b0; i < b1; ++i) {
+        double* xi = &x[3 * i];
+        // Lees-Edwards crossing: x shifts by the offset and v_x by the image velocity, so that the
+        // peculiar velocity is continuous. The kinetic-energy jump is work done by the boundary.
+        if (cell.periodic_z && (xi[2] >= L[2] || xi[2] < 0.0)) {
+          const double s = xi[2] >= L[2] ? 1.0 : -1.0;
+          xi[2] -= s * L[2];
+          xi[0] -= s * cell.offset;
+          const double vx_old = v[3 * i];
+          v[3 * i] -= s * U;
+          crossing_work += 0.5 * p.mass[i] * (v[3 * i] * v[3 * i] - vx_old * vx_old);
+          p.image[3 * i + 2] += static_cast<std::int64_t>(s);
+        }
+        if (xi[1] >= L[1] || xi[1] < 0.0) {
+          const double s = xi[1] >= L[1] ? 1.0 : -1.0;
+          xi[1] -= s * L[1];
+          p.image[3 * i + 1] += static_cast<std::int64_t>(s);
+        }
+        if (xi[0] >= L[0] || xi[0] < 0.0) {
+          const double wraps = std::floor(xi[0] / L[0]);
+          xi[0] -= L[0] * wraps;
+          if (xi[0] >= L[0]) xi[0] = 0.0;  // rounding of a value just below zero
+          p.image[3 * i] += static_cast<std::int64_t>(wraps);
+        }
       }
-      const double wraps = std::floor(x[0] / L[0]);
-      x[0] -= L[0] * wraps;
-      if (x[0] >= L[0]) x[0] = 0.0;  // rounding of a value just below zero
-      p.image[3 * i] += static_cast<std::int64_t>(wraps);
     }
     partials_[static_cast<std::size_t>(c)].shear_crossings = crossing_work;
+    partials_[static_cast<std::size_t>(c)].max_displacement_sq = max_disp_sq;
   });
-  for (const Partial& part : partials_) budget.work_shear += part.shear_crossings;
+  double max_disp_sq = 0.0;
+  for (const Partial& part : partials_) {
+    budget.work_shear += part.shear_crossings;
+    max_disp_sq = std::max(max_disp_sq, part.max_displacement_sq);
+  }
+  neighbours.set_max_displacement_sq(max_disp_sq);
   time += dt;
   ++step;
   neighbours.add_affine_strain(std::abs(cell.shear_rate) * dt);
 }
 
 void System::advance() {
-  kick();
-  drift();
+  kick_drift();
   compute_forces();
   kick();
   if (track_energy) account_dissipation();
@@ -146,6 +196,15 @@ void System::accumulate_layer_stress() {
   }
 }
 
+void System::sort_particles() {
+  const std::vector<std::uint32_t> order = spatial_order(p, cell.L, 1.5);
+  std::vector<std::uint32_t> new_of_old(p.n);
+  for (std::size_t k = 0; k < p.n; ++k) new_of_old[order[k]] = static_cast<std::uint32_t>(k);
+  p.permute(order);
+  neighbours.permute(new_of_old);
+  ranges_build_ = -1;
+}
+
 void System::rescale(double s) {
   for (double& xi : p.x) xi *= s;
   for (double& L : cell.L) L *= s;
@@ -169,75 +228,209 @@ void System::update_ranges() {
   ranges_build_ = neighbours.builds();
 }
 
-void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, bool record_pairs, double* f,
-                         double* torque, Partial& out) {
-  double elastic = 0.0, work = 0.0, max_ov = 0.0, released = 0.0;
-  std::array<double, 9> virial{};
-  std::int64_t touching = 0;
-  for (std::size_t i = i_begin; i < i_end; ++i) {
-    const double* x_i = &p.x[3 * i];
-    const Eigen::Vector3d v_i(&p.v[3 * i]);
-    const Eigen::Vector3d w_i(&p.w[3 * i]);
-    const double R_i = p.radius[i];
-    const double m_i = p.mass[i];
-    for (std::size_t k = neighbours.begin(i); k < neighbours.end(i); ++k) {
-      const std::size_t j = neighbours.neighbour(k);
+// The force loop, in two passes over the neighbour entries of particles [i_begin, i_end).
+// Pass 1 finds the touching entries with a loop the compiler vectorises (gathers, no branches),
+// and releases the springs of pairs that separated. Pass 2 evaluates the contact law of
+// contact_law.cpp (the reference, tested on its own) for the touching pairs only, written out
+// in scalars with the pair constants hoisted; sim/tests/test_force_kernel.cpp checks that both
+// give the same forces. `Record` keeps the touching pairs for the energy and layer-stress
+// accounting, `Virial` sums the contact stress; neither changes the forces.
+template <bool Record, bool Virial>
+void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, double* __restrict f,
+                         double* __restrict torque, Partial& out) {
+  const double* __restrict x = p.x.data();
+  const double* __restrict v = p.v.data();
+  const double* __restrict w = p.w.data();
+  const double* __restrict radius = p.radius.data();
+  const double* __restrict mass = p.mass.data();
+  const std::uint32_t* __restrict owner = neighbours.owners();
+  const std::uint32_t* __restrict jl = neighbours.neighbour_data();
+  std::uint8_t* __restrict touch = neighbours.touching();
+  const double k_n = contact.k_n, k_t = contact.k_t, mu = contact.friction;
+  const bool per_pair_gamma = contact.damping == DampingConvention::exact;
+  const double gamma_ref = contact.gamma_n_reference, gt_over_gn = contact.gamma_t_over_gamma_n;
+  const double Lx = cell.L[0], Ly = cell.L[1], Lz = cell.L[2];
+  const double inv_Lx = 1.0 / Lx, inv_Ly = 1.0 / Ly, half_Lz = 0.5 * Lz;
+  const double offset = cell.offset, dt_step = dt;
+  const double z_images = cell.periodic_z ? 1.0 : 0.0;
+  // Minimum-image separation x_i - x_j and the z image shift s of j, as Cell::separation, in a
+  // branch-free form shared by both passes so that they agree on every pair.
+  const auto separation = [&](std::size_t i, std::size_t j, double& dx, double& dy, double& dz) {
+    dz = x[3 * i + 2] - x[3 * j + 2];
+    const double s = z_images * (static_cast<double>(dz > half_Lz) - static_cast<double>(dz < -half_Lz));
+    dz -= s * Lz;
+    dx = x[3 * i] - x[3 * j] - s * offset;
+    dx -= Lx * std::nearbyint(dx * inv_Lx);
+    dy = x[3 * i + 1] - x[3 * j + 1];
+    dy -= Ly * std::nearbyint(dy * inv_Ly);
+    return s;
+  };
+
+  // Pass 1, in blocks that stay in L1: gap = r^2 - (R_i + R_j)^2 < 0 for touching pairs.
+  const std::size_t k_begin = neighbours.begin(i_begin), k_end = neighbours.begin(i_end);
+  out.contact_entries.resize(k_end - k_begin);
+  std::uint32_t* __restrict contact_k = out.contact_entries.data();
+  std::size_t contacts = 0;
+  double released_sq = 0.0;
+  constexpr std::size_t block = 256;
+  double gap[block];
+  for (std::size_t kb = k_begin; kb < k_end; kb += block) {
+    const std::size_t m = std::min(block, k_end - kb);
+#pragma omp simd
+    for (std::size_t q = 0; q < m; ++q) {
+      const std::size_t i = owner[kb + q], j = jl[kb + q];
       double dx, dy, dz;
-      const int s = cell.separation(x_i, &p.x[3 * j], dx, dy, dz);
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      const double R_sum = R_i + p.radius[j];
-      double* spring = neighbours.spring(k);
-      if (r2 >= R_sum * R_sum) {
+      separation(i, j, dx, dy, dz);
+      const double R_sum = radius[i] + radius[j];
+      gap[q] = dx * dx + dy * dy + dz * dz - R_sum * R_sum;
+    }
+    for (std::size_t q = 0; q < m; ++q) {
+      const std::size_t k = kb + q;
+      const std::uint8_t t = gap[q] < 0.0;
+      contact_k[contacts] = static_cast<std::uint32_t>(k);
+      contacts += t;
+      if (touch[k] > t) {  // touched before, not now: one rarely taken branch
         // Separated pairs lose their history; the energy left in the spring is dissipated.
-        if (spring[0] != 0.0 || spring[1] != 0.0 || spring[2] != 0.0) {
-          released += 0.5 * contact.k_t * (spring[0] * spring[0] + spring[1] * spring[1] + spring[2] * spring[2]);
-          spring[0] = spring[1] = spring[2] = 0.0;
-        }
-        continue;
+        double* xi = neighbours.spring(k);
+        released_sq += xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2];
+        xi[0] = xi[1] = xi[2] = 0.0;
       }
-      const double r = std::sqrt(r2);
-      PairGeometry g{Eigen::Vector3d(dx, dy, dz) / r, r, R_sum - r};
-      PairKinematics kin{v_i - Eigen::Vector3d(&p.v[3 * j]) - Eigen::Vector3d(s * U, 0.0, 0.0),
-                         w_i, Eigen::Vector3d(&p.w[3 * j]), R_i, p.radius[j],
-                         m_i * p.mass[j] / (m_i + p.mass[j])};
-      Eigen::Map<Eigen::Vector3d> xi(spring);
-      Eigen::Vector3d xi_local = xi;
-      const double e_t_old = 0.5 * contact.k_t * xi_local.squaredNorm();
-      const ContactResult c = contact_force(contact, g, kin, dt, xi_local);
-      xi = xi_local;
-      const double e_t = 0.5 * contact.k_t * xi_local.squaredNorm();
-
-      for (int d = 0; d < 3; ++d) {
-        f[3 * i + d] += c.force[d];
-        f[3 * j + d] -= c.force[d];
-        torque[3 * i + d] += c.torque_i[d];
-        torque[3 * j + d] += c.torque_j[d];
-      }
-      const double rvec[3] = {dx, dy, dz};
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) virial[3 * a + b] += rvec[a] * c.force[b];
-
-      elastic += 0.5 * contact.k_n * g.delta * g.delta + e_t;
-      ++touching;
-      if (record_pairs)
-        out.pairs.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), static_cast<double>(s), r,
-                             {g.n[0], g.n[1], g.n[2]}, {c.force[0], c.force[1], c.force[2]}, c.damping_force,
-                             {c.force_t[0], c.force_t[1], c.force_t[2]}, e_t - e_t_old, c.sliding});
-      work += s * U * c.force[0] * dt;
-      max_ov = std::max(max_ov, g.delta / (2.0 * std::min(R_i, p.radius[j])));
+      touch[k] = t;
     }
   }
-  out.elastic = elastic;
-  out.work = work;
+
+  // Pass 2: the contact law for the touching pairs, a block of contacts at a time: a loop the
+  // compiler vectorises computes the forces and updates the springs (distinct entries), then a
+  // plain loop adds the forces to both particles.
+  double elastic_n = 0.0, spring_sq = 0.0, work = 0.0, max_ov = 0.0;
+  double v00 = 0, v01 = 0, v02 = 0, v10 = 0, v11 = 0, v12 = 0, v20 = 0, v21 = 0, v22 = 0;
+  // c_n = m_eff gamma_n: one gamma_n (lammps) or gamma_n proportional to 1/sqrt(m_eff) (exact).
+  const double gamma_unit_mass = gamma_n_for(contact.restitution, k_n, 1.0);
+  PairBlock& b = out.block;
+  for (std::size_t cb = 0; cb < contacts; cb += PairBlock::size) {
+    const std::size_t m = std::min(PairBlock::size, contacts - cb);
+    const std::uint32_t* __restrict kk = contact_k + cb;
+#pragma omp simd reduction(+ : elastic_n, spring_sq, work, v00, v01, v02, v10, v11, v12, v20, v21, v22) \
+    reduction(max : max_ov)
+    for (std::size_t q = 0; q < m; ++q) {
+      const std::size_t k = kk[q];
+      const std::size_t i = owner[k], j = jl[k];
+      double dx, dy, dz;
+      const double s = separation(i, j, dx, dy, dz);
+      const double R_i = radius[i], R_j = radius[j];
+      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      const double inv_r = 1.0 / r;
+      const double n0 = dx * inv_r, n1 = dy * inv_r, n2 = dz * inv_r;
+      const double delta = R_i + R_j - r;
+      const double m_i = mass[i], m_j = mass[j];
+      const double m_eff = m_i * m_j / (m_i + m_j);
+      const double c_n = per_pair_gamma ? gamma_unit_mass * std::sqrt(m_eff) : m_eff * gamma_ref;
+      const double c_t = gt_over_gn * c_n;
+
+      const double vr0 = v[3 * i] - v[3 * j] - s * U, vr1 = v[3 * i + 1] - v[3 * j + 1],
+                   vr2 = v[3 * i + 2] - v[3 * j + 2];
+      const double vn = vr0 * n0 + vr1 * n1 + vr2 * n2;
+      const double fn = k_n * delta - c_n * vn;
+      // Slip velocity v_rel - vn n - (R_i w_i + R_j w_j) x n.
+      const double o0 = R_i * w[3 * i] + R_j * w[3 * j], o1 = R_i * w[3 * i + 1] + R_j * w[3 * j + 1],
+                   o2 = R_i * w[3 * i + 2] + R_j * w[3 * j + 2];
+      const double vt0 = vr0 - vn * n0 - (o1 * n2 - o2 * n1);
+      const double vt1 = vr1 - vn * n1 - (o2 * n0 - o0 * n2);
+      const double vt2 = vr2 - vn * n2 - (o0 * n1 - o1 * n0);
+      double* __restrict xi = neighbours.spring(k);
+      const double x0 = xi[0], x1 = xi[1], x2 = xi[2];
+      // Spring: accumulate, then project onto the current tangent plane.
+      double s0 = x0 + vt0 * dt_step, s1 = x1 + vt1 * dt_step, s2 = x2 + vt2 * dt_step;
+      const double sn = s0 * n0 + s1 * n1 + s2 * n2;
+      s0 -= sn * n0;
+      s1 -= sn * n1;
+      s2 -= sn * n2;
+      double ft0 = -(k_t * s0 + c_t * vt0), ft1 = -(k_t * s1 + c_t * vt1), ft2 = -(k_t * s2 + c_t * vt2);
+      const double ft_sq = ft0 * ft0 + ft1 * ft1 + ft2 * ft2;
+      const double ft_max = mu * std::abs(fn);
+      // Coulomb cap; a sliding spring is made consistent with the capped force.
+      const bool sliding = ft_sq > ft_max * ft_max;
+      const double scale = sliding ? ft_max / std::sqrt(ft_sq) : 1.0;
+      const double dv = c_t / k_t;
+      s0 = sliding ? scale * (s0 + dv * vt0) - dv * vt0 : s0;
+      s1 = sliding ? scale * (s1 + dv * vt1) - dv * vt1 : s1;
+      s2 = sliding ? scale * (s2 + dv * vt2) - dv * vt2 : s2;
+      ft0 *= scale;
+      ft1 *= scale;
+      ft2 *= scale;
+      xi[0] = s0;
+      xi[1] = s1;
+      xi[2] = s2;
+      const double e_new = s0 * s0 + s1 * s1 + s2 * s2;
+
+      const double F0 = fn * n0 + ft0, F1 = fn * n1 + ft1, F2 = fn * n2 + ft2;
+      b.F0[q] = F0;
+      b.F1[q] = F1;
+      b.F2[q] = F2;
+      // n x F_t; the torques are -R n x F_t on both particles.
+      b.c0[q] = n1 * ft2 - n2 * ft1;
+      b.c1[q] = n2 * ft0 - n0 * ft2;
+      b.c2[q] = n0 * ft1 - n1 * ft0;
+      if constexpr (Virial) {
+        v00 += dx * F0; v01 += dx * F1; v02 += dx * F2;
+        v10 += dy * F0; v11 += dy * F1; v12 += dy * F2;
+        v20 += dz * F0; v21 += dz * F1; v22 += dz * F2;
+      }
+      if constexpr (Record) {
+        b.s[q] = s;
+        b.r[q] = r;
+        b.n0[q] = n0;
+        b.n1[q] = n1;
+        b.n2[q] = n2;
+        b.damping[q] = c_n * vn;
+        b.ft0[q] = ft0;
+        b.ft1[q] = ft1;
+        b.ft2[q] = ft2;
+        b.gain[q] = 0.5 * k_t * (e_new - (x0 * x0 + x1 * x1 + x2 * x2));
+        b.sliding[q] = sliding;
+      }
+      elastic_n += delta * delta;
+      spring_sq += e_new;
+      work += s * F0;
+      max_ov = std::max(max_ov, delta / (2.0 * std::min(R_i, R_j)));
+    }
+    for (std::size_t q = 0; q < m; ++q) {
+      const std::size_t k = kk[q];
+      const std::size_t i = owner[k], j = jl[k];
+      const double R_i = radius[i], R_j = radius[j];
+      f[3 * i] += b.F0[q];
+      f[3 * i + 1] += b.F1[q];
+      f[3 * i + 2] += b.F2[q];
+      f[3 * j] -= b.F0[q];
+      f[3 * j + 1] -= b.F1[q];
+      f[3 * j + 2] -= b.F2[q];
+      torque[3 * i] -= R_i * b.c0[q];
+      torque[3 * i + 1] -= R_i * b.c1[q];
+      torque[3 * i + 2] -= R_i * b.c2[q];
+      torque[3 * j] -= R_j * b.c0[q];
+      torque[3 * j + 1] -= R_j * b.c1[q];
+      torque[3 * j + 2] -= R_j * b.c2[q];
+      if constexpr (Record)
+        out.pairs.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), b.s[q], b.r[q],
+                             {b.n0[q], b.n1[q], b.n2[q]}, {b.F0[q], b.F1[q], b.F2[q]}, b.damping[q],
+                             {b.ft0[q], b.ft1[q], b.ft2[q]}, b.gain[q], b.sliding[q] != 0});
+    }
+  }
+  const double vir[9] = {v00, v01, v02, v10, v11, v12, v20, v21, v22};
+  out.elastic = 0.5 * k_n * elastic_n + 0.5 * k_t * spring_sq;
+  out.work = work * U * dt_step;
   out.max_overlap = max_ov;
-  out.released = released;
-  out.virial = virial;
-  out.touching = touching;
+  out.released = 0.5 * k_t * released_sq;
+  std::copy(vir, vir + 9, out.virial.begin());
+  out.touching = static_cast<std::int64_t>(contacts);
 }
 
 void System::compute_forces() {
   neighbours.threads = threads;
-  if (neighbours.needs_rebuild()) neighbours.build(p, cell);
+  if (neighbours.needs_rebuild()) {
+    if (sort_every > 0 && neighbours.builds() > 0 && neighbours.builds() % sort_every == 0) sort_particles();
+    neighbours.build(p, cell);
+  }
   update_ranges();
   const auto chunks = static_cast<std::size_t>(threads);
   partials_.resize(chunks);
@@ -258,8 +451,11 @@ void System::compute_forces() {
     std::fill(f, f + n3, 0.0);
     std::fill(t, t + n3, 0.0);
     part.pairs.clear();
-    pair_forces(ranges_[static_cast<std::size_t>(c)], ranges_[static_cast<std::size_t>(c) + 1], U, record_pairs, f,
-                t, part);
+    const std::size_t b = ranges_[static_cast<std::size_t>(c)], e = ranges_[static_cast<std::size_t>(c) + 1];
+    if (record_pairs)
+      accumulate_stress ? pair_forces<true, true>(b, e, U, f, t, part) : pair_forces<true, false>(b, e, U, f, t, part);
+    else
+      accumulate_stress ? pair_forces<false, true>(b, e, U, f, t, part) : pair_forces<false, false>(b, e, U, f, t, part);
   });
   if (chunks > 1) {
     for_chunk_ranges(n3, threads, [&](int, std::size_t begin, std::size_t end) {

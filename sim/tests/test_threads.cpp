@@ -7,32 +7,17 @@
 #include <cmath>
 #include <random>
 
+#include "dense_system.hpp"
 #include "granular/packing.hpp"
 #include "granular/system.hpp"
 #include "granular/units.hpp"
 
 namespace {
 
-// A dense, sheared, overlapping packing: random loose insertion at phi 0.3 in a 14 d cell,
-// squeezed affinely to phi ~ 0.52, with random velocities on top of the shear profile.
+// The dense packing of dense_system.hpp (14 d cell at phi 0.3, squeezed to phi ~ 0.52), with
+// its forces computed on `threads` threads.
 granular::System dense_system(int threads) {
-  granular::System s;
-  s.contact = granular::make_contact_params(1.0, 2.0 / 7.0, 0.5, 0.7, granular::DampingConvention::lammps);
-  s.cell = {{14.0, 14.0, 14.0}, 1e-3, 0.0};
-  granular::InsertionSpec spec;
-  spec.target_cell = s.cell.L;
-  spec.phi = 0.3;
-  spec.phi_insert = 0.3;
-  spec.diameter_range = {0.9, 1.1};
-  spec.seed = 7;
-  granular::insert_random(s, spec);
-  s.rescale(std::cbrt(0.3 / 0.52));
-  std::mt19937_64 rng(11);
-  std::normal_distribution<double> gauss(0.0, 0.01);
-  for (double& v : s.p.v) v += gauss(rng);
-  for (double& w : s.p.w) w = gauss(rng);
-  s.dt = 0.02 * granular::contact_time(1.0, 0.5, s.contact.gamma_n_reference);
-  s.neighbours.skin = 0.1;
+  granular::System s = granular::testing::dense_system({});
   s.threads = threads;
   s.compute_forces();
   return s;

@@ -20,14 +20,18 @@ class NeighbourList {
 
   // Builds the list for the current positions, carrying springs over from the previous list.
   void build(const Particles& p, const Cell& cell);
-  // Accumulates the peculiar displacement of particle i since the last build.
-  void add_displacement(std::size_t i, double dx, double dy, double dz) {
-    disp_[3 * i] += dx;
-    disp_[3 * i + 1] += dy;
-    disp_[3 * i + 2] += dz;
-  }
+  // Peculiar displacements since the last build, 3 per particle, which the integrator
+  // accumulates.
+  double* displacements() { return disp_.data(); }
+  // The largest squared displacement after a round of add_displacement over all particles
+  // (the caller reduces it, so the rebuild test needs no pass of its own).
+  void set_max_displacement_sq(double d2) { max_disp_sq_ = d2; }
   // Relative change of all pair distances by affine deformation (compression, shear).
   void add_affine_strain(double strain) { affine_strain_ += strain; }
+  // Follows a renumbering of the particles (new_of_old[i] is the new index of particle i): the
+  // same pairs and springs, listed under the new indices (a spring changes sign where the order
+  // of its pair flips).
+  void permute(const std::vector<std::uint32_t>& new_of_old);
   // True when some pair may have come closer than its listed cutoff.
   bool needs_rebuild() const;
 
@@ -35,6 +39,11 @@ class NeighbourList {
   std::size_t begin(std::size_t i) const { return start_[i]; }
   std::size_t end(std::size_t i) const { return start_[i + 1]; }
   std::uint32_t neighbour(std::size_t k) const { return j_[k]; }
+  // Flat views of the list for the force loop: entry k pairs owner(k) = i with neighbour(k) = j.
+  const std::uint32_t* owners() const { return owner_.data(); }
+  const std::uint32_t* neighbour_data() const { return j_.data(); }
+  // Per entry: 1 if the pair touched at the last force evaluation (its spring is not zero).
+  std::uint8_t* touching() { return touch_.data(); }
   double* spring(std::size_t k) { return &xi_[3 * k]; }
   const double* spring(std::size_t k) const { return &xi_[3 * k]; }
   std::int64_t builds() const { return builds_; }
@@ -50,15 +59,19 @@ class NeighbourList {
   void restore(State s);
 
  private:
-  std::vector<std::uint32_t> start_, j_;
+  std::vector<std::uint32_t> start_, j_, owner_;
+  std::vector<std::uint8_t> touch_;
   std::vector<double> xi_, disp_;
   double affine_strain_ = 0.0;
   double max_cutoff_ = 0.0;
+  double max_disp_sq_ = 0.0;
   std::int64_t builds_ = 0;
   // scratch, kept to avoid allocation in the step
   std::vector<std::uint32_t> new_start_, new_j_, cell_start_, cell_members_, cell_fill_, cell_index_;
   std::vector<std::vector<std::uint32_t>> chunk_j_, chunk_candidates_;
   std::vector<double> new_xi_;
+  // owner_ and touch_ from start_ and xi_ (after a build or a restore).
+  void derive_entry_data();
 };
 
 }  // namespace granular

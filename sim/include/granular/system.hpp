@@ -58,11 +58,18 @@ class System {
   // Worker threads of the step (OpenMP). Results are deterministic for a fixed count; a
   // different count changes the order of force sums, so trajectories agree only to rounding.
   int threads = 1;
+  // The particles are renumbered in space (sort_particles) before every sort_every-th rebuild
+  // of the neighbour list (0: never). Shear scatters a fixed numbering through memory; the
+  // renumbering keeps the force loop local. Outputs are in id order, so it changes no result
+  // beyond the order of force sums.
+  int sort_every = 20;
 
   // Forces for the current state (call once before the first step).
   void compute_forces();
   // One velocity-Verlet step: half kick, drift (with boundary crossings), forces, half kick.
   void advance();
+  // Renumbers the particles bin by bin in space (Particles::id keeps their identity).
+  void sort_particles();
   // Affine isotropic rescaling of the cell and positions by factor s (compression).
   void rescale(double s);
 
@@ -71,7 +78,9 @@ class System {
   std::int64_t contacts() const { return contacts_; }
 
  private:
-  void drift();
+  // First half kick and drift (with boundary crossings) in one pass over the particles.
+  void kick_drift();
+  // Second half kick.
   void kick();
   void accumulate_kinetic_stress();
   void account_dissipation();
@@ -92,19 +101,31 @@ class System {
     double spring_energy_gain;  // change of 1/2 k_t |xi|^2 over this step
     bool sliding;
   };
+  // Per-contact results of one block of the force loop (structure of arrays, so that the loop
+  // computing them vectorises); the Record fields only when the pairs are kept.
+  struct PairBlock {
+    static constexpr std::size_t size = 128;
+    double F0[size], F1[size], F2[size], c0[size], c1[size], c2[size];
+    double s[size], r[size], n0[size], n1[size], n2[size], damping[size], ft0[size], ft1[size], ft2[size],
+        gain[size];
+    std::uint8_t sliding[size];
+  };
   // What one thread accumulates over its range of particles i: scalars, the touching pairs in
   // order of i, and (for threads after the first) its own force and torque arrays, summed into
   // the particles' arrays in thread order.
   struct Partial {
     double elastic = 0.0, work = 0.0, max_overlap = 0.0, released = 0.0, shear_crossings = 0.0;
+    double max_displacement_sq = 0.0;  // of the neighbour-list displacements after the drift
     std::array<double, 9> virial{}, kinetic{};
     std::array<double, 3> dissipated{};  // normal, tangential (sticking), sliding
     std::int64_t touching = 0;
     std::vector<TouchingPair> pairs;
     std::vector<double> f, torque;
+    std::vector<std::uint32_t> contact_entries;  // scratch of the force loop: touching entries
+    PairBlock block;
   };
-  void pair_forces(std::size_t i_begin, std::size_t i_end, double U, bool record_pairs, double* f,
-                   double* torque, Partial& out);
+  template <bool Record, bool Virial>
+  void pair_forces(std::size_t i_begin, std::size_t i_end, double U, double* f, double* torque, Partial& out);
   // Splits the particles into `threads` ranges of about equal neighbour-list length.
   void update_ranges();
   std::vector<Partial> partials_;

@@ -1,0 +1,209 @@
+// The force loop of System against the contact law it is written from (contact_force, tested
+// on its own in test_contact_law.cpp), and the renumbering of particles in space against a run
+// that keeps its numbering.
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "dense_system.hpp"
+#include "granular/contact_law.hpp"
+#include "granular/packing.hpp"
+#include "granular/system.hpp"
+#include "granular/units.hpp"
+
+namespace {
+
+// A dense sheared packing in a Lees-Edwards cell with a non-zero offset, random velocities and
+// spins, so that every branch of the loop (z images, sliding and sticking contacts) is taken.
+granular::System dense_system(granular::DampingConvention damping, bool periodic_z = true) {
+  granular::testing::DenseSpec spec;
+  spec.edge = 9.0;
+  spec.shear_rate = 1e-2;
+  spec.offset = 3.7;
+  spec.periodic_z = periodic_z;
+  spec.phi = 0.56;
+  spec.diameters = {0.8, 1.2};
+  spec.packing_seed = 3;
+  spec.velocity_seed = 5;
+  spec.velocity_sd = 0.02;
+  spec.skin = 0.15;
+  spec.damping = damping;
+  granular::System s = granular::testing::dense_system(spec);
+  s.neighbours.build(s.p, s.cell);
+  return s;
+}
+
+struct Reference {
+  std::vector<double> f, torque, springs;
+  double released = 0.0;
+};
+
+// Forces from contact_force over every listed pair, with the same springs as the system.
+Reference reference_forces(const granular::System& s) {
+  const granular::Particles& p = s.p;
+  Reference ref;
+  ref.f.assign(3 * p.n, 0.0);
+  ref.torque.assign(3 * p.n, 0.0);
+  ref.springs.assign(3 * s.neighbours.entries(), 0.0);
+  const double U = s.cell.image_velocity();
+  for (std::size_t i = 0; i < p.n; ++i)
+    for (std::size_t k = s.neighbours.begin(i); k < s.neighbours.end(i); ++k) {
+      const std::size_t j = s.neighbours.neighbour(k);
+      Eigen::Vector3d xi(s.neighbours.spring(k));
+      double dx, dy, dz;
+      const int image = s.cell.separation(&p.x[3 * i], &p.x[3 * j], dx, dy, dz);
+      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      const double R_sum = p.radius[i] + p.radius[j];
+      if (r >= R_sum) {
+        ref.released += 0.5 * s.contact.k_t * xi.squaredNorm();
+        continue;  // spring cleared: stays 0 in ref.springs
+      }
+      const granular::PairGeometry g{Eigen::Vector3d(dx, dy, dz) / r, r, R_sum - r};
+      const granular::PairKinematics kin{
+          Eigen::Vector3d(&p.v[3 * i]) - Eigen::Vector3d(&p.v[3 * j]) - Eigen::Vector3d(image * U, 0.0, 0.0),
+          Eigen::Vector3d(&p.w[3 * i]), Eigen::Vector3d(&p.w[3 * j]), p.radius[i], p.radius[j],
+          p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j])};
+      const granular::ContactResult c = granular::contact_force(s.contact, g, kin, s.dt, xi);
+      for (int d = 0; d < 3; ++d) {
+        ref.f[3 * i + d] += c.force[d];
+        ref.f[3 * j + d] -= c.force[d];
+        ref.torque[3 * i + d] += c.torque_i[d];
+        ref.torque[3 * j + d] += c.torque_j[d];
+        ref.springs[3 * k + d] = xi[d];
+      }
+    }
+  return ref;
+}
+
+double max_abs(const std::vector<double>& a) {
+  double m = 0.0;
+  for (double x : a) m = std::max(m, std::abs(x));
+  return m;
+}
+
+double max_diff(const std::vector<double>& a, const std::vector<double>& b) {
+  double m = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) m = std::max(m, std::abs(a[k] - b[k]));
+  return m;
+}
+
+// Random springs on every entry, as after many steps; the ones of separated pairs must be
+// released, the others are loaded enough that some contacts slide.
+void random_springs(granular::System& s) {
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> gauss(0.0, 0.02);
+  for (std::size_t k = 0; k < s.neighbours.entries(); ++k)
+    for (int d = 0; d < 3; ++d) s.neighbours.spring(k)[d] = gauss(rng);
+  // The list's record of which entries touch follows the springs (as after a restore).
+  s.neighbours.restore(s.neighbours.state());
+}
+
+void expect_matches_reference(granular::DampingConvention damping, bool periodic_z) {
+  granular::System s = dense_system(damping, periodic_z);
+  random_springs(s);
+  const Reference ref = reference_forces(s);
+  const double budget_before = s.budget.dissipated_tangential;
+  s.compute_forces();
+  ASSERT_GT(s.contacts(), static_cast<std::int64_t>(s.p.n / 2));
+  const double scale_f = max_abs(ref.f), scale_t = max_abs(ref.torque), scale_s = max_abs(ref.springs);
+  EXPECT_LT(max_diff(s.p.f, ref.f), 1e-12 * scale_f);
+  EXPECT_LT(max_diff(s.p.torque, ref.torque), 1e-12 * scale_t);
+  std::vector<double> springs(3 * s.neighbours.entries());
+  for (std::size_t k = 0; k < s.neighbours.entries(); ++k)
+    for (int d = 0; d < 3; ++d) springs[3 * k + d] = s.neighbours.spring(k)[d];
+  EXPECT_LT(max_diff(springs, ref.springs), 1e-12 * scale_s);
+  EXPECT_NEAR(s.budget.dissipated_tangential - budget_before, ref.released, 1e-12 * ref.released);
+}
+
+TEST(ForceKernel, MatchesContactLawLammpsDamping) {
+  expect_matches_reference(granular::DampingConvention::lammps, true);
+}
+
+TEST(ForceKernel, MatchesContactLawExactDamping) {
+  expect_matches_reference(granular::DampingConvention::exact, true);
+}
+
+TEST(ForceKernel, MatchesContactLawWithoutZImages) {
+  expect_matches_reference(granular::DampingConvention::lammps, false);
+}
+
+// Renumbering keeps the pairs and their springs: the forces after it are those before it,
+// particle by particle (matched through the ids).
+TEST(SortParticles, KeepsPairsSpringsAndForces) {
+  granular::System s = dense_system(granular::DampingConvention::lammps);
+  random_springs(s);
+  granular::System sorted = s;
+  // Shuffle the numbering first, so that the sort has work to do.
+  std::vector<std::uint32_t> order(s.p.n), new_of_old(s.p.n);
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<std::uint32_t>(k);
+  std::shuffle(order.begin(), order.end(), std::mt19937_64(1));
+  for (std::size_t k = 0; k < order.size(); ++k) new_of_old[order[k]] = static_cast<std::uint32_t>(k);
+  sorted.p.permute(order);
+  sorted.neighbours.permute(new_of_old);
+  sorted.sort_particles();
+  ASSERT_EQ(sorted.neighbours.entries(), s.neighbours.entries());
+  s.compute_forces();
+  sorted.compute_forces();
+  EXPECT_EQ(sorted.contacts(), s.contacts());
+  std::vector<bool> seen(s.p.n, false);
+  double df = 0.0, dt = 0.0;
+  for (std::size_t i = 0; i < s.p.n; ++i) {
+    const std::uint32_t id = sorted.p.id[i];
+    ASSERT_LT(id, s.p.n);
+    ASSERT_FALSE(seen[id]);
+    seen[id] = true;
+    EXPECT_EQ(sorted.p.radius[i], s.p.radius[id]);
+    for (int d = 0; d < 3; ++d) {
+      EXPECT_EQ(sorted.p.x[3 * i + d], s.p.x[3 * id + d]);
+      df = std::max(df, std::abs(sorted.p.f[3 * i + d] - s.p.f[3 * id + d]));
+      dt = std::max(dt, std::abs(sorted.p.torque[3 * i + d] - s.p.torque[3 * id + d]));
+    }
+  }
+  EXPECT_LT(df, 1e-12 * max_abs(s.p.f));
+  EXPECT_LT(dt, 1e-12 * max_abs(s.p.torque));
+  // The sort put neighbours in space close in memory: the mean index distance of listed pairs
+  // is well below that of the shuffled numbering.
+  const auto spread = [](const granular::NeighbourList& nl, std::size_t n) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) sum += static_cast<double>(nl.neighbour(k) - i);
+    return sum / static_cast<double>(nl.entries());
+  };
+  granular::System shuffled = s;
+  shuffled.p.permute(order);
+  shuffled.neighbours.permute(new_of_old);
+  EXPECT_LT(spread(sorted.neighbours, s.p.n), 0.5 * spread(shuffled.neighbours, s.p.n));
+}
+
+// A run that renumbers at every rebuild follows the one that never does, to rounding, over
+// enough steps for several rebuilds and renumberings.
+TEST(SortParticles, RunFollowsUnsortedRun) {
+  granular::System a = dense_system(granular::DampingConvention::lammps);
+  granular::System b = a;
+  a.sort_every = 0;
+  b.sort_every = 1;
+  a.compute_forces();
+  b.compute_forces();
+  for (int step = 0; step < 400; ++step) {
+    a.advance();
+    b.advance();
+  }
+  ASSERT_GT(b.neighbours.builds(), 3);
+  bool renumbered = false;
+  double dx = 0.0;
+  for (std::size_t i = 0; i < b.p.n; ++i) {
+    const std::uint32_t id = b.p.id[i];
+    renumbered = renumbered || id != i;
+    for (int d = 0; d < 3; ++d) dx = std::max(dx, std::abs(b.p.x[3 * i + d] - a.p.x[3 * id + d]));
+  }
+  EXPECT_TRUE(renumbered);
+  EXPECT_LT(dx, 1e-9);
+  EXPECT_NEAR(b.budget.work_shear, a.budget.work_shear, 1e-9 * std::abs(a.budget.work_shear));
+}
+
+}  // namespace
