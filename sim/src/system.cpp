@@ -121,14 +121,22 @@ void System::kick_drift() {
 }
 
 void System::advance() {
+  const double wall_power_start = track_energy ? wall_power() : 0.0;
   kick_drift();
   compute_forces();
   kick();
-  if (track_energy) account_dissipation();
+  if (track_energy) account_dissipation(wall_power_start);
   if (accumulate_stress) accumulate_kinetic_stress();
 }
 
-void System::account_dissipation() {
+double System::wall_power() const {
+  double power = 0.0;
+  for (const std::size_t i : p.walls)
+    power -= p.f[3 * i] * p.v[3 * i] + p.f[3 * i + 1] * p.v[3 * i + 1] + p.f[3 * i + 2] * p.v[3 * i + 2];
+  return power;
+}
+
+void System::account_dissipation(double wall_power_start) {
   const double U = cell.image_velocity();
   // Each chunk sums its own pairs; the sums are combined in chunk order.
   for_chunks(threads, [&](int chunk) {
@@ -158,11 +166,11 @@ void System::account_dissipation() {
   budget.dissipated_normal += diss_n;
   budget.dissipated_tangential += diss_t;
   budget.dissipated_sliding += diss_s;
-  // Power delivered by the walls: minus the force on each wall particle times its velocity.
-  double wall_power = 0.0;
-  for (const std::size_t i : p.walls)
-    wall_power -= p.f[3 * i] * p.v[3 * i] + p.f[3 * i + 1] * p.v[3 * i + 1] + p.f[3 * i + 2] * p.v[3 * i + 2];
-  budget.work_walls += wall_power * dt;
+  // Work of the walls over the step: the trapezoidal rule on their power, from the forces at the
+  // start and at the end of the step. The walls move by v dt exactly and velocity Verlet hands
+  // the particles touching them the mean of the two forces, so this is the energy the step moves
+  // across the walls.
+  budget.work_walls += 0.5 * (wall_power_start + wall_power()) * dt;
 }
 
 void System::apply_body_force() {

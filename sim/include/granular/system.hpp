@@ -83,7 +83,12 @@ class System {
   // Second half kick.
   void kick();
   void accumulate_kinetic_stress();
-  void account_dissipation();
+  // Dissipation of the step and the work of the walls; wall_power_start is wall_power() at the
+  // start of the step.
+  void account_dissipation(double wall_power_start);
+  // Power delivered by the walls to the flow: minus the force on each wall particle times its
+  // velocity.
+  double wall_power() const;
   void apply_body_force();
   void accumulate_layer_stress();
 
