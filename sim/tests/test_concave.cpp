@@ -39,6 +39,43 @@ TEST(Concave, BodyForcePushesTowardsTheWalls) {
   EXPECT_NEAR(s.p.v[5], -1e-3 * 100 * s.dt, 1e-12);  // below z0: pushed down
 }
 
+// Energy-budget residual of a sphere dropped onto a wall particle that moves at 0.01 + U along x
+// and drags it by friction, with U added to the sphere's velocity too, after `steps` steps
+// (the sphere still slides at the end).
+double carried_sphere_residual(double U, int steps) {
+  granular::System s;
+  s.contact = granular::make_contact_params(1.0, 2.0 / 7.0, 0.5, 0.7, granular::DampingConvention::lammps);
+  s.cell = {{10.0, 10.0, 20.0}, 0.0, 0.0, false};
+  s.body_force = {1e-3, 15.0};
+  s.dt = 0.02 * granular::contact_time(1.0, granular::reference_m_eff, s.contact.gamma_n_reference);
+  s.p.resize(2);
+  s.p.set_radius(0, 0.5);
+  s.p.set_radius(1, 0.5);
+  s.p.x = {5.0, 5.0, 1.0, 5.0, 5.0, 1.995};
+  s.p.make_wall(0, 1, 0.01 + U);
+  s.p.v[3] = U;
+  const auto energy = [&] {
+    const granular::StateSummary sum = granular::summarize(s);
+    return sum.kinetic_energy_lab + sum.rotational_energy + s.elastic_energy() -
+           s.p.mass[1] * s.body_force.g * std::abs(s.p.x[5] - s.body_force.z0);
+  };
+  s.compute_forces();
+  const double e0 = energy();
+  for (int k = 0; k < steps; ++k) s.advance();
+  const granular::EnergyBudget& b = s.budget;
+  EXPECT_GT(std::abs(s.p.f[0]), 1e-4);  // still sliding: the wall force has not settled
+  return energy() - e0 + b.dissipated_normal + b.dissipated_tangential + b.dissipated_sliding - b.work_walls;
+}
+
+TEST(Concave, WallWorkDoesNotDependOnTheFrame) {
+  // A uniform velocity added to everything changes the work of the walls and the kinetic energy,
+  // not the physics: the residual of the budget must stay the same.
+  const double r0 = carried_sphere_residual(0.0, 25);
+  EXPECT_LT(std::abs(r0), 1e-6);
+  EXPECT_NEAR(carried_sphere_residual(0.05, 25), r0, 1e-12);
+  EXPECT_NEAR(carried_sphere_residual(-0.05, 25), r0, 1e-12);
+}
+
 TEST(Concave, WallsMoveRigidlyAndConfineTheFlow) {
   const auto out = fs::path(GRANULAR_TEST_OUT) / "concave_walls";
   const auto scene = granular::load_scene(GRANULAR_SCENES "/concave_flow.toml", short_concave());
