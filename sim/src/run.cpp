@@ -431,8 +431,9 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
       if (s.step == sched.measure_start()) continue;  // the first frame is written by the next phase
       if (s.step > sched.measure_start()) {
         budget_residual = budget_relative_residual(s, sum, energy_reference);
-        // Homogeneous shear only: in the concave flow the residual with the body-force potential
-        // does not shrink with dt (sim/README.md, Hard cases), so it is reported, not checked.
+        // Homogeneous shear only: in the concave flow the walls can carry rigid blocks that turn
+        // over almost no energy, where the relative residual is ill-conditioned (sim/README.md,
+        // Hard cases), so it is reported, not checked.
         if (!concave)
           check_energy_budget(budget_residual,
                               scene.shear_rate * s.dt * static_cast<double>(s.step - sched.measure_start()), s, scene);
