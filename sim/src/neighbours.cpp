@@ -186,10 +186,6 @@ void NeighbourList::derive_entry_data() {
     std::fill(owner_.begin() + start_[i], owner_.begin() + start_[i + 1], static_cast<std::uint32_t>(i));
   for (std::size_t k = 0; k < j_.size(); ++k)
     touch_[k] = xi_[3 * k] != 0.0 || xi_[3 * k + 1] != 0.0 || xi_[3 * k + 2] != 0.0;
-  max_disp_sq_ = 0.0;
-  for (std::size_t i = 0; 3 * i + 2 < disp_.size(); ++i)
-    max_disp_sq_ = std::max(max_disp_sq_, disp_[3 * i] * disp_[3 * i] + disp_[3 * i + 1] * disp_[3 * i + 1] +
-                                              disp_[3 * i + 2] * disp_[3 * i + 2]);
 }
 
 NeighbourList::State NeighbourList::state() const {
@@ -205,6 +201,10 @@ void NeighbourList::restore(State s) {
   max_cutoff_ = s.max_cutoff;
   builds_ = s.builds;
   derive_entry_data();
+  max_disp_sq_ = 0.0;
+  for (std::size_t i = 0; 3 * i + 2 < disp_.size(); ++i)
+    max_disp_sq_ = std::max(max_disp_sq_, disp_[3 * i] * disp_[3 * i] + disp_[3 * i + 1] * disp_[3 * i + 1] +
+                                              disp_[3 * i + 2] * disp_[3 * i + 2]);
 }
 
 }  // namespace granular

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <numeric>
 #include <random>
 #include <stdexcept>
 #include <vector>
@@ -18,13 +19,8 @@ double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11)
 // Numbers the particles slab by slab in z (then y, x), so that neighbours in space are neighbours
 // in memory from the start (this order defines the particle ids).
 void sort_by_position(System& s) {
-  const std::vector<std::uint32_t> order = spatial_order(s.p, s.cell.L, 1.5);
-  const Particles old = s.p;
-  for (std::size_t k = 0; k < s.p.n; ++k) {
-    const std::size_t i = order[k];
-    s.p.set_radius(k, old.radius[i]);
-    for (int d = 0; d < 3; ++d) s.p.x[3 * k + d] = old.x[3 * i + d];
-  }
+  s.p.permute(spatial_order(s.p, s.cell.L));
+  std::iota(s.p.id.begin(), s.p.id.end(), 0U);
 }
 
 }  // namespace

@@ -59,12 +59,13 @@ h5md::ObservableSample observe(const System& s, const StateSummary& sum, double 
   return o;
 }
 
-// Positions as written: y and z unwrapped; x wrapped in the Lees-Edwards frame, or unwrapped
-// where there is no Lees-Edwards boundary (concave flow).
 // Scratch of append_frame, kept across frames.
 struct FrameBuffers {
   std::vector<double> unwrapped, nonaffine_dx, v, w;
 };
+
+// Positions as written: y and z unwrapped; x wrapped in the Lees-Edwards frame, or unwrapped
+// where there is no Lees-Edwards boundary (concave flow).
 
 h5md::ObservableSample append_frame(h5md::Writer& w, const System& s, const StateSummary& sum, const Scene& scene,
                                     FrameBuffers& buffers) {
@@ -347,9 +348,10 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
   auto open_writer = [&] {
     std::vector<std::int64_t> ids(s.p.n);
     std::iota(ids.begin(), ids.end(), 0);
-    std::vector<double> diam(s.p.n), mass;
+    std::vector<double> diam, mass;
     std::vector<std::int64_t> species;
-    for (std::size_t i = 0; i < s.p.n; ++i) diam[s.p.id[i]] = 2.0 * s.p.radius[i];
+    s.p.to_id_order(s.p.radius, 1, diam);
+    for (double& d : diam) d *= 2.0;
     s.p.to_id_order(s.p.mass, 1, mass);
     s.p.to_id_order(s.p.species, 1, species);
     h5md::RunInfo info;

@@ -205,7 +205,7 @@ void System::accumulate_layer_stress() {
 }
 
 void System::sort_particles() {
-  const std::vector<std::uint32_t> order = spatial_order(p, cell.L, 1.5);
+  const std::vector<std::uint32_t> order = spatial_order(p, cell.L);
   std::vector<std::uint32_t> new_of_old(p.n);
   for (std::size_t k = 0; k < p.n; ++k) new_of_old[order[k]] = static_cast<std::uint32_t>(k);
   p.permute(order);

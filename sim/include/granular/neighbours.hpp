@@ -14,8 +14,7 @@ namespace granular {
 class NeighbourList {
  public:
   double skin = 0.2;
-  // Chunks of the build and of the rebuild test (see parallel.hpp); the list itself does not
-  // depend on it.
+  // Chunks of the build (see parallel.hpp); the list itself does not depend on it.
   int threads = 1;
 
   // Builds the list for the current positions, carrying springs over from the previous list.
@@ -23,8 +22,8 @@ class NeighbourList {
   // Peculiar displacements since the last build, 3 per particle, which the integrator
   // accumulates.
   double* displacements() { return disp_.data(); }
-  // The largest squared displacement after a round of add_displacement over all particles
-  // (the caller reduces it, so the rebuild test needs no pass of its own).
+  // The largest squared displacement after the integrator's pass over displacements() (the
+  // integrator reduces it, so the rebuild test needs no pass of its own).
   void set_max_displacement_sq(double d2) { max_disp_sq_ = d2; }
   // Relative change of all pair distances by affine deformation (compression, shear).
   void add_affine_strain(double strain) { affine_strain_ += strain; }
@@ -70,7 +69,7 @@ class NeighbourList {
   std::vector<std::uint32_t> new_start_, new_j_, cell_start_, cell_members_, cell_fill_, cell_index_;
   std::vector<std::vector<std::uint32_t>> chunk_j_, chunk_candidates_;
   std::vector<double> new_xi_;
-  // owner_ and touch_ from start_ and xi_ (after a build or a restore).
+  // owner_ and touch_ from start_ and xi_ (after a build, a renumbering or a restore).
   void derive_entry_data();
 };
 

@@ -42,6 +42,6 @@ struct Particles {
 
 // Slot order that numbers the particles bin by bin (bins of edge about `bin`, z slowest, then y,
 // x), ties by slot: order[k] is the slot that goes to position k.
-std::vector<std::uint32_t> spatial_order(const Particles& p, const std::array<double, 3>& L, double bin);
+std::vector<std::uint32_t> spatial_order(const Particles& p, const std::array<double, 3>& L, double bin = 1.5);
 
 }  // namespace granular
