@@ -32,79 +32,105 @@ void System::kick() {
   const double* t = p.torque.data();
   const double* inv_m = p.inv_mass.data();
   const double* inv_i = p.inv_inertia.data();
-  for_chunk_ranges(p.n, threads, [=](int, std::size_t begin, std::size_t end) {
+  if (!accumulate_stress) {
+    for_chunk_ranges(p.n, threads, [=](int, std::size_t begin, std::size_t end) {
 #pragma omp simd
-    for (std::size_t i = begin; i < end; ++i) half_kick(i, h, v, w, f, t, inv_m, inv_i);
+      for (std::size_t i = begin; i < end; ++i) half_kick(i, h, v, w, f, t, inv_m, inv_i);
+    });
+    return;
+  }
+  // With the kinetic stress sum m v' (x) v' of the new velocities in the same pass.
+  partials_.resize(static_cast<std::size_t>(threads));
+  for_chunk_ranges(p.n, threads, [&](int c, std::size_t begin, std::size_t end) {
+    const double* __restrict x = p.x.data();
+    const double* __restrict mass = p.mass.data();
+    const std::int64_t* __restrict species = p.species.data();
+    const double g = cell.shear_rate, zm = 0.5 * cell.L[2];
+    std::array<double, 9> k{};
+    for (std::size_t i = begin; i < end; ++i) {
+      half_kick(i, h, v, w, f, t, inv_m, inv_i);
+      if (species[i] != 0) continue;  // walls are boundary, not material
+      const double vp[3] = {v[3 * i] - g * (x[3 * i + 2] - zm), v[3 * i + 1], v[3 * i + 2]};
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) k[3 * a + b] += mass[i] * vp[a] * vp[b];
+    }
+    partials_[static_cast<std::size_t>(c)].kinetic = k;
   });
+  const double inv_v = 1.0 / cell.volume();
+  for (const Partial& part : partials_)
+    for (int c = 0; c < 9; ++c) stress.kinetic[c] += part.kinetic[c] * inv_v;
+  ++stress.steps;
 }
 
 void System::kick_drift() {
   cell.advance(dt);
   const double U = cell.image_velocity();
-  const double h = 0.5 * dt;
-  const std::array<double, 3>& L = cell.L;
   const std::size_t n = p.n;
   partials_.resize(static_cast<std::size_t>(threads));
-  const double gdot = cell.shear_rate, z_mid = 0.5 * L[2], dt_step = dt;
   for_chunk_ranges(n, threads, [&](int c, std::size_t begin, std::size_t end) {
     // Local copies: the compiler cannot tell that the stores below leave them alone.
-    const double hk = h, ht = dt_step, g = gdot, zm = z_mid;
+    const double hk = 0.5 * dt, ht = dt, g = cell.shear_rate, Lx = cell.L[0], Ly = cell.L[1], Lz = cell.L[2];
+    const double zm = 0.5 * Lz, offset = cell.offset;
+    const bool periodic_z = cell.periodic_z;
     double* __restrict x = p.x.data();
     double* __restrict v = p.v.data();
     double* __restrict w = p.w.data();
     double* __restrict nonaffine = p.nonaffine_dx.data();
     double* __restrict disp = neighbours.displacements();
+    std::int64_t* __restrict image = p.image.data();
     const double* __restrict f = p.f.data();
     const double* __restrict t = p.torque.data();
     const double* __restrict inv_m = p.inv_mass.data();
     const double* __restrict inv_i = p.inv_inertia.data();
+    const double* __restrict mass = p.mass.data();
     double crossing_work = 0.0, max_disp_sq = 0.0;
-    // Blocks that stay in L1: a vectorised loop for the half kick and the drift, then the
-    // boundary crossings particle by particle.
-    constexpr std::size_t block = 256;
-    for (std::size_t b0 = begin; b0 < end; b0 += block) {
-      const std::size_t b1 = std::min(end, b0 + block);
-#pragma omp simd reduction(max : max_disp_sq)
-      for (std::size_t i = b0; i < b1; ++i) {
-        half_kick(i, hk, v, w, f, t, inv_m, inv_i);
-        // Drift; the peculiar streamwise velocity along the step takes u(z) at the mean height.
-        const double u_old = g * (x[3 * i + 2] - zm);
-        x[3 * i] += ht * v[3 * i];
-        x[3 * i + 1] += ht * v[3 * i + 1];
-        x[3 * i + 2] += ht * v[3 * i + 2];
-        const double vx_pec = v[3 * i] - 0.5 * (u_old + g * (x[3 * i + 2] - zm));
-        nonaffine[i] += vx_pec * ht;
-        disp[3 * i] += vx_pec * ht;
-        disp[3 * i + 1] += v[3 * i + 1] * ht;
-        disp[3 * i + 2] += v[3 * i + 2] * ht;
-        max_disp_sq = std::max(max_disp_sq, disp[3 * i] * disp[3 * i] + disp[3 * i + 1] * disp[3 * i + 1] +
-                                                disp[3 * i + 2] * disp[3 * i + 2]);
+    // One scalar pass: vectorised over the stride-3 arrays, the loop spends more on shuffles
+    // than it saves, and the boundary crossings come at the price of a well-predicted branch.
+    for (std::size_t i = begin; i < end; ++i) {
+      const double a = hk * inv_m[i], bw = hk * inv_i[i];
+      const double v0 = v[3 * i] + a * f[3 * i], v1 = v[3 * i + 1] + a * f[3 * i + 1],
+                   v2 = v[3 * i + 2] + a * f[3 * i + 2];
+      w[3 * i] += bw * t[3 * i];
+      w[3 * i + 1] += bw * t[3 * i + 1];
+      w[3 * i + 2] += bw * t[3 * i + 2];
+      // Drift; the peculiar streamwise velocity along the step takes u(z) at the mean height.
+      const double z_old = x[3 * i + 2];
+      double x0 = x[3 * i] + ht * v0, x1 = x[3 * i + 1] + ht * v1, x2 = z_old + ht * v2;
+      const double vx_pec = v0 - 0.5 * (g * (z_old - zm) + g * (x2 - zm));
+      nonaffine[i] += vx_pec * ht;
+      const double d0 = disp[3 * i] + vx_pec * ht, d1 = disp[3 * i + 1] + v1 * ht, d2 = disp[3 * i + 2] + v2 * ht;
+      disp[3 * i] = d0;
+      disp[3 * i + 1] = d1;
+      disp[3 * i + 2] = d2;
+      max_disp_sq = std::max(max_disp_sq, d0 * d0 + d1 * d1 + d2 * d2);
+      double vx = v0;
+      // Lees-Edwards crossing: x shifts by the offset and v_x by the image velocity, so that the
+      // peculiar velocity is continuous. The kinetic-energy jump is work done by the boundary.
+      if (periodic_z && (x2 >= Lz || x2 < 0.0)) [[unlikely]] {
+        const double s = x2 >= Lz ? 1.0 : -1.0;
+        x2 -= s * Lz;
+        x0 -= s * offset;
+        vx = v0 - s * U;
+        crossing_work += 0.5 * mass[i] * (vx * vx - v0 * v0);
+        image[3 * i + 2] += static_cast<std::int64_t>(s);
       }
-      for (std::size_t i = b0; i < b1; ++i) {
-        double* xi = &x[3 * i];
-        // Lees-Edwards crossing: x shifts by the offset and v_x by the image velocity, so that the
-        // peculiar velocity is continuous. The kinetic-energy jump is work done by the boundary.
-        if (cell.periodic_z && (xi[2] >= L[2] || xi[2] < 0.0)) {
-          const double s = xi[2] >= L[2] ? 1.0 : -1.0;
-          xi[2] -= s * L[2];
-          xi[0] -= s * cell.offset;
-          const double vx_old = v[3 * i];
-          v[3 * i] -= s * U;
-          crossing_work += 0.5 * p.mass[i] * (v[3 * i] * v[3 * i] - vx_old * vx_old);
-          p.image[3 * i + 2] += static_cast<std::int64_t>(s);
-        }
-        if (xi[1] >= L[1] || xi[1] < 0.0) {
-          const double s = xi[1] >= L[1] ? 1.0 : -1.0;
-          xi[1] -= s * L[1];
-          p.image[3 * i + 1] += static_cast<std::int64_t>(s);
-        }
-        if (xi[0] >= L[0] || xi[0] < 0.0) {
-          const double wraps = std::floor(xi[0] / L[0]);
-          xi[0] -= L[0] * wraps;
-          if (xi[0] >= L[0]) xi[0] = 0.0;  // rounding of a value just below zero
-          p.image[3 * i] += static_cast<std::int64_t>(wraps);
-        }
+      if (x1 >= Ly || x1 < 0.0) [[unlikely]] {
+        const double s = x1 >= Ly ? 1.0 : -1.0;
+        x1 -= s * Ly;
+        image[3 * i + 1] += static_cast<std::int64_t>(s);
       }
+      if (x0 >= Lx || x0 < 0.0) [[unlikely]] {
+        const double wraps = std::floor(x0 / Lx);
+        x0 -= Lx * wraps;
+        if (x0 >= Lx) x0 = 0.0;  // rounding of a value just below zero
+        image[3 * i] += static_cast<std::int64_t>(wraps);
+      }
+      v[3 * i] = vx;
+      v[3 * i + 1] = v1;
+      v[3 * i + 2] = v2;
+      x[3 * i] = x0;
+      x[3 * i + 1] = x1;
+      x[3 * i + 2] = x2;
     }
     partials_[static_cast<std::size_t>(c)].shear_crossings = crossing_work;
     partials_[static_cast<std::size_t>(c)].max_displacement_sq = max_disp_sq;
@@ -126,7 +152,6 @@ void System::advance() {
   compute_forces();
   kick();
   if (track_energy) account_dissipation(wall_power_start);
-  if (accumulate_stress) accumulate_kinetic_stress();
 }
 
 double System::wall_power() const {
@@ -501,26 +526,6 @@ void System::compute_forces() {
     for (int k = 0; k < 9; ++k) stress.contact[k] += virial[k] * inv_v;
     if (layer_thickness > 0.0) accumulate_layer_stress();
   }
-}
-
-void System::accumulate_kinetic_stress() {
-  const std::size_t n = p.n;
-  partials_.resize(static_cast<std::size_t>(threads));
-  for_chunk_ranges(n, threads, [&](int c, std::size_t begin, std::size_t end) {
-    std::array<double, 9> k{};
-    for (std::size_t i = begin; i < end; ++i) {
-      if (p.species[i] != 0) continue;  // walls are boundary, not material
-      const double vp[3] = {p.v[3 * i] - cell.streaming_velocity(p.x[3 * i + 2]), p.v[3 * i + 1],
-                            p.v[3 * i + 2]};
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) k[3 * a + b] += p.mass[i] * vp[a] * vp[b];
-    }
-    partials_[static_cast<std::size_t>(c)].kinetic = k;
-  });
-  const double inv_v = 1.0 / cell.volume();
-  for (const Partial& part : partials_)
-    for (int c = 0; c < 9; ++c) stress.kinetic[c] += part.kinetic[c] * inv_v;
-  ++stress.steps;
 }
 
 StateSummary summarize(const System& s) {

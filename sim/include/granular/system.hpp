@@ -80,9 +80,8 @@ class System {
  private:
   // First half kick and drift (with boundary crossings) in one pass over the particles.
   void kick_drift();
-  // Second half kick.
+  // Second half kick, with the kinetic stress sum when accumulate_stress is set.
   void kick();
-  void accumulate_kinetic_stress();
   // Dissipation of the step and the work of the walls; wall_power_start is wall_power() at the
   // start of the step.
   void account_dissipation(double wall_power_start);
