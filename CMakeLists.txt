@@ -23,7 +23,10 @@ check_ipo_supported(RESULT granular_ipo OUTPUT granular_ipo_message LANGUAGES CX
 if(granular_ipo AND CMAKE_BUILD_TYPE STREQUAL "Release")
   set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
 endif()
-set(CMAKE_CXX_FLAGS_RELEASE "-O3 -march=${GRANULAR_MARCH} -fno-math-errno -DNDEBUG")
+# No errno from sqrt and no trapping floating-point exceptions (none is ever enabled): the force
+# loop has selects on sqrt and division, which the vectoriser may then evaluate on both sides.
+# Neither flag changes a computed value.
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -march=${GRANULAR_MARCH} -fno-math-errno -fno-trapping-math -DNDEBUG")
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)

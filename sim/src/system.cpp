@@ -25,6 +25,14 @@ inline void half_kick(std::size_t i, double h, double* __restrict v, double* __r
 }  // namespace
 
 void System::kick() {
+  if (accumulate_stress)
+    track_energy ? kick_pass<true, true>() : kick_pass<true, false>();
+  else
+    track_energy ? kick_pass<false, true>() : kick_pass<false, false>();
+}
+
+template <bool Stress, bool Energy>
+void System::kick_pass() {
   const double h = 0.5 * dt;
   double* v = p.v.data();
   double* w = p.w.data();
@@ -32,34 +40,56 @@ void System::kick() {
   const double* t = p.torque.data();
   const double* inv_m = p.inv_mass.data();
   const double* inv_i = p.inv_inertia.data();
-  if (!accumulate_stress) {
+  if constexpr (!Stress && !Energy) {
     for_chunk_ranges(p.n, threads, [=](int, std::size_t begin, std::size_t end) {
 #pragma omp simd
       for (std::size_t i = begin; i < end; ++i) half_kick(i, h, v, w, f, t, inv_m, inv_i);
     });
     return;
   }
-  // With the kinetic stress sum m v' (x) v' of the new velocities in the same pass.
   partials_.resize(static_cast<std::size_t>(threads));
+  // The energy terms of every force chunk, summed per particle in chunk order.
+  std::vector<const double*> terms;
+  if constexpr (Energy)
+    for (const Partial& part : partials_) terms.push_back(part.energy.data());
   for_chunk_ranges(p.n, threads, [&](int c, std::size_t begin, std::size_t end) {
     const double* __restrict x = p.x.data();
     const double* __restrict mass = p.mass.data();
     const std::int64_t* __restrict species = p.species.data();
     const double g = cell.shear_rate, zm = 0.5 * cell.L[2];
     std::array<double, 9> k{};
+    double power_n = 0.0, power_t = 0.0, power_s = 0.0;
     for (std::size_t i = begin; i < end; ++i) {
       half_kick(i, h, v, w, f, t, inv_m, inv_i);
-      if (species[i] != 0) continue;  // walls are boundary, not material
-      const double vp[3] = {v[3 * i] - g * (x[3 * i + 2] - zm), v[3 * i + 1], v[3 * i + 2]};
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) k[3 * a + b] += mass[i] * vp[a] * vp[b];
+      const double* vi = &v[3 * i];
+      const double* wi = &w[3 * i];
+      if constexpr (Energy) {
+        double e[energy_terms];
+        std::copy(terms[0] + energy_terms * i, terms[0] + energy_terms * (i + 1), e);
+        for (std::size_t o = 1; o < terms.size(); ++o)
+          for (std::size_t q = 0; q < energy_terms; ++q) e[q] += terms[o][energy_terms * i + q];
+        power_n += e[0] * vi[0] + e[1] * vi[1] + e[2] * vi[2];
+        power_t += e[3] * vi[0] + e[4] * vi[1] + e[5] * vi[2] + t[3 * i] * wi[0] + t[3 * i + 1] * wi[1] +
+                   t[3 * i + 2] * wi[2];
+        power_s += e[6] * vi[0] + e[7] * vi[1] + e[8] * vi[2] - (e[9] * wi[0] + e[10] * wi[1] + e[11] * wi[2]);
+      }
+      if constexpr (Stress) {
+        if (species[i] != 0) continue;  // walls are boundary, not material
+        const double vp[3] = {vi[0] - g * (x[3 * i + 2] - zm), vi[1], vi[2]};
+        for (int a = 0; a < 3; ++a)
+          for (int b = 0; b < 3; ++b) k[3 * a + b] += mass[i] * vp[a] * vp[b];
+      }
     }
-    partials_[static_cast<std::size_t>(c)].kinetic = k;
+    Partial& part = partials_[static_cast<std::size_t>(c)];
+    part.kinetic = k;
+    part.power = {power_n, power_t, power_s};
   });
-  const double inv_v = 1.0 / cell.volume();
-  for (const Partial& part : partials_)
-    for (int c = 0; c < 9; ++c) stress.kinetic[c] += part.kinetic[c] * inv_v;
-  ++stress.steps;
+  if constexpr (Stress) {
+    const double inv_v = 1.0 / cell.volume();
+    for (const Partial& part : partials_)
+      for (int c = 0; c < 9; ++c) stress.kinetic[c] += part.kinetic[c] * inv_v;
+    ++stress.steps;
+  }
 }
 
 void System::kick_drift() {
@@ -163,34 +193,27 @@ double System::wall_power() const {
 
 void System::account_dissipation(double wall_power_start) {
   const double U = cell.image_velocity();
-  // Each chunk sums its own pairs; the sums are combined in chunk order.
-  for_chunks(threads, [&](int chunk) {
-    Partial& part = partials_[static_cast<std::size_t>(chunk)];
-    double sums[3] = {0.0, 0.0, 0.0};  // normal, tangential (sticking), sliding
-    for (const TouchingPair& c : part.pairs) {
-      const double* vi = &p.v[3 * c.i];
-      const double* vj = &p.v[3 * c.j];
-      const Eigen::Vector3d n(c.n);
-      const Eigen::Vector3d v_rel(vi[0] - vj[0] - c.s * U, vi[1] - vj[1], vi[2] - vj[2]);
-      const double vn = v_rel.dot(n);
-      const Eigen::Vector3d spin = p.radius[c.i] * Eigen::Vector3d(&p.w[3 * c.i]) +
-                                   p.radius[c.j] * Eigen::Vector3d(&p.w[3 * c.j]);
-      const Eigen::Vector3d v_slip = v_rel - vn * n - spin.cross(n);
-      sums[0] += c.damping_force * vn * dt;
-      const double lost_t = -Eigen::Vector3d(c.f_t).dot(v_slip) * dt - c.spring_energy_gain;
-      sums[c.sliding ? 2 : 1] += lost_t;
-    }
-    for (int k = 0; k < 3; ++k) part.dissipated[k] = sums[k];
-  });
-  double diss_n = 0.0, diss_t = 0.0, diss_s = 0.0;
+  // Powers at the new velocities: P_n = sum m_eff gamma_n v_n.n (dashpots), and for the
+  // tangential forces P = sum F_t.v_slip over all and over the sliding contacts; the spring
+  // energy gained over the step is not dissipated.
+  double p_n = 0.0, p_t = 0.0, p_s = 0.0, image_n = 0.0, image_t = 0.0, image_s = 0.0, gain_t = 0.0,
+         gain_s = 0.0;
   for (const Partial& part : partials_) {
-    diss_n += part.dissipated[0];
-    diss_t += part.dissipated[1];
-    diss_s += part.dissipated[2];
+    p_n += part.power[0];
+    p_t += part.power[1];
+    p_s += part.power[2];
+    image_n += part.image_normal;
+    image_t += part.image_tangential;
+    image_s += part.image_sliding;
+    gain_t += part.gain_tangential;
+    gain_s += part.gain_sliding;
   }
-  budget.dissipated_normal += diss_n;
-  budget.dissipated_tangential += diss_t;
-  budget.dissipated_sliding += diss_s;
+  const double lost_n = (p_n + U * image_n) * dt;
+  const double lost_t = -(p_t + U * image_t) * dt - gain_t;
+  const double lost_s = -(p_s + U * image_s) * dt - gain_s;
+  budget.dissipated_normal += lost_n;
+  budget.dissipated_tangential += lost_t - lost_s;
+  budget.dissipated_sliding += lost_s;
   // Work of the walls over the step: the trapezoidal rule on their power, from the forces at the
   // start and at the end of the step. The walls move by v dt exactly and velocity Verlet hands
   // the particles touching them the mean of the two forces, so this is the energy the step moves
@@ -212,8 +235,8 @@ void System::accumulate_layer_stress() {
     return static_cast<std::size_t>(std::clamp(std::floor(z / h), 0.0, static_cast<double>(layers - 1)));
   };
   for (const Partial& part : partials_)
-  for (const TouchingPair& c : part.pairs) {
-    const double b[3] = {c.r * c.n[0], c.r * c.n[1], c.r * c.n[2]};  // x_i - x_j
+  for (const LayerPair& c : part.pairs) {
+    const double* b = c.b;  // x_i - x_j
     const double z_i = p.x[3 * c.i + 2], z_j = z_i - b[2];
     const double lo = std::min(z_i, z_j), hi = std::max(z_i, z_j);
     const std::size_t l_lo = layer_of(lo), l_hi = layer_of(hi);
@@ -266,9 +289,10 @@ void System::update_ranges() {
 // and releases the springs of pairs that separated. Pass 2 evaluates the contact law of
 // contact_law.cpp (the reference, tested on its own) for the touching pairs only, written out
 // in scalars with the pair constants hoisted; sim/tests/test_force_kernel.cpp checks that both
-// give the same forces. `Record` keeps the touching pairs for the energy and layer-stress
-// accounting, `Virial` sums the contact stress; neither changes the forces.
-template <bool Record, bool Virial>
+// give the same forces. `Record` keeps the touching pairs for the layer stress, `Energy` sums
+// the energy terms of the dissipation accounting, `Virial` sums the contact stress; none of
+// them changes the forces.
+template <bool Record, bool Energy, bool Virial>
 void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, double* __restrict f,
                          double* __restrict torque, Partial& out) {
   const double* __restrict x = p.x.data();
@@ -279,6 +303,7 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, doubl
   const std::uint32_t* __restrict owner = neighbours.owners();
   const std::uint32_t* __restrict jl = neighbours.neighbour_data();
   std::uint8_t* __restrict touch = neighbours.touching();
+  double* __restrict springs = neighbours.springs();
   const double k_n = contact.k_n, k_t = contact.k_t, mu = contact.friction;
   const bool per_pair_gamma = contact.damping == DampingConvention::exact;
   const double gamma_ref = contact.gamma_n_reference, gt_over_gn = contact.gamma_t_over_gamma_n;
@@ -324,7 +349,7 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, doubl
       contacts += t;
       if (touch[k] > t) {  // touched before, not now: one rarely taken branch
         // Separated pairs lose their history; the energy left in the spring is dissipated.
-        double* xi = neighbours.spring(k);
+        double* xi = springs + 3 * k;
         released_sq += xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2];
         xi[0] = xi[1] = xi[2] = 0.0;
       }
@@ -336,6 +361,8 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, doubl
   // compiler vectorises computes the forces and updates the springs (distinct entries), then a
   // plain loop adds the forces to both particles.
   double elastic_n = 0.0, spring_sq = 0.0, work = 0.0, max_ov = 0.0;
+  double image_n = 0.0, image_t = 0.0, image_s = 0.0, gain_t = 0.0, gain_s = 0.0;
+  double* __restrict terms = out.energy.data();
   double v00 = 0, v01 = 0, v02 = 0, v10 = 0, v11 = 0, v12 = 0, v20 = 0, v21 = 0, v22 = 0;
   // c_n = m_eff gamma_n: one gamma_n (lammps) or gamma_n proportional to 1/sqrt(m_eff) (exact).
   const double gamma_unit_mass = gamma_n_for(contact.restitution, k_n, 1.0);
@@ -343,8 +370,8 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, doubl
   for (std::size_t cb = 0; cb < contacts; cb += PairBlock::size) {
     const std::size_t m = std::min(PairBlock::size, contacts - cb);
     const std::uint32_t* __restrict kk = contact_k + cb;
-#pragma omp simd reduction(+ : elastic_n, spring_sq, work, v00, v01, v02, v10, v11, v12, v20, v21, v22) \
-    reduction(max : max_ov)
+#pragma omp simd reduction(+ : elastic_n, spring_sq, work, v00, v01, v02, v10, v11, v12, v20, v21, v22, \
+                                image_n, image_t, gain_t) reduction(max : max_ov)
     for (std::size_t q = 0; q < m; ++q) {
       const std::size_t k = kk[q];
       const std::size_t i = owner[k], j = jl[k];
@@ -370,8 +397,7 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, doubl
       const double vt0 = vr0 - vn * n0 - (o1 * n2 - o2 * n1);
       const double vt1 = vr1 - vn * n1 - (o2 * n0 - o0 * n2);
       const double vt2 = vr2 - vn * n2 - (o0 * n1 - o1 * n0);
-      double* __restrict xi = neighbours.spring(k);
-      const double x0 = xi[0], x1 = xi[1], x2 = xi[2];
+      const double x0 = springs[3 * k], x1 = springs[3 * k + 1], x2 = springs[3 * k + 2];
       // Spring: accumulate, then project onto the current tangent plane.
       double s0 = x0 + vt0 * dt_step, s1 = x1 + vt1 * dt_step, s2 = x2 + vt2 * dt_step;
       const double sn = s0 * n0 + s1 * n1 + s2 * n2;
@@ -391,9 +417,11 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, doubl
       ft0 *= scale;
       ft1 *= scale;
       ft2 *= scale;
-      xi[0] = s0;
-      xi[1] = s1;
-      xi[2] = s2;
+      // The new spring goes to the block and is stored by the scatter loop: AVX2 has no
+      // scatter, and a store through the gathered index would keep the loop scalar.
+      b.xi0[q] = s0;
+      b.xi1[q] = s1;
+      b.xi2[q] = s2;
       const double e_new = s0 * s0 + s1 * s1 + s2 * s2;
 
       const double F0 = fn * n0 + ft0, F1 = fn * n1 + ft1, F2 = fn * n2 + ft2;
@@ -410,27 +438,44 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, doubl
         v20 += dz * F0; v21 += dz * F1; v22 += dz * F2;
       }
       if constexpr (Record) {
-        b.s[q] = s;
-        b.r[q] = r;
-        b.n0[q] = n0;
-        b.n1[q] = n1;
-        b.n2[q] = n2;
-        b.damping[q] = c_n * vn;
-        b.ft0[q] = ft0;
-        b.ft1[q] = ft1;
-        b.ft2[q] = ft2;
-        b.gain[q] = 0.5 * k_t * (e_new - (x0 * x0 + x1 * x1 + x2 * x2));
-        b.sliding[q] = sliding;
+        b.dx[q] = dx;
+        b.dy[q] = dy;
+        b.dz[q] = dz;
+      }
+      if constexpr (Energy) {
+        const double d = c_n * vn;  // dashpot force along n
+        b.dn0[q] = d * n0;
+        b.dn1[q] = d * n1;
+        b.dn2[q] = d * n2;
+        // F_t without the rounding residue along n, so that F_t.v_rel = F_t.v_slip + spin terms.
+        const double ftn = ft0 * n0 + ft1 * n1 + ft2 * n2;
+        const double p0 = ft0 - ftn * n0, p1 = ft1 - ftn * n1, p2 = ft2 - ftn * n2;
+        b.ft0[q] = p0;
+        b.ft1[q] = p1;
+        b.ft2[q] = p2;
+        const double gain = 0.5 * k_t * (e_new - (x0 * x0 + x1 * x1 + x2 * x2));
+        image_n -= s * d * n0;
+        image_t -= s * p0;
+        gain_t += gain;
+        // The sliding sums come from the loop over the sliding contacts below (GCC 12
+        // miscompiles a conditional reduction here: sum -= c ? x : 0 gives wrong sums).
+        b.image[q] = s * p0;
+        b.gain[q] = gain;
+        b.sliding_q[q] = sliding;
       }
       elastic_n += delta * delta;
       spring_sq += e_new;
       work += s * F0;
       max_ov = std::max(max_ov, delta / (2.0 * std::min(R_i, R_j)));
     }
+    std::size_t sliding = 0;
     for (std::size_t q = 0; q < m; ++q) {
       const std::size_t k = kk[q];
       const std::size_t i = owner[k], j = jl[k];
       const double R_i = radius[i], R_j = radius[j];
+      springs[3 * k] = b.xi0[q];
+      springs[3 * k + 1] = b.xi1[q];
+      springs[3 * k + 2] = b.xi2[q];
       f[3 * i] += b.F0[q];
       f[3 * i + 1] += b.F1[q];
       f[3 * i + 2] += b.F2[q];
@@ -444,9 +489,47 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, doubl
       torque[3 * j + 1] -= R_j * b.c1[q];
       torque[3 * j + 2] -= R_j * b.c2[q];
       if constexpr (Record)
-        out.pairs.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), b.s[q], b.r[q],
-                             {b.n0[q], b.n1[q], b.n2[q]}, {b.F0[q], b.F1[q], b.F2[q]}, b.damping[q],
-                             {b.ft0[q], b.ft1[q], b.ft2[q]}, b.gain[q], b.sliding[q] != 0});
+        out.pairs.push_back({static_cast<std::uint32_t>(i), {b.dx[q], b.dy[q], b.dz[q]}, {b.F0[q], b.F1[q], b.F2[q]}});
+      if constexpr (Energy) {
+        double* __restrict ti = terms + energy_terms * i;
+        double* __restrict tj = terms + energy_terms * j;
+        ti[0] += b.dn0[q];
+        ti[1] += b.dn1[q];
+        ti[2] += b.dn2[q];
+        tj[0] -= b.dn0[q];
+        tj[1] -= b.dn1[q];
+        tj[2] -= b.dn2[q];
+        ti[3] += b.ft0[q];
+        ti[4] += b.ft1[q];
+        ti[5] += b.ft2[q];
+        tj[3] -= b.ft0[q];
+        tj[4] -= b.ft1[q];
+        tj[5] -= b.ft2[q];
+        // The sliding contacts of the block, listed in place for the loop below.
+        const std::uint32_t slides = b.sliding_q[q];
+        b.sliding_q[sliding] = static_cast<std::uint32_t>(q);
+        sliding += slides;
+      }
+    }
+    for (std::size_t u = 0; u < sliding; ++u) {
+      const std::size_t q = b.sliding_q[u], k = kk[q];
+      const std::size_t i = owner[k], j = jl[k];
+      image_s -= b.image[q];
+      gain_s += b.gain[q];
+      double* __restrict ti = terms + energy_terms * i;
+      double* __restrict tj = terms + energy_terms * j;
+      ti[6] += b.ft0[q];
+      ti[7] += b.ft1[q];
+      ti[8] += b.ft2[q];
+      tj[6] -= b.ft0[q];
+      tj[7] -= b.ft1[q];
+      tj[8] -= b.ft2[q];
+      ti[9] += radius[i] * b.c0[q];
+      ti[10] += radius[i] * b.c1[q];
+      ti[11] += radius[i] * b.c2[q];
+      tj[9] += radius[j] * b.c0[q];
+      tj[10] += radius[j] * b.c1[q];
+      tj[11] += radius[j] * b.c2[q];
     }
   }
   const double vir[9] = {v00, v01, v02, v10, v11, v12, v20, v21, v22};
@@ -456,6 +539,11 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, doubl
   out.released = 0.5 * k_t * released_sq;
   std::copy(vir, vir + 9, out.virial.begin());
   out.touching = static_cast<std::int64_t>(contacts);
+  out.image_normal = image_n;
+  out.image_tangential = image_t;
+  out.image_sliding = image_s;
+  out.gain_tangential = gain_t;
+  out.gain_sliding = gain_s;
 }
 
 void System::compute_forces() {
@@ -469,8 +557,16 @@ void System::compute_forces() {
   partials_.resize(chunks);
 
   const double U = cell.image_velocity();
-  const bool record_pairs = track_energy || (accumulate_stress && layer_thickness > 0.0);
+  const bool record_pairs = accumulate_stress && layer_thickness > 0.0;
   const std::size_t n3 = 3 * p.n;
+  using Kernel = void (System::*)(std::size_t, std::size_t, double, double*, double*, Partial&);
+  // [record][energy][virial]
+  constexpr Kernel kernels[2][2][2] = {
+      {{&System::pair_forces<false, false, false>, &System::pair_forces<false, false, true>},
+       {&System::pair_forces<false, true, false>, &System::pair_forces<false, true, true>}},
+      {{&System::pair_forces<true, false, false>, &System::pair_forces<true, false, true>},
+       {&System::pair_forces<true, true, false>, &System::pair_forces<true, true, true>}}};
+  const Kernel kernel = kernels[record_pairs][track_energy][accumulate_stress];
   for_chunks(threads, [&](int c) {
     Partial& part = partials_[static_cast<std::size_t>(c)];
     double* f = p.f.data();
@@ -483,12 +579,10 @@ void System::compute_forces() {
     }
     std::fill(f, f + n3, 0.0);
     std::fill(t, t + n3, 0.0);
+    if (track_energy) part.energy.assign(energy_terms * p.n, 0.0);
     part.pairs.clear();
     const std::size_t b = ranges_[static_cast<std::size_t>(c)], e = ranges_[static_cast<std::size_t>(c) + 1];
-    if (record_pairs)
-      accumulate_stress ? pair_forces<true, true>(b, e, U, f, t, part) : pair_forces<true, false>(b, e, U, f, t, part);
-    else
-      accumulate_stress ? pair_forces<false, true>(b, e, U, f, t, part) : pair_forces<false, false>(b, e, U, f, t, part);
+    (this->*kernel)(b, e, U, f, t, part);
   });
   if (chunks > 1) {
     for_chunk_ranges(n3, threads, [&](int, std::size_t begin, std::size_t end) {

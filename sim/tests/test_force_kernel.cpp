@@ -132,6 +132,81 @@ TEST(ForceKernel, MatchesContactLawWithoutZImages) {
   expect_matches_reference(granular::DampingConvention::lammps, false);
 }
 
+// The dissipation of a step, split into normal, sticking and sliding, against the same sums
+// over the pairs from contact_force: forces from the half-step velocities, their power with the
+// full-step ones (the system sums these per particle in the force loop and dots them with the
+// new velocities in the second half kick).
+void expect_dissipation_matches_pair_sums(granular::DampingConvention damping) {
+  granular::System s = dense_system(damping);
+  s.sort_every = 0;
+  s.accumulate_stress = false;
+  s.compute_forces();
+  random_springs(s);
+  // Springs loaded further, so that many contacts of the step slide.
+  for (std::size_t k = 0; k < s.neighbours.entries(); ++k)
+    for (int d = 0; d < 3; ++d) s.neighbours.spring(k)[d] *= 5.0;
+  const granular::System before = s;
+  s.track_energy = true;
+  s.advance();
+  ASSERT_EQ(s.neighbours.builds(), before.neighbours.builds()) << "the step must keep the list";
+  const granular::Particles& p = s.p;
+  const double h = 0.5 * s.dt, U = s.cell.image_velocity(), k_t = s.contact.k_t;
+  std::vector<double> v_half(3 * p.n), w_half(3 * p.n);
+  for (std::size_t i = 0; i < p.n; ++i)
+    for (int d = 0; d < 3; ++d) {
+      v_half[3 * i + d] = p.v[3 * i + d] - h * p.inv_mass[i] * p.f[3 * i + d];
+      w_half[3 * i + d] = p.w[3 * i + d] - h * p.inv_inertia[i] * p.torque[3 * i + d];
+    }
+  double normal = 0.0, sticking = 0.0, sliding = 0.0;
+  int slides = 0, sticks = 0;
+  for (std::size_t i = 0; i < p.n; ++i)
+    for (std::size_t k = s.neighbours.begin(i); k < s.neighbours.end(i); ++k) {
+      const std::size_t j = s.neighbours.neighbour(k);
+      const Eigen::Vector3d xi_old(before.neighbours.spring(k));
+      double dx, dy, dz;
+      const int image = s.cell.separation(&p.x[3 * i], &p.x[3 * j], dx, dy, dz);
+      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      const double R_sum = p.radius[i] + p.radius[j];
+      if (r >= R_sum) {
+        sticking += 0.5 * k_t * xi_old.squaredNorm();  // released spring
+        continue;
+      }
+      const Eigen::Vector3d n = Eigen::Vector3d(dx, dy, dz) / r;
+      const Eigen::Vector3d image_v(image * U, 0.0, 0.0);
+      const granular::PairKinematics kin{
+          Eigen::Vector3d(&v_half[3 * i]) - Eigen::Vector3d(&v_half[3 * j]) - image_v,
+          Eigen::Vector3d(&w_half[3 * i]), Eigen::Vector3d(&w_half[3 * j]), p.radius[i], p.radius[j],
+          p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j])};
+      Eigen::Vector3d xi = xi_old;
+      const granular::ContactResult c = granular::contact_force(s.contact, {n, r, R_sum - r}, kin, s.dt, xi);
+      const Eigen::Vector3d v_rel = Eigen::Vector3d(&p.v[3 * i]) - Eigen::Vector3d(&p.v[3 * j]) - image_v;
+      const double vn = v_rel.dot(n);
+      const Eigen::Vector3d spin =
+          p.radius[i] * Eigen::Vector3d(&p.w[3 * i]) + p.radius[j] * Eigen::Vector3d(&p.w[3 * j]);
+      const Eigen::Vector3d v_slip = v_rel - vn * n - spin.cross(n);
+      normal += c.damping_force * vn * s.dt;
+      const double lost = -c.force_t.dot(v_slip) * s.dt - 0.5 * k_t * (xi.squaredNorm() - xi_old.squaredNorm());
+      (c.sliding ? sliding : sticking) += lost;
+      (c.sliding ? slides : sticks) += 1;
+    }
+  // Enough contacts of both kinds for several blocks of the vectorised loop.
+  ASSERT_GT(slides, 200) << sticks << " sticking";
+  ASSERT_GT(sticks, 200) << slides << " sliding";
+  const granular::EnergyBudget& a = before.budget;
+  const granular::EnergyBudget& b = s.budget;
+  EXPECT_NEAR(b.dissipated_normal - a.dissipated_normal, normal, 1e-9 * std::abs(normal));
+  EXPECT_NEAR(b.dissipated_tangential - a.dissipated_tangential, sticking, 1e-9 * std::abs(sticking));
+  EXPECT_NEAR(b.dissipated_sliding - a.dissipated_sliding, sliding, 1e-9 * std::abs(sliding));
+}
+
+TEST(ForceKernel, DissipationSplitMatchesPairSumsLammpsDamping) {
+  expect_dissipation_matches_pair_sums(granular::DampingConvention::lammps);
+}
+
+TEST(ForceKernel, DissipationSplitMatchesPairSumsExactDamping) {
+  expect_dissipation_matches_pair_sums(granular::DampingConvention::exact);
+}
+
 // Renumbering keeps the pairs and their springs: the forces after it are those before it,
 // particle by particle (matched through the ids).
 TEST(SortParticles, KeepsPairsSpringsAndForces) {

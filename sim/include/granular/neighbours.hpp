@@ -44,6 +44,7 @@ class NeighbourList {
   // Per entry: 1 if the pair touched at the last force evaluation (its spring is not zero).
   std::uint8_t* touching() { return touch_.data(); }
   double* spring(std::size_t k) { return &xi_[3 * k]; }
+  double* springs() { return xi_.data(); }  // 3 per entry
   const double* spring(std::size_t k) const { return &xi_[3 * k]; }
   std::int64_t builds() const { return builds_; }
 

@@ -80,10 +80,13 @@ class System {
  private:
   // First half kick and drift (with boundary crossings) in one pass over the particles.
   void kick_drift();
-  // Second half kick, with the kinetic stress sum when accumulate_stress is set.
+  // Second half kick, with the kinetic stress sum (accumulate_stress) and the power of the
+  // contact dissipation at the new velocities (track_energy) in the same pass.
   void kick();
-  // Dissipation of the step and the work of the walls; wall_power_start is wall_power() at the
-  // start of the step.
+  template <bool Stress, bool Energy>
+  void kick_pass();
+  // Dissipation of the step from the powers of kick() and the work of the walls;
+  // wall_power_start is wall_power() at the start of the step.
   void account_dissipation(double wall_power_start);
   // Power delivered by the walls to the flow: minus the force on each wall particle times its
   // velocity.
@@ -91,44 +94,54 @@ class System {
   void apply_body_force();
   void accumulate_layer_stress();
 
-  // What the dissipation accounting needs of each touching pair, kept from the force loop until
-  // the velocities of the same step are known: the work of a force evaluated at step n is
-  // dt F_n . v_n with the full-step velocities, not the half-step ones it was computed from.
-  struct TouchingPair {
-    std::uint32_t i, j;
-    double s;                   // Lees-Edwards image shift of j
-    double r;                   // centre distance
-    double n[3];
-    double f[3];                // total force on i
-    double damping_force;       // normal dashpot force magnitude along n, m_eff gamma_n v_n
-    double f_t[3];              // tangential force on i
-    double spring_energy_gain;  // change of 1/2 k_t |xi|^2 over this step
-    bool sliding;
+  // The dissipation of a step is the work of the dashpots and of the tangential forces with the
+  // full-step velocities, known only after the second half kick: dt F_n . v_n, not the half-step
+  // velocities the forces were computed from. Every such term is linear in the velocities, so
+  // the force loop sums, per particle, the vectors that multiply v_i and w_i, and the second
+  // half kick takes the dot products. Per particle, `energy_terms` consecutive values:
+  //   [0, 3)  sum of +-m_eff gamma_n v_n n (normal dashpot forces on i)
+  //   [3, 6)  sum of +-F_t projected on the tangent plane (all contacts)
+  //   [6, 9)  the same for sliding contacts only
+  //   [9, 12) sum of R_i n x F_t over the sliding contacts of i
+  // The tangential terms of w_i over all contacts are minus the contact torque.
+  static constexpr std::size_t energy_terms = 12;
+  // A touching pair as the layer stress needs it: i, the branch vector x_i - x_j and the force
+  // on i.
+  struct LayerPair {
+    std::uint32_t i;
+    double b[3];
+    double f[3];
   };
   // Per-contact results of one block of the force loop (structure of arrays, so that the loop
-  // computing them vectorises); the Record fields only when the pairs are kept.
+  // computing them vectorises); the energy fields only when the energy is tracked.
   struct PairBlock {
     static constexpr std::size_t size = 128;
-    double F0[size], F1[size], F2[size], c0[size], c1[size], c2[size];
-    double s[size], r[size], n0[size], n1[size], n2[size], damping[size], ft0[size], ft1[size], ft2[size],
-        gain[size];
-    std::uint8_t sliding[size];
+    double F0[size], F1[size], F2[size], c0[size], c1[size], c2[size], xi0[size], xi1[size], xi2[size];
+    double dx[size], dy[size], dz[size];
+    double dn0[size], dn1[size], dn2[size], ft0[size], ft1[size], ft2[size], image[size], gain[size];
+    std::uint32_t sliding_q[size];
   };
-  // What one thread accumulates over its range of particles i: scalars, the touching pairs in
+  // What one thread accumulates over its range of particles i: scalars, the layer pairs in
   // order of i, and (for threads after the first) its own force and torque arrays, summed into
-  // the particles' arrays in thread order.
+  // the particles' arrays in thread order; every thread has its own energy terms.
   struct Partial {
     double elastic = 0.0, work = 0.0, max_overlap = 0.0, released = 0.0, shear_crossings = 0.0;
     double max_displacement_sq = 0.0;  // of the neighbour-list displacements after the drift
     std::array<double, 9> virial{}, kinetic{};
-    std::array<double, 3> dissipated{};  // normal, tangential (sticking), sliding
+    // Velocity-independent parts of the powers, to be multiplied by the image velocity U:
+    // sum of -s m_eff gamma_n v_n n_x, and sum of -s F_t,x (all, sliding); spring-energy gains
+    // of the step (all, sliding).
+    double image_normal = 0.0, image_tangential = 0.0, image_sliding = 0.0;
+    double gain_tangential = 0.0, gain_sliding = 0.0;
+    // Powers at the new velocities, from kick(): normal, tangential (all), sliding.
+    std::array<double, 3> power{};
     std::int64_t touching = 0;
-    std::vector<TouchingPair> pairs;
-    std::vector<double> f, torque;
+    std::vector<LayerPair> pairs;
+    std::vector<double> f, torque, energy;
     std::vector<std::uint32_t> contact_entries;  // scratch of the force loop: touching entries
     PairBlock block;
   };
-  template <bool Record, bool Virial>
+  template <bool Record, bool Energy, bool Virial>
   void pair_forces(std::size_t i_begin, std::size_t i_end, double U, double* f, double* torque, Partial& out);
   // Splits the particles into `threads` ranges of about equal neighbour-list length.
   void update_ranges();
