@@ -49,9 +49,10 @@ void System::kick_pass() {
   }
   partials_.resize(static_cast<std::size_t>(threads));
   // The energy terms of every force chunk, summed per particle in chunk order.
-  std::vector<const double*> terms;
+  // They are cleared as they are read, which saves a pass over them before the next force loop.
+  std::vector<double*> terms;
   if constexpr (Energy)
-    for (const Partial& part : partials_) terms.push_back(part.energy.data());
+    for (Partial& part : partials_) terms.push_back(part.energy.data());
   for_chunk_ranges(p.n, threads, [&](int c, std::size_t begin, std::size_t end) {
     const double* __restrict x = p.x.data();
     const double* __restrict mass = p.mass.data();
@@ -65,9 +66,14 @@ void System::kick_pass() {
       const double* wi = &w[3 * i];
       if constexpr (Energy) {
         double e[energy_terms];
-        std::copy(terms[0] + energy_terms * i, terms[0] + energy_terms * (i + 1), e);
-        for (std::size_t o = 1; o < terms.size(); ++o)
-          for (std::size_t q = 0; q < energy_terms; ++q) e[q] += terms[o][energy_terms * i + q];
+        double* first = terms[0] + energy_terms * i;
+        std::copy(first, first + energy_terms, e);
+        std::fill(first, first + energy_terms, 0.0);
+        for (std::size_t o = 1; o < terms.size(); ++o) {
+          double* more = terms[o] + energy_terms * i;
+          for (std::size_t q = 0; q < energy_terms; ++q) e[q] += more[q];
+          std::fill(more, more + energy_terms, 0.0);
+        }
         power_n += e[0] * vi[0] + e[1] * vi[1] + e[2] * vi[2];
         power_t += e[3] * vi[0] + e[4] * vi[1] + e[5] * vi[2] + t[3 * i] * wi[0] + t[3 * i + 1] * wi[1] +
                    t[3 * i + 2] * wi[2];
@@ -84,6 +90,7 @@ void System::kick_pass() {
     part.kinetic = k;
     part.power = {power_n, power_t, power_s};
   });
+  if constexpr (Energy) energy_terms_clear_ = true;
   if constexpr (Stress) {
     const double inv_v = 1.0 / cell.volume();
     for (const Partial& part : partials_)
@@ -579,11 +586,13 @@ void System::compute_forces() {
     }
     std::fill(f, f + n3, 0.0);
     std::fill(t, t + n3, 0.0);
-    if (track_energy) part.energy.assign(energy_terms * p.n, 0.0);
+    if (track_energy && (!energy_terms_clear_ || part.energy.size() != energy_terms * p.n))
+      part.energy.assign(energy_terms * p.n, 0.0);
     part.pairs.clear();
     const std::size_t b = ranges_[static_cast<std::size_t>(c)], e = ranges_[static_cast<std::size_t>(c) + 1];
     (this->*kernel)(b, e, U, f, t, part);
   });
+  if (track_energy) energy_terms_clear_ = false;
   if (chunks > 1) {
     for_chunk_ranges(n3, threads, [&](int, std::size_t begin, std::size_t end) {
       for (std::size_t k = begin; k < end; ++k) {
