@@ -48,11 +48,12 @@ void System::kick_pass() {
     return;
   }
   partials_.resize(static_cast<std::size_t>(threads));
-  // The energy terms of every force chunk, summed per particle in chunk order.
-  // They are cleared as they are read, which saves a pass over them before the next force loop.
+  // The energy terms of every force chunk, each dotted with the new velocities. They are
+  // cleared as they are read, which saves a pass over them before the next force loop.
   std::vector<double*> terms;
   if constexpr (Energy)
     for (Partial& part : partials_) terms.push_back(part.energy.data());
+  const std::size_t n3 = 3 * p.n;
   for_chunk_ranges(p.n, threads, [&](int c, std::size_t begin, std::size_t end) {
     const double* __restrict x = p.x.data();
     const double* __restrict mass = p.mass.data();
@@ -60,30 +61,38 @@ void System::kick_pass() {
     const double g = cell.shear_rate, zm = 0.5 * cell.L[2];
     std::array<double, 9> k{};
     double power_n = 0.0, power_t = 0.0, power_s = 0.0;
-    for (std::size_t i = begin; i < end; ++i) {
-      half_kick(i, h, v, w, f, t, inv_m, inv_i);
-      const double* vi = &v[3 * i];
-      const double* wi = &w[3 * i];
-      if constexpr (Energy) {
-        double e[energy_terms];
-        double* first = terms[0] + energy_terms * i;
-        std::copy(first, first + energy_terms, e);
-        std::fill(first, first + energy_terms, 0.0);
-        for (std::size_t o = 1; o < terms.size(); ++o) {
-          double* more = terms[o] + energy_terms * i;
-          for (std::size_t q = 0; q < energy_terms; ++q) e[q] += more[q];
-          std::fill(more, more + energy_terms, 0.0);
+    // Blocks that stay in L1: the kick (and kinetic stress) particle by particle, then the
+    // powers as dot products over the flat components of the block.
+    constexpr std::size_t block = 256;
+    for (std::size_t b0 = begin; b0 < end; b0 += block) {
+      const std::size_t b1 = std::min(end, b0 + block);
+      for (std::size_t i = b0; i < b1; ++i) {
+        half_kick(i, h, v, w, f, t, inv_m, inv_i);
+        if constexpr (Stress) {
+          if (species[i] != 0) continue;  // walls are boundary, not material
+          const double vp[3] = {v[3 * i] - g * (x[3 * i + 2] - zm), v[3 * i + 1], v[3 * i + 2]};
+          for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < 3; ++b) k[3 * a + b] += mass[i] * vp[a] * vp[b];
         }
-        power_n += e[0] * vi[0] + e[1] * vi[1] + e[2] * vi[2];
-        power_t += e[3] * vi[0] + e[4] * vi[1] + e[5] * vi[2] + t[3 * i] * wi[0] + t[3 * i + 1] * wi[1] +
-                   t[3 * i + 2] * wi[2];
-        power_s += e[6] * vi[0] + e[7] * vi[1] + e[8] * vi[2] - (e[9] * wi[0] + e[10] * wi[1] + e[11] * wi[2]);
       }
-      if constexpr (Stress) {
-        if (species[i] != 0) continue;  // walls are boundary, not material
-        const double vp[3] = {vi[0] - g * (x[3 * i + 2] - zm), vi[1], vi[2]};
-        for (int a = 0; a < 3; ++a)
-          for (int b = 0; b < 3; ++b) k[3 * a + b] += mass[i] * vp[a] * vp[b];
+      if constexpr (Energy) {
+        const std::size_t k0 = 3 * b0, k1 = 3 * b1;
+        for (double* e : terms) {
+          double* __restrict gn = e;
+          double* __restrict gt = e + n3;
+          double* __restrict gs = e + 2 * n3;
+          double* __restrict qs = e + 3 * n3;
+          const double* __restrict vv = v;
+          const double* __restrict ww = w;
+          const double* __restrict tt = t;
+#pragma omp simd reduction(+ : power_n, power_t, power_s)
+          for (std::size_t q = k0; q < k1; ++q) {
+            power_n += gn[q] * vv[q];
+            power_t += gt[q] * vv[q] + tt[q] * ww[q];
+            power_s += gs[q] * vv[q] - qs[q] * ww[q];
+            gn[q] = gt[q] = gs[q] = qs[q] = 0.0;
+          }
+        }
       }
     }
     Partial& part = partials_[static_cast<std::size_t>(c)];
@@ -370,6 +379,7 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, doubl
   double elastic_n = 0.0, spring_sq = 0.0, work = 0.0, max_ov = 0.0;
   double image_n = 0.0, image_t = 0.0, image_s = 0.0, gain_t = 0.0, gain_s = 0.0;
   double* __restrict terms = out.energy.data();
+  const std::size_t n3 = 3 * p.n;
   double v00 = 0, v01 = 0, v02 = 0, v10 = 0, v11 = 0, v12 = 0, v20 = 0, v21 = 0, v22 = 0;
   // c_n = m_eff gamma_n: one gamma_n (lammps) or gamma_n proportional to 1/sqrt(m_eff) (exact).
   const double gamma_unit_mass = gamma_n_for(contact.restitution, k_n, 1.0);
@@ -498,20 +508,21 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, doubl
       if constexpr (Record)
         out.pairs.push_back({static_cast<std::uint32_t>(i), {b.dx[q], b.dy[q], b.dz[q]}, {b.F0[q], b.F1[q], b.F2[q]}});
       if constexpr (Energy) {
-        double* __restrict ti = terms + energy_terms * i;
-        double* __restrict tj = terms + energy_terms * j;
-        ti[0] += b.dn0[q];
-        ti[1] += b.dn1[q];
-        ti[2] += b.dn2[q];
-        tj[0] -= b.dn0[q];
-        tj[1] -= b.dn1[q];
-        tj[2] -= b.dn2[q];
-        ti[3] += b.ft0[q];
-        ti[4] += b.ft1[q];
-        ti[5] += b.ft2[q];
-        tj[3] -= b.ft0[q];
-        tj[4] -= b.ft1[q];
-        tj[5] -= b.ft2[q];
+        // The four sub-arrays of 3n values: normal, tangential, sliding, sliding spin terms.
+        double* __restrict gn = terms;
+        double* __restrict gt = terms + n3;
+        gn[3 * i] += b.dn0[q];
+        gn[3 * i + 1] += b.dn1[q];
+        gn[3 * i + 2] += b.dn2[q];
+        gn[3 * j] -= b.dn0[q];
+        gn[3 * j + 1] -= b.dn1[q];
+        gn[3 * j + 2] -= b.dn2[q];
+        gt[3 * i] += b.ft0[q];
+        gt[3 * i + 1] += b.ft1[q];
+        gt[3 * i + 2] += b.ft2[q];
+        gt[3 * j] -= b.ft0[q];
+        gt[3 * j + 1] -= b.ft1[q];
+        gt[3 * j + 2] -= b.ft2[q];
         // The sliding contacts of the block, listed in place for the loop below.
         const std::uint32_t slides = b.sliding_q[q];
         b.sliding_q[sliding] = static_cast<std::uint32_t>(q);
@@ -523,20 +534,20 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, doubl
       const std::size_t i = owner[k], j = jl[k];
       image_s -= b.image[q];
       gain_s += b.gain[q];
-      double* __restrict ti = terms + energy_terms * i;
-      double* __restrict tj = terms + energy_terms * j;
-      ti[6] += b.ft0[q];
-      ti[7] += b.ft1[q];
-      ti[8] += b.ft2[q];
-      tj[6] -= b.ft0[q];
-      tj[7] -= b.ft1[q];
-      tj[8] -= b.ft2[q];
-      ti[9] += radius[i] * b.c0[q];
-      ti[10] += radius[i] * b.c1[q];
-      ti[11] += radius[i] * b.c2[q];
-      tj[9] += radius[j] * b.c0[q];
-      tj[10] += radius[j] * b.c1[q];
-      tj[11] += radius[j] * b.c2[q];
+      double* __restrict gs = terms + 2 * n3;
+      double* __restrict qs = terms + 3 * n3;
+      gs[3 * i] += b.ft0[q];
+      gs[3 * i + 1] += b.ft1[q];
+      gs[3 * i + 2] += b.ft2[q];
+      gs[3 * j] -= b.ft0[q];
+      gs[3 * j + 1] -= b.ft1[q];
+      gs[3 * j + 2] -= b.ft2[q];
+      qs[3 * i] += radius[i] * b.c0[q];
+      qs[3 * i + 1] += radius[i] * b.c1[q];
+      qs[3 * i + 2] += radius[i] * b.c2[q];
+      qs[3 * j] += radius[j] * b.c0[q];
+      qs[3 * j + 1] += radius[j] * b.c1[q];
+      qs[3 * j + 2] += radius[j] * b.c2[q];
     }
   }
   const double vir[9] = {v00, v01, v02, v10, v11, v12, v20, v21, v22};

@@ -98,11 +98,11 @@ class System {
   // full-step velocities, known only after the second half kick: dt F_n . v_n, not the half-step
   // velocities the forces were computed from. Every such term is linear in the velocities, so
   // the force loop sums, per particle, the vectors that multiply v_i and w_i, and the second
-  // half kick takes the dot products. Per particle, `energy_terms` consecutive values:
-  //   [0, 3)  sum of +-m_eff gamma_n v_n n (normal dashpot forces on i)
-  //   [3, 6)  sum of +-F_t projected on the tangent plane (all contacts)
-  //   [6, 9)  the same for sliding contacts only
-  //   [9, 12) sum of R_i n x F_t over the sliding contacts of i
+  // half kick takes the dot products. Four arrays of 3n values, like the velocities:
+  //   [0, 3n)   sum of +-m_eff gamma_n v_n n (normal dashpot forces on i)
+  //   [3n, 6n)  sum of +-F_t projected on the tangent plane (all contacts)
+  //   [6n, 9n)  the same for sliding contacts only
+  //   [9n, 12n) sum of R_i n x F_t over the sliding contacts of i
   // The tangential terms of w_i over all contacts are minus the contact torque.
   static constexpr std::size_t energy_terms = 12;
   // A touching pair as the layer stress needs it: i, the branch vector x_i - x_j and the force
