@@ -50,7 +50,8 @@ void System::kick_pass() {
   partials_.resize(static_cast<std::size_t>(threads));
   // The energy terms of every force chunk, each dotted with the new velocities. They are
   // cleared as they are read, which saves a pass over them before the next force loop.
-  std::vector<double*> terms;
+  std::vector<double*>& terms = energy_views_;
+  terms.clear();
   if constexpr (Energy)
     for (Partial& part : partials_) terms.push_back(part.energy.data());
   const std::size_t n3 = 3 * p.n;
