@@ -5,6 +5,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+
+#if defined(__AVX2__) && defined(__FMA__) && defined(__BMI2__)
+#include <immintrin.h>
+#define GRANULAR_AVX2_PASS1 1
+#endif
 
 namespace granular {
 
@@ -22,6 +28,17 @@ inline void half_kick(std::size_t i, double h, double* __restrict v, double* __r
   w[3 * i + 1] += b * t[3 * i + 1];
   w[3 * i + 2] += b * t[3 * i + 2];
 }
+#ifdef GRANULAR_AVX2_PASS1
+// Rows a, b, c, d of four doubles to columns: X = (a0, b0, c0, d0), and so on.
+inline void transpose4(__m256d a, __m256d b, __m256d c, __m256d d, __m256d& X, __m256d& Y, __m256d& Z, __m256d& W) {
+  const __m256d t0 = _mm256_unpacklo_pd(a, b), t1 = _mm256_unpackhi_pd(a, b);
+  const __m256d t2 = _mm256_unpacklo_pd(c, d), t3 = _mm256_unpackhi_pd(c, d);
+  X = _mm256_permute2f128_pd(t0, t2, 0x20);
+  Y = _mm256_permute2f128_pd(t1, t3, 0x20);
+  Z = _mm256_permute2f128_pd(t0, t2, 0x31);
+  W = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+#endif
 }  // namespace
 
 void System::kick() {
@@ -341,38 +358,108 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, doubl
     return s;
   };
 
-  // Pass 1, in blocks that stay in L1: gap = r^2 - (R_i + R_j)^2 < 0 for touching pairs.
+  // Pass 1: gap = r^2 - (R_i + R_j)^2 < 0 for touching pairs.
   const std::size_t k_begin = neighbours.begin(i_begin), k_end = neighbours.begin(i_end);
   out.contact_entries.resize(k_end - k_begin);
   std::uint32_t* __restrict contact_k = out.contact_entries.data();
   std::size_t contacts = 0;
   double released_sq = 0.0;
+  // One entry: the same separation and gap, its touching flag, its spring if it separated.
+  const auto check_entry = [&](std::size_t k) {
+    const std::size_t i = owner[k], j = jl[k];
+    double dx, dy, dz;
+    separation(i, j, dx, dy, dz);
+    const double R_sum = radius[i] + radius[j];
+    const std::uint8_t t = dx * dx + dy * dy + dz * dz - R_sum * R_sum < 0.0;
+    contact_k[contacts] = static_cast<std::uint32_t>(k);
+    contacts += t;
+    if (touch[k] > t) {  // touched before, not now: one rarely taken branch
+      // Separated pairs lose their history; the energy left in the spring is dissipated.
+      double* xi = springs + 3 * k;
+      released_sq += xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2];
+      xi[0] = xi[1] = xi[2] = 0.0;
+    }
+    touch[k] = t;
+  };
+  std::size_t ke = k_begin;
+#ifdef GRANULAR_AVX2_PASS1
+  // Four entries at a time from the packed (x, y, z, R) rows: two loads and a transpose per
+  // particle set instead of eight gathers; the touching flags of the four move as one word.
+  {
+    const double* __restrict P = packed_.data();
+    const __m256d vLx = _mm256_set1_pd(Lx), vLy = _mm256_set1_pd(Ly), vLz = _mm256_set1_pd(Lz);
+    const __m256d v_inv_Lx = _mm256_set1_pd(inv_Lx), v_inv_Ly = _mm256_set1_pd(inv_Ly);
+    const __m256d v_half_Lz = _mm256_set1_pd(half_Lz), v_minus_half_Lz = _mm256_set1_pd(-half_Lz);
+    const __m256d v_offset = _mm256_set1_pd(offset), v_z_images = _mm256_set1_pd(z_images);
+    const __m256d one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
+    constexpr int nearest = _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC;
+    for (; ke + 4 <= k_end; ke += 4) {
+      const std::uint32_t* o = owner + ke;
+      const std::uint32_t* n = jl + ke;
+      __m256d xi, yi, zi, Ri, xj, yj, zj, Rj;
+      transpose4(_mm256_loadu_pd(P + 4 * o[0]), _mm256_loadu_pd(P + 4 * o[1]), _mm256_loadu_pd(P + 4 * o[2]),
+                 _mm256_loadu_pd(P + 4 * o[3]), xi, yi, zi, Ri);
+      transpose4(_mm256_loadu_pd(P + 4 * n[0]), _mm256_loadu_pd(P + 4 * n[1]), _mm256_loadu_pd(P + 4 * n[2]),
+                 _mm256_loadu_pd(P + 4 * n[3]), xj, yj, zj, Rj);
+      __m256d dz = _mm256_sub_pd(zi, zj);
+      const __m256d above = _mm256_and_pd(_mm256_cmp_pd(dz, v_half_Lz, _CMP_GT_OQ), one);
+      const __m256d below = _mm256_and_pd(_mm256_cmp_pd(dz, v_minus_half_Lz, _CMP_LT_OQ), one);
+      const __m256d shift = _mm256_mul_pd(v_z_images, _mm256_sub_pd(above, below));
+      dz = _mm256_fnmadd_pd(shift, vLz, dz);
+      __m256d dx = _mm256_fnmadd_pd(shift, v_offset, _mm256_sub_pd(xi, xj));
+      dx = _mm256_fnmadd_pd(vLx, _mm256_round_pd(_mm256_mul_pd(dx, v_inv_Lx), nearest), dx);
+      __m256d dy = _mm256_sub_pd(yi, yj);
+      dy = _mm256_fnmadd_pd(vLy, _mm256_round_pd(_mm256_mul_pd(dy, v_inv_Ly), nearest), dy);
+      const __m256d R_sum = _mm256_add_pd(Ri, Rj);
+      const __m256d gap =
+          _mm256_fmadd_pd(dx, dx, _mm256_fmadd_pd(dy, dy, _mm256_fmsub_pd(dz, dz, _mm256_mul_pd(R_sum, R_sum))));
+      const auto now = static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(gap, zero, _CMP_LT_OQ)));
+      std::uint32_t before;
+      std::memcpy(&before, touch + ke, 4);
+      const unsigned separated = _pext_u32(before, 0x01010101u) & ~now;
+      if (separated) [[unlikely]] {
+        for (unsigned bits = separated; bits; bits &= bits - 1) {
+          double* xi_k = springs + 3 * (ke + static_cast<unsigned>(__builtin_ctz(bits)));
+          released_sq += xi_k[0] * xi_k[0] + xi_k[1] * xi_k[1] + xi_k[2] * xi_k[2];
+          xi_k[0] = xi_k[1] = xi_k[2] = 0.0;
+        }
+      }
+      const std::uint32_t flags = _pdep_u32(now, 0x01010101u);
+      std::memcpy(touch + ke, &flags, 4);
+      for (unsigned l = 0; l < 4; ++l) {
+        contact_k[contacts] = static_cast<std::uint32_t>(ke + l);
+        contacts += (now >> l) & 1u;
+      }
+    }
+  }
+#else
+  // Blocks that stay in L1: the gaps in a loop the compiler vectorises, then the flags.
   constexpr std::size_t block = 256;
   double gap[block];
-  for (std::size_t kb = k_begin; kb < k_end; kb += block) {
-    const std::size_t m = std::min(block, k_end - kb);
+  for (; ke + block <= k_end; ke += block) {
 #pragma omp simd
-    for (std::size_t q = 0; q < m; ++q) {
-      const std::size_t i = owner[kb + q], j = jl[kb + q];
+    for (std::size_t q = 0; q < block; ++q) {
+      const std::size_t i = owner[ke + q], j = jl[ke + q];
       double dx, dy, dz;
       separation(i, j, dx, dy, dz);
       const double R_sum = radius[i] + radius[j];
       gap[q] = dx * dx + dy * dy + dz * dz - R_sum * R_sum;
     }
-    for (std::size_t q = 0; q < m; ++q) {
-      const std::size_t k = kb + q;
+    for (std::size_t q = 0; q < block; ++q) {
+      const std::size_t kq = ke + q;
       const std::uint8_t t = gap[q] < 0.0;
-      contact_k[contacts] = static_cast<std::uint32_t>(k);
+      contact_k[contacts] = static_cast<std::uint32_t>(kq);
       contacts += t;
-      if (touch[k] > t) {  // touched before, not now: one rarely taken branch
-        // Separated pairs lose their history; the energy left in the spring is dissipated.
-        double* xi = springs + 3 * k;
+      if (touch[kq] > t) {
+        double* xi = springs + 3 * kq;
         released_sq += xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2];
         xi[0] = xi[1] = xi[2] = 0.0;
       }
-      touch[k] = t;
+      touch[kq] = t;
     }
   }
+#endif
+  for (; ke < k_end; ++ke) check_entry(ke);
 
   // Pass 2: the contact law for the touching pairs, a block of contacts at a time: a loop the
   // compiler vectorises computes the forces and updates the springs (distinct entries), then a
@@ -572,6 +659,16 @@ void System::compute_forces() {
     neighbours.build(p, cell);
   }
   update_ranges();
+  // Position and radius of every particle in one row of four, for the gap test of the force loop.
+  packed_.resize(4 * p.n);
+  for_chunk_ranges(p.n, threads, [&](int, std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      packed_[4 * i] = p.x[3 * i];
+      packed_[4 * i + 1] = p.x[3 * i + 1];
+      packed_[4 * i + 2] = p.x[3 * i + 2];
+      packed_[4 * i + 3] = p.radius[i];
+    }
+  });
   const auto chunks = static_cast<std::size_t>(threads);
   partials_.resize(chunks);
 

@@ -146,6 +146,7 @@ class System {
   // Splits the particles into `threads` ranges of about equal neighbour-list length.
   void update_ranges();
   std::vector<Partial> partials_;
+  std::vector<double> packed_;  // x, y, z, R per particle (compute_forces)
   std::vector<double*> energy_views_;  // scratch of kick(), kept to avoid allocation in the step
   bool energy_terms_clear_ = false;  // every Partial::energy is zero (kick() clears them as it reads)
   std::vector<std::size_t> ranges_;  // threads + 1 particle indices
