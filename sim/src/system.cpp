@@ -65,12 +65,9 @@ void System::kick_pass() {
     return;
   }
   partials_.resize(static_cast<std::size_t>(threads));
-  // The energy terms of every force chunk, each dotted with the new velocities. They are
-  // cleared as they are read, which saves a pass over them before the next force loop.
-  std::vector<double*>& terms = energy_views_;
-  terms.clear();
-  if constexpr (Energy)
-    for (Partial& part : partials_) terms.push_back(part.energy.data());
+  // The energy terms, dotted with the new velocities. They are cleared as they are read, which
+  // saves a pass over them before the next force loop.
+  double* const terms = energy_.data();
   const std::size_t n3 = 3 * p.n;
   for_chunk_ranges(p.n, threads, [&](int c, std::size_t begin, std::size_t end) {
     const double* __restrict x = p.x.data();
@@ -95,11 +92,11 @@ void System::kick_pass() {
       }
       if constexpr (Energy) {
         const std::size_t k0 = 3 * b0, k1 = 3 * b1;
-        for (double* e : terms) {
-          double* __restrict gn = e;
-          double* __restrict gt = e + n3;
-          double* __restrict gs = e + 2 * n3;
-          double* __restrict qs = e + 3 * n3;
+        {
+          double* __restrict gn = terms;
+          double* __restrict gt = terms + n3;
+          double* __restrict gs = terms + 2 * n3;
+          double* __restrict qs = terms + 3 * n3;
           const double* __restrict vv = v;
           const double* __restrict ww = w;
           const double* __restrict tt = t;
@@ -315,6 +312,28 @@ void System::update_ranges() {
     while (i < p.n && static_cast<double>(neighbours.begin(i)) < goal) ++i;
     ranges_[c] = i;
   }
+  // Each range's neighbours j beyond it (the list has j > i), one spill slot per distinct j,
+  // in order of first appearance; entries with such a j record their slot.
+  partials_.resize(chunks);
+  spill_slot_.assign(neighbours.entries(), 0);
+  constexpr std::uint32_t none = 0xffffffffu;
+  std::vector<std::uint32_t>& slot_of = spill_marker_;
+  slot_of.assign(p.n, none);
+  for (std::size_t c = 0; c < chunks; ++c) {
+    std::vector<std::uint32_t>& spill_j = partials_[c].spill_j;
+    spill_j.clear();
+    const std::size_t end = ranges_[c + 1];
+    for (std::size_t k = neighbours.begin(ranges_[c]); k < neighbours.begin(end); ++k) {
+      const std::uint32_t j = neighbours.neighbour(k);
+      if (j < end) continue;
+      if (slot_of[j] == none) {
+        slot_of[j] = static_cast<std::uint32_t>(spill_j.size());
+        spill_j.push_back(j);
+      }
+      spill_slot_[k] = slot_of[j];
+    }
+    for (const std::uint32_t j : spill_j) slot_of[j] = none;
+  }
   ranges_build_ = neighbours.builds();
 }
 
@@ -327,8 +346,8 @@ void System::update_ranges() {
 // the energy terms of the dissipation accounting, `Virial` sums the contact stress; none of
 // them changes the forces.
 template <bool Record, bool Energy, bool Virial>
-void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, double* __restrict f,
-                         double* __restrict torque, Partial& out) {
+void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, double* f, double* torque,
+                         Partial& out) {
   const double* __restrict x = p.x.data();
   const double* __restrict v = p.v.data();
   const double* __restrict w = p.w.data();
@@ -466,8 +485,14 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, doubl
   // plain loop adds the forces to both particles.
   double elastic_n = 0.0, spring_sq = 0.0, work = 0.0, max_ov = 0.0;
   double image_n = 0.0, image_t = 0.0, image_s = 0.0, gain_t = 0.0, gain_s = 0.0;
-  double* __restrict terms = out.energy.data();
-  const std::size_t n3 = 3 * p.n;
+  // Particles of this range are written in the shared arrays; neighbours j beyond it (j > i
+  // always) in the range's own spill arrays, one slot per such neighbour (added after the loop).
+  double* const terms = energy_.data();
+  const std::uint32_t* __restrict slot = spill_slot_.data();
+  const std::size_t n3 = 3 * p.n, spill3 = 3 * out.spill_j.size();
+  double* const spill_f = out.f.data();
+  double* const spill_torque = out.torque.data();
+  double* const spill_terms = out.energy.data();
   double v00 = 0, v01 = 0, v02 = 0, v10 = 0, v11 = 0, v12 = 0, v20 = 0, v21 = 0, v22 = 0;
   // c_n = m_eff gamma_n: one gamma_n (lammps) or gamma_n proportional to 1/sqrt(m_eff) (exact).
   const double gamma_unit_mass = gamma_n_for(contact.restitution, k_n, 1.0);
@@ -584,33 +609,38 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, doubl
       f[3 * i] += b.F0[q];
       f[3 * i + 1] += b.F1[q];
       f[3 * i + 2] += b.F2[q];
-      f[3 * j] -= b.F0[q];
-      f[3 * j + 1] -= b.F1[q];
-      f[3 * j + 2] -= b.F2[q];
+      const bool own = j < i_end;
+      const std::size_t jj = own ? 3 * j : 3 * static_cast<std::size_t>(slot[k]);
+      double* fj = (own ? f : spill_f) + jj;
+      double* tj = (own ? torque : spill_torque) + jj;
+      fj[0] -= b.F0[q];
+      fj[1] -= b.F1[q];
+      fj[2] -= b.F2[q];
       torque[3 * i] -= R_i * b.c0[q];
       torque[3 * i + 1] -= R_i * b.c1[q];
       torque[3 * i + 2] -= R_i * b.c2[q];
-      torque[3 * j] -= R_j * b.c0[q];
-      torque[3 * j + 1] -= R_j * b.c1[q];
-      torque[3 * j + 2] -= R_j * b.c2[q];
+      tj[0] -= R_j * b.c0[q];
+      tj[1] -= R_j * b.c1[q];
+      tj[2] -= R_j * b.c2[q];
       if constexpr (Record)
         out.pairs.push_back({static_cast<std::uint32_t>(i), {b.dx[q], b.dy[q], b.dz[q]}, {b.F0[q], b.F1[q], b.F2[q]}});
       if constexpr (Energy) {
         // The four sub-arrays of 3n values: normal, tangential, sliding, sliding spin terms.
-        double* __restrict gn = terms;
-        double* __restrict gt = terms + n3;
-        gn[3 * i] += b.dn0[q];
-        gn[3 * i + 1] += b.dn1[q];
-        gn[3 * i + 2] += b.dn2[q];
-        gn[3 * j] -= b.dn0[q];
-        gn[3 * j + 1] -= b.dn1[q];
-        gn[3 * j + 2] -= b.dn2[q];
-        gt[3 * i] += b.ft0[q];
-        gt[3 * i + 1] += b.ft1[q];
-        gt[3 * i + 2] += b.ft2[q];
-        gt[3 * j] -= b.ft0[q];
-        gt[3 * j + 1] -= b.ft1[q];
-        gt[3 * j + 2] -= b.ft2[q];
+        double* gi = terms + 3 * i;
+        double* gj = (own ? terms : spill_terms) + jj;
+        const std::size_t stride = own ? n3 : spill3;
+        gi[0] += b.dn0[q];
+        gi[1] += b.dn1[q];
+        gi[2] += b.dn2[q];
+        gj[0] -= b.dn0[q];
+        gj[1] -= b.dn1[q];
+        gj[2] -= b.dn2[q];
+        gi[n3] += b.ft0[q];
+        gi[n3 + 1] += b.ft1[q];
+        gi[n3 + 2] += b.ft2[q];
+        gj[stride] -= b.ft0[q];
+        gj[stride + 1] -= b.ft1[q];
+        gj[stride + 2] -= b.ft2[q];
         // The sliding contacts of the block, listed in place for the loop below.
         const std::uint32_t slides = b.sliding_q[q];
         b.sliding_q[sliding] = static_cast<std::uint32_t>(q);
@@ -622,20 +652,22 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, doubl
       const std::size_t i = owner[k], j = jl[k];
       image_s -= b.image[q];
       gain_s += b.gain[q];
-      double* __restrict gs = terms + 2 * n3;
-      double* __restrict qs = terms + 3 * n3;
-      gs[3 * i] += b.ft0[q];
-      gs[3 * i + 1] += b.ft1[q];
-      gs[3 * i + 2] += b.ft2[q];
-      gs[3 * j] -= b.ft0[q];
-      gs[3 * j + 1] -= b.ft1[q];
-      gs[3 * j + 2] -= b.ft2[q];
-      qs[3 * i] += radius[i] * b.c0[q];
-      qs[3 * i + 1] += radius[i] * b.c1[q];
-      qs[3 * i + 2] += radius[i] * b.c2[q];
-      qs[3 * j] += radius[j] * b.c0[q];
-      qs[3 * j + 1] += radius[j] * b.c1[q];
-      qs[3 * j + 2] += radius[j] * b.c2[q];
+      const bool own = j < i_end;
+      double* gi = terms + 2 * n3 + 3 * i;
+      double* gj = own ? terms + 2 * n3 + 3 * j : spill_terms + 2 * spill3 + 3 * static_cast<std::size_t>(slot[k]);
+      const std::size_t stride = own ? n3 : spill3;
+      gi[0] += b.ft0[q];
+      gi[1] += b.ft1[q];
+      gi[2] += b.ft2[q];
+      gj[0] -= b.ft0[q];
+      gj[1] -= b.ft1[q];
+      gj[2] -= b.ft2[q];
+      gi[n3] += radius[i] * b.c0[q];
+      gi[n3 + 1] += radius[i] * b.c1[q];
+      gi[n3 + 2] += radius[i] * b.c2[q];
+      gj[stride] += radius[j] * b.c0[q];
+      gj[stride + 1] += radius[j] * b.c1[q];
+      gj[stride + 2] += radius[j] * b.c2[q];
     }
   }
   const double vir[9] = {v00, v01, v02, v10, v11, v12, v20, v21, v22};
@@ -683,37 +715,44 @@ void System::compute_forces() {
       {{&System::pair_forces<true, false, false>, &System::pair_forces<true, false, true>},
        {&System::pair_forces<true, true, false>, &System::pair_forces<true, true, true>}}};
   const Kernel kernel = kernels[record_pairs][track_energy][accumulate_stress];
+  if (track_energy && energy_.size() != energy_terms * p.n) {
+    energy_.assign(energy_terms * p.n, 0.0);
+    energy_terms_clear_ = true;
+  }
   for_chunks(threads, [&](int c) {
     Partial& part = partials_[static_cast<std::size_t>(c)];
-    double* f = p.f.data();
-    double* t = p.torque.data();
-    if (c > 0) {  // later chunks write their own arrays, summed below in chunk order
-      part.f.resize(n3);
-      part.torque.resize(n3);
-      f = part.f.data();
-      t = part.torque.data();
-    }
-    std::fill(f, f + n3, 0.0);
-    std::fill(t, t + n3, 0.0);
-    if (track_energy && (!energy_terms_clear_ || part.energy.size() != energy_terms * p.n))
-      part.energy.assign(energy_terms * p.n, 0.0);
-    part.pairs.clear();
     const std::size_t b = ranges_[static_cast<std::size_t>(c)], e = ranges_[static_cast<std::size_t>(c) + 1];
-    (this->*kernel)(b, e, U, f, t, part);
+    // This range's particles in the shared arrays, its neighbours beyond it in its spill arrays.
+    const std::size_t spill = part.spill_j.size();
+    part.f.assign(3 * spill, 0.0);
+    part.torque.assign(3 * spill, 0.0);
+    std::fill(p.f.begin() + static_cast<std::ptrdiff_t>(3 * b), p.f.begin() + static_cast<std::ptrdiff_t>(3 * e), 0.0);
+    std::fill(p.torque.begin() + static_cast<std::ptrdiff_t>(3 * b),
+              p.torque.begin() + static_cast<std::ptrdiff_t>(3 * e), 0.0);
+    if (track_energy) {
+      part.energy.assign(energy_terms * spill, 0.0);
+      if (!energy_terms_clear_)
+        for (std::size_t sub = 0; sub < 4; ++sub)
+          std::fill(energy_.begin() + static_cast<std::ptrdiff_t>(sub * n3 + 3 * b),
+                    energy_.begin() + static_cast<std::ptrdiff_t>(sub * n3 + 3 * e), 0.0);
+    }
+    part.pairs.clear();
+    (this->*kernel)(b, e, U, p.f.data(), p.torque.data(), part);
   });
   if (track_energy) energy_terms_clear_ = false;
-  if (chunks > 1) {
-    for_chunk_ranges(n3, threads, [&](int, std::size_t begin, std::size_t end) {
-      for (std::size_t k = begin; k < end; ++k) {
-        double fk = p.f[k], tk = p.torque[k];
-        for (std::size_t o = 1; o < chunks; ++o) {
-          fk += partials_[o].f[k];
-          tk += partials_[o].torque[k];
-        }
-        p.f[k] = fk;
-        p.torque[k] = tk;
+  // The spills, in range order (deterministic for a fixed number of threads).
+  for (std::size_t c = 0; c + 1 < chunks; ++c) {
+    const Partial& part = partials_[c];
+    const std::size_t count = 3 * part.spill_j.size();
+    for (std::size_t u = 0; u < part.spill_j.size(); ++u) {
+      const std::size_t j3 = 3 * static_cast<std::size_t>(part.spill_j[u]);
+      for (std::size_t d = 0; d < 3; ++d) {
+        p.f[j3 + d] += part.f[3 * u + d];
+        p.torque[j3 + d] += part.torque[3 * u + d];
+        if (track_energy)
+          for (std::size_t sub = 0; sub < 4; ++sub) energy_[sub * n3 + j3 + d] += part.energy[sub * count + 3 * u + d];
       }
-    });
+    }
   }
 
   double elastic = 0.0, work = 0.0, max_ov = 0.0, released = 0.0;

@@ -122,8 +122,7 @@ class System {
     std::uint32_t sliding_q[size];
   };
   // What one thread accumulates over its range of particles i: scalars, the layer pairs in
-  // order of i, and (for threads after the first) its own force and torque arrays, summed into
-  // the particles' arrays in thread order; every thread has its own energy terms.
+  // order of i, and its spill arrays.
   struct Partial {
     double elastic = 0.0, work = 0.0, max_overlap = 0.0, released = 0.0, shear_crossings = 0.0;
     double max_displacement_sq = 0.0;  // of the neighbour-list displacements after the drift
@@ -137,6 +136,9 @@ class System {
     std::array<double, 3> power{};
     std::int64_t touching = 0;
     std::vector<LayerPair> pairs;
+    // Spill arrays: forces, torques and energy terms of the neighbours j beyond the range,
+    // one slot per particle of spill_j.
+    std::vector<std::uint32_t> spill_j;
     std::vector<double> f, torque, energy;
     std::vector<std::uint32_t> contact_entries;  // scratch of the force loop: touching entries
     PairBlock block;
@@ -147,8 +149,10 @@ class System {
   void update_ranges();
   std::vector<Partial> partials_;
   std::vector<double> packed_;  // x, y, z, R per particle (compute_forces)
-  std::vector<double*> energy_views_;  // scratch of kick(), kept to avoid allocation in the step
-  bool energy_terms_clear_ = false;  // every Partial::energy is zero (kick() clears them as it reads)
+  std::vector<double> energy_;  // the energy terms of every particle (layout above)
+  bool energy_terms_clear_ = false;  // energy_ is zero (kick() clears it as it reads)
+  std::vector<std::uint32_t> spill_slot_;    // per list entry whose j lies beyond its range: the slot
+  std::vector<std::uint32_t> spill_marker_;  // scratch of update_ranges
   std::vector<std::size_t> ranges_;  // threads + 1 particle indices
   std::int64_t ranges_build_ = -1;    // neighbour build the ranges were made for
   double elastic_energy_ = 0.0;
