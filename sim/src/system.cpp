@@ -741,18 +741,22 @@ void System::compute_forces() {
   });
   if (track_energy) energy_terms_clear_ = false;
   // The spills, in range order (deterministic for a fixed number of threads).
+  // The slots of one range are distinct particles, so each range's are added in parallel.
   for (std::size_t c = 0; c + 1 < chunks; ++c) {
     const Partial& part = partials_[c];
     const std::size_t count = 3 * part.spill_j.size();
-    for (std::size_t u = 0; u < part.spill_j.size(); ++u) {
-      const std::size_t j3 = 3 * static_cast<std::size_t>(part.spill_j[u]);
-      for (std::size_t d = 0; d < 3; ++d) {
-        p.f[j3 + d] += part.f[3 * u + d];
-        p.torque[j3 + d] += part.torque[3 * u + d];
-        if (track_energy)
-          for (std::size_t sub = 0; sub < 4; ++sub) energy_[sub * n3 + j3 + d] += part.energy[sub * count + 3 * u + d];
+    for_chunk_ranges(part.spill_j.size(), threads, [&](int, std::size_t begin, std::size_t end) {
+      for (std::size_t u = begin; u < end; ++u) {
+        const std::size_t j3 = 3 * static_cast<std::size_t>(part.spill_j[u]);
+        for (std::size_t d = 0; d < 3; ++d) {
+          p.f[j3 + d] += part.f[3 * u + d];
+          p.torque[j3 + d] += part.torque[3 * u + d];
+          if (track_energy)
+            for (std::size_t sub = 0; sub < 4; ++sub)
+              energy_[sub * n3 + j3 + d] += part.energy[sub * count + 3 * u + d];
+        }
       }
-    }
+    });
   }
 
   double elastic = 0.0, work = 0.0, max_ov = 0.0, released = 0.0;
