@@ -91,22 +91,19 @@ void System::kick_pass() {
         }
       }
       if constexpr (Energy) {
-        const std::size_t k0 = 3 * b0, k1 = 3 * b1;
-        {
-          double* __restrict gn = terms;
-          double* __restrict gt = terms + n3;
-          double* __restrict gs = terms + 2 * n3;
-          double* __restrict qs = terms + 3 * n3;
-          const double* __restrict vv = v;
-          const double* __restrict ww = w;
-          const double* __restrict tt = t;
+        double* __restrict gn = terms;
+        double* __restrict gt = terms + n3;
+        double* __restrict gs = terms + 2 * n3;
+        double* __restrict qs = terms + 3 * n3;
+        const double* __restrict vv = v;
+        const double* __restrict ww = w;
+        const double* __restrict tt = t;
 #pragma omp simd reduction(+ : power_n, power_t, power_s)
-          for (std::size_t q = k0; q < k1; ++q) {
-            power_n += gn[q] * vv[q];
-            power_t += gt[q] * vv[q] + tt[q] * ww[q];
-            power_s += gs[q] * vv[q] - qs[q] * ww[q];
-            gn[q] = gt[q] = gs[q] = qs[q] = 0.0;
-          }
+        for (std::size_t q = 3 * b0; q < 3 * b1; ++q) {
+          power_n += gn[q] * vv[q];
+          power_t += gt[q] * vv[q] + tt[q] * ww[q];
+          power_s += gs[q] * vv[q] - qs[q] * ww[q];
+          gn[q] = gt[q] = gs[q] = qs[q] = 0.0;
         }
       }
     }
@@ -148,12 +145,8 @@ void System::kick_drift() {
     // One scalar pass: vectorised over the stride-3 arrays, the loop spends more on shuffles
     // than it saves, and the boundary crossings come at the price of a well-predicted branch.
     for (std::size_t i = begin; i < end; ++i) {
-      const double a = hk * inv_m[i], bw = hk * inv_i[i];
-      const double v0 = v[3 * i] + a * f[3 * i], v1 = v[3 * i + 1] + a * f[3 * i + 1],
-                   v2 = v[3 * i + 2] + a * f[3 * i + 2];
-      w[3 * i] += bw * t[3 * i];
-      w[3 * i + 1] += bw * t[3 * i + 1];
-      w[3 * i + 2] += bw * t[3 * i + 2];
+      half_kick(i, hk, v, w, f, t, inv_m, inv_i);
+      const double v0 = v[3 * i], v1 = v[3 * i + 1], v2 = v[3 * i + 2];
       // Drift; the peculiar streamwise velocity along the step takes u(z) at the mean height.
       const double z_old = x[3 * i + 2];
       double x0 = x[3 * i] + ht * v0, x1 = x[3 * i + 1] + ht * v1, x2 = z_old + ht * v2;
@@ -187,8 +180,6 @@ void System::kick_drift() {
         image[3 * i] += static_cast<std::int64_t>(wraps);
       }
       v[3 * i] = vx;
-      v[3 * i + 1] = v1;
-      v[3 * i + 2] = v2;
       x[3 * i] = x0;
       x[3 * i + 1] = x1;
       x[3 * i + 2] = x2;
@@ -338,17 +329,18 @@ void System::update_ranges() {
 }
 
 // The force loop, in two passes over the neighbour entries of particles [i_begin, i_end).
-// Pass 1 finds the touching entries with a loop the compiler vectorises (gathers, no branches),
-// and releases the springs of pairs that separated. Pass 2 evaluates the contact law of
+// Pass 1 finds the touching entries (on AVX2 four at a time from packed position rows, elsewhere
+// in a loop the compiler vectorises) and releases the springs of pairs that separated. Pass 2 evaluates the contact law of
 // contact_law.cpp (the reference, tested on its own) for the touching pairs only, written out
 // in scalars with the pair constants hoisted; sim/tests/test_force_kernel.cpp checks that both
 // give the same forces. `Record` keeps the touching pairs for the layer stress, `Energy` sums
 // the energy terms of the dissipation accounting, `Virial` sums the contact stress; none of
 // them changes the forces.
 template <bool Record, bool Energy, bool Virial>
-void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, double* f, double* torque,
-                         Partial& out) {
+void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, Partial& out) {
   const double* __restrict x = p.x.data();
+  double* const f = p.f.data();
+  double* const torque = p.torque.data();
   const double* __restrict v = p.v.data();
   const double* __restrict w = p.w.data();
   const double* __restrict radius = p.radius.data();
@@ -383,21 +375,24 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, doubl
   std::uint32_t* __restrict contact_k = out.contact_entries.data();
   std::size_t contacts = 0;
   double released_sq = 0.0;
-  // One entry: the same separation and gap, its touching flag, its spring if it separated.
-  const auto check_entry = [&](std::size_t k) {
+  const auto gap_of = [&](std::size_t k) {
     const std::size_t i = owner[k], j = jl[k];
     double dx, dy, dz;
     separation(i, j, dx, dy, dz);
     const double R_sum = radius[i] + radius[j];
-    const std::uint8_t t = dx * dx + dy * dy + dz * dz - R_sum * R_sum < 0.0;
+    return dx * dx + dy * dy + dz * dz - R_sum * R_sum;
+  };
+  // A pair that separated loses its history; the energy left in the spring is dissipated.
+  const auto release = [&](std::size_t k) {
+    double* xi = springs + 3 * k;
+    released_sq += xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2];
+    xi[0] = xi[1] = xi[2] = 0.0;
+  };
+  // Entry k touches now (t = 1) or not: listed if it does, released if it touched before.
+  const auto set_touching = [&](std::size_t k, std::uint8_t t) {
     contact_k[contacts] = static_cast<std::uint32_t>(k);
     contacts += t;
-    if (touch[k] > t) {  // touched before, not now: one rarely taken branch
-      // Separated pairs lose their history; the energy left in the spring is dissipated.
-      double* xi = springs + 3 * k;
-      released_sq += xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2];
-      xi[0] = xi[1] = xi[2] = 0.0;
-    }
+    if (touch[k] > t) release(k);  // one rarely taken branch
     touch[k] = t;
   };
   std::size_t ke = k_begin;
@@ -437,11 +432,7 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, doubl
       std::memcpy(&before, touch + ke, 4);
       const unsigned separated = _pext_u32(before, 0x01010101u) & ~now;
       if (separated) [[unlikely]] {
-        for (unsigned bits = separated; bits; bits &= bits - 1) {
-          double* xi_k = springs + 3 * (ke + static_cast<unsigned>(__builtin_ctz(bits)));
-          released_sq += xi_k[0] * xi_k[0] + xi_k[1] * xi_k[1] + xi_k[2] * xi_k[2];
-          xi_k[0] = xi_k[1] = xi_k[2] = 0.0;
-        }
+        for (unsigned bits = separated; bits; bits &= bits - 1) release(ke + static_cast<unsigned>(__builtin_ctz(bits)));
       }
       const std::uint32_t flags = _pdep_u32(now, 0x01010101u);
       std::memcpy(touch + ke, &flags, 4);
@@ -457,28 +448,11 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, doubl
   double gap[block];
   for (; ke + block <= k_end; ke += block) {
 #pragma omp simd
-    for (std::size_t q = 0; q < block; ++q) {
-      const std::size_t i = owner[ke + q], j = jl[ke + q];
-      double dx, dy, dz;
-      separation(i, j, dx, dy, dz);
-      const double R_sum = radius[i] + radius[j];
-      gap[q] = dx * dx + dy * dy + dz * dz - R_sum * R_sum;
-    }
-    for (std::size_t q = 0; q < block; ++q) {
-      const std::size_t kq = ke + q;
-      const std::uint8_t t = gap[q] < 0.0;
-      contact_k[contacts] = static_cast<std::uint32_t>(kq);
-      contacts += t;
-      if (touch[kq] > t) {
-        double* xi = springs + 3 * kq;
-        released_sq += xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2];
-        xi[0] = xi[1] = xi[2] = 0.0;
-      }
-      touch[kq] = t;
-    }
+    for (std::size_t q = 0; q < block; ++q) gap[q] = gap_of(ke + q);
+    for (std::size_t q = 0; q < block; ++q) set_touching(ke + q, gap[q] < 0.0);
   }
 #endif
-  for (; ke < k_end; ++ke) check_entry(ke);
+  for (; ke < k_end; ++ke) set_touching(ke, gap_of(ke) < 0.0);
 
   // Pass 2: the contact law for the touching pairs, a block of contacts at a time: a loop the
   // compiler vectorises computes the forces and updates the springs (distinct entries), then a
@@ -493,6 +467,11 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, doubl
   double* const spill_f = out.f.data();
   double* const spill_torque = out.torque.data();
   double* const spill_terms = out.energy.data();
+  // Where the sums of neighbour j of entry k go: 3 values in `shared` (arrays of 3n) or in the
+  // range's `spill` (arrays of 3 per slot).
+  const auto row_j = [&](double* shared, double* spill, std::size_t j, std::size_t k) {
+    return j < i_end ? shared + 3 * j : spill + 3 * static_cast<std::size_t>(slot[k]);
+  };
   double v00 = 0, v01 = 0, v02 = 0, v10 = 0, v11 = 0, v12 = 0, v20 = 0, v21 = 0, v22 = 0;
   // c_n = m_eff gamma_n: one gamma_n (lammps) or gamma_n proportional to 1/sqrt(m_eff) (exact).
   const double gamma_unit_mass = gamma_n_for(contact.restitution, k_n, 1.0);
@@ -609,10 +588,8 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, doubl
       f[3 * i] += b.F0[q];
       f[3 * i + 1] += b.F1[q];
       f[3 * i + 2] += b.F2[q];
-      const bool own = j < i_end;
-      const std::size_t jj = own ? 3 * j : 3 * static_cast<std::size_t>(slot[k]);
-      double* fj = (own ? f : spill_f) + jj;
-      double* tj = (own ? torque : spill_torque) + jj;
+      double* fj = row_j(f, spill_f, j, k);
+      double* tj = row_j(torque, spill_torque, j, k);
       fj[0] -= b.F0[q];
       fj[1] -= b.F1[q];
       fj[2] -= b.F2[q];
@@ -625,22 +602,23 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, doubl
       if constexpr (Record)
         out.pairs.push_back({static_cast<std::uint32_t>(i), {b.dx[q], b.dy[q], b.dz[q]}, {b.F0[q], b.F1[q], b.F2[q]}});
       if constexpr (Energy) {
-        // The four sub-arrays of 3n values: normal, tangential, sliding, sliding spin terms.
-        double* gi = terms + 3 * i;
-        double* gj = (own ? terms : spill_terms) + jj;
-        const std::size_t stride = own ? n3 : spill3;
-        gi[0] += b.dn0[q];
-        gi[1] += b.dn1[q];
-        gi[2] += b.dn2[q];
-        gj[0] -= b.dn0[q];
-        gj[1] -= b.dn1[q];
-        gj[2] -= b.dn2[q];
-        gi[n3] += b.ft0[q];
-        gi[n3 + 1] += b.ft1[q];
-        gi[n3 + 2] += b.ft2[q];
-        gj[stride] -= b.ft0[q];
-        gj[stride + 1] -= b.ft1[q];
-        gj[stride + 2] -= b.ft2[q];
+        // The four sub-arrays: normal, tangential, sliding, sliding spin terms.
+        double* ni = terms + 3 * i;
+        double* nj = row_j(terms, spill_terms, j, k);
+        double* ti = terms + n3 + 3 * i;
+        double* tj_ = row_j(terms + n3, spill_terms + spill3, j, k);
+        ni[0] += b.dn0[q];
+        ni[1] += b.dn1[q];
+        ni[2] += b.dn2[q];
+        nj[0] -= b.dn0[q];
+        nj[1] -= b.dn1[q];
+        nj[2] -= b.dn2[q];
+        ti[0] += b.ft0[q];
+        ti[1] += b.ft1[q];
+        ti[2] += b.ft2[q];
+        tj_[0] -= b.ft0[q];
+        tj_[1] -= b.ft1[q];
+        tj_[2] -= b.ft2[q];
         // The sliding contacts of the block, listed in place for the loop below.
         const std::uint32_t slides = b.sliding_q[q];
         b.sliding_q[sliding] = static_cast<std::uint32_t>(q);
@@ -652,22 +630,22 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, doubl
       const std::size_t i = owner[k], j = jl[k];
       image_s -= b.image[q];
       gain_s += b.gain[q];
-      const bool own = j < i_end;
-      double* gi = terms + 2 * n3 + 3 * i;
-      double* gj = own ? terms + 2 * n3 + 3 * j : spill_terms + 2 * spill3 + 3 * static_cast<std::size_t>(slot[k]);
-      const std::size_t stride = own ? n3 : spill3;
-      gi[0] += b.ft0[q];
-      gi[1] += b.ft1[q];
-      gi[2] += b.ft2[q];
-      gj[0] -= b.ft0[q];
-      gj[1] -= b.ft1[q];
-      gj[2] -= b.ft2[q];
-      gi[n3] += radius[i] * b.c0[q];
-      gi[n3 + 1] += radius[i] * b.c1[q];
-      gi[n3 + 2] += radius[i] * b.c2[q];
-      gj[stride] += radius[j] * b.c0[q];
-      gj[stride + 1] += radius[j] * b.c1[q];
-      gj[stride + 2] += radius[j] * b.c2[q];
+      double* si = terms + 2 * n3 + 3 * i;
+      double* sj = row_j(terms + 2 * n3, spill_terms + 2 * spill3, j, k);
+      double* qi = terms + 3 * n3 + 3 * i;
+      double* qj = row_j(terms + 3 * n3, spill_terms + 3 * spill3, j, k);
+      si[0] += b.ft0[q];
+      si[1] += b.ft1[q];
+      si[2] += b.ft2[q];
+      sj[0] -= b.ft0[q];
+      sj[1] -= b.ft1[q];
+      sj[2] -= b.ft2[q];
+      qi[0] += radius[i] * b.c0[q];
+      qi[1] += radius[i] * b.c1[q];
+      qi[2] += radius[i] * b.c2[q];
+      qj[0] += radius[j] * b.c0[q];
+      qj[1] += radius[j] * b.c1[q];
+      qj[2] += radius[j] * b.c2[q];
     }
   }
   const double vir[9] = {v00, v01, v02, v10, v11, v12, v20, v21, v22};
@@ -691,6 +669,7 @@ void System::compute_forces() {
     neighbours.build(p, cell);
   }
   update_ranges();
+#ifdef GRANULAR_AVX2_PASS1
   // Position and radius of every particle in one row of four, for the gap test of the force loop.
   packed_.resize(4 * p.n);
   for_chunk_ranges(p.n, threads, [&](int, std::size_t begin, std::size_t end) {
@@ -701,13 +680,14 @@ void System::compute_forces() {
       packed_[4 * i + 3] = p.radius[i];
     }
   });
+#endif
   const auto chunks = static_cast<std::size_t>(threads);
   partials_.resize(chunks);
 
   const double U = cell.image_velocity();
   const bool record_pairs = accumulate_stress && layer_thickness > 0.0;
   const std::size_t n3 = 3 * p.n;
-  using Kernel = void (System::*)(std::size_t, std::size_t, double, double*, double*, Partial&);
+  using Kernel = void (System::*)(std::size_t, std::size_t, double, Partial&);
   // [record][energy][virial]
   constexpr Kernel kernels[2][2][2] = {
       {{&System::pair_forces<false, false, false>, &System::pair_forces<false, false, true>},
@@ -732,12 +712,12 @@ void System::compute_forces() {
     if (track_energy) {
       part.energy.assign(energy_terms * spill, 0.0);
       if (!energy_terms_clear_)
-        for (std::size_t sub = 0; sub < 4; ++sub)
+        for (std::size_t sub = 0; sub < energy_terms / 3; ++sub)
           std::fill(energy_.begin() + static_cast<std::ptrdiff_t>(sub * n3 + 3 * b),
                     energy_.begin() + static_cast<std::ptrdiff_t>(sub * n3 + 3 * e), 0.0);
     }
     part.pairs.clear();
-    (this->*kernel)(b, e, U, p.f.data(), p.torque.data(), part);
+    (this->*kernel)(b, e, U, part);
   });
   if (track_energy) energy_terms_clear_ = false;
   // The spills, in range order (deterministic for a fixed number of threads).
@@ -752,7 +732,7 @@ void System::compute_forces() {
           p.f[j3 + d] += part.f[3 * u + d];
           p.torque[j3 + d] += part.torque[3 * u + d];
           if (track_energy)
-            for (std::size_t sub = 0; sub < 4; ++sub)
+            for (std::size_t sub = 0; sub < energy_terms / 3; ++sub)
               energy_[sub * n3 + j3 + d] += part.energy[sub * count + 3 * u + d];
         }
       }

@@ -144,7 +144,7 @@ class System {
     PairBlock block;
   };
   template <bool Record, bool Energy, bool Virial>
-  void pair_forces(std::size_t i_begin, std::size_t i_end, double U, double* f, double* torque, Partial& out);
+  void pair_forces(std::size_t i_begin, std::size_t i_end, double U, Partial& out);
   // Splits the particles into `threads` ranges of about equal neighbour-list length.
   void update_ranges();
   std::vector<Partial> partials_;
