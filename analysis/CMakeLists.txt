@@ -6,6 +6,7 @@ set(granular_analysis_sources
   src/diffusion.cpp
   src/fit.cpp
   src/kinetic_theory.cpp
+  src/layer_control.cpp
   src/msd.cpp
   src/output.cpp
   src/profiles.cpp

@@ -32,6 +32,43 @@ double ci95_or_nan(const std::vector<double>& values, std::size_t blocks) {
   return ci95_of_blocks(values);
 }
 
+// Calls piece(start, end, label) for every maximal run start..end (inclusive) of equal labels.
+template <typename Labels, typename Piece>
+void for_each_piece(const Labels& label, std::size_t frames, Piece&& piece) {
+  std::size_t start = 0;
+  while (start < frames) {
+    std::size_t end = start;
+    while (end + 1 < frames && label(end + 1) == label(start)) ++end;
+    piece(start, end, label(start));
+    start = end + 1;
+  }
+}
+
+// The MSD component of every sum, with how it is written in diffusion.json.
+struct Component {
+  const char* name;
+  double MsdSums::*member;
+  bool diagonal;
+  const char* source;
+};
+
+const std::vector<Component>& components() {
+  static const std::vector<Component> list = {
+      {"xx_instantaneous", &MsdSums::xx_instantaneous, true,
+       "position x (unwrapped) minus the integral along the particle's path of the frame's "
+       "mean-flow profile at its own height (layer means of the frame, linear between layer "
+       "centres; trapezoid rule between frames)"},
+      {"xx_time_averaged", &MsdSums::xx_time_averaged, true,
+       "position x (unwrapped) minus the integral along the particle's path of the window's "
+       "mean-flow profile at its own height (linear between layer centres)"},
+      {"xx_plug", &MsdSums::xx_plug, true,
+       "diagnostic: position x minus the integral of the frame's mean v_x of the particle's "
+       "layer, whatever its height in the layer (keeps the shear inside the layer)"},
+      {"yy", &MsdSums::yy, true, "position y (unwrapped)"},
+      {"xy", &MsdSums::xy, false, "instantaneous-corrected x times y displacement"}};
+  return list;
+}
+
 // Which lags a layer fits and why the window ends where it does.
 struct LayerWindow {
   bool eligible = false;
@@ -42,38 +79,287 @@ struct LayerWindow {
   std::string limited_by;
 };
 
-// Calls piece(start, end, layer) for every maximal run start..end (inclusive) of equal layers.
-template <typename Piece>
-void for_each_piece(const std::vector<std::size_t>& layer, Piece&& piece) {
-  std::size_t start = 0;
-  while (start < layer.size()) {
-    std::size_t end = start;
-    while (end + 1 < layer.size() && layer[end + 1] == layer[start]) ++end;
-    piece(start, end, layer[start]);
-    start = end + 1;
+// Candidate lag ranges per layer from the rescaled-lag range and window/4. `lag_needed` is the
+// largest candidate lag of any layer (0 if none).
+std::vector<LayerWindow> candidate_windows(const Profile& profile, const LayerGeometry& geometry,
+                                           double dt, std::size_t intervals,
+                                           const ConcaveDiffusionOptions& options,
+                                           std::size_t& lag_needed, std::string& sparse_reason) {
+  std::vector<LayerWindow> windows(geometry.count);
+  lag_needed = 0;
+  for (std::size_t l = 0; l < geometry.count; ++l) {
+    LayerWindow& w = windows[l];
+    if (geometry.wall(l)) {
+      w.reason = "wall layer";
+      continue;
+    }
+    const double T = profile.T[l];
+    if (!(profile.population[l] > 0.0) || !(T > 0.0)) {
+      w.reason = "no flowing particles or no temperature";
+      continue;
+    }
+    const double frames_per_tau = d / (dt * std::sqrt(T));
+    const double lo = std::max(1.0, std::ceil(options.tau_min * frames_per_tau));
+    const double hi_tau = std::floor(options.tau_max * frames_per_tau);
+    const double hi_window = static_cast<double>(intervals / min_intervals_per_lag);
+    if (hi_tau - lo + 1.0 < static_cast<double>(min_fit_lags)) {
+      w.reason = fmt::format(
+          "frames too sparse: the frame interval {:.4g} is {:.4g} in rescaled lag, fewer than "
+          "{} lags in {} <= tau <= {}",
+          dt, dt * std::sqrt(T) / d, min_fit_lags, options.tau_min, options.tau_max);
+      sparse_reason = w.reason;
+      continue;
+    }
+    if (hi_window - lo + 1.0 < static_cast<double>(min_fit_lags)) {
+      w.reason = fmt::format(
+          "window too short: tau = {} is {:.0f} frames, {} lags need a window of {:.4g} time "
+          "units, it is {:.4g}",
+          options.tau_min, lo, min_fit_lags,
+          static_cast<double>(min_intervals_per_lag) * (lo + min_fit_lags - 1) * dt,
+          static_cast<double>(intervals) * dt);
+      sparse_reason = w.reason;
+      continue;
+    }
+    w.eligible = true;
+    w.lag_lo = static_cast<std::size_t>(lo);
+    w.lag_hi = static_cast<std::size_t>(std::min(hi_tau, hi_window));
+    w.limited_by = hi_tau <= hi_window ? "tau_max" : "window/4";
+    lag_needed = std::max(lag_needed, w.lag_hi);
+  }
+  return windows;
+}
+
+// Fit lags from the whole-window pieces: from tau_min upwards while tau <= tau_max,
+// lag <= window/4 and the layer holds min_segments independent segments. Returns the longest
+// fitted lag of any layer (0 if none); `statistics_reason` says why the last layer failed.
+std::size_t select_fit_lags(std::vector<LayerWindow>& windows,
+                            const std::vector<std::vector<std::size_t>>& pieces,
+                            const std::vector<std::size_t>& lags, std::size_t min_segments,
+                            std::string& statistics_reason) {
+  std::size_t lag_fit_max = 0;
+  for (std::size_t l = 0; l < windows.size(); ++l) {
+    LayerWindow& w = windows[l];
+    if (!w.eligible) continue;
+    for (std::size_t j = 0; j < lags.size(); ++j) {
+      if (lags[j] < w.lag_lo) continue;
+      if (lags[j] > w.lag_hi) break;
+      const double segments = independent_segments(pieces[l], lags[j]);
+      if (segments < static_cast<double>(min_segments)) {
+        w.limited_by = "independent segments";
+        if (w.rows.empty())
+          w.reason = fmt::format("{} independent segments of lag {} frames (tau >= the fit "
+                                 "minimum), {} needed",
+                                 segments, lags[j], min_segments);
+        break;
+      }
+      w.rows.push_back(j);
+    }
+    if (w.rows.size() < min_fit_lags) {
+      if (w.reason.empty())
+        w.reason = fmt::format("{} lag(s) with at least {} independent segments, {} needed",
+                               w.rows.size(), min_segments, min_fit_lags);
+      statistics_reason = w.reason;
+      continue;
+    }
+    lag_fit_max = std::max(lag_fit_max, lags[w.rows.back()]);
+  }
+  return lag_fit_max;
+}
+
+// Every block must hold pairs at every fitted lag: the rows end at the first lag some block
+// lacks.
+void keep_covered_lags(LayerWindow& w, const LayerPieceMsd& msd, std::size_t layer) {
+  if (!w.eligible || w.rows.size() < min_fit_lags) return;
+  std::size_t keep = 0;
+  while (keep < w.rows.size()) {
+    bool covered = true;
+    for (std::size_t b = 0; b < msd.blocks; ++b)
+      covered = covered && msd.at(layer, w.rows[keep], 1 + b).count > 0.0;
+    if (!covered) break;
+    ++keep;
+  }
+  if (keep < w.rows.size()) {
+    w.rows.resize(keep);
+    w.limited_by = "block coverage";
+    if (keep < min_fit_lags)
+      w.reason = fmt::format("{} lag(s) with pairs in every block, {} needed", keep, min_fit_lags);
   }
 }
 
-// The layer of particle `column` in every frame.
-void layers_of(const FrameSeries& z, Eigen::Index column, const LayerGeometry& geometry,
-               std::vector<std::size_t>& layer) {
-  layer.resize(static_cast<std::size_t>(z.rows()));
-  for (Eigen::Index f = 0; f < z.rows(); ++f)
-    layer[static_cast<std::size_t>(f)] = geometry.index(z(f, column));
+// The fitted diffusivities of one layer, every component (diffusion.json "D").
+nlohmann::json layer_D_json(const LayerPieceMsd& msd, std::size_t l, const LayerWindow& w,
+                            const std::vector<std::size_t>& lags, double dt, const Profile& profile,
+                            const std::vector<Profile>& block_profiles) {
+  const std::size_t B = msd.blocks;
+  const double T = profile.T[l];
+  const double gdot = profile.shear_rate[l];
+  std::vector<double> lag_times;
+  for (const std::size_t j : w.rows) lag_times.push_back(static_cast<double>(lags[j]) * dt);
+  nlohmann::json D = nlohmann::json::object();
+  for (const Component& component : components()) {
+    std::vector<double> whole;
+    std::vector<std::vector<double>> per_block(B);
+    for (const std::size_t j : w.rows) {
+      const MsdSums& sums = msd.at(l, j, 0);
+      whole.push_back(sums.*(component.member) / sums.count);
+      for (std::size_t b = 0; b < B; ++b) {
+        const MsdSums& block = msd.at(l, j, 1 + b);
+        per_block[b].push_back(block.*(component.member) / block.count);
+      }
+    }
+    const MsdFit fit = fit_msd(lag_times, whole, per_block, component.diagonal);
+    const double ci95 = ci95_or_nan(fit.D_blocks, B);
+    std::vector<double> over_gdot(B), over_sqrtT(B);
+    for (std::size_t b = 0; b < B; ++b) {
+      over_gdot[b] = fit.D_blocks[b] / (std::abs(block_profiles[b].shear_rate[l]) * d * d);
+      over_sqrtT[b] = fit.D_blocks[b] / (d * std::sqrt(block_profiles[b].T[l]));
+    }
+    nlohmann::json c = {
+        {"value", fit.D},
+        {"ci95", finite_or_null(ci95)},
+        {"intercept_form",
+         {{"value", fit.D_intercept_form},
+          {"ci95", finite_or_null(ci95_or_nan(fit.D_intercept_form_blocks, B))},
+          {"intercept", fit.intercept}}},
+        {"source", component.source},
+        {"D_over_gdot_d2", estimate(fit.D / (std::abs(gdot) * d * d), ci95_or_nan(over_gdot, B))},
+        {"D_over_d_sqrtT", estimate(fit.D / (d * std::sqrt(T)), ci95_or_nan(over_sqrtT, B))}};
+    c["alpha"] = component.diagonal ? finite_or_null(fit.alpha) : nlohmann::json(nullptr);
+    c["alpha_ci95"] = component.diagonal ? finite_or_null(ci95_or_nan(fit.alpha_blocks, B))
+                                         : nlohmann::json(nullptr);
+    D[component.name] = c;
+  }
+  return D;
+}
+
+nlohmann::json lag_json(std::size_t lag, double dt, double T, double gdot_global) {
+  const double time = static_cast<double>(lag) * dt;
+  return {{"frames", lag},
+          {"time", time},
+          {"strain", time * gdot_global},
+          {"rescaled", time * std::sqrt(T) / d}};
+}
+
+// Why a layer is left out of the scalings (empty if it is used).
+std::string scaling_exclusion(const LayerGeometry& geometry, std::size_t l, const LayerWindow& w,
+                              bool fitted, const nlohmann::json& D, double max_relative_ci) {
+  const std::size_t L = geometry.count;
+  if (geometry.wall(l)) return "wall layer";
+  if ((l > 0 && geometry.wall(l - 1)) || (l + 1 < L && geometry.wall(l + 1)))
+    return "adjacent to a wall layer";
+  if (!fitted) return w.reason.empty() ? "not fitted" : w.reason;
+  const double value = D["yy"]["value"].get<double>();
+  const double ci = D["yy"]["ci95"].is_number() ? D["yy"]["ci95"].get<double>() : nan;
+  if (!(ci / std::abs(value) < max_relative_ci))
+    return fmt::format("relative ci95 of D_yy {:.3g} >= {}", ci / std::abs(value),
+                       max_relative_ci);
+  return {};
 }
 
 }  // namespace
 
-std::vector<std::vector<std::size_t>> layer_pieces(const FrameSeries& z,
-                                                   const std::vector<bool>& flowing,
-                                                   const LayerGeometry& geometry) {
-  std::vector<std::vector<std::size_t>> lengths(geometry.count);
-  std::vector<std::size_t> layer;
-  for (Eigen::Index i = 0; i < z.cols(); ++i) {
-    if (!flowing[static_cast<std::size_t>(i)]) continue;
-    layers_of(z, i, geometry, layer);
-    for_each_piece(layer, [&](std::size_t start, std::size_t end, std::size_t l) {
-      if (end > start) lengths[l].push_back(end - start + 1);
+LayerProfileInterpolation::LayerProfileInterpolation(const std::vector<double>& values,
+                                                     const LayerGeometry& geometry)
+    : h_(geometry.h) {
+  const std::size_t L = values.size();
+  if (L != geometry.count)
+    throw std::invalid_argument("LayerProfileInterpolation: one value per layer needed");
+  const auto has = [&](std::size_t l) { return l < L && std::isfinite(values[l]); };
+  centre_value_.assign(L, nan);
+  anchor_z_.assign(L, nan);
+  slope_below_.assign(L, 0.0);
+  slope_above_.assign(L, 0.0);
+  anchor_.assign(L, L);
+  for (std::size_t l = 0; l < L; ++l) {
+    if (!has(l)) continue;
+    const bool below = l > 0 && has(l - 1);
+    const bool above = has(l + 1);
+    const double s_below = below ? (values[l] - values[l - 1]) / h_ : nan;
+    const double s_above = above ? (values[l + 1] - values[l]) / h_ : nan;
+    slope_below_[l] = below ? s_below : (above ? s_above : 0.0);
+    slope_above_[l] = above ? s_above : (below ? s_below : 0.0);
+    centre_value_[l] = values[l];
+    anchor_z_[l] = geometry.centre(l);
+    anchor_[l] = l;
+  }
+  // A layer without a value takes the extension of the nearest layer with one (the lower on a
+  // tie).
+  for (std::size_t l = 0; l < L; ++l) {
+    if (anchor_[l] == l) continue;
+    std::size_t best = L;
+    for (std::size_t k = 0; k < L; ++k) {
+      if (!has(k)) continue;
+      const auto distance = [&](std::size_t a) { return a > l ? a - l : l - a; };
+      if (best == L || distance(k) < distance(best)) best = k;
+    }
+    if (best == L) throw std::invalid_argument("LayerProfileInterpolation: no layer has a value");
+    anchor_[l] = best;
+    centre_value_[l] = values[best];
+    anchor_z_[l] = geometry.centre(best);
+    slope_below_[l] = slope_below_[best];
+    slope_above_[l] = slope_above_[best];
+  }
+}
+
+double LayerProfileInterpolation::operator()(double z) const {
+  const auto L = static_cast<double>(centre_value_.size());
+  const double f = std::floor(z / h_);
+  const std::size_t l = f > 0.0 ? static_cast<std::size_t>(std::min(f, L - 1.0)) : 0;
+  const double dz = z - anchor_z_[l];
+  return centre_value_[l] + (dz >= 0.0 ? slope_above_[l] : slope_below_[l]) * dz;
+}
+
+MeanFlow mean_flow(const std::vector<std::vector<double>>& layer_u,
+                   const std::vector<std::vector<double>>& counts,
+                   const std::vector<double>& u_mean, const LayerGeometry& geometry,
+                   double frame_interval) {
+  MeanFlow flow;
+  flow.time_averaged = LayerProfileInterpolation(u_mean, geometry);
+  flow.instantaneous.reserve(layer_u.size());
+  std::vector<double> values(geometry.count);
+  for (std::size_t f = 0; f < layer_u.size(); ++f) {
+    for (std::size_t l = 0; l < geometry.count; ++l)
+      values[l] = counts[f][l] >= static_cast<double>(min_particles_instantaneous) &&
+                          std::isfinite(layer_u[f][l])
+                      ? layer_u[f][l]
+                      : u_mean[l];
+    flow.instantaneous.emplace_back(values, geometry);
+  }
+  flow.plug_advection = advection_integral(layer_u, u_mean, frame_interval);
+  return flow;
+}
+
+LayerTracks concave_tracks(const FrameSeries& z, const std::vector<bool>& flowing,
+                           const LayerGeometry& geometry) {
+  LayerTracks tracks;
+  tracks.layers = geometry.count;
+  tracks.counted = flowing;
+  tracks.label.resize(z.rows(), z.cols());
+  for (Eigen::Index f = 0; f < z.rows(); ++f)
+    for (Eigen::Index i = 0; i < z.cols(); ++i)
+      tracks.label(f, i) = static_cast<std::int64_t>(geometry.index(z(f, i)));
+  return tracks;
+}
+
+LayerTracks periodic_tracks(const FrameSeries& z, double h, std::size_t layers) {
+  LayerTracks tracks;
+  tracks.layers = layers;
+  tracks.counted.assign(static_cast<std::size_t>(z.cols()), true);
+  tracks.label.resize(z.rows(), z.cols());
+  for (Eigen::Index f = 0; f < z.rows(); ++f)
+    for (Eigen::Index i = 0; i < z.cols(); ++i)
+      tracks.label(f, i) = static_cast<std::int64_t>(std::floor(z(f, i) / h));
+  return tracks;
+}
+
+std::vector<std::vector<std::size_t>> layer_pieces(const LayerTracks& tracks) {
+  std::vector<std::vector<std::size_t>> lengths(tracks.layers);
+  const auto F = static_cast<std::size_t>(tracks.label.rows());
+  for (Eigen::Index i = 0; i < tracks.label.cols(); ++i) {
+    if (!tracks.counted[static_cast<std::size_t>(i)]) continue;
+    const auto label = [&](std::size_t f) { return tracks.label(static_cast<Eigen::Index>(f), i); };
+    for_each_piece(label, F, [&](std::size_t start, std::size_t end, std::int64_t l) {
+      if (end > start) lengths[tracks.layer(l)].push_back(end - start + 1);
     });
   }
   return lengths;
@@ -89,6 +375,7 @@ MsdSums& MsdSums::operator+=(const MsdSums& other) {
   count += other.count;
   xx_instantaneous += other.xx_instantaneous;
   xx_time_averaged += other.xx_time_averaged;
+  xx_plug += other.xx_plug;
   yy += other.yy;
   xy += other.xy;
   return *this;
@@ -114,18 +401,18 @@ Eigen::MatrixXd advection_integral(const std::vector<std::vector<double>>& u_ins
 }
 
 LayerPieceMsd layer_piece_msd(const FrameSeries& x, const FrameSeries& y, const FrameSeries& z,
-                              const std::vector<bool>& flowing, const LayerGeometry& geometry,
-                              const Eigen::MatrixXd& advection, const std::vector<double>& u_mean,
+                              const LayerTracks& tracks, const MeanFlow& flow,
                               double frame_interval, const std::vector<std::size_t>& lags,
                               const FrameBlocks& blocks) {
   const auto F = static_cast<std::size_t>(x.rows());
   const auto N = static_cast<std::size_t>(x.cols());
-  const std::size_t L = geometry.count;
+  const std::size_t L = tracks.layers;
   const std::size_t K = lags.size();
   if (y.rows() != x.rows() || z.rows() != x.rows() || y.cols() != x.cols() ||
-      z.cols() != x.cols() || flowing.size() != N ||
-      static_cast<std::size_t>(advection.rows()) != F ||
-      static_cast<std::size_t>(advection.cols()) != L || u_mean.size() != L)
+      z.cols() != x.cols() || tracks.label.rows() != x.rows() || tracks.label.cols() != x.cols() ||
+      tracks.counted.size() != N || flow.instantaneous.size() != F ||
+      static_cast<std::size_t>(flow.plug_advection.rows()) != F ||
+      static_cast<std::size_t>(flow.plug_advection.cols()) != L)
     throw std::invalid_argument("layer_piece_msd: inconsistent shapes");
   if (!std::ranges::is_sorted(lags) || (K > 0 && (lags.front() == 0 || lags.back() >= F)))
     throw std::invalid_argument("layer_piece_msd: lags must be sorted, within 1 .. F-1");
@@ -146,24 +433,34 @@ LayerPieceMsd layer_piece_msd(const FrameSeries& x, const FrameSeries& y, const 
   for (std::size_t b = 0; b < result.blocks; ++b)
     for (std::size_t f = blocks.edges[b]; f < blocks.edges[b + 1]; ++f) block_of[f] = b;
 
-  std::vector<double> xi(F), yi(F);
-  std::vector<std::size_t> layer(F);
+  // Per particle: displacements, and the two advections integrated along its path.
+  std::vector<double> xi(F), yi(F), A_instantaneous(F), A_time_averaged(F);
   for (std::size_t i = 0; i < N; ++i) {
-    if (!flowing[i]) continue;
+    if (!tracks.counted[i]) continue;
     const auto column = static_cast<Eigen::Index>(i);
+    double u_inst_previous = 0.0, u_mean_previous = 0.0;
     for (std::size_t f = 0; f < F; ++f) {
-      xi[f] = x(static_cast<Eigen::Index>(f), column);
-      yi[f] = y(static_cast<Eigen::Index>(f), column);
+      const auto r = static_cast<Eigen::Index>(f);
+      xi[f] = x(r, column);
+      yi[f] = y(r, column);
+      const double u_inst = flow.instantaneous[f](z(r, column));
+      const double u_mean = flow.time_averaged(z(r, column));
+      A_instantaneous[f] =
+          f == 0 ? 0.0 : A_instantaneous[f - 1] + frame_interval * (u_inst_previous + u_inst) / 2.0;
+      A_time_averaged[f] =
+          f == 0 ? 0.0 : A_time_averaged[f - 1] + frame_interval * (u_mean_previous + u_mean) / 2.0;
+      u_inst_previous = u_inst;
+      u_mean_previous = u_mean;
     }
-    layers_of(z, column, geometry, layer);
-    for_each_piece(layer, [&](std::size_t start, std::size_t end, std::size_t l) {
+    const auto label = [&](std::size_t f) { return tracks.label(static_cast<Eigen::Index>(f), column); };
+    for_each_piece(label, F, [&](std::size_t start, std::size_t end, std::int64_t piece_label) {
       if (end == start) return;
+      const std::size_t l = tracks.layer(piece_label);
       const std::size_t length = end - start + 1;
       ++result.pieces[l];
       for (std::size_t j = 0; j < K; ++j)
         result.segments[l * K + j] += static_cast<double>((length - 1) / lags[j]);
-      const auto A = advection.col(static_cast<Eigen::Index>(l));
-      const double u = std::isfinite(u_mean[l]) ? u_mean[l] : 0.0;
+      const auto plug = flow.plug_advection.col(static_cast<Eigen::Index>(l));
       for (std::size_t f1 = start; f1 < end; ++f1) {
         const std::size_t b = block_of[f1];
         const std::size_t block_end = blocks.edges[b + 1];
@@ -171,11 +468,12 @@ LayerPieceMsd layer_piece_msd(const FrameSeries& x, const FrameSeries& y, const 
           const std::size_t f2 = f1 + lags[j];
           if (f2 > end) break;
           const double dx = xi[f2] - xi[f1];
-          const double dx_i =
-              dx - (A(static_cast<Eigen::Index>(f2)) - A(static_cast<Eigen::Index>(f1)));
-          const double dx_ii = dx - u * static_cast<double>(lags[j]) * frame_interval;
+          const double dx_i = dx - (A_instantaneous[f2] - A_instantaneous[f1]);
+          const double dx_ii = dx - (A_time_averaged[f2] - A_time_averaged[f1]);
+          const double dx_plug =
+              dx - (plug(static_cast<Eigen::Index>(f2)) - plug(static_cast<Eigen::Index>(f1)));
           const double dy = yi[f2] - yi[f1];
-          const MsdSums pair{1.0, dx_i * dx_i, dx_ii * dx_ii, dy * dy, dx_i * dy};
+          const MsdSums pair{1.0, dx_i * dx_i, dx_ii * dx_ii, dx_plug * dx_plug, dy * dy, dx_i * dy};
           const std::size_t base = (l * K + j) * S;
           result.sums[base] += pair;
           if (f2 <= block_end) result.sums[base + 1 + b] += pair;
@@ -218,55 +516,15 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
   const double dt = trajectory.frame_interval();
   const double gdot_global = trajectory.parameters().shear_rate;
 
-  // Per-layer candidate lags from the rescaled-lag range and window/4.
-  std::vector<LayerWindow> windows(L);
   std::size_t lag_needed = 0;
   std::string sparse_reason;
-  for (std::size_t l = 0; l < L; ++l) {
-    LayerWindow& w = windows[l];
-    if (geometry.wall(l)) {
-      w.reason = "wall layer";
-      continue;
-    }
-    const double T = profile.T[l];
-    if (!(profile.population[l] > 0.0) || !(T > 0.0)) {
-      w.reason = "no flowing particles or no temperature";
-      continue;
-    }
-    const double frames_per_tau = d / (dt * std::sqrt(T));
-    const double lo = std::max(1.0, std::ceil(options.tau_min * frames_per_tau));
-    const double hi_tau = std::floor(options.tau_max * frames_per_tau);
-    const double hi_window = static_cast<double>(intervals / min_intervals_per_lag);
-    if (hi_tau - lo + 1.0 < static_cast<double>(min_fit_lags)) {
-      w.reason = fmt::format(
-          "frames too sparse: the frame interval {:.4g} is {:.4g} in rescaled lag, fewer than "
-          "{} lags in {} <= tau <= {}",
-          dt, dt * std::sqrt(T) / d, min_fit_lags, options.tau_min, options.tau_max);
-      sparse_reason = w.reason;
-      continue;
-    }
-    if (hi_window - lo + 1.0 < static_cast<double>(min_fit_lags)) {
-      w.reason = fmt::format(
-          "window too short: tau = {} is {:.0f} frames, {} lags need a window of {:.4g} time "
-          "units, it is {:.4g}",
-          options.tau_min, lo, min_fit_lags,
-          static_cast<double>(min_intervals_per_lag) * (lo + min_fit_lags - 1) * dt,
-          static_cast<double>(intervals) * dt);
-      sparse_reason = w.reason;
-      continue;
-    }
-    w.eligible = true;
-    w.lag_lo = static_cast<std::size_t>(lo);
-    w.lag_hi = static_cast<std::size_t>(std::min(hi_tau, hi_window));
-    w.limited_by = hi_tau <= hi_window ? "tau_max" : "window/4";
-    lag_needed = std::max(lag_needed, w.lag_hi);
-  }
+  std::vector<LayerWindow> windows =
+      candidate_windows(profile, geometry, dt, intervals, options, lag_needed, sparse_reason);
   if (lag_needed == 0)
     throw InputError(trajectory.path(),
                      "no flowing layer has a fit range: " +
                          (sparse_reason.empty() ? std::string("no flowing particles")
                                                 : sparse_reason));
-
   const std::size_t stride = (lag_needed + options.max_lags - 1) / options.max_lags;
   std::vector<std::size_t> lags;
   for (std::size_t lag = stride; lag <= lag_needed; lag += stride) lags.push_back(lag);
@@ -281,101 +539,36 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
   const std::vector<std::int64_t> species = trajectory.particle_integers("species");
   std::vector<bool> flowing(species.size());
   for (std::size_t i = 0; i < species.size(); ++i) flowing[i] = species[i] == 0;
+  const LayerTracks tracks = concave_tracks(z, flowing, geometry);
 
-  // Fit lags from the whole-window pieces: from tau_min upwards while tau <= tau_max,
-  // lag <= window/4 and the layer holds min_segments independent segments. The blocks are then
-  // as long as the longest fitted lag allows.
-  const std::vector<std::vector<std::size_t>> pieces = layer_pieces(z, flowing, geometry);
-  std::size_t lag_fit_max = 0;
   std::string statistics_reason;
-  for (std::size_t l = 0; l < L; ++l) {
-    LayerWindow& w = windows[l];
-    if (!w.eligible) continue;
-    for (std::size_t j = 0; j < lags.size(); ++j) {
-      if (lags[j] < w.lag_lo) continue;
-      if (lags[j] > w.lag_hi) break;
-      const double segments = independent_segments(pieces[l], lags[j]);
-      if (segments < static_cast<double>(options.min_segments)) {
-        w.limited_by = "independent segments";
-        if (w.rows.empty())
-          w.reason = fmt::format("{} independent segments of lag {} frames (tau = {}), {} needed",
-                                 segments, lags[j], options.tau_min, options.min_segments);
-        break;
-      }
-      w.rows.push_back(j);
-    }
-    if (w.rows.size() < min_fit_lags) {
-      if (w.reason.empty())
-        w.reason = fmt::format("{} lag(s) with at least {} independent segments, {} needed",
-                               w.rows.size(), options.min_segments, min_fit_lags);
-      statistics_reason = w.reason;
-      continue;
-    }
-    lag_fit_max = std::max(lag_fit_max, lags[w.rows.back()]);
-  }
+  const std::size_t lag_fit_max = select_fit_lags(windows, layer_pieces(tracks), lags,
+                                                  options.min_segments, statistics_reason);
   if (lag_fit_max == 0)
     throw InputError(trajectory.path(),
                      "no flowing layer has enough statistics for a fit (" + statistics_reason +
                          "); a longer window or a wider cell is needed");
 
+  // The blocks are as long as the longest fitted lag allows.
   const std::size_t B = std::min(options.max_blocks, intervals / lag_fit_max);
   const FrameBlocks blocks = split_frames(n, B);
-  const Eigen::MatrixXd advection =
-      advection_integral(instantaneous_layer_velocity(samples), profile.u, dt);
-  const LayerPieceMsd msd =
-      layer_piece_msd(x, y, z, flowing, geometry, advection, profile.u, dt, lags, blocks);
+  std::vector<std::vector<double>> counts(n, std::vector<double>(L));
+  for (std::size_t f = 0; f < n; ++f)
+    for (std::size_t l = 0; l < L; ++l) counts[f][l] = samples.frames[f][l].flowing.n;
+  const MeanFlow flow =
+      mean_flow(instantaneous_layer_velocity(samples), counts, profile.u, geometry, dt);
+  const LayerPieceMsd msd = layer_piece_msd(x, y, z, tracks, flow, dt, lags, blocks);
 
   std::vector<Profile> block_profiles;
   for (std::size_t b = 0; b < B; ++b)
     block_profiles.push_back(profile_of(samples, blocks.owned_begin(b), blocks.owned_end(b)));
 
-  const auto lag_json = [&](std::size_t lag, double T) {
-    const double time = static_cast<double>(lag) * dt;
-    return nlohmann::json{{"frames", lag},
-                          {"time", time},
-                          {"strain", time * gdot_global},
-                          {"rescaled", time * std::sqrt(T) / d}};
-  };
-  struct Component {
-    const char* name;
-    double MsdSums::*member;
-    bool diagonal;
-    const char* source;
-  };
-  const std::vector<Component> components = {
-      {"xx_instantaneous", &MsdSums::xx_instantaneous, true,
-       "position x (unwrapped) minus the integral over the lag of the layer's instantaneous mean "
-       "v_x (trapezoid rule between frames)"},
-      {"xx_time_averaged", &MsdSums::xx_time_averaged, true,
-       "position x (unwrapped) minus the layer's time-and-space mean v_x times the lag"},
-      {"yy", &MsdSums::yy, true, "position y (unwrapped)"},
-      {"xy", &MsdSums::xy, false, "instantaneous-corrected x times y displacement"}};
-
   nlohmann::json layers = nlohmann::json::array();
   for (std::size_t l = 0; l < L; ++l) {
     LayerWindow& w = windows[l];
-    // Every block must hold pairs at every fitted lag.
-    if (w.eligible && w.rows.size() >= min_fit_lags) {
-      std::size_t keep = 0;
-      while (keep < w.rows.size()) {
-        bool covered = true;
-        for (std::size_t b = 0; b < B; ++b)
-          covered = covered && msd.at(l, w.rows[keep], 1 + b).count > 0.0;
-        if (!covered) break;
-        ++keep;
-      }
-      if (keep < w.rows.size()) {
-        w.rows.resize(keep);
-        w.limited_by = "block coverage";
-        if (keep < min_fit_lags)
-          w.reason = fmt::format("{} lag(s) with pairs in every block, {} needed", keep,
-                                 min_fit_lags);
-      }
-    }
+    keep_covered_lags(w, msd, l);
     const bool fitted = w.eligible && w.rows.size() >= min_fit_lags;
     const double T = profile.T[l];
-    const double gdot = profile.shear_rate[l];
-
     nlohmann::json entry = {{"layer", l},
                             {"z", geometry.centre(l)},
                             {"wall", geometry.wall(l)},
@@ -383,56 +576,19 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
                             {"phi", finite_or_null(profile.phi[l])},
                             {"u", finite_or_null(profile.u[l])},
                             {"T", finite_or_null(T)},
-                            {"shear_rate", finite_or_null(gdot)},
+                            {"T_window_mean", finite_or_null(profile.T_window_mean[l])},
+                            {"shear_rate", finite_or_null(profile.shear_rate[l])},
+                            {"pressure", finite_or_null(profile.pressure[l])},
+                            {"inertial_number", finite_or_null(profile.inertial_number[l])},
                             {"dgradT_over_T", finite_or_null(profile.dgradT_over_T[l])},
                             {"n_pieces", msd.pieces[l]}};
-    for (const char* key : {"phi", "T", "shear_rate", "dgradT_over_T"}) {
+    for (const char* key : {"phi", "T", "shear_rate", "pressure", "inertial_number",
+                            "dgradT_over_T"}) {
       for (const ProfileColumn& column : profiles.columns)
         if (column.name == key) entry[std::string(key) + "_ci95"] = finite_or_null(column.ci95[l]);
     }
-
-    nlohmann::json D = nullptr;
-    double yy_value = nan, yy_ci = nan;
-    if (fitted) {
-      std::vector<double> lag_times;
-      for (const std::size_t j : w.rows) lag_times.push_back(static_cast<double>(lags[j]) * dt);
-      D = nlohmann::json::object();
-      for (const Component& component : components) {
-        std::vector<double> whole;
-        std::vector<std::vector<double>> per_block(B);
-        for (const std::size_t j : w.rows) {
-          const MsdSums& sums = msd.at(l, j, 0);
-          whole.push_back(sums.*(component.member) / sums.count);
-          for (std::size_t b = 0; b < B; ++b) {
-            const MsdSums& block = msd.at(l, j, 1 + b);
-            per_block[b].push_back(block.*(component.member) / block.count);
-          }
-        }
-        const MsdFit fit = fit_msd(lag_times, whole, per_block, component.diagonal);
-        const double ci95 = ci95_or_nan(fit.D_blocks, B);
-        std::vector<double> over_gdot(B), over_sqrtT(B);
-        for (std::size_t b = 0; b < B; ++b) {
-          over_gdot[b] = fit.D_blocks[b] / (std::abs(block_profiles[b].shear_rate[l]) * d * d);
-          over_sqrtT[b] = fit.D_blocks[b] / (d * std::sqrt(block_profiles[b].T[l]));
-        }
-        nlohmann::json c = {
-            {"value", fit.D},
-            {"ci95", finite_or_null(ci95)},
-            {"intercept", fit.intercept},
-            {"source", component.source},
-            {"D_over_gdot_d2",
-             estimate(fit.D / (std::abs(gdot) * d * d), ci95_or_nan(over_gdot, B))},
-            {"D_over_d_sqrtT", estimate(fit.D / (d * std::sqrt(T)), ci95_or_nan(over_sqrtT, B))}};
-        c["alpha"] = component.diagonal ? finite_or_null(fit.alpha) : nlohmann::json(nullptr);
-        c["alpha_ci95"] = component.diagonal ? finite_or_null(ci95_or_nan(fit.alpha_blocks, B))
-                                             : nlohmann::json(nullptr);
-        D[component.name] = c;
-        if (std::string(component.name) == "yy") {
-          yy_value = fit.D;
-          yy_ci = ci95;
-        }
-      }
-    }
+    const nlohmann::json D =
+        fitted ? layer_D_json(msd, l, w, lags, dt, profile, block_profiles) : nlohmann::json(nullptr);
     entry["D"] = D;
     if (w.eligible) {
       nlohmann::json fw = {{"lag_candidates",
@@ -440,8 +596,12 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
                            {"n_lags", w.rows.size()},
                            {"limited_by", w.limited_by}};
       if (!w.rows.empty()) {
-        fw["lag_min"] = lag_json(lags[w.rows.front()], T);
-        fw["lag_max"] = lag_json(lags[w.rows.back()], T);
+        fw["lag_min"] = lag_json(lags[w.rows.front()], dt, T, gdot_global);
+        fw["lag_max"] = lag_json(lags[w.rows.back()], dt, T, gdot_global);
+        const double reached = static_cast<double>(lags[w.rows.back()]) * dt * std::sqrt(T) / d;
+        fw["tau_reached"] = reached;
+        fw["short_of_tau_max"] = reached < options.tau_max - static_cast<double>(stride) * dt *
+                                                                 std::sqrt(T) / d;
         fw["segments_at_lag_max"] = msd.segments[l * lags.size() + w.rows.back()];
         fw["pairs_at_lag_max"] = msd.at(l, w.rows.back(), 0).count;
       }
@@ -449,18 +609,8 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
     } else {
       entry["fit_window"] = nullptr;
     }
-
-    // Selection for the scaling plots.
-    std::string not_used;
-    if (geometry.wall(l))
-      not_used = "wall layer";
-    else if ((l > 0 && geometry.wall(l - 1)) || (l + 1 < L && geometry.wall(l + 1)))
-      not_used = "adjacent to a wall layer";
-    else if (!fitted)
-      not_used = w.reason.empty() ? "not fitted" : w.reason;
-    else if (!(yy_ci / std::abs(yy_value) < options.max_relative_ci))
-      not_used = fmt::format("relative ci95 of D_yy {:.3g} >= {}", yy_ci / std::abs(yy_value),
-                             options.max_relative_ci);
+    const std::string not_used =
+        scaling_exclusion(geometry, l, w, fitted, D, options.max_relative_ci);
     entry["used_for_scalings"] = not_used.empty();
     entry["not_used_because"] = not_used.empty() ? nlohmann::json(nullptr) : nlohmann::json(not_used);
     layers.push_back(entry);
@@ -473,8 +623,8 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
       const double time = static_cast<double>(lags[j]) * dt;
       result.msd.push_back({l, geometry.centre(l), lags[j], time, time * std::sqrt(T) / d,
                             sums.xx_instantaneous / sums.count, sums.xx_time_averaged / sums.count,
-                            sums.yy / sums.count, sums.xy / sums.count, sums.count,
-                            msd.segments[l * lags.size() + j]});
+                            sums.xx_plug / sums.count, sums.yy / sums.count, sums.xy / sums.count,
+                            sums.count, msd.segments[l * lags.size() + j]});
     }
   }
   s["layers"] = layers;
@@ -487,11 +637,26 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
                    "and every block has pairs at k; at least {} lags are needed for a fit",
                    min_intervals_per_lag, options.min_segments, options.min_segments,
                    std::sqrt(2.0 / static_cast<double>(options.min_segments)), min_fit_lags)},
+      {"form",
+       "D from msd = 2 D lag over the fitted lags (least squares through the origin, the "
+       "paper's Eq. 2); intercept_form: msd = a + 2 D lag; alpha: log-log slope over the same lags"},
       {"tau_min", options.tau_min},
       {"tau_max", options.tau_max},
       {"min_segments", options.min_segments},
       {"stride", stride},
       {"lags_computed", {{"frames_min", lags.front()}, {"frames_max", lags.back()}}}};
+  s["mean_flow"] = {
+      {"interpolation",
+       "layer means at the layer centres, linear between neighbouring centres; beyond the "
+       "outermost layer with a mean, its value plus its one-sided gradient times (z - z_l)"},
+      {"instantaneous",
+       fmt::format("the frame's layer means (a layer with fewer than {} flowing particles in the "
+                   "frame takes its window mean)",
+                   min_particles_instantaneous)},
+      {"time_averaged", "the window's layer means"},
+      {"advection",
+       "integral along the particle's own path: trapezoid rule between frames of the profile at "
+       "its height in each frame"}};
   s["pieces"] =
       "a piece is a maximal run of consecutive frames in which a flowing particle's centre stays "
       "in one layer; every pair of frames of a piece contributes to the MSD at its lag (an exit "
@@ -516,16 +681,19 @@ void write_layer_msd_table(std::ostream& out, const std::vector<LayerMsdRow>& ro
                            const std::string& trajectory_path) {
   out << "# granular-analysis diffusion " << GRANULAR_VERSION
       << ": layer-piece displacement moments of " << trajectory_path << "\n"
-      << "# per layer (gnuplot index = block of rows), per lag; msd_xx_i: advection removed with "
-         "the instantaneous layer velocity, msd_xx_ii: with the time-averaged one; tau = lag "
+      << "# per layer (gnuplot index = block of rows), per lag; msd_xx_i: advection along the path "
+         "with the frame's mean-flow profile at the particle's height, msd_xx_ii: with the "
+         "window's profile, msd_xx_plug: with the layer's mean only (diagnostic); tau = lag "
          "sqrt(T_l)/d; count = pairs of frames, segments = independent segments\n"
-      << "# z lag tau msd_xx_i msd_xx_ii msd_yy msd_xy count layer lag_frames segments\n";
+      << "# z lag tau msd_xx_i msd_xx_ii msd_yy msd_xy count layer lag_frames segments "
+         "msd_xx_plug\n";
   for (std::size_t r = 0; r < rows.size(); ++r) {
     const LayerMsdRow& row = rows[r];
     if (r > 0 && rows[r - 1].layer != row.layer) out << "\n\n";
-    out << fmt::format("{:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.0f} {} {} {:.0f}\n",
-                       row.z, row.lag_time, row.tau, row.xx_instantaneous, row.xx_time_averaged,
-                       row.yy, row.xy, row.count, row.layer, row.lag_frames, row.segments);
+    out << fmt::format(
+        "{:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.0f} {} {} {:.0f} {:.9g}\n", row.z,
+        row.lag_time, row.tau, row.xx_instantaneous, row.xx_time_averaged, row.yy, row.xy,
+        row.count, row.layer, row.lag_frames, row.segments, row.xx_plug);
   }
 }
 

@@ -117,7 +117,8 @@ std::vector<double> granular_temperature(const Trajectory& trajectory) {
     for (Eigen::Index i = 0; i < peculiar.rows(); ++i)
       peculiar(i, 0) -= gdot * (wrap(position(i, 2), Lz) - Lz / 2.0);
     peculiar.rowwise() -= peculiar.colwise().mean();
-    T[f] = peculiar.squaredNorm() / (3.0 * static_cast<double>(peculiar.rows()));
+    // The frame's mean takes one degree of freedom per component (as for the layers' T).
+    T[f] = peculiar.squaredNorm() / (3.0 * static_cast<double>(peculiar.rows() - 1));
   }
   return T;
 }
@@ -204,7 +205,10 @@ HomogeneousDiffusion analyse_homogeneous_diffusion(const Trajectory& trajectory,
     nlohmann::json component = {
         {"value", fit.D},
         {"ci95", ci95},
-        {"intercept", fit.intercept},
+        {"intercept_form",
+         {{"value", fit.D_intercept_form},
+          {"ci95", ci95_of_blocks(fit.D_intercept_form_blocks)},
+          {"intercept", fit.intercept}}},
         {"source", source},
         {"D_over_gdot_d2", estimate(fit.D / (gdot * d * d), ci95 / (gdot * d * d))},
         {"D_over_d_sqrtT", estimate(fit.D / (d * sqrt_T), ci95_of_blocks(scaled_T_blocks))}};
@@ -244,6 +248,10 @@ HomogeneousDiffusion analyse_homogeneous_diffusion(const Trajectory& trajectory,
   s["inertial_number"] = gdot * d / std::sqrt(pressure / rho);
   s["D"] = D_json;
   s["fit_window"] = {{"rule", window_rule},
+                     {"form",
+                      "D from msd = 2 D lag over the fitted lags (least squares through the "
+                      "origin, the paper's Eq. 2); intercept_form: msd = a + 2 D lag; alpha: "
+                      "log-log slope over the same lags"},
                      {"tau_min", options.tau_min},
                      {"tau_max", options.tau_max},
                      {"max_fit_lags", options.max_fit_lags},

@@ -38,15 +38,29 @@ PowerLawFit fit_power_law(std::span<const double> x, std::span<const double> y) 
   return {std::exp(line.intercept), line.slope};
 }
 
+double fit_through_origin(std::span<const double> x, std::span<const double> y) {
+  if (x.size() != y.size() || x.empty())
+    throw std::invalid_argument("fit_through_origin: need one or more (x, y) pairs");
+  double xy = 0.0, xx = 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    xy += x[i] * y[i];
+    xx += x[i] * x[i];
+  }
+  if (!(xx > 0.0)) throw std::invalid_argument("fit_through_origin: x values are all zero");
+  return xy / xx;
+}
+
 MsdFit fit_msd(std::span<const double> lag_times, std::span<const double> msd,
                const std::vector<std::vector<double>>& block_msd, bool diagonal) {
   MsdFit result;
+  result.D = fit_through_origin(lag_times, msd) / 2.0;
   const LineFit line = fit_line(lag_times, msd);
-  result.D = line.slope / 2.0;
+  result.D_intercept_form = line.slope / 2.0;
   result.intercept = line.intercept;
   if (diagonal) result.alpha = fit_power_law(lag_times, msd).exponent;
   for (const std::vector<double>& block : block_msd) {
-    result.D_blocks.push_back(fit_line(lag_times, block).slope / 2.0);
+    result.D_blocks.push_back(fit_through_origin(lag_times, block) / 2.0);
+    result.D_intercept_form_blocks.push_back(fit_line(lag_times, block).slope / 2.0);
     if (diagonal && std::ranges::all_of(block, [](double v) { return v > 0.0; }))
       result.alpha_blocks.push_back(fit_power_law(lag_times, block).exponent);
   }

@@ -13,6 +13,7 @@
 #include "granular_analysis/concave_diffusion.hpp"
 #include "granular_analysis/diffusion.hpp"
 #include "granular_analysis/error.hpp"
+#include "granular_analysis/layer_control.hpp"
 #include "granular_analysis/output.hpp"
 #include "granular_analysis/profiles.hpp"
 #include "granular_analysis/profiles_output.hpp"
@@ -165,6 +166,23 @@ int main(int argc, char** argv) {
                        "particle snapshot every K frames of the window (0: none; default: about "
                        "20 snapshots)");
 
+  LayerControlOptions control_options;
+  CLI::App* control = app.add_subcommand(
+      "layer-control",
+      "Homogeneous shear: the concave flow's layer-piece diffusivities against the whole-cell "
+      "ones on the same lags -> DIR/layer_control.json");
+  control->add_option("trajectory", trajectory_path, "trajectory.h5 of a homogeneous shear")
+      ->required();
+  control->add_option("--out", out_dir, "output directory")->required();
+  control->add_option("--layer", control_options.layer_thickness, "layer thickness (d)")
+      ->check(CLI::Range(0.1, 100.0))
+      ->capture_default_str();
+  control
+      ->add_option("--min-segments", control_options.min_segments,
+                   "independent piece segments, pooled over the layers, a lag needs")
+      ->check(CLI::Range(1, 100000000))
+      ->capture_default_str();
+
   ScalingOptions scaling_options;
   CLI::App* scaling = app.add_subcommand(
       "scaling",
@@ -238,6 +256,14 @@ int main(int argc, char** argv) {
       concave_options.from_strain = from_strain;
       return run_diffusion(trajectory_path, out_dir, diffusion_options, concave_options,
                            diffusion->count("--from-strain") > 0);
+    }
+    if (control->parsed()) {
+      const Trajectory trajectory(trajectory_path);
+      const nlohmann::json summary = analyse_layer_control(trajectory, control_options);
+      create_output_directory(out_dir);
+      write_atomically(out_dir / "layer_control.json",
+                       [&](std::ostream& out) { out << summary.dump(2) << '\n'; });
+      return 0;
     }
     if (scaling->parsed()) {
       run_scaling(scaling_options);

@@ -39,6 +39,22 @@ Eigen::Matrix<double, 3, 4> peculiar_map(double gdot) {
   return J;
 }
 
+// Layer l's temperature about each frame's own mean (Profile::T): the centred second moments of
+// every frame with two or more particles, over 3 sum_f (n_f - 1).
+double frame_local_temperature(const LayerSamples& samples, std::size_t begin, std::size_t end,
+                               std::size_t l, double gdot) {
+  const Eigen::Matrix<double, 3, 4> J = peculiar_map(gdot);
+  double sum = 0.0, dof = 0.0;
+  for (std::size_t f = begin; f < end; ++f) {
+    const LayerMoments& m = samples.frames[f][l].flowing;
+    if (m.n < 2.0) continue;
+    const Eigen::Matrix4d C = centred(m.n, m.s1, m.s2, m.s1 / m.n);
+    sum += (J * C * J.transpose()).trace();
+    dof += m.n - 1.0;
+  }
+  return dof > 0.0 ? sum / (3.0 * dof) : nan;
+}
+
 double sign(double x) { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0); }
 
 // The member of Profile behind each output column, in output order.
@@ -57,9 +73,14 @@ const std::vector<Field>& profile_fields() {
        "du/dz, central differences of the layer u's, one-sided at the ends of the flowing "
        "layers"},
       {"T", &Profile::T,
-       "<|v - u(z_i)|^2>/3, u(z_i) = u_l + shear_rate_l (z_i - z_l) (gradient expansion, Artoni "
-       "& Richard, PRE 91, 032202 (2015)); mean v_y, v_z of the layer removed"},
-      {"T_uncorrected", &Profile::T_uncorrected, "<|v - <v>_l|^2>/3 (layer mean only)"},
+       "<|v - u(z_i)|^2>/3 per frame, u(z_i) = <v>_frame + shear_rate_l (z_i - <z>_frame) e_x "
+       "(gradient expansion, Artoni & Richard, PRE 91, 032202 (2015)) about the frame's own "
+       "layer mean; sum over frames / 3 sum (n_frame - 1)"},
+      {"T_window_mean", &Profile::T_window_mean,
+       "the same expansion about the window's layer mean velocity (includes the fluctuations in "
+       "time of the layer mean)"},
+      {"T_uncorrected", &Profile::T_uncorrected,
+       "<|v - <v>_l|^2>/3 about the window's layer mean, no gradient expansion"},
       {"phi", &Profile::phi, "solid fraction, exact sphere-slab volumes of every particle"},
       {"phi_flowing", &Profile::phi_flowing, "solid fraction of the flowing particles only"},
       {"sigma_xx", &Profile::sigma_xx, "total stress (contact + kinetic), compressive positive"},
@@ -348,7 +369,7 @@ Profile profile_of(const LayerSamples& samples, std::size_t begin, std::size_t e
   const auto resize_all = [&](std::initializer_list<std::vector<double>*> fields) {
     for (auto* field : fields) field->assign(L, nan);
   };
-  resize_all({&p.T, &p.T_uncorrected, &p.sigma_xx, &p.sigma_yy, &p.sigma_zz, &p.sigma_xz,
+  resize_all({&p.T, &p.T_window_mean, &p.T_uncorrected, &p.sigma_xx, &p.sigma_yy, &p.sigma_zz, &p.sigma_xz,
               &p.sigma_contact_xx, &p.sigma_contact_yy, &p.sigma_contact_zz, &p.sigma_contact_xz,
               &p.sigma_kinetic_xx, &p.sigma_kinetic_yy, &p.sigma_kinetic_zz, &p.sigma_kinetic_xz,
               &p.pressure, &p.inertial_number, &p.dgradT_over_T, &p.body_force});
@@ -356,7 +377,8 @@ Profile profile_of(const LayerSamples& samples, std::size_t begin, std::size_t e
     // Wall layers have no shear rate of their own; any flowing particle there gets the layer
     // mean only.
     const double gdot = std::isfinite(p.shear_rate[l]) ? p.shear_rate[l] : 0.0;
-    p.T[l] = layer_temperature(moments[l], gdot);
+    p.T[l] = frame_local_temperature(samples, begin, end, l, gdot);
+    p.T_window_mean[l] = layer_temperature(moments[l], gdot);
     p.T_uncorrected[l] = layer_temperature(moments[l], 0.0);
     const Eigen::Matrix3d kinetic = kinetic_stress_sum(moments[l], gdot) / (volume * frames);
     const Eigen::Matrix3d contact_mean = contact[l] / frames;

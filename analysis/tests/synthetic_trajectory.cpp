@@ -320,10 +320,9 @@ void write_synthetic_concave_trajectory(const std::filesystem::path& path,
   }
   const double window = time.back() - time.front();
   const double omega = 2.0 * std::numbers::pi / spec.u_period;
-  // Mean x velocity of a particle at height z in layer l at time t.
-  const auto mean_u = [&](std::size_t l, double z, double t) {
-    return (spec.linear_profile ? spec.u_of(z) : spec.u_of(centre(l))) +
-           spec.u_amplitude * std::sin(omega * t);
+  // Mean x velocity of a particle at height z at time t.
+  const auto mean_u = [&](double z, double t) {
+    return spec.u_of(z) + spec.u_amplitude * std::sin(omega * t);
   };
 
   std::vector<double> position(F * N * 3);
@@ -362,6 +361,7 @@ void write_synthetic_concave_trajectory(const std::filesystem::path& path,
         r[0] = previous[0];
         r[1] = previous[1];
         r[2] = previous[2];
+        const double z_previous = previous[2];
         if (unit(random) < spec.hop_probability) {
           const std::size_t target = unit(random) < 0.5 ? layer[i] - 1 : layer[i] + 1;
           if (target < L && open_layer(target)) {
@@ -373,12 +373,12 @@ void write_synthetic_concave_trajectory(const std::filesystem::path& path,
         }
         const double D = spec.D_of_layer_centre(centre(layer[i]));
         const double step_sd = std::sqrt(2.0 * D * dt);
-        r[0] += dt * (mean_u(layer[i], r[2], time[f - 1]) + mean_u(layer[i], r[2], t)) / 2.0 +
+        r[0] += dt * (mean_u(z_previous, time[f - 1]) + mean_u(r[2], t)) / 2.0 +
                 step_sd * gaussian(random);
         r[1] += step_sd * gaussian(random);
       }
       const double sd = std::sqrt(T);
-      v[0] = mean_u(layer[i], r[2], t) + sd * gaussian(random);
+      v[0] = mean_u(r[2], t) + sd * gaussian(random);
       v[1] = sd * gaussian(random);
       v[2] = sd * gaussian(random);
       for (int a = 0; a < 3; ++a) w[a] = 0.01 * gaussian(random);

@@ -39,9 +39,10 @@ void write_synthetic_trajectory(const std::filesystem::path& path, const Synthet
 // particles (species 0) in the other layers. A flowing particle keeps its height while it stays
 // in a layer and hops to a neighbouring flowing layer (new random height in it) with a fixed
 // probability per frame, so its trajectory is made of pieces of known length. Inside a layer:
-// x and y Brownian with diffusivity D_l, x advected by the layer's mean velocity u_l(t)
-// (integrated with the trapezoid rule between frames, as the analysis does); velocities are the
-// mean velocity plus Gaussian fluctuations of variance T per axis.
+// x and y Brownian with diffusivity D_l, x advected by the mean velocity u(z, t) at the
+// particle's own height (integrated with the trapezoid rule between frames, over its heights at
+// both frames, as the analysis does); velocities are the mean velocity at the particle's height
+// plus Gaussian fluctuations of variance T per axis.
 struct ConcaveSpec {
   double Lx = 10.0;
   double Ly = 10.0;
@@ -54,8 +55,8 @@ struct ConcaveSpec {
   double frame_interval = 1.0;
   double wall_velocity = 0.08;  // V
   double g = 1e-3;
-  // Mean velocity: u(z) = V tanh((z - z0)/width) / tanh(H/(2 width)) at the layer centre, or
-  // with linear_profile u(z) = V (z - z0) / (H/2) at the particle's own height.
+  // Mean velocity at height z: u(z) = V tanh((z - z0)/width) / tanh(H/(2 width)), or with
+  // linear_profile u(z) = V (z - z0) / (H/2) (shear rate 2 V / H inside every layer).
   double profile_width = 3.0;
   bool linear_profile = false;
   // Coherent fluctuation of every layer's mean velocity: + amplitude sin(2 pi t / period).

@@ -31,6 +31,13 @@ LayerGeometry four_layers() {
 
 }  // namespace
 
+// A flow with the same mean velocity u everywhere, in every frame.
+MeanFlow uniform_flow(const LayerGeometry& geometry, std::size_t frames, double u, double dt) {
+  const std::vector<std::vector<double>> layer_u(frames, std::vector<double>(geometry.count, u));
+  const std::vector<std::vector<double>> counts(frames, std::vector<double>(geometry.count, 50.0));
+  return mean_flow(layer_u, counts, std::vector<double>(geometry.count, u), geometry, dt);
+}
+
 TEST(LayerPieceMsd, PairsOnlyInsidePiecesAndBlocks) {
   // Particle 0: layer 1 for frames 0..4, layer 2 for frames 5..9, moving at c along x.
   // Particle 1: a wall particle (not flowing) that must be ignored.
@@ -47,12 +54,11 @@ TEST(LayerPieceMsd, PairsOnlyInsidePiecesAndBlocks) {
     z(r, 1) = 0.5;
   }
   const LayerGeometry geometry = four_layers();
-  const Eigen::MatrixXd advection = Eigen::MatrixXd::Zero(F, 4);
-  const std::vector<double> u_mean(4, 0.0);
   const std::vector<std::size_t> lags{1, 2, 3};
   const FrameBlocks blocks = split_frames(F, 3);  // edges 0, 3, 6, 9
   const LayerPieceMsd msd =
-      layer_piece_msd(x, y, z, {true, false}, geometry, advection, u_mean, 1.0, lags, blocks);
+      layer_piece_msd(x, y, z, concave_tracks(z, {true, false}, geometry),
+                      uniform_flow(geometry, F, 0.0, 1.0), 1.0, lags, blocks);
   EXPECT_EQ(msd.pieces[0], 0u);
   EXPECT_EQ(msd.pieces[1], 1u);
   EXPECT_EQ(msd.pieces[2], 1u);
@@ -63,6 +69,7 @@ TEST(LayerPieceMsd, PairsOnlyInsidePiecesAndBlocks) {
       EXPECT_EQ(all.count, 5.0 - k) << l << " lag " << k;
       EXPECT_NEAR(all.xx_instantaneous / all.count, c * c * k * k, 1e-12);
       EXPECT_NEAR(all.xx_time_averaged / all.count, c * c * k * k, 1e-12);
+      EXPECT_NEAR(all.xx_plug / all.count, c * c * k * k, 1e-12);
       EXPECT_EQ(all.yy, 0.0);
       EXPECT_EQ(msd.segments[l * lags.size() + j], std::floor(4.0 / k));
     }
@@ -80,7 +87,7 @@ TEST(LayerPieceMsd, PairsOnlyInsidePiecesAndBlocks) {
   EXPECT_EQ(msd.at(2, 2, 3).count, 1.0);
 }
 
-TEST(LayerPieceMsd, AdvectionIsRemovedBothWays) {
+TEST(LayerPieceMsd, AdvectionIsRemovedEveryWay) {
   const std::size_t F = 12;
   FrameSeries x(F, 1), y(F, 1), z(F, 1);
   const double u = 0.25, dt = 2.0;
@@ -91,16 +98,65 @@ TEST(LayerPieceMsd, AdvectionIsRemovedBothWays) {
     z(r, 0) = 1.5;
   }
   std::vector<std::vector<double>> u_instant(F, std::vector<double>(4, u));
+  std::vector<std::vector<double>> counts(F, std::vector<double>(4, 20.0));
   u_instant[3][1] = std::nan("");  // an empty layer in one frame falls back to the mean
-  const std::vector<double> u_mean{0.0, u, 0.0, 0.0};
-  const Eigen::MatrixXd advection = advection_integral(u_instant, u_mean, dt);
-  EXPECT_NEAR(advection(11, 1), u * dt * 11.0, 1e-12);
-  const LayerPieceMsd msd = layer_piece_msd(x, y, z, {true}, four_layers(), advection, u_mean, dt,
+  counts[3][1] = 0.0;
+  const std::vector<double> u_mean(4, u);
+  const MeanFlow flow = mean_flow(u_instant, counts, u_mean, four_layers(), dt);
+  EXPECT_NEAR(flow.plug_advection(11, 1), u * dt * 11.0, 1e-12);
+  const LayerGeometry geometry = four_layers();
+  const LayerPieceMsd msd = layer_piece_msd(x, y, z, concave_tracks(z, {true}, geometry), flow, dt,
                                             {1, 2, 5}, split_frames(F, 2));
   for (std::size_t j = 0; j < 3; ++j) {
     EXPECT_NEAR(msd.at(1, j, 0).xx_instantaneous, 0.0, 1e-20);
     EXPECT_NEAR(msd.at(1, j, 0).xx_time_averaged, 0.0, 1e-20);
+    EXPECT_NEAR(msd.at(1, j, 0).xx_plug, 0.0, 1e-20);
   }
+}
+
+TEST(LayerProfileInterpolation, ExactForALinearProfileAndContinuous) {
+  const LayerGeometry geometry = four_layers();
+  const auto u = [](double z) { return 0.3 * (z - 2.0); };
+  std::vector<double> values;
+  for (std::size_t l = 0; l < 4; ++l) values.push_back(u(geometry.centre(l)));
+  const LayerProfileInterpolation profile(values, geometry);
+  for (double z = 0.0; z < 4.0; z += 0.125) EXPECT_NEAR(profile(z), u(z), 1e-14) << z;
+  // Heights outside the cell extend the end layers' lines.
+  EXPECT_NEAR(profile(-0.5), u(-0.5), 1e-14);
+  EXPECT_NEAR(profile(4.5), u(4.5), 1e-14);
+}
+
+TEST(LayerProfileInterpolation, LayersWithoutAValueExtendTheirNearestNeighbour) {
+  // Values at centres 1.5 and 2.5 only (layers 0 and 3 without a value, e.g. walls): every
+  // height gets the line through those two.
+  const LayerGeometry geometry = four_layers();
+  const double nan = std::nan("");
+  const LayerProfileInterpolation profile({nan, 1.0, 2.0, nan}, geometry);
+  EXPECT_DOUBLE_EQ(profile(1.5), 1.0);
+  EXPECT_DOUBLE_EQ(profile(2.0), 1.5);
+  EXPECT_DOUBLE_EQ(profile(1.0), 0.5);   // layer 1 below its centre: its one-sided gradient
+  EXPECT_DOUBLE_EQ(profile(0.25), -0.25);  // layer 0 extends layer 1
+  EXPECT_DOUBLE_EQ(profile(3.75), 3.25);   // layer 3 extends layer 2
+  // A curved profile: continuous at every layer boundary.
+  const LayerProfileInterpolation curved({0.0, 1.0, 4.0, 9.0}, geometry);
+  for (const double boundary : {1.0, 2.0, 3.0})
+    EXPECT_NEAR(curved(boundary - 1e-12), curved(boundary + 1e-12), 1e-9) << boundary;
+  EXPECT_THROW(LayerProfileInterpolation({nan, nan, nan, nan}, geometry), std::invalid_argument);
+}
+
+TEST(LayerTracks, PeriodicLabelsEndAPieceAtABoundaryCrossing) {
+  // Unwrapped heights 3.6, 3.9, 4.2 (crossed into the next image, layer 0), 3.8 (back).
+  FrameSeries z(4, 1);
+  z << 3.6, 3.9, 4.2, 3.8;
+  const LayerTracks tracks = periodic_tracks(z, 1.0, 4);
+  EXPECT_EQ(tracks.layer(tracks.label(0, 0)), 3u);
+  EXPECT_EQ(tracks.layer(tracks.label(2, 0)), 0u);
+  const auto pieces = layer_pieces(tracks);
+  ASSERT_EQ(pieces[3].size(), 1u);  // frames 0..1; frame 3 alone is no piece
+  EXPECT_EQ(pieces[3][0], 2u);
+  FrameSeries below(2, 1);
+  below << -0.5, -0.4;  // an image below the cell: layer 3
+  EXPECT_EQ(periodic_tracks(below, 1.0, 4).layer(-1), 3u);
 }
 
 namespace {
@@ -117,13 +173,26 @@ class ConcaveDiffusionRuns : public ::testing::Test {
     s.seed = 99;
     return s;
   }
+  // Shear inside every layer: gdot = 2V/H = 0.1, so that a particle 0.3 d from its layer's
+  // centre moves 0.03 d per frame relative to the layer mean; heights change slowly within a
+  // layer (a new random height with probability 0.02 per frame).
+  static ConcaveSpec sheared() {
+    ConcaveSpec s;
+    s.linear_profile = true;
+    s.wall_velocity = 0.8;
+    s.redraw_probability = 0.02;
+    s.seed = 7;
+    return s;
+  }
   static void SetUpTestSuite() {
     steady_ = new ConcaveDiffusion(run(steady(), "steady.h5"));
     oscillating_ = new ConcaveDiffusion(run(oscillating(), "oscillating.h5"));
+    sheared_ = new ConcaveDiffusion(run(sheared(), "sheared.h5"));
   }
   static void TearDownTestSuite() {
     delete steady_;
     delete oscillating_;
+    delete sheared_;
   }
   static ConcaveDiffusion run(const ConcaveSpec& spec, const std::string& name) {
     const auto path = temporary_path(name);
@@ -138,10 +207,12 @@ class ConcaveDiffusionRuns : public ::testing::Test {
   }
   static ConcaveDiffusion* steady_;
   static ConcaveDiffusion* oscillating_;
+  static ConcaveDiffusion* sheared_;
 };
 
 ConcaveDiffusion* ConcaveDiffusionRuns::steady_ = nullptr;
 ConcaveDiffusion* ConcaveDiffusionRuns::oscillating_ = nullptr;
+ConcaveDiffusion* ConcaveDiffusionRuns::sheared_ = nullptr;
 
 }  // namespace
 
@@ -167,6 +238,9 @@ TEST_F(ConcaveDiffusionRuns, SteadyProfileBothCorrectionsRecoverTheLayerDiffusiv
                   value / std::sqrt(layer["T"].get<double>()), 1e-12);
       EXPECT_NEAR(D["D_over_gdot_d2"]["value"].get<double>(),
                   value / std::abs(layer["shear_rate"].get<double>()), 1e-9);
+      // The intercept form fits the same diffusive MSD: the same D within the interval.
+      EXPECT_NEAR(D["intercept_form"]["value"].get<double>(), D_true,
+                  2.5 * D["intercept_form"]["ci95"].get<double>());
     }
     const nlohmann::json& xy = layer["D"]["xy"];
     EXPECT_NEAR(xy["value"].get<double>(), 0.0, 2.5 * xy["ci95"].get<double>()) << l;
@@ -236,4 +310,31 @@ TEST_F(ConcaveDiffusionRuns, LayerMsdTable) {
   EXPECT_EQ(row.lag_frames, 1u);
   EXPECT_NEAR(row.tau, row.lag_time * std::sqrt(steady_->summary["layers"][2]["T"].get<double>()),
               1e-12);
+}
+
+TEST_F(ConcaveDiffusionRuns, ShearInsideTheLayersIsRemovedAtEachParticlesHeight) {
+  // The advection at the particle's own height leaves the imposed diffusion with alpha 1; the
+  // layer mean alone (plug) keeps gdot (z_i - z_l) lag in the displacement: ballistic.
+  const ConcaveSpec spec = sheared();
+  const nlohmann::json& layers = sheared_->summary["layers"];
+  int covered = 0, checks = 0;
+  for (std::size_t l = 3; l < 17; ++l) {
+    const double D_true = spec.D_of_layer_centre(layers[l]["z"].get<double>());
+    for (const char* name : {"xx_instantaneous", "xx_time_averaged"}) {
+      const nlohmann::json& D = layers[l]["D"][name];
+      EXPECT_NEAR(D["value"].get<double>(), D_true, 2.5 * D["ci95"].get<double>()) << l << name;
+      EXPECT_NEAR(D["alpha"].get<double>(), 1.0, 0.1) << l << name;
+      covered += std::abs(D["value"].get<double>() - D_true) < D["ci95"].get<double>();
+      ++checks;
+    }
+    // Heights fixed over a piece would add gdot^2 h^2/12 lag^2 = 8.3e-4 lag^2 to the plug MSD,
+    // 0.33 at the 20-frame lags of the fit against 2 D lag = 0.8; heights redrawn every 50
+    // frames on average bring that down to about 0.2.
+    const nlohmann::json& plug = layers[l]["D"]["xx_plug"];
+    EXPECT_GT(plug["alpha"].get<double>(), 1.08) << l;
+    EXPECT_GT(plug["alpha"].get<double>(),
+              layers[l]["D"]["xx_instantaneous"]["alpha"].get<double>() + 0.08) << l;
+    EXPECT_GT(plug["value"].get<double>(), 1.15 * D_true) << l;
+  }
+  EXPECT_GE(covered, checks * 3 / 4) << covered << " of " << checks;
 }

@@ -1,9 +1,11 @@
 #pragma once
 // Concave flow: self-diffusion per layer from the pieces of trajectories that stay in one layer
-// (PHYSICS.md "Measurements"): MSD components xx (advection removed with the instantaneous or
-// the time-averaged layer velocity), yy and xy, D with block 95% intervals, alpha, scalings.
+// (paper/methods.md, "Layer diffusivities"): MSD components xx (the mean-flow advection at the
+// particle's own height removed along its path, with the instantaneous or the time-averaged
+// profile), yy and xy, D with block 95% intervals, alpha, scalings.
 #include <Eigen/Core>
 #include <cstddef>
+#include <cstdint>
 #include <iosfwd>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -36,14 +38,77 @@ struct ConcaveDiffusionOptions {
   ProfilesOptions profiles;
 };
 
-// Sums over the pairs of frames (f1 < f2) of every piece: a piece is a maximal run of
-// consecutive frames in which a flowing particle's centre stays in one layer.
+// The mean streamwise velocity as a function of height, from one value per layer taken at the
+// layer's centre: linear between the centres of neighbouring layers that both have a value;
+// beyond the outermost such centre, and next to a layer without a value, the layer's value
+// extended with its one-sided gradient (the gradient expansion u_l + gdot_l (z - z_l)). A layer
+// without a value takes the extension of the nearest layer that has one. Exact for a profile
+// linear in z; continuous wherever both neighbours have values.
+class LayerProfileInterpolation {
+ public:
+  LayerProfileInterpolation() = default;
+  // values[l]: NaN where the layer has no value. Throws std::invalid_argument if no layer has one.
+  LayerProfileInterpolation(const std::vector<double>& values, const LayerGeometry& geometry);
+  double operator()(double z) const;
+
+ private:
+  double h_ = 1.0;
+  std::vector<double> centre_value_;  // per layer, at its anchor's centre
+  std::vector<double> anchor_z_;      // centre of the layer whose value is extended
+  std::vector<double> slope_below_;   // used for z below the anchor's centre
+  std::vector<double> slope_above_;
+  std::vector<std::size_t> anchor_;
+};
+
+// The mean-flow profiles removed from the streamwise displacements, per window frame:
+// (i) instantaneous: frame f's own layer means of v_x (a layer with fewer than
+//     min_particles_instantaneous flowing particles in that frame takes its window mean);
+// (ii) time-averaged: the window's layer means. Both interpolated in z as above.
+// plug: frame f's mean of each layer, applied to every particle of the layer whatever its height
+// (a diagnostic: it leaves the shear inside the layer in the displacement).
+struct MeanFlow {
+  std::vector<LayerProfileInterpolation> instantaneous;  // [window frame]
+  LayerProfileInterpolation time_averaged;
+  Eigen::MatrixXd plug_advection;  // frames x layers: cumulative integral of the layer means
+};
+
+inline constexpr std::size_t min_particles_instantaneous = 5;
+
+// layer_u[f][l]: the frame's layer mean (NaN where empty), counts[f][l] its flowing particles;
+// u_mean[l] the window mean (NaN where the layer never holds a flowing particle).
+MeanFlow mean_flow(const std::vector<std::vector<double>>& layer_u,
+                   const std::vector<std::vector<double>>& counts,
+                   const std::vector<double>& u_mean, const LayerGeometry& geometry,
+                   double frame_interval);
+
+// Which layer a particle is in at each frame, and where its pieces end: a piece is a maximal run
+// of frames with equal labels. Concave flow: the label is the layer. Lees-Edwards cell: the label
+// counts layers in the unwrapped height, so that a crossing of the periodic boundary ends a piece
+// even between two frames in the same layer.
+struct LayerTracks {
+  std::size_t layers = 0;
+  Eigen::Matrix<std::int64_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> label;
+  std::vector<bool> counted;  // per particle (flowing particles only)
+
+  std::size_t layer(std::int64_t l) const {
+    const auto L = static_cast<std::int64_t>(layers);
+    return static_cast<std::size_t>(((l % L) + L) % L);
+  }
+};
+
+LayerTracks concave_tracks(const FrameSeries& z, const std::vector<bool>& flowing,
+                           const LayerGeometry& geometry);
+// z unwrapped; layers of thickness h over a periodic height of layers * h.
+LayerTracks periodic_tracks(const FrameSeries& z, double h, std::size_t layers);
+
+// Sums over the pairs of frames (f1 < f2) of every piece of every counted particle.
 struct MsdSums {
   double count = 0.0;
-  double xx_instantaneous = 0.0;  // (dx - integral of u_l(t) dt)^2
-  double xx_time_averaged = 0.0;  // (dx - u_l lag)^2
+  double xx_instantaneous = 0.0;  // (dx - integral along the path of profile (i))^2
+  double xx_time_averaged = 0.0;  // (dx - integral along the path of profile (ii))^2
+  double xx_plug = 0.0;           // (dx - integral of the particle's layer mean)^2, diagnostic
   double yy = 0.0;
-  double xy = 0.0;  // (dx - integral of u_l(t) dt) dy
+  double xy = 0.0;  // (dx - integral of profile (i)) dy
 
   MsdSums& operator+=(const MsdSums& other);
 };
@@ -68,21 +133,19 @@ struct LayerPieceMsd {
   }
 };
 
-// Lengths (in frames, >= 2) of the pieces of every flowing particle, per layer: [layer][piece].
-std::vector<std::vector<std::size_t>> layer_pieces(const FrameSeries& z,
-                                                   const std::vector<bool>& flowing,
-                                                   const LayerGeometry& geometry);
+// Lengths (in frames, >= 2) of the pieces of every counted particle, per layer: [layer][piece].
+std::vector<std::vector<std::size_t>> layer_pieces(const LayerTracks& tracks);
 
 // Non-overlapping segments of `lag` frames in pieces of these lengths: sum of
 // floor((length - 1) / lag).
 double independent_segments(const std::vector<std::size_t>& lengths, std::size_t lag);
 
-// x, y, z: window frames x particles (x and y unwrapped). advection(f, l): cumulative
-// integral of the layer's instantaneous mean velocity from window frame 0 to f; u_mean[l]: the
-// time-and-space average. Lags in 1 .. frames - 1.
+// x, y: window frames x particles, continuous within a piece (unwrapped); z: the height at which
+// the profiles are evaluated (inside the cell). The advection of particle i over a lag is the
+// trapezoid-rule integral, frame to frame, of the profile at its own height at each frame.
+// Lags in 1 .. frames - 1.
 LayerPieceMsd layer_piece_msd(const FrameSeries& x, const FrameSeries& y, const FrameSeries& z,
-                              const std::vector<bool>& flowing, const LayerGeometry& geometry,
-                              const Eigen::MatrixXd& advection, const std::vector<double>& u_mean,
+                              const LayerTracks& tracks, const MeanFlow& flow,
                               double frame_interval, const std::vector<std::size_t>& lags,
                               const FrameBlocks& blocks);
 
@@ -99,6 +162,7 @@ struct LayerMsdRow {
   double tau = 0.0;  // lag sqrt(T_l) / d
   double xx_instantaneous = 0.0;
   double xx_time_averaged = 0.0;
+  double xx_plug = 0.0;
   double yy = 0.0;
   double xy = 0.0;
   double count = 0.0;     // pairs of frames

@@ -43,9 +43,10 @@ struct HomogeneousDiffusion {
 HomogeneousDiffusion analyse_homogeneous_diffusion(const Trajectory& trajectory,
                                                    const DiffusionOptions& options);
 
-// Per frame <|v - u(z)|^2> / 3 about the imposed linear profile u = gdot (z_w - Lz/2) + c, with
-// the intercept c and the mean y and z velocities measured in each frame, so that a drift of
-// the mean velocity does not count as agitation.
+// Per frame sum |v - u(z)|^2 / (3 (N - 1)) about the imposed linear profile
+// u = gdot (z_w - Lz/2) + c, with the intercept c and the mean y and z velocities measured in
+// each frame, so that a drift of the mean velocity does not count as agitation (the definition
+// of the concave layers' T, with the whole cell as the set).
 std::vector<double> granular_temperature(const Trajectory& trajectory);
 
 // msd.dat: a '#' header naming the columns, then one row per lag.

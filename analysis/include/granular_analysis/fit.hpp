@@ -23,11 +23,19 @@ struct PowerLawFit {
 // y = prefactor * x^exponent, by a straight line in log y against log x. Needs x, y > 0.
 PowerLawFit fit_power_law(std::span<const double> x, std::span<const double> y);
 
-// An MSD curve fitted over a lag window, for the whole measuring window and for each block.
+// y = slope * x, least squares through the origin: slope = sum x y / sum x^2. Needs some x != 0.
+double fit_through_origin(std::span<const double> x, std::span<const double> y);
+
+// An MSD curve fitted over a lag window, for the whole measuring window and for each block, in
+// two forms: the paper's msd = 2 D t (through the origin, Eq. 2 of Artoni et al.), which the
+// figures use, and msd = a + 2 D t, whose intercept a absorbs the short-time (ballistic, caged)
+// part, reported beside it.
 struct MsdFit {
-  double D = 0.0;          // slope / 2 of msd = a + 2 D t
-  double intercept = 0.0;  // a
+  double D = 0.0;  // msd = 2 D t
   std::vector<double> D_blocks;
+  double D_intercept_form = 0.0;  // slope / 2 of msd = a + 2 D t
+  double intercept = 0.0;         // a
+  std::vector<double> D_intercept_form_blocks;
   double alpha = std::numeric_limits<double>::quiet_NaN();  // log-log slope (diagonal only)
   std::vector<double> alpha_blocks;  // only when every block's values are positive
 };

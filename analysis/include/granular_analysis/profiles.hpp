@@ -113,8 +113,15 @@ struct Profile {
   std::vector<double> population;  // mean number of flowing particles in the layer
   std::vector<double> u;
   std::vector<double> shear_rate;
+  // Granular temperature, one definition for both flows: per frame, <|v - u(z_i)|^2>/3 about the
+  // frame's own mean velocity of the set (here the layer) expanded linearly in z with the
+  // window's shear rate, u(z_i) = <v>_f + gdot_l (z_i - <z>_f) e_x; summed over the frames and
+  // divided by 3 sum_f (n_f - 1) (each frame's mean takes one degree of freedom per component).
   std::vector<double> T;
-  std::vector<double> T_uncorrected;
+  // The same expansion about the window's mean velocity of the layer instead of each frame's:
+  // it also counts the fluctuations in time of the layer mean.
+  std::vector<double> T_window_mean;
+  std::vector<double> T_uncorrected;  // about the window mean, no gradient expansion
   std::vector<double> phi;          // all particles (walls included)
   std::vector<double> phi_flowing;  // flowing particles only (the body force acts on these)
   std::vector<double> sigma_xx, sigma_yy, sigma_zz, sigma_xz;
