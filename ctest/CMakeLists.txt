@@ -25,7 +25,6 @@ if(TARGET granular-analysis)
 else()
   set(granular_analysis_exe ${CMAKE_BINARY_DIR}/bin/granular-analysis)
 endif()
-set(granular_check_exe $<TARGET_FILE:granular-check>)
 # analysis/CMakeLists.txt compiles the import-lammps subcommand only when its source exists.
 if(TARGET granular-analysis AND EXISTS ${granular_root}/analysis/src/import_lammps.cpp)
   set(granular_have_importer TRUE)
@@ -53,6 +52,47 @@ set_tests_properties(check.missing_path PROPERTIES
   PASS_REGULAR_EXPRESSION "a.json: no value at 'D.zx.value'")
 set_tests_properties(check.compare_pass check.compare_fail check.values_pass check.values_fail
                      check.missing_path PROPERTIES LABELS "quick;check")
+
+# check_run(<name> <exit code> <output regex> <granular-check argument>...): check.<name> passes
+# when the checker exits with <exit code> and its output matches <output regex>.
+function(check_run name rc regex)
+  add_test(NAME check.${name}
+           COMMAND ${CMAKE_COMMAND} -DEXPECT_RC=${rc} "-DEXPECT_REGEX=${regex}"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake --
+                   $<TARGET_FILE:granular-check> ${ARGN})
+  set_tests_properties(check.${name} PROPERTIES LABELS "quick;check")
+endfunction()
+
+# `expect`: a verdict string, equal or not.
+check_run(expect_pass 0 "PASS verdict +value=\"reproduced\" expect=\"reproduced\""
+          values ${check_data}/verdict.json --tolerances ${check_data}/expect_pass.toml)
+check_run(expect_fail 1 "FAIL verdict +value=\"reproduced\" expect=\"not reproduced\""
+          values ${check_data}/verdict.json --tolerances ${check_data}/expect_fail.toml)
+check_run(bad_mutation 2 "quantity #1: mutation 'triple' is not one of negate, halve, double"
+          values ${check_data}/a.json --tolerances ${check_data}/mutate_bad.toml)
+# --mutate: exit 1 when the check passes and rejects every mutation, 0 otherwise.
+check_run(mutate.decorative_min 0 "ACCEPTED T_over_gdot2_d2 +halve +value=0.175 +min=0 max=10\n.*1 of 2 mutations rejected"
+          values ${check_data}/a.json --tolerances ${check_data}/mutate_decorative.toml --mutate)
+check_run(mutate.untested_bound 0 "UNTESTED T_over_gdot2_d2 +min=0 rejects none of the mutations.*1 of 1 mutations rejected over 1 quantities. rejecting none: T_over_gdot2_d2 .min=0."
+          values ${check_data}/a.json --tolerances ${check_data}/mutate_untested.toml --mutate)
+check_run(mutate.caught 1 "6 of 6 mutations rejected over 3 quantities\nmutation check passed"
+          values ${check_data}/a.json --tolerances ${check_data}/mutate_caught.toml --mutate)
+check_run(mutate.compare_caught 1 "REJECTED D_yy +halve +A=3e-05 +B=1.65e-05 .*10 of 10 mutations rejected"
+          compare ${check_data}/a.json ${check_data}/b_close.json
+          --tolerances ${CMAKE_CURRENT_SOURCE_DIR}/validation_homogeneous.toml --mutate)
+check_run(mutate.add_set 1 "REJECTED D_xz +add:2e-5 +value=1.5e-05 .*REJECTED D.yy.alpha +set:0.5 +value=0.5 .*below min=0.9.*6 of 6 mutations rejected"
+          values ${check_data}/a.json --tolerances ${check_data}/mutate_add_set.toml --mutate)
+check_run(mutate.add_accepted 0 "ACCEPTED D_xz +add:1e-6 +value=-4e-06 "
+          values ${check_data}/a.json --tolerances ${check_data}/mutate_add_accepted.toml --mutate)
+check_run(mutate.expect 1 "REJECTED verdict +string +value=\"mutated\" expect=\"reproduced\" -- differs from expect.*3 of 3 mutations rejected over 2 quantities\nmutation check passed"
+          values ${check_data}/verdict.json --tolerances ${check_data}/expect_pass.toml --mutate)
+check_run(mutate.unmutated_fails 0 "mutation check not conclusive: the unmutated check fails"
+          values ${check_data}/a.json --tolerances ${check_data}/values_fail.toml --mutate)
+check_run(mutate.input_error 0 "unusable input.*a.json: no value at 'D.zx.value'"
+          compare ${check_data}/a.json ${check_data}/b_close.json
+          --tolerances ${check_data}/missing_path.toml --mutate)
+check_run(mutate.bad_mutation 0 "unusable input.*mutation 'triple' is not one of"
+          values ${check_data}/a.json --tolerances ${check_data}/mutate_bad.toml --mutate)
 
 # ---- importer on hand-written dumps (fast, label quick) -----------------------------------------
 if(granular_have_importer)
@@ -153,10 +193,10 @@ if(LAMMPS_EXECUTABLE)
     COMMAND ${granular_analysis_exe} diffusion trajectory.h5 --out .)
 
   granular_chain_dir(dir validation)
-  granular_add_step(CHAIN validation STEP compare OUTPUT_DIR ${dir}
-                    REQUIRES lammps.analysis granular-sim.analysis TIMEOUT 60
-    COMMAND ${granular_check_exe} compare ${lammps_dir}/diffusion.json ${sim_dir}/diffusion.json
-            --tolerances ${CMAKE_CURRENT_SOURCE_DIR}/validation_homogeneous.toml)
+  granular_add_check(CHAIN validation STEP compare OUTPUT_DIR ${dir}
+                     REQUIRES lammps.analysis granular-sim.analysis
+                     MODE compare JSON ${lammps_dir}/diffusion.json ${sim_dir}/diffusion.json
+                     TOLERANCES ${CMAKE_CURRENT_SOURCE_DIR}/validation_homogeneous.toml)
 else()
   granular_add_skip(validation lammps "${lammps_missing_message}")
 endif()
@@ -202,10 +242,10 @@ if(LAMMPS_EXECUTABLE AND GRANULAR_MPIRUN AND granular_have_importer)
                     REQUIRES homogeneous.lammps.import TIMEOUT 300
     COMMAND ${granular_analysis_exe} diffusion trajectory.h5 --out .)
   granular_chain_dir(hom_dir validation_export homogeneous)
-  granular_add_step(CHAIN validation_export STEP homogeneous.compare OUTPUT_DIR ${hom_dir}
-                    REQUIRES homogeneous.lammps.analysis homogeneous.granular-sim.analysis TIMEOUT 60
-    COMMAND ${granular_check_exe} compare ${hom_lmp}/diffusion.json ${hom_sim}/diffusion.json
-            --tolerances ${CMAKE_CURRENT_SOURCE_DIR}/validation_export_homogeneous.toml)
+  granular_add_check(CHAIN validation_export STEP homogeneous.compare OUTPUT_DIR ${hom_dir}
+                     REQUIRES homogeneous.lammps.analysis homogeneous.granular-sim.analysis
+                     MODE compare JSON ${hom_lmp}/diffusion.json ${hom_sim}/diffusion.json
+                     TOLERANCES ${CMAKE_CURRENT_SOURCE_DIR}/validation_export_homogeneous.toml)
 
   # Concave flow: one homogeneous state (granular-sim) is the initial state of both engines.
   set(con_cell --set "cell.size=[6,6,12]" --set flow.shear_rate=1e-2)
@@ -248,10 +288,10 @@ if(LAMMPS_EXECUTABLE AND GRANULAR_MPIRUN AND granular_have_importer)
   endforeach()
   granular_chain_dir(con_dir validation_export concave)
   foreach(what IN ITEMS profiles diffusion)
-    granular_add_step(CHAIN validation_export STEP concave.compare.${what} OUTPUT_DIR ${con_dir}
-                      REQUIRES concave.lammps.${what} concave.granular-sim.${what} TIMEOUT 60
-      COMMAND ${granular_check_exe} compare ${con_lmp}/${what}.json ${con_sim}/${what}.json
-              --tolerances ${CMAKE_CURRENT_SOURCE_DIR}/validation_export_concave_${what}.toml)
+    granular_add_check(CHAIN validation_export STEP concave.compare.${what} OUTPUT_DIR ${con_dir}
+                       REQUIRES concave.lammps.${what} concave.granular-sim.${what}
+                       MODE compare JSON ${con_lmp}/${what}.json ${con_sim}/${what}.json
+                       TOLERANCES ${CMAKE_CURRENT_SOURCE_DIR}/validation_export_concave_${what}.toml)
   endforeach()
 else()
   granular_add_skip(validation_export lammps

@@ -22,6 +22,22 @@
 #       runs in it, and a non-zero exit fails the test with the tail of LOG. Arguments are CMake
 #       list elements: none may contain a ';' (write a script for shell one-liners).
 #
+#   granular_add_check(CHAIN <chain> STEP <step> MODE values|compare JSON <a.json> [<b.json>]
+#                      TOLERANCES <file.toml>
+#                      [REQUIRES <step>...] [LABELS <label>...] [OUTPUT_DIR <dir>] [TIMEOUT <s>]
+#                      [LAUNCHER <cmd> <arg>...] [MUTATION_SKIP_REGULAR_EXPRESSION <re>])
+#       registers two steps of granular-check (ctest/src/check.cpp), both requiring REQUIRES:
+#         <chain>.<step>           `granular-check <mode> <json>... --tolerances <file>`
+#         <chain>.<step>.mutation  the same command with --mutate, WILL_FAIL, label `mutation`:
+#                                  passes when the checker exits 1, i.e. when the check passes,
+#                                  rejects every mutation of every measured value, and each of
+#                                  its bounds rejects at least one.
+#       MODE values takes one JSON file, MODE compare two (A, B). TIMEOUT defaults to 60.
+#       LAUNCHER prefixes both commands (a script that runs the check only when it applies, e.g.
+#       figures/allow_split.cmake); a mutation step whose output matches
+#       MUTATION_SKIP_REGULAR_EXPRESSION (the launcher's message that the check did not run) is
+#       reported as skipped instead of failing for want of a rejected mutation.
+#
 #   granular_chain(<chain> LABELS <label>...)
 #       sets the labels every later step of <chain> gets (e.g. "validation", "figure", "slow").
 #
@@ -99,6 +115,51 @@ function(granular_add_step)
   endif()
   if(arg_FAIL_REGULAR_EXPRESSION)
     set_tests_properties(${name} PROPERTIES FAIL_REGULAR_EXPRESSION "${arg_FAIL_REGULAR_EXPRESSION}")
+  endif()
+endfunction()
+
+function(granular_add_check)
+  cmake_parse_arguments(PARSE_ARGV 0 arg ""
+                        "CHAIN;STEP;MODE;TOLERANCES;OUTPUT_DIR;TIMEOUT;MUTATION_SKIP_REGULAR_EXPRESSION"
+                        "JSON;REQUIRES;LABELS;LAUNCHER")
+  if("${arg_CHAIN}" STREQUAL "" OR "${arg_STEP}" STREQUAL "" OR "${arg_TOLERANCES}" STREQUAL "")
+    message(FATAL_ERROR "granular_add_check: CHAIN, STEP, MODE, JSON and TOLERANCES are required")
+  endif()
+  set(name ${arg_CHAIN}.${arg_STEP})
+  if(arg_UNPARSED_ARGUMENTS)
+    message(FATAL_ERROR "granular_add_check(${name}): unknown arguments ${arg_UNPARSED_ARGUMENTS}")
+  endif()
+  list(LENGTH arg_JSON n_json)
+  if(arg_MODE STREQUAL "values")
+    set(want_json 1)
+  elseif(arg_MODE STREQUAL "compare")
+    set(want_json 2)
+  else()
+    message(FATAL_ERROR "granular_add_check(${name}): MODE must be values or compare (is '${arg_MODE}')")
+  endif()
+  if(NOT n_json EQUAL want_json)
+    message(FATAL_ERROR "granular_add_check(${name}): MODE ${arg_MODE} takes ${want_json} JSON file(s), got ${n_json}")
+  endif()
+  if(NOT arg_TIMEOUT)
+    set(arg_TIMEOUT 60)
+  endif()
+  set(common TIMEOUT ${arg_TIMEOUT})
+  if(arg_OUTPUT_DIR)
+    list(APPEND common OUTPUT_DIR ${arg_OUTPUT_DIR})
+  endif()
+  if(arg_REQUIRES)
+    list(APPEND common REQUIRES ${arg_REQUIRES})
+  endif()
+  set(command ${arg_LAUNCHER} $<TARGET_FILE:granular-check> ${arg_MODE} ${arg_JSON}
+              --tolerances ${arg_TOLERANCES})
+  granular_add_step(CHAIN ${arg_CHAIN} STEP ${arg_STEP} ${common} LABELS ${arg_LABELS}
+                    COMMAND ${command})
+  granular_add_step(CHAIN ${arg_CHAIN} STEP ${arg_STEP}.mutation ${common}
+                    LABELS ${arg_LABELS} mutation WILL_FAIL
+                    COMMAND ${command} --mutate)
+  if(arg_MUTATION_SKIP_REGULAR_EXPRESSION)
+    set_tests_properties(${name}.mutation PROPERTIES
+      SKIP_REGULAR_EXPRESSION "${arg_MUTATION_SKIP_REGULAR_EXPRESSION}")
   endif()
 endfunction()
 

@@ -185,10 +185,12 @@ foreach(case IN LISTS fig_concave_cases)
   # and uniform sigma_xz (momentum_balance.toml). At g = 1e-7 the body force is below the noise of
   # the layer stresses of a short run, so the check starts at g = 1e-6.
   if(g GREATER_EQUAL 1e-6)
-    granular_add_step(CHAIN figdata STEP concave_${key}.momentum OUTPUT_DIR ${dir}
-                      REQUIRES concave_${key}.profiles TIMEOUT 60
-      COMMAND ${CMAKE_COMMAND} -DSKIP_IF_SPLIT=1 -P ${fig_allow_split} --
-              ${fig_check} values profiles.json --tolerances ${CMAKE_CURRENT_SOURCE_DIR}/momentum_balance.toml)
+    granular_add_check(CHAIN figdata STEP concave_${key}.momentum OUTPUT_DIR ${dir}
+                       REQUIRES concave_${key}.profiles
+                       MODE values JSON profiles.json
+                       TOLERANCES ${CMAKE_CURRENT_SOURCE_DIR}/momentum_balance.toml
+                       LAUNCHER ${CMAKE_COMMAND} -DSKIP_IF_SPLIT=1 -P ${fig_allow_split} --
+                       MUTATION_SKIP_REGULAR_EXPRESSION "the run split into two solid blocks: nothing to check")
   endif()
   list(APPEND fig_concave_dirs ${dir})
   list(APPEND fig_concave_steps concave_${key}.diffusion)
@@ -223,10 +225,11 @@ endfunction()
 
 # The claims of the figure, as bounds on measured quantities of scaling.json (tolerances.toml).
 function(fig_check_claims fig)
-  granular_add_step(CHAIN ${fig} STEP check.claims TIMEOUT 60
-    COMMAND ${fig_check} values ${fig_scaling_dir}/scaling.json
-            --tolerances ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/${fig}/tolerances.toml)
+  granular_add_check(CHAIN ${fig} STEP check.claims
+                     MODE values JSON ${fig_scaling_dir}/scaling.json
+                     TOLERANCES ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/${fig}/tolerances.toml)
   fig_requires_scaling(${fig}.check.claims)
+  fig_requires_scaling(${fig}.check.claims.mutation)
 endfunction()
 
 # Regression against data-small/<fig>_reference.toml, written by make_references.cmake from a
@@ -234,9 +237,10 @@ endfunction()
 function(fig_check_regression fig)
   set(reference ${fig_data_small}/${fig}_reference.toml)
   if(GRANULAR_TIER STREQUAL "small" AND EXISTS ${reference})
-    granular_add_step(CHAIN ${fig} STEP check.regression TIMEOUT 60
-      COMMAND ${fig_check} values ${fig_scaling_dir}/scaling.json --tolerances ${reference})
+    granular_add_check(CHAIN ${fig} STEP check.regression
+                       MODE values JSON ${fig_scaling_dir}/scaling.json TOLERANCES ${reference})
     fig_requires_scaling(${fig}.check.regression)
+    fig_requires_scaling(${fig}.check.regression.mutation)
   else()
     granular_add_skip(${fig} check.regression
       "no reference values for the ${GRANULAR_TIER} tier (data-small/ holds those of the small tier)")
