@@ -2,6 +2,7 @@
 # granular-analysis command line front end.
 
 set(granular_analysis_sources
+  src/claims.cpp
   src/concave_diffusion.cpp
   src/diffusion.cpp
   src/fit.cpp

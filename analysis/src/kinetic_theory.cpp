@@ -18,21 +18,34 @@ double carnahan_starling(double phi) {
 }  // namespace
 
 std::string_view rdf_name(ContactRdf rdf) {
-  return rdf == ContactRdf::carnahan_starling ? "carnahan_starling" : "diverging";
+  switch (rdf) {
+    case ContactRdf::carnahan_starling: return "carnahan_starling";
+    case ContactRdf::torquato: return "torquato";
+    case ContactRdf::diverging: return "diverging";
+  }
+  return "";
 }
 
 std::string_view rdf_formula(ContactRdf rdf) {
-  if (rdf == ContactRdf::carnahan_starling) return "g0 = (1 - phi/2) / (1 - phi)^3";
-  return "g0 = (1 - phi/2)/(1 - phi)^3 for phi < phi_f; "
-         "g0_CS(phi_f) (phi_c - phi_f) / (phi_c - phi) for phi_f <= phi < phi_c";
+  switch (rdf) {
+    case ContactRdf::carnahan_starling: return "g0 = (1 - phi/2) / (1 - phi)^3";
+    case ContactRdf::torquato:
+      return "Torquato (1995): g0_CS for phi < 0.49, g0_CS(0.49) (0.64 - 0.49) / (0.64 - phi) "
+             "for 0.49 <= phi < 0.64 (random close packing)";
+    case ContactRdf::diverging:
+      return "g0_CS for phi < phi_f, g0_CS(phi_f) (phi_c - phi_f) / (phi_c - phi) for "
+             "phi_f <= phi < phi_c";
+  }
+  return "";
 }
 
 double contact_rdf(ContactRdf rdf, double phi, const KineticTheory& kt) {
   if (!(phi > 0.0 && phi < 1.0)) return nan;
   if (rdf == ContactRdf::carnahan_starling || phi < kt.phi_f) return carnahan_starling(phi);
-  if (!(phi < kt.phi_c)) return nan;
-  // Continuous with Carnahan-Starling at phi_f, so the two curves differ only in the dense range.
-  return carnahan_starling(kt.phi_f) * (kt.phi_c - kt.phi_f) / (kt.phi_c - phi);
+  const double divergence = rdf == ContactRdf::torquato ? kt.phi_rcp : kt.phi_c;
+  if (!(phi < divergence)) return nan;
+  // Continuous with Carnahan-Starling at phi_f, so the curves differ only in the dense range.
+  return carnahan_starling(kt.phi_f) * (divergence - kt.phi_f) / (divergence - phi);
 }
 
 double kinetic_theory_D_over_d_sqrtT(ContactRdf rdf, double phi, const KineticTheory& kt) {

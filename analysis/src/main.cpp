@@ -206,9 +206,8 @@ int main(int argc, char** argv) {
                       "e in the kinetic-theory diffusivity")->capture_default_str();
   scaling->add_option("--phi-c", scaling_options.kinetic_theory.phi_c,
                       "solid fraction where the diverging g0 is infinite")->capture_default_str();
-  scaling->add_option("--bootstrap", scaling_options.bootstrap_draws,
-                      "bootstrap draws for the spread metric")->capture_default_str();
-  
+  scaling->add_option("--tier", scaling_options.tier, "tier name written into claims.json")
+      ->capture_default_str();
 
   SpeedErrorOptions speed_options;
   CLI::App* speed = app.add_subcommand(

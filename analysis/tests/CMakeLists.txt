@@ -3,12 +3,12 @@ target_include_directories(granular_analysis_synthetic PUBLIC ${CMAKE_CURRENT_SO
 target_link_libraries(granular_analysis_synthetic PUBLIC granular_analysis)
 
 add_executable(granular_analysis_tests
-  test_concave_diffusion.cpp test_diffusion.cpp test_fit.cpp test_profiles.cpp
+  test_claims.cpp test_concave_diffusion.cpp test_diffusion.cpp test_fit.cpp test_profiles.cpp
   test_profiles_output.cpp test_scaling.cpp test_statistics.cpp test_trajectory.cpp)
 target_link_libraries(granular_analysis_tests PRIVATE granular_analysis_synthetic GTest::gtest_main
   VTK::IOXML VTK::IOXMLParser VTK::CommonCore VTK::CommonDataModel)
 if(granular_have_import_lammps)
-  target_sources(granular_analysis_tests PRIVATE test_import_lammps.cpp)
+  target_sources(granular_analysis_tests PRIVATE test_import_lammps.cpp test_import_lammps_values.cpp)
   target_compile_definitions(granular_analysis_tests PRIVATE
     GRANULAR_IMPORT_DATA="${PROJECT_SOURCE_DIR}/ctest/data/import_lammps")
 endif()

@@ -45,19 +45,6 @@ TEST(Scaling, InterpolatesLinearlyInsideTheRangeOnly) {
   EXPECT_TRUE(std::isnan(interpolate_linear(x, y, 0.49)));
 }
 
-TEST(Scaling, SpreadIsTheRmsOfTheLogRatio) {
-  SpreadInput in;
-  in.hom_phi = {0.5, 0.6};
-  in.hom_value = {1.0, 1.0};
-  // ln 2 and ln(1/2): RMS ln 2; the point at 0.7 is outside the homogeneous range.
-  in.concave_phi = {0.52, 0.58, 0.7};
-  in.concave_value = {2.0, 0.5, 1.0};
-  const Spread s = collapse_spread(in);
-  EXPECT_EQ(s.points, 2u);
-  EXPECT_EQ(s.outside_range, 1u);
-  EXPECT_NEAR(s.value, std::log(2.0), 1e-14);
-}
-
 namespace {
 
 json estimate(double v, double ci) { return {{"value", v}, {"ci95", ci}}; }
@@ -124,7 +111,7 @@ TEST(Scaling, CollectsRunsAndQuantifiesTheClaims) {
   options.homogeneous = {root / "h2", root / "h1"};
   options.concave = {root / "c1", root / "c2"};
   options.out_dir = root / "out";
-  options.bootstrap_draws = 200;
+  options.tier = "test";
   const json s = run_scaling(options);
 
   EXPECT_TRUE(fs::exists(root / "out/scaling.json"));
@@ -133,12 +120,27 @@ TEST(Scaling, CollectsRunsAndQuantifiesTheClaims) {
   EXPECT_EQ(s["split_runs"].size(), 1u);
   EXPECT_EQ(s["split_runs"][0]["case"], "phi550_g1e-05");
   EXPECT_TRUE(s["concave"].contains("phi550_g2e-06"));
-  const json& yy = s["claims"]["spread"]["yy"];
-  EXPECT_NEAR(yy["shear_rate_scaling"]["value"].get<double>(), std::log(2.0), 1e-12);
-  EXPECT_NEAR(yy["temperature_scaling"]["value"].get<double>(), 0.0, 1e-12);
-  EXPECT_EQ(s["claims"]["Dxx_gt_Dyy"]["all"]["fraction"].get<double>(), 1.0);
-  const double ratio = s["claims"]["kinetic_theory_yy"]["carnahan_starling"]["ratio_measured_over_theory"][0];
-  EXPECT_NEAR(ratio, 2.0 / kinetic_theory_D_over_d_sqrtT(ContactRdf::carnahan_starling, 0.5), 1e-9);
+  // The concave layer is ln 2 off the shear-rate curve and on the temperature curve: the excess
+  // (squared log deviation less its own noise variance) of the shear-rate scaling is
+  // ln(2)^2 - var, with var = (0.1/1.96)^2 from the layer plus that of the interpolated curve.
+  const json& yy = s["claims"]["temperature_scaling_better_yy"]["details"];
+  const double z = 1.959963984540054;
+  const double var_point = std::pow(0.1 / z, 2);
+  const double var_curve = (0.25 * std::pow(0.2 / z, 2) + 0.25 * std::pow(0.1 / z, 2)) / (1.5 * 1.5);
+  EXPECT_NEAR(yy["shear_rate_scaling"]["mean_excess"].get<double>(),
+              std::log(2.0) * std::log(2.0) - var_point - var_curve, 1e-9);
+  EXPECT_EQ(yy["temperature_scaling"]["points"].get<int>(), 1);
+  EXPECT_EQ(s["claims"]["anisotropy_xx_gt_yy"]["id"], "anisotropy_xx_gt_yy");
+  EXPECT_EQ(s["claims"].size(), 17u);
+  for (const auto& [id, claim] : s["claims"].items()) {
+    const std::string v = claim["verdict"];
+    EXPECT_TRUE(v == "reproduced" || v == "not reproduced" || v == "unresolved") << id;
+    EXPECT_EQ(claim["tier"], "test");
+  }
+  EXPECT_TRUE(fs::exists(root / "out/claims.json"));
+  EXPECT_TRUE(fs::exists(root / "out/claims.md"));
+  // The split run is the only one at g = 1e-5: a split above the unsplit g = 2e-6.
+  EXPECT_EQ(s["claims"]["split_above_some_g"]["verdict"], "reproduced");
   fs::remove_all(root);
 }
 

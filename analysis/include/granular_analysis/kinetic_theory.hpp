@@ -6,15 +6,21 @@
 namespace granular_analysis {
 
 // Radial distribution functions at contact.
-enum class ContactRdf {
-  carnahan_starling,  // g0 = (1 - phi/2) / (1 - phi)^3; finite at every phi below 1
-  diverging,          // Carnahan-Starling up to phi_f, then g0(phi_f) (phi_c - phi_f) / (phi_c - phi)
-};
+//   carnahan_starling: g0 = (1 - phi/2) / (1 - phi)^3, finite at every phi below 1 (the dense
+//     gas of the kinetic theory of granular gases);
+//   torquato: S. Torquato, Phys. Rev. E 51, 3170 (1995): Carnahan-Starling up to the freezing
+//     point phi_f = 0.49, then g0_CS(phi_f) (phi_rcp - phi_f) / (phi_rcp - phi), diverging at
+//     random close packing phi_rcp = 0.64 (both constants his);
+//   diverging: the same form with phi_rcp replaced by phi_c, the solid fraction at which
+//     collisional flow stops for sliding friction 0.5 (0.587, the value the paper quotes from
+//     Berzi and Jenkins), as used in the kinetic theories of dense frictional flows.
+enum class ContactRdf { carnahan_starling, torquato, diverging };
 
 struct KineticTheory {
   double restitution = 0.7;  // e_n of the paper
-  double phi_c = 0.587;      // where the diverging g0 is infinite (the densest homogeneous state)
-  double phi_f = 0.49;       // freezing point: the diverging g0 leaves Carnahan-Starling here
+  double phi_c = 0.587;      // where the `diverging` g0 is infinite (the paper's phi_c)
+  double phi_f = 0.49;       // freezing point: Torquato's form leaves Carnahan-Starling here
+  double phi_rcp = 0.64;     // random close packing, where Torquato's g0 is infinite
 };
 
 std::string_view rdf_name(ContactRdf rdf);

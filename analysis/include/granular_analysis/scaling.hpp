@@ -1,10 +1,7 @@
 #pragma once
 // Collects the diffusivities of a series of runs into the tables of the paper's Figs. 1-4 and
-// the supplementary MSD analysis, and quantifies its claims (Artoni, Larcher, Jenkins, Richard,
-// "Self-Diffusion in Inhomogeneous Granular Shearing Flows"):
-//   D_xx > D_yy; the concave data collapse on the homogeneous curve better with D/(d sqrt T)
-//   than with D/(gdot d^2); kinetic theory under-predicts D_yy by a factor growing with phi;
-//   alpha_yy close to 1.
+// the supplementary MSD analysis, and decides its claims (claims.hpp; Artoni, Larcher, Jenkins,
+// Richard, "Self-Diffusion in Inhomogeneous Granular Shearing Flows").
 // Inputs are the run folders written by `granular-analysis diffusion` (and `profiles`).
 #include <cstddef>
 #include <cstdint>
@@ -21,7 +18,8 @@ struct ScalingOptions {
   // Folders holding a homogeneous-shear diffusion.json each.
   std::vector<std::filesystem::path> homogeneous;
   // Folders holding a concave-flow diffusion.json each (profiles.json is read when present, for
-  // its stationarity verdict). A run split into two solid blocks is listed and left out.
+  // its stationarity verdict). A run split into two solid blocks is listed and left out of the
+  // scalings.
   std::vector<std::filesystem::path> concave;
   std::filesystem::path out_dir;
   // Optional trajectory.h5 files whose last frame becomes the particle table of Fig. 1.
@@ -35,30 +33,16 @@ struct ScalingOptions {
   // Mean solid fraction whose concave runs make the profiles of Fig. 2.
   double profiles_phi = 0.55;
   KineticTheory kinetic_theory;
-  // Parametric bootstrap of the spread metric: draws and seed (fixed, so reruns agree).
-  std::size_t bootstrap_draws = 2000;
-  std::uint64_t bootstrap_seed = 1;
+  // Recorded in claims.json (small, resolved, paper).
+  std::string tier = "unnamed";
 };
 
 // Writes into out_dir: homogeneous.dat, concave.dat + concave_cases.gp, kinetic_theory.dat,
-// kt_ratio.dat, profiles_fig2.dat + .gp, alpha_layers.dat + .gp, snapshot_*.dat (when asked)
-// and, last, scaling.json, which is also returned. Column layouts are in each table's header and in
-// figures/README.md. Throws InputError for a missing or malformed input.
+// kt_ratio.dat, profiles_fig2.dat + .gp, alpha_layers.dat + .gp, snapshot_*.dat (when asked),
+// claims.json (one verdict per claim) and claims.md (its table) and, last, scaling.json, which is
+// also returned. Column layouts are in each table's header and in figures/README.md. Throws
+// InputError for a missing or malformed input.
 nlohmann::json run_scaling(const ScalingOptions& options);
-
-// The spread metric of the collapse: RMS over the concave points of ln(D_concave / D_hom(phi)),
-// with D_hom linear in phi between the homogeneous points; points outside the homogeneous phi
-// range are not counted. NaN when no point is inside.
-struct SpreadInput {
-  std::vector<double> hom_phi, hom_value;          // sorted by phi
-  std::vector<double> concave_phi, concave_value;  // any order
-};
-struct Spread {
-  double value = 0.0;
-  std::size_t points = 0;
-  std::size_t outside_range = 0;
-};
-Spread collapse_spread(const SpreadInput& input);
 
 // Linear interpolation of y(x) (x sorted ascending); NaN outside [x.front(), x.back()].
 double interpolate_linear(const std::vector<double>& x, const std::vector<double>& y, double at);

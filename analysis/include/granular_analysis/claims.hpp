@@ -1,0 +1,140 @@
+#pragma once
+// One verdict per claim of Artoni, Larcher, Jenkins, Richard, "Self-Diffusion in Inhomogeneous
+// Granular Shearing Flows": each claim is a measured statistic with its 95% interval against a
+// threshold stated in advance, and the verdict is what the interval says (paper/methods.md,
+// "Claims and verdicts"):
+//   reproduced      the whole interval is on the paper's side of the threshold;
+//   not reproduced  the whole interval is on the other side;
+//   unresolved      the interval contains the threshold: `needed` estimates how much longer the
+//                   measuring window would have to be (intervals shrink as 1/sqrt(strain)).
+// A claim with several parts (e.g. "D and the xx-yy gap both grow") is reproduced when every
+// part is, not reproduced when any part is not, unresolved otherwise.
+#include <cstddef>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "granular_analysis/kinetic_theory.hpp"
+
+namespace granular_analysis {
+
+inline constexpr double claim_nan = std::numeric_limits<double>::quiet_NaN();
+
+struct ClaimEstimate {
+  double value = claim_nan;
+  double ci95 = claim_nan;  // half-width; 0 for a quantity without noise (a formula, a count)
+};
+
+// above: the paper's side is value > threshold; below: value < threshold; inside: lo < value < hi.
+struct Threshold {
+  enum class Kind { above, below, inside } kind = Kind::above;
+  double value = 0.0;
+  double lo = 0.0, hi = 0.0;
+
+  static Threshold greater_than(double v) { return {Kind::above, v, 0.0, 0.0}; }
+  static Threshold less_than(double v) { return {Kind::below, v, 0.0, 0.0}; }
+  static Threshold between(double lo, double hi) { return {Kind::inside, 0.0, lo, hi}; }
+};
+
+// "reproduced", "not reproduced" or "unresolved" (also for a non-finite value or interval).
+std::string verdict(const ClaimEstimate& statistic, const Threshold& threshold);
+
+// For an unresolved statistic: the factor by which its interval must shrink squared, i.e. how
+// many times more independent data (strain of the measuring window, or cross-section) would
+// decide it at the present value: (ci95 / distance to the nearest threshold)^2. NaN when the
+// value sits on a threshold or is not finite; 1 or less when already decided.
+double data_factor_needed(const ClaimEstimate& statistic, const Threshold& threshold);
+
+nlohmann::json threshold_json(const Threshold& threshold);
+
+// A mean over points grouped in clusters (the layers of one run are correlated; runs are
+// independent): the value is the plain mean of the point values, the interval the
+// cluster-robust one, t_{G-1, 0.975} sqrt(G/(G-1) sum_c (sum_{i in c} (x_i - mean))^2) / n with
+// G clusters. NaN interval with fewer than 2 clusters.
+ClaimEstimate cluster_mean(const std::vector<double>& values,
+                           const std::vector<std::string>& clusters);
+
+// One point of the scalings (a homogeneous run or a concave layer): the scaled diffusivities
+// with their 95% intervals and the Student quantile of their blocks, t_{B-1, 0.975}.
+struct ScaledPoint {
+  std::string cluster;  // run
+  double phi = claim_nan;
+  double dgradT_over_T = claim_nan;  // concave layers
+  double student_t = claim_nan;
+  ClaimEstimate yy_gdot, xx_gdot, yy_sqrtT, xx_sqrtT;
+  ClaimEstimate D_yy, D_xx, D_xy;
+  ClaimEstimate alpha_yy, alpha_xx_instantaneous, alpha_xx_time_averaged;
+};
+
+// Which scaled diffusivity of a point.
+using ScaledComponent = ClaimEstimate ScaledPoint::*;
+
+// The collapse statistic of Figs. 3 and 4: for each concave point inside the homogeneous phi
+// range, r_i = ln(D_i / D_hom(phi_i)) with D_hom linear in phi between the homogeneous runs, and
+// e_i = r_i^2 - var(r_i) with var(r_i) = (se_i/D_i)^2 + var(ln D_hom(phi_i)), se = ci95 / t: the
+// squared deviation with each point's own noise removed, an unbiased estimate of the squared
+// true deviation. mean_excess is the mean of e_i; its interval is cluster-robust (runs as
+// clusters) plus, in quadrature, the delta-method part from the homogeneous curve's own noise,
+// which every point shares.
+struct CollapseStatistic {
+  ClaimEstimate mean_excess;  // mean of e_i
+  std::size_t points = 0;
+  std::size_t outside_range = 0;
+  std::vector<double> excess;          // e_i of the points counted
+  std::vector<std::string> clusters;   // their clusters
+  std::vector<std::size_t> index;      // their index in the concave list
+};
+
+// `selected(i)` chooses the concave points counted (all when empty).
+CollapseStatistic collapse_statistic(const std::vector<ScaledPoint>& homogeneous,
+                                     const std::vector<ScaledPoint>& concave, ScaledComponent c,
+                                     const std::vector<bool>& selected = {});
+
+// shear-rate scaling minus temperature scaling of the same points: mean of
+// e_i(gdot) - e_i(T), with the interval as above (both curves' noise by the delta method).
+ClaimEstimate collapse_difference(const std::vector<ScaledPoint>& homogeneous,
+                                  const std::vector<ScaledPoint>& concave,
+                                  ScaledComponent by_shear_rate, ScaledComponent by_temperature,
+                                  const std::vector<bool>& selected = {});
+
+// One layer of a concave run, as the profile claims need it.
+struct ProfileLayer {
+  double z = claim_nan;
+  ClaimEstimate T, shear_rate, phi, dgradT_over_T, pressure, inertial_number;
+};
+
+struct ConcaveRun {
+  std::string key;
+  double phi_mean = claim_nan;
+  double g = claim_nan;
+  bool split = false;
+  bool stationary = true;
+  std::string stationarity;  // the worst quantity, when not stationary
+  double measure_strain = claim_nan;
+  double wall_velocity = claim_nan;
+  double flow_height = claim_nan;
+  // Flowing layers not adjacent to a wall, bottom to top (none when split).
+  std::vector<ProfileLayer> layers;
+};
+
+struct ClaimInputs {
+  std::string tier;
+  std::vector<ScaledPoint> homogeneous;  // sorted by phi
+  std::vector<ScaledPoint> concave;      // the layers of the scalings
+  std::vector<ConcaveRun> runs;          // every concave run, split ones included
+  double homogeneous_measure_strain = claim_nan;
+  double concave_measure_strain = claim_nan;
+  double shear_rate_homogeneous = claim_nan;
+  double profiles_phi = 0.55;
+  KineticTheory kinetic_theory;
+};
+
+// The list written to claims.json, one object per claim (keys in analysis/README.md).
+nlohmann::json evaluate_claims(const ClaimInputs& inputs);
+
+// claims.md: the list as a Markdown table (claim, paper, statistic with interval, threshold,
+// verdict, what would decide it).
+std::string claims_table(const nlohmann::json& claims);
+
+}  // namespace granular_analysis
