@@ -29,14 +29,15 @@ if(GRANULAR_TIER STREQUAL "small")
   # energy budget still closes to about 1e-3; t_c/25 keeps a factor 2.5 of margin to that.
   set(fig_dt_over_tc 0.04)
   set(fig_hom_cell 10)
-  set(fig_hom_phis 0.50 0.53 0.55 0.57 0.58)
+  set(fig_hom_phis 0.49 0.50 0.53 0.55 0.57 0.58)
   set(fig_hom_prepare 5)
   set(fig_hom_measure 25)
   set(fig_hom_sample 0.1)
   set(fig_concave_cell 10,10,20)
   set(fig_init_prepare 5)
-  set(fig_concave_cases 0.55:1e-07 0.55:1e-06 0.55:2e-06 0.55:3e-06 0.53:1e-06 0.53:3e-06
-                        0.57:1e-06 0.57:5e-06)
+  # g = 1e-5 at phi 0.55: the largest g of the paper, where this cell may split.
+  set(fig_concave_cases 0.55:1e-07 0.55:1e-06 0.55:2e-06 0.55:3e-06 0.55:1e-05 0.53:1e-06
+                        0.53:3e-06 0.57:1e-06 0.57:5e-06)
   set(fig_concave_prepare 10)
   set(fig_concave_measure 15)
   # A 10 d x 10 d cross-section and a 15-strain window leave most layers' D_yy with a 95%
@@ -128,6 +129,19 @@ foreach(phi IN LISTS fig_hom_phis)
   list(APPEND fig_hom_steps hs_${key}.diffusion)
 endforeach()
 
+# The control of the layer diffusivities (label validation): the concave flow's layer-piece
+# measurement on the homogeneous run at phi 0.55, against the whole-cell one on the same lags
+# (granular-analysis layer-control, layer_control.toml).
+fig_phi_key(control_key 0.55)
+granular_chain_dir(control_dir figdata hs_${control_key})
+granular_add_step(CHAIN figdata STEP hs_${control_key}.layer_control OUTPUT_DIR ${control_dir}
+                  REQUIRES hs_${control_key}.run TIMEOUT ${fig_analysis_timeout} LABELS validation
+  COMMAND ${fig_analysis} layer-control trajectory.h5 --out .)
+granular_add_check(CHAIN figdata STEP hs_${control_key}.layer_control.check OUTPUT_DIR ${control_dir}
+                   REQUIRES hs_${control_key}.layer_control LABELS validation
+                   MODE values JSON layer_control.json
+                   TOLERANCES ${CMAKE_CURRENT_SOURCE_DIR}/layer_control.toml)
+
 # Initial states of the concave flow: homogeneous shear in the concave cell, one per mean phi.
 set(fig_init_phis)
 foreach(case IN LISTS fig_concave_cases)
@@ -183,14 +197,16 @@ foreach(case IN LISTS fig_concave_cases)
             --min-segments ${fig_min_segments})
   # Mechanics of the measured profiles: z-momentum balance d(sigma_zz)/dz = phi rho g sign(z - z0)
   # and uniform sigma_xz (momentum_balance.toml). At g = 1e-7 the body force is below the noise of
-  # the layer stresses of a short run, so the check starts at g = 1e-6.
+  # the layer stresses of a short run, so the check starts at g = 1e-6; a run that fails the
+  # stationarity rules is skipped with a message (the balance holds in a steady state only).
   if(g GREATER_EQUAL 1e-6)
     granular_add_check(CHAIN figdata STEP concave_${key}.momentum OUTPUT_DIR ${dir}
                        REQUIRES concave_${key}.profiles
                        MODE values JSON profiles.json
                        TOLERANCES ${CMAKE_CURRENT_SOURCE_DIR}/momentum_balance.toml
-                       LAUNCHER ${CMAKE_COMMAND} -DSKIP_IF_SPLIT=1 -P ${fig_allow_split} --
-                       MUTATION_SKIP_REGULAR_EXPRESSION "the run split into two solid blocks: nothing to check")
+                       LAUNCHER ${CMAKE_COMMAND} -DSKIP_IF_SPLIT=1
+                                -DSKIP_IF_NOT_STATIONARY=profiles.json -P ${fig_allow_split} --
+                       MUTATION_SKIP_REGULAR_EXPRESSION "nothing to check")
   endif()
   list(APPEND fig_concave_dirs ${dir})
   list(APPEND fig_concave_steps concave_${key}.diffusion)
@@ -205,7 +221,8 @@ granular_chain_dir(fig1_concave figdata concave_${fig1_key}_g${fig1_concave_g})
 granular_chain_dir(fig_scaling_dir figdata scaling)
 granular_add_step(CHAIN figdata STEP scaling OUTPUT_DIR ${fig_scaling_dir}
                   REQUIRES ${fig_hom_steps} ${fig_concave_steps} TIMEOUT 600
-  COMMAND ${fig_analysis} scaling --out . --layers ${fig_layers} --homogeneous ${fig_hom_dirs} --concave ${fig_concave_dirs}
+  COMMAND ${fig_analysis} scaling --out . --layers ${fig_layers} --tier ${GRANULAR_TIER}
+          --homogeneous ${fig_hom_dirs} --concave ${fig_concave_dirs}
           --snapshot-homogeneous ${fig1_homogeneous}/trajectory.h5
           --snapshot-concave ${fig1_concave}/trajectory.h5)
 
@@ -233,10 +250,16 @@ function(fig_check_claims fig)
 endfunction()
 
 # Regression against data-small/<fig>_reference.toml, written by make_references.cmake from a
-# run of the small tier (command in data-small/README.md).
+# run of the small tier (command in data-small/README.md): the verdicts exactly, the values to
+# 1e-6. The small tier is deterministic for a given build; the references hold for Release builds
+# at -march=x86-64-v3 (GRANULAR_MARCH, the default on CPUs with AVX2, FMA and BMI2), whose
+# floating-point results other targets do not reproduce.
 function(fig_check_regression fig)
   set(reference ${fig_data_small}/${fig}_reference.toml)
-  if(GRANULAR_TIER STREQUAL "small" AND EXISTS ${reference})
+  if(NOT GRANULAR_MARCH STREQUAL "x86-64-v3" OR NOT CMAKE_BUILD_TYPE STREQUAL "Release")
+    granular_add_skip(${fig} check.regression
+      "the references of data-small/ are the small tier's outputs of a Release build at -march=x86-64-v3; this build (${CMAKE_BUILD_TYPE}, ${GRANULAR_MARCH}) makes other trajectories: the statistical checks (check.claims) still apply")
+  elseif(GRANULAR_TIER STREQUAL "small" AND EXISTS ${reference})
     granular_add_check(CHAIN ${fig} STEP check.regression
                        MODE values JSON ${fig_scaling_dir}/scaling.json TOLERANCES ${reference})
     fig_requires_scaling(${fig}.check.regression)

@@ -1,5 +1,5 @@
 # Runs a concave-flow step that may legitimately find the flow split into two solid blocks:
-#   cmake [-DSKIP_IF_SPLIT=1] -P allow_split.cmake -- <cmd> <arg>...
+#   cmake [-DSKIP_IF_SPLIT=1] [-DSKIP_IF_NOT_STATIONARY=profiles.json] -P allow_split.cmake -- <cmd> <arg>...
 # Exit 0 passes; exit 4 (granular-sim and granular-analysis: split into two solid blocks) writes
 # the marker file `split_into_blocks` in the working directory and passes too, so that the run
 # is recorded and left out of the scalings instead of failing the figures; anything else fails.
@@ -14,6 +14,17 @@ endif()
 if(SKIP_IF_SPLIT AND EXISTS split_into_blocks)
   message(STATUS "the run split into two solid blocks: nothing to check")
   return()
+endif()
+# -DSKIP_IF_NOT_STATIONARY=<profiles.json>: a check of a steady-state balance, which does not
+# apply to a run whose profiles fail the stationarity rules (their accelerations are not zero).
+if(SKIP_IF_NOT_STATIONARY AND EXISTS ${SKIP_IF_NOT_STATIONARY})
+  file(READ ${SKIP_IF_NOT_STATIONARY} profiles)
+  string(JSON stationary ERROR_VARIABLE err GET "${profiles}" stationary)
+  if(NOT err AND stationary STREQUAL "OFF")
+    message(STATUS "the run is not stationary over its measuring window (${SKIP_IF_NOT_STATIONARY}): "
+                   "the steady-state balance does not apply, nothing to check")
+    return()
+  endif()
 endif()
 
 execute_process(COMMAND ${command} RESULT_VARIABLE rc ERROR_VARIABLE err)

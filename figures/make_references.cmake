@@ -1,17 +1,21 @@
 # Writes the regression references of the figure checks from a scaling.json of the small tier:
 #   cmake -DSCALING=build/runs/figdata/scaling/scaling.json -DOUT=data-small -P figures/make_references.cmake
 # One file per figure, data-small/<fig>_reference.toml, in the tolerance format of
-# granular-check (ctest/src/check.cpp): every diffusivity of the figure passes when it lies
-# within max(its own 95% interval, RELATIVE of the reference); the claim quantities carry the
-# band stated beside them below.
+# granular-check (ctest/src/check.cpp):
+#   - the verdict of every claim the figure tests (`expect`: a changed verdict fails);
+#   - every part of those claims' statistics, and (Figs. 3, 4) every scaled diffusivity of the
+#     figure, within RELATIVE of the reference (default 1e-6): the small tier is deterministic
+#     (one thread, fixed seeds), so the same build reproduces these to the last digit, and any
+#     change of the trajectories or of the analysis (engine, seed, compiler, -march) fails them,
+#     on purpose. The statistical bands of the claims live in figures/<fig>/tolerances.toml.
+# The references hold for Release builds with GRANULAR_MARCH = x86-64-v3 (the default on CPUs
+# with AVX2, FMA and BMI2); other builds skip the regression steps and say why.
 cmake_minimum_required(VERSION 3.25)
 if(NOT SCALING OR NOT OUT)
   message(FATAL_ERROR "usage: cmake -DSCALING=<scaling.json> -DOUT=<dir> -P make_references.cmake")
 endif()
-# Reruns on the same build are bitwise identical; another compiler or CPU gives another chaotic
-# trajectory, whose diffusivities differ within their statistical error (the ci95 band).
 if(NOT RELATIVE)
-  set(RELATIVE 0.10)
+  set(RELATIVE 1e-6)
 endif()
 file(READ ${SCALING} doc)
 
@@ -23,83 +27,118 @@ function(json_get var)
   set(${var} "${value}" PARENT_SCOPE)
 endfunction()
 
-# [[quantity]] for each scaled diffusivity (<component> of every homogeneous run and concave
-# layer) that has a value.
+# One numeric quantity: a zero reference gets an additive mutation (negation and halving leave it
+# unchanged) and an absolute band.
+function(append_number var name path value)
+  set(text "${${var}}")
+  string(APPEND text "\n[[quantity]]\nname = \"${name}\"\npath = \"${path}\"\nreference = ${value}\n")
+  if(value MATCHES "^-?0(\\.0*)?(e[-+]?[0-9]+)?$")
+    string(APPEND text "absolute = 1e-12\nmutations = [\"add:1\"]\n")
+  else()
+    string(APPEND text "relative = ${RELATIVE}\n")
+  endif()
+  set(${var} "${text}" PARENT_SCOPE)
+endfunction()
+
+# Every scaled diffusivity <component> of the homogeneous runs and the concave layers.
 function(append_diffusivities var component)
   set(text "${${var}}")
-  string(JSON n LENGTH "${doc}" homogeneous)
-  math(EXPR last "${n} - 1")
-  foreach(i RANGE ${last})
-    string(JSON key MEMBER "${doc}" homogeneous ${i})
-    json_get(value homogeneous ${key} ${component} value)
-    if(NOT value STREQUAL "" AND NOT value STREQUAL "null")
-      string(APPEND text "\n[[quantity]]\nname = \"homogeneous ${key} ${component}\"\n"
-             "path = \"homogeneous.${key}.${component}.value\"\nreference = ${value}\n"
-             "relative = ${RELATIVE}\nci95 = \"auto\"\n")
+  foreach(flow homogeneous concave)
+    string(JSON n LENGTH "${doc}" ${flow})
+    if(n EQUAL 0)
+      continue()
     endif()
-  endforeach()
-  string(JSON n LENGTH "${doc}" concave)
-  if(n GREATER 0)
     math(EXPR last "${n} - 1")
     foreach(i RANGE ${last})
-      string(JSON case MEMBER "${doc}" concave ${i})
-      string(JSON m LENGTH "${doc}" concave ${case} layers)
+      string(JSON key MEMBER "${doc}" ${flow} ${i})
+      if(flow STREQUAL "homogeneous")
+        json_get(value homogeneous ${key} ${component} value)
+        if(NOT value STREQUAL "" AND NOT value STREQUAL "null")
+          append_number(text "homogeneous ${key} ${component}"
+                        "homogeneous.${key}.${component}.value" ${value})
+        endif()
+        continue()
+      endif()
+      string(JSON m LENGTH "${doc}" concave ${key} layers)
       if(m EQUAL 0)
         continue()
       endif()
       math(EXPR mlast "${m} - 1")
       foreach(j RANGE ${mlast})
-        string(JSON layer MEMBER "${doc}" concave ${case} layers ${j})
-        json_get(value concave ${case} layers ${layer} ${component} value)
+        string(JSON layer MEMBER "${doc}" concave ${key} layers ${j})
+        json_get(value concave ${key} layers ${layer} ${component} value)
         if(NOT value STREQUAL "" AND NOT value STREQUAL "null")
-          string(APPEND text "\n[[quantity]]\nname = \"concave ${case} ${layer} ${component}\"\n"
-                 "path = \"concave.${case}.layers.${layer}.${component}.value\"\nreference = ${value}\n"
-                 "relative = ${RELATIVE}\nci95 = \"auto\"\n")
+          append_number(text "concave ${key} ${layer} ${component}"
+                        "concave.${key}.layers.${layer}.${component}.value" ${value})
         endif()
       endforeach()
+    endforeach()
+  endforeach()
+  set(${var} "${text}" PARENT_SCOPE)
+endfunction()
+
+# A claim: its verdict, and every part's value (or the statistic's, for a one-part claim); the
+# same for its alternatives (other g0 of the kinetic-theory claim).
+function(append_claim var prefix)
+  set(text "${${var}}")
+  string(REPLACE "." ";" keys "${prefix}")
+  json_get(id ${keys} id)
+  if(id STREQUAL "")
+    message(FATAL_ERROR "${SCALING}: no claim at ${prefix}")
+  endif()
+  json_get(verdict ${keys} verdict)
+  string(APPEND text "\n[[quantity]]\nname = \"${id}: verdict\"\npath = \"${prefix}.verdict\"\n"
+         "expect = \"${verdict}\"\n")
+  json_get(parts ${keys} parts)
+  if(parts STREQUAL "")
+    json_get(value ${keys} statistic value)
+    if(NOT value STREQUAL "" AND NOT value STREQUAL "null")
+      json_get(name ${keys} statistic name)
+      append_number(text "${id}: ${name}" "${prefix}.statistic.value" ${value})
+    endif()
+  else()
+    string(JSON n LENGTH "${doc}" ${keys} parts)
+    math(EXPR last "${n} - 1")
+    foreach(k RANGE ${last})
+      json_get(value ${keys} parts ${k} value)
+      json_get(name ${keys} parts ${k} name)
+      if(NOT value STREQUAL "" AND NOT value STREQUAL "null")
+        append_number(text "${id}: ${name}" "${prefix}.parts.${k}.value" ${value})
+      endif()
+    endforeach()
+  endif()
+  json_get(alternatives ${keys} alternatives)
+  if(NOT alternatives STREQUAL "")
+    string(JSON n LENGTH "${doc}" ${keys} alternatives)
+    math(EXPR last "${n} - 1")
+    foreach(k RANGE ${last})
+      append_claim(text "${prefix}.alternatives.${k}")
     endforeach()
   endif()
   set(${var} "${text}" PARENT_SCOPE)
 endfunction()
 
-# A claim quantity: path, then `ci95=<path>` (band = its 95% interval) or `absolute=<x>`.
-function(append_claim var path band)
-  set(text "${${var}}")
-  string(REPLACE "." ";" keys "${path}")
-  json_get(value ${keys})
-  if(value STREQUAL "" OR value STREQUAL "null")
-    message(FATAL_ERROR "${SCALING}: no value at ${path}")
+set(header "# Regression references, written by figures/make_references.cmake from\n# ${SCALING}\n# (regenerate: see data-small/README.md). Verdicts exactly; values within ${RELATIVE} relative.\n")
+
+set(claims_fig2 s_shaped_profiles strong_temperature_gradients inertial_number_ranges
+    time_scale_separation stationarity split_above_some_g)
+set(claims_fig3 k_homogeneous anisotropy_xx_gt_yy dilute_growth shear_scaling_fails_with_gradient)
+set(claims_fig4 temperature_scaling_better_yy temperature_scaling_better_xx kinetic_theory_ratio
+    alpha_yy_diffusive Dxy_zero)
+set(claims_figS alpha_xx_instantaneous_diffusive alpha_xx_time_averaged_superdiffusive_with_gradient)
+
+foreach(fig fig2 fig3 fig4 figS)
+  set(text "${header}")
+  if(fig STREQUAL "fig3")
+    append_diffusivities(text D_yy_over_gdot_d2)
+    append_diffusivities(text D_xx_over_gdot_d2)
+  elseif(fig STREQUAL "fig4")
+    append_diffusivities(text D_yy_over_d_sqrtT)
+    append_diffusivities(text D_xx_over_d_sqrtT)
   endif()
-  string(REPLACE "=" ";" band_parts "${band}")
-  list(GET band_parts 0 kind)
-  list(GET band_parts 1 amount)
-  if(kind STREQUAL "ci95")
-    set(amount "\"${amount}\"")
-  endif()
-  string(APPEND text "\n[[quantity]]\nname = \"${path}\"\npath = \"${path}\"\nreference = ${value}\n"
-         "${kind} = ${amount}\n")
-  set(${var} "${text}" PARENT_SCOPE)
-endfunction()
-
-set(header "# Regression references, written by figures/make_references.cmake from\n# ${SCALING}\n# (regenerate: see data-small/README.md). Diffusivities: band max(ci95, ${RELATIVE} relative).\n")
-
-set(fig3 "${header}")
-append_diffusivities(fig3 D_yy_over_gdot_d2)
-append_diffusivities(fig3 D_xx_over_gdot_d2)
-append_claim(fig3 claims.Dxx_gt_Dyy.all.fraction absolute=0.15)
-append_claim(fig3 claims.spread.yy.shear_rate_scaling.value ci95=claims.spread.yy.shear_rate_scaling.ci95)
-append_claim(fig3 claims.spread.xx.shear_rate_scaling.value ci95=claims.spread.xx.shear_rate_scaling.ci95)
-file(WRITE ${OUT}/fig3_reference.toml "${fig3}")
-
-set(fig4 "${header}")
-append_diffusivities(fig4 D_yy_over_d_sqrtT)
-append_diffusivities(fig4 D_xx_over_d_sqrtT)
-append_claim(fig4 claims.spread.yy.temperature_scaling.value ci95=claims.spread.yy.temperature_scaling.ci95)
-append_claim(fig4 claims.spread.xx.temperature_scaling.value ci95=claims.spread.xx.temperature_scaling.ci95)
-append_claim(fig4 claims.spread.yy.shear_minus_temperature.value ci95=claims.spread.yy.shear_minus_temperature.ci95)
-append_claim(fig4 claims.spread.xx.shear_minus_temperature.value ci95=claims.spread.xx.shear_minus_temperature.ci95)
-append_claim(fig4 claims.kinetic_theory_yy.carnahan_starling.slope_vs_phi.value ci95=claims.kinetic_theory_yy.carnahan_starling.slope_vs_phi.ci95)
-append_claim(fig4 claims.kinetic_theory_yy.diverging.slope_vs_phi.value ci95=claims.kinetic_theory_yy.diverging.slope_vs_phi.ci95)
-append_claim(fig4 claims.alpha_yy.concave.mean absolute=0.05)
-file(WRITE ${OUT}/fig4_reference.toml "${fig4}")
-message(STATUS "wrote ${OUT}/fig3_reference.toml and ${OUT}/fig4_reference.toml")
+  foreach(claim IN LISTS claims_${fig})
+    append_claim(text "claims.${claim}")
+  endforeach()
+  file(WRITE ${OUT}/${fig}_reference.toml "${text}")
+endforeach()
+message(STATUS "wrote ${OUT}/fig2_reference.toml, fig3, fig4 and figS")

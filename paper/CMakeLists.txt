@@ -11,7 +11,7 @@ granular_add_step(CHAIN paper STEP build OUTPUT_DIR ${paper_out} TIMEOUT 300
           -DPANDOC=${PANDOC_EXECUTABLE}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/build_paper.cmake)
 set_property(TEST paper.build APPEND PROPERTY FIXTURES_REQUIRED
-             figdata.scaling fig1.plot fig2.plot fig3.plot fig4.plot figS.plot
+             figdata.scaling figdata.hs_phi550.layer_control fig1.plot fig2.plot fig3.plot fig4.plot figS.plot
              speed_vs_error.summary speed_vs_error.plot)
 # `make paper` (top-level Makefile): ctest --test-dir $(BUILD) -j $(JOBS) -R '^paper\.build$$'
 add_custom_target(paper

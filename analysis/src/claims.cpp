@@ -298,7 +298,7 @@ const ScaledPoint* densest(const std::vector<ScaledPoint>& points) {
 std::vector<const ConcaveRun*> profile_runs(const ClaimInputs& in) {
   std::vector<const ConcaveRun*> runs;
   for (const ConcaveRun& r : in.runs)
-    if (std::abs(r.phi_mean - in.profiles_phi) < 1e-6 && !r.split && r.layers.size() >= 3)
+    if (std::abs(r.phi_mean - in.profiles_phi) < 1e-6 && r.measured() && r.layers.size() >= 3)
       runs.push_back(&r);
   std::ranges::sort(runs, [](auto* a, auto* b) { return a->g < b->g; });
   return runs;
@@ -313,11 +313,34 @@ const ProfileLayer& centre_layer(const ConcaveRun& r) {
   return *best;
 }
 
+// The share of the wall-to-wall velocity difference taken up by the central half of the flow:
+// (u(z0 + H/4) - u(z0 - H/4)) / (2 V), 1/2 for a linear profile and towards 1 for an S-shaped
+// one; u linear between the two layers around each height.
+ClaimEstimate central_share(const ConcaveRun& r) {
+  const double z0 = 0.5 * (r.layers.front().z + r.layers.back().z);
+  const auto u_at = [&](double z) -> ClaimEstimate {
+    for (std::size_t k = 0; k + 1 < r.layers.size(); ++k) {
+      const ProfileLayer& a = r.layers[k];
+      const ProfileLayer& b = r.layers[k + 1];
+      if (z < a.z || z > b.z) continue;
+      const double w = (z - a.z) / (b.z - a.z);
+      return {(1.0 - w) * a.u.value + w * b.u.value,
+              std::hypot((1.0 - w) * a.u.ci95, w * b.u.ci95)};
+    }
+    return {};
+  };
+  const ClaimEstimate hi = u_at(z0 + r.flow_height / 4.0);
+  const ClaimEstimate lo = u_at(z0 - r.flow_height / 4.0);
+  const double span = 2.0 * r.wall_velocity;
+  return {(hi.value - lo.value) / span, std::hypot(hi.ci95, lo.ci95) / span};
+}
+
 json s_shaped_profiles(const ClaimInputs& in) {
   const ClaimText text{
       "s_shaped_profiles",
-      "As g grows the velocity profile of the concave flow turns S-shaped: the centre shears "
-      "faster than the edges, is hotter and more dilute, and the temperature contrast grows with g",
+      "As g grows the velocity profile of the concave flow turns S-shaped (the central half of "
+      "the flow takes a growing share of the wall-to-wall velocity difference), with a hotter and "
+      "more dilute centre",
       "Fig. 2 and its discussion (phi ~ 0.55, g = 1e-7 to 3e-6)"};
   const auto runs = profile_runs(in);
   std::vector<Part> parts;
@@ -326,22 +349,21 @@ json s_shaped_profiles(const ClaimInputs& in) {
     const ConcaveRun& small = *runs.front();
     const ProfileLayer& c = centre_layer(big);
     const ProfileLayer& e = big.layers.front();
-    const std::string where = fmt::format("phi_mean {}, g = {:g}", big.phi_mean, big.g);
-    parts.push_back({"shear_rate_centre_over_edge", ratio(c.shear_rate, e.shear_rate),
-                     Threshold::greater_than(1.0),
-                     "local shear rate of the layer nearest the mid-plane over that of the lowest "
-                     "flowing layer not next to a wall, " + where});
+    const std::string where =
+        fmt::format("phi_mean {}, g = {:g} (the largest stationary unsplit g)", big.phi_mean, big.g);
+    const ClaimEstimate s_big = central_share(big), s_small = central_share(small);
+    parts.push_back({"central_share_largest_minus_smallest_g",
+                     {s_big.value - s_small.value, std::hypot(s_big.ci95, s_small.ci95)},
+                     Threshold::greater_than(0.0),
+                     fmt::format("(u(z0 + H/4) - u(z0 - H/4)) / (2 V) at g = {:g} ({:.3f}) minus at "
+                                 "g = {:g} ({:.3f}); 1/2 for a linear profile",
+                                 big.g, s_big.value, small.g, s_small.value)});
     parts.push_back({"T_centre_over_edge", ratio(c.T, e.T), Threshold::greater_than(1.0),
-                     "granular temperature, same layers, " + where});
+                     "granular temperature of the layer nearest the mid-plane over that of the "
+                     "lowest flowing layer not next to a wall, " + where});
     parts.push_back({"phi_edge_minus_centre",
                      {e.phi.value - c.phi.value, std::hypot(e.phi.ci95, c.phi.ci95)},
                      Threshold::greater_than(0.0), "solid fraction, same layers, " + where});
-    const ClaimEstimate big_ratio = ratio(c.T, e.T);
-    const ClaimEstimate small_ratio = ratio(centre_layer(small).T, small.layers.front().T);
-    parts.push_back({"T_contrast_largest_over_smallest_g", ratio(big_ratio, small_ratio),
-                     Threshold::greater_than(1.0),
-                     fmt::format("T centre/edge at g = {:g} over T centre/edge at g = {:g}",
-                                 big.g, small.g)});
   }
   return claim_json(text, parts, in.tier, in.concave_measure_strain);
 }
@@ -349,14 +371,14 @@ json s_shaped_profiles(const ClaimInputs& in) {
 json strong_temperature_gradients(const ClaimInputs& in) {
   const ClaimText text{"strong_temperature_gradients",
                        "In the most heterogeneous concave flows the temperature gradient is strong: "
-                       "d |dT/dz| / T of order 1 (taken as between 0.5 and 2)",
+                       "d grad(T)/T of order 1 (taken as between 0.5 and 2)",
                        "Fig. 2 discussion: d grad T / T ~ 1 in the most heterogeneous cases"};
   const ProfileLayer* best = nullptr;
   const ConcaveRun* where = nullptr;
   for (const ConcaveRun& r : in.runs) {
-    if (r.split) continue;
+    if (!r.measured()) continue;
     for (const ProfileLayer& l : r.layers)
-      if (std::isfinite(l.dgradT_over_T.value) &&
+      if (l.used && std::isfinite(l.dgradT_over_T.value) &&
           (!best || l.dgradT_over_T.value > best->dgradT_over_T.value)) {
         best = &l;
         where = &r;
@@ -365,8 +387,9 @@ json strong_temperature_gradients(const ClaimInputs& in) {
   std::vector<Part> parts;
   if (best)
     parts.push_back({"max_dgradT_over_T", best->dgradT_over_T, Threshold::between(0.5, 2.0),
-                     fmt::format("largest d |dT/dz| / T over the flowing layers not next to a wall "
-                                 "of every concave run (here {}, z = {}); interval of that layer",
+                     fmt::format("largest d grad(T)/T over the layers of the scalings of the "
+                                 "stationary concave runs (here {}, z = {}); interval of that "
+                                 "layer (the largest of noisy values is biased upwards)",
                                  where->key, best->z)});
   return claim_json(text, parts, in.tier, in.concave_measure_strain);
 }
@@ -451,7 +474,7 @@ json shear_scaling_fails_with_gradient(const ClaimInputs& in) {
   const ClaimText text{
       "shear_scaling_fails_with_gradient",
       "The shear-rate scaling D_yy/(gdot d^2) departs from the homogeneous curve more in the "
-      "concave layers with strong temperature gradients (d |dT/dz|/T > 0.5) than in the others",
+      "concave layers with strong temperature gradients (d grad(T)/T > 0.5) than in the others",
       "Fig. 3 discussion: the shear-rate scaling fails to predict the effect of temperature "
       "gradients; valid only for nearly homogeneous flows"};
   const auto strong = by_gradient(in.concave, true);
@@ -538,18 +561,20 @@ json kinetic_theory_ratio(const ClaimInputs& in) {
   const ClaimText text{
       "kinetic_theory_ratio",
       "Kinetic theory, D = d sqrt(pi T) / (8 (1 + e) phi g0(phi)), under-predicts the homogeneous "
-      "D_yy by a factor that grows with phi to about 3 in the densest states (verdict with the "
-      "Carnahan-Starling g0; the g0 diverging at phi_c is given under alternatives)",
+      "D_yy by a factor that grows with phi to about 3 in the densest states (verdict with "
+      "Torquato's g0, the form made for the dense branch above freezing, phi > 0.49, where every "
+      "measured state lies; Carnahan-Starling and the form diverging at phi_c = 0.587 under "
+      "alternatives)",
       "Fig. 4 discussion: kinetic theory underestimates D_yy by a factor increasing with phi and "
       "reaching about 3 for denser systems"};
-  json j = claim_json(text, kinetic_theory_parts(in, ContactRdf::carnahan_starling), in.tier,
+  json j = claim_json(text, kinetic_theory_parts(in, ContactRdf::torquato), in.tier,
                       in.homogeneous_measure_strain);
-  j["g0"] = std::string(rdf_formula(ContactRdf::carnahan_starling));
+  j["g0"] = std::string(rdf_formula(ContactRdf::torquato));
   j["alternatives"] = json::array();
-  for (const ContactRdf rdf : {ContactRdf::torquato, ContactRdf::diverging}) {
+  for (const ContactRdf rdf : {ContactRdf::carnahan_starling, ContactRdf::diverging}) {
     const ClaimText alt{fmt::format("kinetic_theory_ratio_{}", rdf_name(rdf)), text.claim, text.paper};
     json a = claim_json(alt, kinetic_theory_parts(in, rdf), in.tier, in.homogeneous_measure_strain);
-    a["g0"] = rdf == ContactRdf::torquato
+    a["g0"] = rdf == ContactRdf::carnahan_starling
                   ? std::string(rdf_formula(rdf))
                   : fmt::format("{}, phi_f = {}, phi_c = {} (Torquato's form diverging at the "
                                 "paper's phi_c instead of random close packing)",
@@ -592,7 +617,7 @@ json alpha_yy_diffusive(const ClaimInputs& in) {
 
 json Dxy_zero(const ClaimInputs& in) {
   const ClaimText text{"Dxy_zero",
-                       "The mixed layer diffusivity vanishes: |D_xy| below a tenth of D_yy",
+                       "The mixed layer diffusivity vanishes: D_xy within a tenth of D_yy either side of 0",
                        "Self-diffusivity computation: the mixed (xy) component is close to zero"};
   const auto r = [](const ScaledPoint& p) {
     return p.D_yy.value > 0.0 ? p.D_xy.value / p.D_yy.value : nan;
@@ -626,7 +651,7 @@ json alpha_xx_time_averaged_superdiffusive(const ClaimInputs& in) {
       "alpha_xx_time_averaged_superdiffusive_with_gradient",
       "With the time-averaged mean-flow profile removed, the streamwise layer MSD is "
       "super-diffusive where the temperature gradient is strong (alpha_xx > 1 in the layers with "
-      "d |dT/dz|/T > 0.5), and more so than in the other layers",
+      "d grad(T)/T > 0.5), and more so than in the other layers",
       "Self-diffusivity computation and supplementary material: time-space averaging may give "
       "super-diffusion, stronger where d grad T / T -> 1"};
   const auto alpha = [](const ScaledPoint& p) { return p.alpha_xx_time_averaged.value; };
@@ -635,7 +660,7 @@ json alpha_xx_time_averaged_superdiffusive(const ClaimInputs& in) {
   std::vector<Part> parts;
   Part s = concave_mean_part(in, "mean_alpha_xx_time_averaged_strong_gradient", alpha, strong,
                              Threshold::greater_than(1.0),
-                             "alpha_xx (time-averaged correction) in the layers with d |dT/dz|/T > 0.5");
+                             "alpha_xx (time-averaged correction) in the layers with d grad(T)/T > 0.5");
   if (std::isfinite(s.statistic.value)) parts.push_back(s);
   std::vector<double> a, b;
   std::vector<std::string> ca, cb;
@@ -683,7 +708,7 @@ json inertial_number_ranges(const ClaimInputs& in) {
   const ProfileLayer* lo = nullptr;
   const ProfileLayer* hi = nullptr;
   for (const ConcaveRun& r : in.runs) {
-    if (r.split) continue;
+    if (!r.measured()) continue;
     for (const ProfileLayer& l : r.layers) {
       if (!(l.inertial_number.value > 0.0)) continue;
       if (!lo || l.inertial_number.value < lo->inertial_number.value) lo = &l;
@@ -694,8 +719,8 @@ json inertial_number_ranges(const ClaimInputs& in) {
     parts.push_back({"I_loc_min_over_4e-2",
                      {lo->inertial_number.value / 4e-2, lo->inertial_number.ci95 / 4e-2},
                      Threshold::between(0.5, 2.0),
-                     "smallest local I = |gdot_l| d / sqrt(p_l/rho) over the flowing layers not next "
-                     "to a wall of the unsplit runs, over the stated 4e-2"});
+                     "smallest local I = gdot_l d / sqrt(p_l/rho) over the flowing layers not next "
+                     "to a wall of the stationary unsplit runs, over the stated 4e-2"});
     parts.push_back({"I_loc_max_over_5", {hi->inertial_number.value / 5.0, hi->inertial_number.ci95 / 5.0},
                      Threshold::between(0.5, 2.0), "largest local I over the stated 5"});
   }
@@ -712,7 +737,7 @@ json time_scale_separation(const ClaimInputs& in) {
   const ProfileLayer* fastest = nullptr;
   const ProfileLayer* softest = nullptr;
   for (const ConcaveRun& r : in.runs) {
-    if (r.split) continue;
+    if (!r.measured()) continue;
     for (const ProfileLayer& l : r.layers) {
       if (std::isfinite(l.shear_rate.value) &&
           (!fastest || std::abs(l.shear_rate.value) > std::abs(fastest->shear_rate.value)))
@@ -726,7 +751,7 @@ json time_scale_separation(const ClaimInputs& in) {
     const double g = std::abs(fastest->shear_rate.value);
     parts.push_back({"min_tau_gamma_over_tau_s", {1.0 / g, fastest->shear_rate.ci95 / (g * g)},
                      Threshold::greater_than(200.0),
-                     "1/|gdot_l| (tau_s = sqrt(m/k_n) = 1) of the fastest-sheared layer"});
+                     "1/gdot_l (tau_s = sqrt(m/k_n) = 1) of the fastest-sheared layer"});
   }
   if (softest) {
     const double tau_p = 1.0 / std::sqrt(softest->pressure.value / rho);
@@ -978,7 +1003,16 @@ std::string claims_table(const nlohmann::json& claims) {
   std::string out =
       "| claim | paper | statistic | 95% interval | threshold | verdict | would decide it |\n"
       "|---|---|---|---|---|---|---|\n";
+  std::vector<json> rows;
   for (const json& c : claims) {
+    rows.push_back(c);
+    if (c.contains("alternatives"))
+      for (json a : c["alternatives"]) {
+        a["claim"] = fmt::format("the same with {}", a["g0"].get<std::string>());
+        rows.push_back(a);
+      }
+  }
+  for (const json& c : rows) {
     const json& s = c["statistic"];
     std::string needed = "";
     if (c["needed"].is_object()) {

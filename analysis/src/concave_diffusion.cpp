@@ -582,7 +582,7 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
                             {"inertial_number", finite_or_null(profile.inertial_number[l])},
                             {"dgradT_over_T", finite_or_null(profile.dgradT_over_T[l])},
                             {"n_pieces", msd.pieces[l]}};
-    for (const char* key : {"phi", "T", "shear_rate", "pressure", "inertial_number",
+    for (const char* key : {"u", "phi", "T", "shear_rate", "pressure", "inertial_number",
                             "dgradT_over_T"}) {
       for (const ProfileColumn& column : profiles.columns)
         if (column.name == key) entry[std::string(key) + "_ci95"] = finite_or_null(column.ci95[l]);

@@ -50,10 +50,10 @@ nlohmann::json difference_json(const nlohmann::json& layer, const nlohmann::json
       std::hypot(layer["D"]["ci95"].get<double>(), whole["D"]["ci95"].get<double>());
   const double alpha =
       layer["alpha"]["value"].get<double>() - whole["alpha"]["value"].get<double>();
+  const double reference = whole["D"]["value"].get<double>();
   return {{"D", {{"value", D}, {"ci95", D_ci}}},
-          {"D_relative", D / whole["D"]["value"].get<double>()},
-          {"alpha", alpha},
-          {"abs_alpha", std::abs(alpha)}};
+          {"D_relative", {{"value", D / reference}, {"ci95", D_ci / reference}}},
+          {"alpha", alpha}};
 }
 
 }  // namespace

@@ -208,6 +208,8 @@ int main(int argc, char** argv) {
                       "solid fraction where the diverging g0 is infinite")->capture_default_str();
   scaling->add_option("--tier", scaling_options.tier, "tier name written into claims.json")
       ->capture_default_str();
+  scaling->add_flag("!--include-not-stationary", scaling_options.require_stationary,
+                    "let runs that fail the stationarity rules into the scalings");
 
   SpeedErrorOptions speed_options;
   CLI::App* speed = app.add_subcommand(

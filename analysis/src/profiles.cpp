@@ -643,6 +643,7 @@ ProfilesResult analyse_profiles(const Trajectory& trajectory, const LayerSamples
   stationarity["trend_passed"] = trend_passed;
   stationarity["stationary"] = stationary;
   stationarity["stationary_rule"] = "stationary = both the halves rule and the trend rule pass";
+  stationarity["worst"] = stationary ? nlohmann::json(nullptr) : nlohmann::json(worst_text);
   s["stationarity"] = stationarity;
   s["stationary"] = stationary;
   result.stationary = stationary;
@@ -774,7 +775,7 @@ ProfilesResult analyse_profiles(const Trajectory& trajectory, const LayerSamples
   s["I_global_note"] =
       "I_global_formula = V d / (H sqrt(g H)) (the paper's global inertial number); "
       "I_global_measured = (2V/H) d / sqrt(pressure_mean/rho), pressure_mean the mean pressure "
-      "over the flowing layers with particles. PHYSICS.md notes that with 2V/H = 1e-3 the formula "
+      "over the flowing layers with particles. With 2V/H = 1e-3 (V = 8e-3, H = 16) the formula "
       "gives 0.04 to 0.4 for g = 1e-5 .. 1e-7, about 3.5 below the paper's stated 0.14 to 1.4.";
   return result;
 }

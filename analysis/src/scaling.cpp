@@ -151,7 +151,9 @@ bool selected(const json& layer, const std::string& rule) {
          std::isfinite(at_path(layer, std::string("D.") + concave_xx + ".value"));
 }
 
-ConcaveCase read_case(const fs::path& dir, const std::string& rule) {
+// A run that fails the stationarity rules is kept out of the scalings unless require_stationary
+// is false.
+ConcaveCase read_case(const fs::path& dir, const std::string& rule, bool require_stationary) {
   ConcaveCase c;
   c.dir = dir;
   c.diffusion = read_json(dir / "diffusion.json");
@@ -168,7 +170,7 @@ ConcaveCase read_case(const fs::path& dir, const std::string& rule) {
     c.split = c.split || c.profiles.value("split_into_blocks", false);
     c.stationary = c.stationary && c.profiles.value("stationary", true);
   }
-  if (!c.split)
+  if (!c.split && (c.stationary || !require_stationary))
     for (const json& layer : c.diffusion["layers"])
       if (selected(layer, rule)) c.used_layers.push_back(layer);
   return c;
@@ -185,8 +187,10 @@ ConcaveRun claim_run(const ConcaveCase& c) {
   r.measure_strain = at_path(c.diffusion, "window.window_strain");
   r.wall_velocity = number(c.diffusion.value("wall_velocity", json()));
   r.flow_height = number(c.diffusion.value("flow_height", json()));
-  if (c.diffusion.contains("stationarity") && c.diffusion["stationarity"].is_object())
-    r.stationarity = c.diffusion["stationarity"].dump();
+  const json& st = c.profiles.is_object() ? c.profiles : c.diffusion;
+  if (st.contains("stationarity") && st["stationarity"].is_object() &&
+      st["stationarity"].value("worst", json()).is_string())
+    r.stationarity = st["stationarity"]["worst"].get<std::string>();
   if (c.split) return r;
   const json& layers = c.diffusion["layers"];
   for (std::size_t i = 0; i < layers.size(); ++i) {
@@ -200,6 +204,8 @@ ConcaveRun claim_run(const ConcaveCase& c) {
     };
     ProfileLayer p;
     p.z = number(l["z"]);
+    p.used = std::ranges::any_of(c.used_layers, [&](const json& u) { return u["layer"] == l["layer"]; });
+    p.u = e("u");
     p.T = e("T");
     p.shear_rate = e("shear_rate");
     p.phi = e("phi");
@@ -308,40 +314,44 @@ void write_kinetic_theory_tables(const fs::path& out, const std::vector<ScaledPo
 // Fig. 2: the profiles of the runs at profiles_phi, every flowing layer, `selected` marks the
 // bold part.
 void write_fig2_tables(const fs::path& out, const std::vector<const ConcaveCase*>& fig2,
-                       double profiles_phi, const std::string& rule) {
+                       double profiles_phi) {
   write_atomically(out / "profiles_fig2.dat", [&](std::ostream& o) {
     o << fmt::format("# granular-analysis scaling: concave flow profiles at phi_mean = {}, one block per g\n"
-                     "# z u T phi selected(0/1: in the scalings) dgradT_over_T\n",
+                     "# z u T phi selected(0/1: in the scalings; 0 for a run that is not stationary) dgradT_over_T\n",
                      profiles_phi);
     for (std::size_t k = 0; k < fig2.size(); ++k) {
       if (k > 0) o << "\n\n";
       o << fmt::format("# case {} g {:g}\n", fig2[k]->key, fig2[k]->g);
       for (const json& layer : fig2[k]->diffusion["layers"]) {
         if (layer.value("wall", false)) continue;
+        const bool used = std::ranges::any_of(fig2[k]->used_layers, [&](const json& u) {
+          return u["layer"] == layer["layer"];
+        });
         o << fmt::format("{:.4g} {:.6g} {:.6g} {:.6g} {} {:.6g}\n", number(layer["z"]),
                          number(layer["u"]), number(layer["T"]), number(layer["phi"]),
-                         selected(layer, rule) ? 1 : 0, number(layer["dgradT_over_T"]));
+                         used ? 1 : 0, number(layer["dgradT_over_T"]));
       }
     }
   });
   write_atomically(out / "profiles_fig2.gp", [&](std::ostream& o) {
+    const std::size_t n = std::max<std::size_t>(fig2.size(), 1);
     o << "# granular-analysis scaling: the blocks of profiles_fig2.dat\nn_profiles = " << fig2.size()
-      << "\narray profile_g[" << std::max<std::size_t>(fig2.size(), 1) << "]\n";
+      << "\narray profile_g[" << n << "]\narray profile_stationary[" << n << "]\n";
     for (std::size_t k = 0; k < fig2.size(); ++k)
-      o << fmt::format("profile_g[{}] = {:g}\n", k + 1, fig2[k]->g);
+      o << fmt::format("profile_g[{}] = {:g}; profile_stationary[{}] = {}\n", k + 1, fig2[k]->g,
+                       k + 1, fig2[k]->stationary ? 1 : 0);
   });
 }
 
 // Supplementary analysis: alpha(z) for both mean-flow corrections, every fitted flowing layer.
-void write_alpha_tables(const fs::path& out, const std::vector<ConcaveCase>& cases,
-                        const std::string& rule) {
+void write_alpha_tables(const fs::path& out, const std::vector<ConcaveCase>& cases) {
   std::vector<const ConcaveCase*> listed;
   for (const ConcaveCase& c : cases)
     if (!c.split) listed.push_back(&c);
   write_atomically(out / "alpha_layers.dat", [&](std::ostream& o) {
     o << "# granular-analysis scaling: MSD exponents per layer, one block per concave case\n"
          "# z alpha_xx_instantaneous ci95 alpha_xx_time_averaged ci95 alpha_yy ci95 dgradT_over_T "
-         "selected(0/1: in the scalings) alpha_xx_plug ci95\n";
+         "selected(0/1: in the scalings; 0 for a run that is not stationary) alpha_xx_plug ci95\n";
     for (std::size_t k = 0; k < listed.size(); ++k) {
       if (k > 0) o << "\n\n";
       const ConcaveCase& c = *listed[k];
@@ -352,7 +362,10 @@ void write_alpha_tables(const fs::path& out, const std::vector<ConcaveCase>& cas
         for (const char* comp : {"xx_instantaneous", "xx_time_averaged", "yy"})
           write_estimate(o, {at_path(layer, std::string("D.") + comp + ".alpha"),
                              at_path(layer, std::string("D.") + comp + ".alpha_ci95")});
-        o << fmt::format(" {:.6g} {}", number(layer["dgradT_over_T"]), selected(layer, rule) ? 1 : 0);
+        const bool used = std::ranges::any_of(c.used_layers, [&](const json& u) {
+          return u["layer"] == layer["layer"];
+        });
+        o << fmt::format(" {:.6g} {}", number(layer["dgradT_over_T"]), used ? 1 : 0);
         write_estimate(o, {at_path(layer, "D.xx_plug.alpha"), at_path(layer, "D.xx_plug.alpha_ci95")});
         o << '\n';
       }
@@ -443,7 +456,8 @@ json run_scaling(const ScalingOptions& options) {
 
   // ---- concave flow ----
   std::vector<ConcaveCase> cases;
-  for (const fs::path& dir : options.concave) cases.push_back(read_case(dir, options.layers));
+  for (const fs::path& dir : options.concave)
+    cases.push_back(read_case(dir, options.layers, options.require_stationary));
   std::ranges::stable_sort(cases, [](const ConcaveCase& a, const ConcaveCase& b) {
     return a.phi_mean != b.phi_mean ? a.phi_mean < b.phi_mean : a.g < b.g;
   });
@@ -484,8 +498,8 @@ json run_scaling(const ScalingOptions& options) {
   }
   write_concave_tables(out, plotted);
   write_kinetic_theory_tables(out, hom, options.kinetic_theory);
-  write_fig2_tables(out, fig2, options.profiles_phi, options.layers);
-  write_alpha_tables(out, cases, options.layers);
+  write_fig2_tables(out, fig2, options.profiles_phi);
+  write_alpha_tables(out, cases);
   if (!options.snapshot_homogeneous.empty())
     write_snapshot(options.snapshot_homogeneous, out / "snapshot_homogeneous.dat");
   if (!options.snapshot_concave.empty())
@@ -520,6 +534,16 @@ json run_scaling(const ScalingOptions& options) {
   result["homogeneous"] = hom_json;
   result["concave"] = concave_json;
   result["split_runs"] = split_runs;
+  json not_stationary = json::array();
+  for (const ConcaveCase& c : cases)
+    if (!c.split && !c.stationary) not_stationary.push_back(c.key);
+  result["not_stationary_runs"] = not_stationary;
+  result["stationarity_rule"] =
+      options.require_stationary
+          ? "runs whose profiles fail the stationarity rules (halves and trend, profiles.json) are "
+            "listed in not_stationary_runs and kept out of the scalings and the claims about "
+            "steady flows"
+          : "every unsplit run enters the scalings, stationary or not";
   result["counts"] = {{"homogeneous_runs", hom.size()},
                       {"concave_runs", cases.size()},
                       {"concave_split", split_runs.size()},

@@ -73,7 +73,7 @@ TEST(SphereSlab, AgreesWithQuadratureAndLayersSumToTheSphere) {
 // A linear profile u = u0 + gdot (z - z_l) sampled at evenly spaced heights in a layer of
 // thickness h: the layer-mean temperature sees gdot^2 <dz^2> / 3, the gradient-expanded one
 // nothing. For heights uniform in the layer <dz^2> = h^2/12: <|v - u_l|^2> is inflated by
-// gdot^2 h^2/12 and T = <.>/3 by gdot^2 h^2/36 (the figure quoted in PHYSICS.md).
+// gdot^2 h^2/12 and T = <.>/3 by gdot^2 h^2/36 (paper/methods.md, "Granular temperature").
 TEST(GradientExpansion, RemovesTheExactExcessOfALinearProfile) {
   const double h = 1.0, gdot = 0.3, u0 = 0.7;
   const int n = 1000;

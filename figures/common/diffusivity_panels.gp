@@ -1,18 +1,33 @@
 # Two panels, (a) D_yy and (b) D_xx against phi, as Figs. 3 and 4 of the paper; the caller sets
 # data (the scaling folder), scaling_label, hom_yy / hom_xx and con_yy / con_xx (value columns of
-# homogeneous.dat and concave.dat, the ci95 is the next column) and kinetic_theory (0 or 1).
+# homogeneous.dat and concave.dat, the ci95 is the next column), kinetic_theory (0 or 1) and
+# y_range ("[lo:hi]").
+# Concave layers whose 95% interval is below 30% of the value are drawn in full with their
+# interval; the others faded, without a bar (they enter the statistics with their own weight, but
+# the eye cannot read a trend from them). Bars: the 95% interval drawn symmetric in log,
+# y/(1 + r) to y (1 + r) with r = ci95/y, so that none runs off the axis.
 load data . "/concave_cases.gp"
-set multiplot layout 1, 2
+lo(y, ci) = y / (1.0 + ci / y)
+hi(y, ci) = y * (1.0 + ci / y)
+precise(y, ci) = ci / y < 0.3
+faded = "#C8C8C8"
 set xlabel "{/Symbol f}"
 set logscale y
 set format y "10^{%L}"
-set xrange [0.28:0.6]
-points = 'data . "/homogeneous.dat" using 1:hom:(column(hom + 1)) with yerrorbars lc rgb homogeneous_colour pt homogeneous_symbol ps 1.0 title "homogeneous shear", for [k = 1:n_cases] data . "/concave.dat" index (k - 1) using 2:con:(column(con + 1)) with yerrorbars lc rgb phi_colour(case_phi[k]) pt g_symbol(case_g[k]) ps 0.9 title sprintf("{/Symbol f} %.2f, g %.0e", case_phi[k], case_g[k])'
-theory = 'data . "/kinetic_theory.dat" using 1:2 with lines dt 2 lw 1.5 lc rgb "black" title "kinetic theory, Carnahan-Starling g_0", data . "/kinetic_theory.dat" using 1:3 with lines dt 3 lw 1.5 lc rgb "black" title "kinetic theory, g_0 diverging at {/Symbol f}_c = 0.587"'
+set xrange [0.46:0.60]
+eval "set yrange " . y_range
+set grid ytics mytics lc rgb "#EEEEEE"
+# The legend lives in the right-hand margin of the page, outside both panels.
+set key at screen 0.995, 0.93 right top vertical font ",9" spacing 1.05 samplen 2
+set multiplot layout 1, 2 margins 0.07, 0.79, 0.13, 0.90 spacing 0.07
+hom_points = 'data . "/homogeneous.dat" using 1:hom:(lo(column(hom), column(hom + 1))):(hi(column(hom), column(hom + 1))) with yerrorbars lc rgb homogeneous_colour pt homogeneous_symbol ps 1.1 title "homogeneous shear"'
+con_precise = 'for [k = 1:n_cases] data . "/concave.dat" index (k - 1) using 2:(precise(column(con), column(con + 1)) ? column(con) : NaN):(lo(column(con), column(con + 1))):(hi(column(con), column(con + 1))) with yerrorbars lc rgb phi_colour(case_phi[k]) pt g_symbol(case_g[k]) ps 0.9 lw 1 title sprintf("{/Symbol f} %.2f, g = %s", case_phi[k], g_label(case_g[k]))'
+con_faded = 'for [k = 1:n_cases] data . "/concave.dat" index (k - 1) using 2:(precise(column(con), column(con + 1)) ? NaN : column(con)) with points lc rgb faded pt g_symbol(case_g[k]) ps 0.7 notitle'
+theory = 'data . "/kinetic_theory.dat" using 1:4 with lines dt 1 lw 1.5 lc rgb "black" title "kinetic theory, Torquato g_0", data . "/kinetic_theory.dat" using 1:2 with lines dt 2 lw 1.5 lc rgb "black" title "kinetic theory, Carnahan-Starling g_0", data . "/kinetic_theory.dat" using 1:3 with lines dt 3 lw 1.5 lc rgb "black" title "kinetic theory, g_0 divergent at 0.587"'
 do for [panel = 1:2] {
-  # One legend, in the empty low-phi part of panel (a); panel (b) uses the same symbols.
-  if (panel == 1) { hom = hom_yy; con = con_yy; set ylabel "D_{yy} / " . scaling_label; set title "(a)"; set key top left font ",9" spacing 1.1 }
-  if (panel == 2) { hom = hom_xx; con = con_xx; set ylabel "D_{xx} / " . scaling_label; set title "(b) symbols as in (a)"; unset key }
-  if (kinetic_theory) { plot @points, @theory } else { plot @points }
+  if (panel == 1) { hom = hom_yy; con = con_yy; set ylabel "D_{yy} / " . scaling_label; set title "(a)" }
+  if (panel == 2) { hom = hom_xx; con = con_xx; set ylabel "D_{xx} / " . scaling_label; set title "(b)"; unset key }
+  if (kinetic_theory) { plot @con_faded, @con_precise, @hom_points, @theory } else { plot @con_faded, @con_precise, @hom_points }
 }
 unset multiplot
+set key default

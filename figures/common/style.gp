@@ -1,7 +1,7 @@
 # Shared by the plot.gp of every figure: colours and symbols of the paper's Figs. 2-4.
 # Mean solid fraction of a concave run -> colour (the paper's 0.53, 0.55, 0.57).
-phi_colour(phi) = abs(phi - 0.53) < 1e-3 ? "#440154" : abs(phi - 0.55) < 1e-3 ? "#33638D" : \
-                  abs(phi - 0.57) < 1e-3 ? "#FDE725" : "#808080"
+phi_colour(phi) = abs(phi - 0.53) < 1e-3 ? "#8E44AD" : abs(phi - 0.55) < 1e-3 ? "#16A085" : \
+                  abs(phi - 0.57) < 1e-3 ? "#E67E22" : "#808080"
 # g -> open symbol (cairo point types): pentagon 1e-7, circle 1e-6, diamond 2e-6,
 # downward triangle 3e-6, star 5e-6, upward triangle 1e-5.
 near(a, b) = abs(a / b - 1.0) < 1e-3
@@ -18,3 +18,7 @@ channel(c, i) = hex2(c[2 * i:2 * i + 1])
 mix(a, b, f) = sprintf("#%02X%02X%02X", int(channel(a, 1) + f * (channel(b, 1) - channel(a, 1))), \
                       int(channel(a, 2) + f * (channel(b, 2) - channel(a, 2))), \
                       int(channel(a, 3) + f * (channel(b, 3) - channel(a, 3))))
+# g as the paper writes it: 1e-07 -> "10^{-7}", 2e-06 -> "2x10^{-6}".
+g_exponent(g) = floor(log10(g) + 1e-9)
+g_mantissa(g) = g / 10.0**g_exponent(g)
+g_label(g) = (abs(g_mantissa(g) - 1.0) < 1e-6 ? "" : sprintf("%.0f{/Symbol \264}", g_mantissa(g))) . sprintf("10^{%d}", g_exponent(g))

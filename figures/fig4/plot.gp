@@ -6,6 +6,7 @@ here = ARG0[1:strstrt(ARG0, "plot.gp") - 1]
 load here . "../common/style.gp"
 scaling_label = "(d T^{1/2})"
 hom_yy = 8; hom_xx = 10; con_yy = 10; con_xx = 12
+y_range = "[0.01:0.4]"
 kinetic_theory = 1
 set terminal pdfcairo size 11in, 4.5in font "Helvetica,11"
 set output "fig4.pdf"

@@ -1,7 +1,8 @@
 # Supplementary analysis of the paper: layer MSDs of one concave run against the rescaled lag
 # tau = lag sqrt(T)/d, (a) transverse, (b) streamwise with the instantaneous (solid) and the
-# time-averaged (dashed) mean-flow correction, colour = layer height; (c) alpha(z) of that run;
-# (d) alpha_xx against d grad(T)/T for every concave run, where super-diffusion shows.
+# time-averaged (dashed) mean-flow correction, colour = layer height; (c) alpha(z) of that run,
+# with the layer-mean-only correction as a grey diagnostic; (d) alpha_xx against d grad(T)/T for
+# the layers of the scalings of every stationary run, where super-diffusion shows.
 #   gnuplot -c plot.gp <scaling folder> <run folder> <phi_mean> <g>
 data = ARG1
 run = ARG2
@@ -37,25 +38,27 @@ do for [out = 1:2] {
   unset logscale
   set format y "%g"
   unset colorbox
-  set title "(c)"
+  set title "(c) bars: 95% block intervals"
   set xlabel "z / d"
   set ylabel "{/Symbol a}"
   set key top center font ",9"
   set yrange [0.6:1.8]
   if (block > 0) {
-    plot alpha index (block - 1) using 1:2:3 with yerrorlines pt 7 lc rgb "#33638D" title "xx, instantaneous mean flow", \
+    plot alpha index (block - 1) using 1:10 with linespoints pt 2 dt 3 lc rgb "#A0A0A0" title "xx, layer mean only (diagnostic)", \
+         alpha index (block - 1) using 1:2:3 with yerrorlines pt 7 lw 1.5 lc rgb "#33638D" title "xx, instantaneous mean flow", \
          alpha index (block - 1) using 1:4:5 with yerrorlines pt 6 dt 2 lc rgb "#B5367A" title "xx, time-averaged mean flow", \
          alpha index (block - 1) using 1:6:7 with yerrorlines pt 5 lc rgb "#21908C" title "yy", \
          1 with lines lc rgb "black" dt 3 notitle
   } else {
     plot NaN title "no alpha for this run"
   }
-  set title "(d)"
   set xlabel "|d {/Symbol \321}T / T|"
   set key top left
-  plot alpha using (abs($8)):2 with points pt 7 ps 0.6 lc rgb "#33638D" title "xx, instantaneous", \
-       alpha using (abs($8)):4 with points pt 6 ps 0.6 lc rgb "#B5367A" title "xx, time-averaged", \
+  set title "(d) layers of the scalings, every stationary run"
+  set xrange [0:1]
+  plot alpha using (abs($8)):($9 > 0 ? $2 : NaN) with points pt 7 ps 0.6 lc rgb "#33638D" title "xx, instantaneous", \
+       alpha using (abs($8)):($9 > 0 ? $4 : NaN) with points pt 6 ps 0.6 lc rgb "#B5367A" title "xx, time-averaged", \
        1 with lines lc rgb "black" dt 3 notitle
-  set autoscale y
+  set autoscale xy
   unset multiplot
 }

@@ -101,7 +101,8 @@ ClaimEstimate collapse_difference(const std::vector<ScaledPoint>& homogeneous,
 // One layer of a concave run, as the profile claims need it.
 struct ProfileLayer {
   double z = claim_nan;
-  ClaimEstimate T, shear_rate, phi, dgradT_over_T, pressure, inertial_number;
+  bool used = false;  // in the scalings (D fitted)
+  ClaimEstimate u, T, shear_rate, phi, dgradT_over_T, pressure, inertial_number;
 };
 
 struct ConcaveRun {
@@ -116,6 +117,9 @@ struct ConcaveRun {
   double flow_height = claim_nan;
   // Flowing layers not adjacent to a wall, bottom to top (none when split).
   std::vector<ProfileLayer> layers;
+  // The claims about flows in a steady state take the unsplit runs that pass the stationarity
+  // rules.
+  bool measured() const { return !split && stationary; }
 };
 
 struct ClaimInputs {

@@ -33,6 +33,8 @@ struct ScalingOptions {
   // Mean solid fraction whose concave runs make the profiles of Fig. 2.
   double profiles_phi = 0.55;
   KineticTheory kinetic_theory;
+  // Runs that fail the stationarity rules of their profiles stay out of the scalings.
+  bool require_stationary = true;
   // Recorded in claims.json (small, resolved, paper).
   std::string tier = "unnamed";
 };
