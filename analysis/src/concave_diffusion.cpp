@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <ostream>
 #include <stdexcept>
 
@@ -186,10 +187,13 @@ void keep_covered_lags(LayerWindow& w, const LayerPieceMsd& msd, std::size_t lay
   }
 }
 
+// Per component name, the D of every block of one layer (for the mean over layers).
+using BlockValues = std::map<std::string, std::vector<double>>;
+
 // The fitted diffusivities of one layer, every component (diffusion.json "D").
 nlohmann::json layer_D_json(const LayerPieceMsd& msd, std::size_t l, const LayerWindow& w,
                             const std::vector<std::size_t>& lags, double dt, const Profile& profile,
-                            const std::vector<Profile>& block_profiles) {
+                            const std::vector<Profile>& block_profiles, BlockValues& blocks_out) {
   const std::size_t B = msd.blocks;
   const double T = profile.T[l];
   const double gdot = profile.shear_rate[l];
@@ -208,6 +212,7 @@ nlohmann::json layer_D_json(const LayerPieceMsd& msd, std::size_t l, const Layer
       }
     }
     const MsdFit fit = fit_msd(lag_times, whole, per_block, component.diagonal);
+    blocks_out[component.name] = fit.D_blocks;
     const double ci95 = ci95_or_nan(fit.D_blocks, B);
     std::vector<double> over_gdot(B), over_sqrtT(B);
     for (std::size_t b = 0; b < B; ++b) {
@@ -564,6 +569,9 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
     block_profiles.push_back(profile_of(samples, blocks.owned_begin(b), blocks.owned_end(b)));
 
   nlohmann::json layers = nlohmann::json::array();
+  // Mean over the fitted flowing layers not next to a wall, per component and per block.
+  std::map<std::string, std::vector<double>> mean_value, mean_blocks;
+  std::size_t mean_layers = 0;
   for (std::size_t l = 0; l < L; ++l) {
     LayerWindow& w = windows[l];
     keep_covered_lags(w, msd, l);
@@ -587,9 +595,22 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
       for (const ProfileColumn& column : profiles.columns)
         if (column.name == key) entry[std::string(key) + "_ci95"] = finite_or_null(column.ci95[l]);
     }
-    const nlohmann::json D =
-        fitted ? layer_D_json(msd, l, w, lags, dt, profile, block_profiles) : nlohmann::json(nullptr);
+    BlockValues D_blocks;
+    const nlohmann::json D = fitted ? layer_D_json(msd, l, w, lags, dt, profile, block_profiles,
+                                                   D_blocks)
+                                    : nlohmann::json(nullptr);
     entry["D"] = D;
+    const bool inner = !geometry.wall(l) && !(l > 0 && geometry.wall(l - 1)) &&
+                       !(l + 1 < L && geometry.wall(l + 1));
+    if (fitted && inner) {
+      ++mean_layers;
+      for (const Component& component : components()) {
+        mean_value[component.name].push_back(D[component.name]["value"].get<double>());
+        std::vector<double>& sum = mean_blocks[component.name];
+        sum.resize(B, 0.0);
+        for (std::size_t b = 0; b < B; ++b) sum[b] += D_blocks[component.name][b];
+      }
+    }
     if (w.eligible) {
       nlohmann::json fw = {{"lag_candidates",
                             {{"frames_min", w.lag_lo}, {"frames_max", w.lag_hi}}},
@@ -628,6 +649,18 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
     }
   }
   s["layers"] = layers;
+  nlohmann::json flowing_mean = {{"layers", mean_layers}};
+  for (const Component& component : components()) {
+    if (mean_layers == 0) break;
+    std::vector<double> blocks_mean = mean_blocks[component.name];
+    for (double& v : blocks_mean) v /= static_cast<double>(mean_layers);
+    flowing_mean["D"][component.name] = estimate(mean(mean_value[component.name]),
+                                                 ci95_or_nan(blocks_mean, B));
+  }
+  flowing_mean["definition"] =
+      "mean of D over the fitted flowing layers not adjacent to a wall layer; ci95 from the "
+      "blocks' means over the same layers (neighbouring layers' correlation included)";
+  s["flowing_mean"] = flowing_mean;
   s["fit_window"] = {
       {"rule",
        fmt::format("per layer, lags k (frames) from the first with tau = k dt sqrt(T_l)/d >= "

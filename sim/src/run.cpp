@@ -29,6 +29,11 @@ namespace {
 // the walls and the body force are switched on for prepare and measure.
 bool is_concave(const Scene& scene) { return scene.flow == "concave"; }
 
+// Steps between samples of the layer contact stress: five per contact time t_c.
+std::int64_t layer_stress_every(const Scene& scene) {
+  return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::floor(0.2 / scene.dt_over_tc)));
+}
+
 std::size_t layer_count(const Scene& scene) {
   return is_concave(scene) ? static_cast<std::size_t>(std::llround(scene.cell_size[2] / scene.layer_thickness)) : 0;
 }
@@ -52,8 +57,10 @@ h5md::ObservableSample observe(const System& s, const StateSummary& sum, double 
   o.dissipated_sliding = s.budget.dissipated_sliding;
   if (layers > 0) {
     o.layer_stress_contact.assign(9 * layers, 0.0);
+    const double inv_layer =
+        s.stress.layer_steps > 0 ? 1.0 / static_cast<double>(s.stress.layer_steps) : std::nan("");
     for (std::size_t k = 0; k < std::min(o.layer_stress_contact.size(), s.stress.layer_contact.size()); ++k)
-      o.layer_stress_contact[k] = s.stress.layer_contact[k] * inv;
+      o.layer_stress_contact[k] = s.stress.layer_contact[k] * inv_layer;
     o.work_walls = s.budget.work_walls;
   }
   return o;
@@ -196,6 +203,7 @@ void switch_to_concave(System& s, const Scene& scene, bool assign_walls) {
   s.cell.periodic_z = false;
   s.body_force = {scene.g, 0.5 * Lz};
   s.layer_thickness = scene.layer_thickness;
+  s.layer_stress_every = layer_stress_every(scene);
 }
 
 // Rejects an initial state with a pair overlapping by more than max_overlap of the smaller

@@ -253,6 +253,7 @@ void System::accumulate_layer_stress() {
   const auto layers = static_cast<std::size_t>(std::llround(cell.L[2] / h));
   if (stress.layer_contact.size() != 9 * layers) stress.layer_contact.assign(9 * layers, 0.0);
   const double inv_v = 1.0 / (cell.L[0] * cell.L[1] * h);
+  ++stress.layer_steps;
   const auto layer_of = [&](double z) {
     return static_cast<std::size_t>(std::clamp(std::floor(z / h), 0.0, static_cast<double>(layers - 1)));
   };
@@ -685,7 +686,8 @@ void System::compute_forces() {
   partials_.resize(chunks);
 
   const double U = cell.image_velocity();
-  const bool record_pairs = accumulate_stress && layer_thickness > 0.0;
+  const bool record_pairs = accumulate_stress && layer_thickness > 0.0 &&
+                            stress.steps % std::max<std::int64_t>(1, layer_stress_every) == 0;
   const std::size_t n3 = 3 * p.n;
   using Kernel = void (System::*)(std::size_t, std::size_t, double, Partial&);
   // [record][energy][virial]
@@ -759,7 +761,7 @@ void System::compute_forces() {
   if (accumulate_stress) {
     const double inv_v = 1.0 / cell.volume();
     for (int k = 0; k < 9; ++k) stress.contact[k] += virial[k] * inv_v;
-    if (layer_thickness > 0.0) accumulate_layer_stress();
+    if (record_pairs) accumulate_layer_stress();
   }
 }
 

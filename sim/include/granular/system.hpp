@@ -27,8 +27,9 @@ struct EnergyBudget {
 struct StressSums {
   std::array<double, 9> contact{};  // sum over steps of (1/V) sum_c r (x) F
   std::array<double, 9> kinetic{};  // sum over steps of (1/V) sum_i m v' (x) v'
-  std::vector<double> layer_contact;  // 9 per layer: sum over steps of the layer contact stress
+  std::vector<double> layer_contact;  // 9 per layer: sum over the sampled steps of the layer contact stress
   std::int64_t steps = 0;
+  std::int64_t layer_steps = 0;  // steps in layer_contact
 };
 
 // Body force m g sign(z - z0) e_z on every particle (walls do not respond: zero inverse mass).
@@ -53,8 +54,11 @@ class System {
   bool accumulate_stress = true;
   bool track_energy = true;
   BodyForce body_force;
-  // Layers of this thickness in z collect the contact stress (0: none).
+  // Layers of this thickness in z collect the contact stress (0: none), on every
+  // layer_stress_every-th step of an interval: a contact lasts t_c, so a few samples per t_c
+  // carry the information of every step at a fraction of the cost.
   double layer_thickness = 0.0;
+  std::int64_t layer_stress_every = 1;
   // Worker threads of the step (OpenMP). Results are deterministic for a fixed count; a
   // different count changes the order of force sums, so trajectories agree only to rounding.
   int threads = 1;
