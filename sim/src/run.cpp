@@ -227,7 +227,10 @@ void check_initial_overlaps(const Particles& p, const std::array<double, 3>& L, 
 }
 
 // The last frame of a homogeneous-shear trajectory as initial state.
-void load_initial_state(System& s, const Scene& scene) {
+// The last frame of a homogeneous-shear trajectory, or of a concave-flow one of the same cell (a
+// continuation: the new g starts from the state of the previous one, with its walls). Returns
+// true when the walls come from the file.
+bool load_initial_state(System& s, const Scene& scene) {
   const std::string file = scene.initial_from;
   auto bad = [&](const std::string& what) { return SceneError(scene.file + ": initial.from = \"" + file + "\": " + what); };
   hdf5::Handle f{H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
@@ -235,7 +238,18 @@ void load_initial_state(System& s, const Scene& scene) {
   try {
     auto par = hdf5::open_group(f.get(), "/parameters");
     if (hdf5::read_attr_int(par.get(), "complete") != 1) throw bad("the run that wrote it is incomplete");
-    if (hdf5::read_attr_string(par.get(), "flow") != "homogeneous_shear") throw bad("not a homogeneous-shear trajectory");
+    const std::string flow = hdf5::read_attr_string(par.get(), "flow");
+    if (flow != "homogeneous_shear" && flow != "concave")
+      throw bad("not a homogeneous-shear or concave-flow trajectory");
+    const bool continuation = flow == "concave";
+    if (continuation) {
+      const double wall = hdf5::read_attr_double(par.get(), "wall_thickness");
+      if (std::abs(wall - scene.wall_thickness) > 1e-12)
+        throw bad(fmt::format("its walls are {:g} d thick, flow.wall_thickness is {:g}", wall,
+                              scene.wall_thickness));
+      if (hdf5::read_attr_int(par.get(), "split_into_blocks") == 1)
+        throw bad("the run that wrote it split into two solid blocks");
+    }
     const auto edges = hdf5::read_doubles(f.get(), "/particles/all/box/edges");
     for (int d = 0; d < 3; ++d)
       if (std::abs(edges[d] - scene.cell_size[d]) > 1e-9)
@@ -258,11 +272,21 @@ void load_initial_state(System& s, const Scene& scene) {
     for (std::size_t i = 0; i < n; ++i)
       for (int d = 0; d < 3; ++d) s.p.x[3 * i + d] -= scene.cell_size[d] * std::floor(s.p.x[3 * i + d] / scene.cell_size[d]);
     check_initial_overlaps(s.p, scene.cell_size, bad);
+    if (continuation) {
+      const std::vector<std::int64_t> species = hdf5::read_int64s(f.get(), "/particles/all/species");
+      if (species.size() != n) throw bad("/particles/all/species does not hold one value per particle");
+      for (std::size_t i = 0; i < n; ++i) {
+        if (species[i] < 0 || species[i] > 2)
+          throw bad(fmt::format("particle {} has species {}, not 0, 1 or 2", i, species[i]));
+        s.p.species[i] = species[i];
+      }
+    }
+    s.cell.L = scene.cell_size;
+    return continuation;
   } catch (const std::runtime_error& e) {
     if (dynamic_cast<const SceneError*>(&e)) throw;
     throw bad(e.what());
   }
-  s.cell.L = scene.cell_size;
 }
 
 double central_solid_fraction(const System& s, double z0) {
@@ -338,13 +362,14 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
     if (!opt.quiet) fmt::print(stderr, "resuming {} at step {} ({} frames kept)\n", traj_path.string(), s.step, info.frames);
   } else {
     std::filesystem::remove(opt.out_dir / "timing.txt");  // a fresh run starts its cost from zero
+    bool walls_from_file = false;
     if (from_file) {
-      load_initial_state(s, scene);
+      walls_from_file = load_initial_state(s, scene);
     } else {
       insert_random(s, {target, scene.phi, scene.phi_insert, scene.diameter_range,
                         static_cast<std::uint64_t>(scene.seed)});
     }
-    if (concave && sched.switch_step() == 0) switch_to_concave(s, scene, true);
+    if (concave && sched.switch_step() == 0) switch_to_concave(s, scene, !walls_from_file);
     s.compute_forces();
     if (!opt.quiet)
       fmt::print(stderr, "{}: N = {}, phi = {:.4f}, dt = {:.5g} (t_c/{:g}), {} steps ({} compress, {} homogeneous, "

@@ -39,7 +39,8 @@ const std::vector<Key>& keys() {
       {"flow.layer_thickness", Kind::number, 0, 10, true, false,
        "concave flow: thickness of the layers that collect the contact stress (d)", {}, "concave"},
       {"initial.from", Kind::string, 0, 0, false, false,
-       "concave flow: homogeneous-shear trajectory.h5 whose last frame is the initial state (\"\" = prepare it here)",
+       "concave flow: trajectory.h5 whose last frame is the initial state: a homogeneous shear of the same cell "
+       "(walls assigned by height), or a concave flow (a continuation, walls kept) (\"\" = prepare it here)",
        {}, "concave"},
       {"run.strain_homogeneous", Kind::number, 0, 1e5, false, false,
        "concave flow: homogeneous shear before the walls and the body force are switched on (when initial.from = \"\")",
