@@ -181,7 +181,7 @@ if(LAMMPS_EXECUTABLE)
 
   granular_add_step(CHAIN validation STEP granular-sim.run OUTPUT_DIR ${sim_dir} TIMEOUT 3600
     COMMAND ${granular_sim_exe} run ${granular_root}/sim/scenes/homogeneous_shear.toml
-            --out . --quiet
+            --out . --quiet --overwrite
             --set "cell.size=[${cell},${cell},${cell}]"
             --set particles.phi=${GRANULAR_VALIDATION_PHI}
             --set flow.shear_rate=${GRANULAR_VALIDATION_SHEAR_RATE}
@@ -224,7 +224,7 @@ if(LAMMPS_EXECUTABLE AND GRANULAR_MPIRUN AND granular_have_importer)
   granular_chain_dir(hom_lmp validation_export homogeneous lammps)
   granular_add_step(CHAIN validation_export STEP homogeneous.granular-sim.run OUTPUT_DIR ${hom_sim}
                     TIMEOUT 900
-    COMMAND ${granular_sim_exe} run ${hom_scene} --out . --quiet ${hom_set} --set particles.seed=1)
+    COMMAND ${granular_sim_exe} run ${hom_scene} --out . --quiet --overwrite ${hom_set} --set particles.seed=1)
   granular_add_step(CHAIN validation_export STEP homogeneous.granular-sim.analysis OUTPUT_DIR ${hom_sim}
                     REQUIRES homogeneous.granular-sim.run TIMEOUT 300
     COMMAND ${granular_analysis_exe} diffusion trajectory.h5 --out .)
@@ -255,11 +255,11 @@ if(LAMMPS_EXECUTABLE AND GRANULAR_MPIRUN AND granular_have_importer)
   set(con_set ${con_cell} --set flow.g=2e-4 --set run.strain_prepare=5 --set run.strain_measure=30
               --set run.sample_every=0.05 --set initial.from=${con_init}/trajectory.h5)
   granular_add_step(CHAIN validation_export STEP concave.initial OUTPUT_DIR ${con_init} TIMEOUT 300
-    COMMAND ${granular_sim_exe} run ${hom_scene} --out . --quiet ${con_cell} --set run.strain_prepare=5
+    COMMAND ${granular_sim_exe} run ${hom_scene} --out . --quiet --overwrite ${con_cell} --set run.strain_prepare=5
             --set run.strain_measure=0.1 --set run.sample_every=0.05)
   granular_add_step(CHAIN validation_export STEP concave.granular-sim.run OUTPUT_DIR ${con_sim}
                     REQUIRES concave.initial TIMEOUT 900
-    COMMAND ${granular_sim_exe} run ${con_scene} --out . --quiet ${con_set})
+    COMMAND ${granular_sim_exe} run ${con_scene} --out . --quiet --overwrite ${con_set})
   granular_add_step(CHAIN validation_export STEP concave.lammps.export OUTPUT_DIR ${con_lmp}
                     REQUIRES concave.initial TIMEOUT 60
     COMMAND ${granular_sim_exe} export-lammps ${con_scene} --out . ${con_set})

@@ -53,6 +53,44 @@ if(GRANULAR_TIER STREQUAL "small")
   set(fig_init_timeout 600)
   set(fig_concave_timeout 900)
   set(fig_analysis_timeout 300)
+elseif(GRANULAR_TIER STREQUAL "resolved")
+  # Every case of the paper in the small tier's cells (10 d, 10 x 10 x 20 d) and timestep, with
+  # the statistics from strain rather than width: 200 strain of homogeneous shear and 100 of
+  # concave flow per case (6.7 and 8 times the small tier's), so that the claims the small tier
+  # leaves unresolved can be decided (figures/README.md, "Resolved tier").
+  set(fig_dt_over_tc 0.04)
+  set(fig_hom_cell 10)
+  set(fig_hom_phis 0.49 0.51 0.53 0.55 0.56 0.57 0.58 0.587)
+  # The small tier's preparation and seed: its hs_phi550 run is this tier's first 25 strain of
+  # measurement, bit for bit, which the archive check uses (data-resolved/README.md).
+  set(fig_hom_prepare 5)
+  set(fig_hom_measure 200)
+  set(fig_hom_sample 0.1)
+  set(fig_concave_cell 10,10,20)
+  set(fig_init_prepare 5)
+  # Continuation: at each phi the g are run in increasing order, each from the last frame of the
+  # one before (initial.from), so that preparation only has to carry the flow from the previous
+  # g's steady state to the next one. The strain of preparation grows with g, where the density
+  # profile takes longer to form (<phi>:<g>:<strain of preparation>).
+  set(fig_concave_continuation ON)
+  set(fig_concave_cases)
+  foreach(phi IN ITEMS 0.53 0.55 0.57)
+    foreach(gp IN ITEMS 1e-07:20 1e-06:30 2e-06:30 3e-06:40 5e-06:60 1e-05:80)
+      list(APPEND fig_concave_cases ${phi}:${gp})
+    endforeach()
+  endforeach()
+  # The check of the continuation: phi 0.55, g = 3e-6 also prepared from the homogeneous state
+  # alone, over 150 strain, and its profiles compared with the continued run's
+  # (figures/continuation.toml).
+  set(fig_concave_scratch 0.55:3e-06:150)
+  set(fig_concave_measure 100)
+  set(fig_layers analysis)
+  set(fig_min_segments 800)
+  set(fig_concave_sample 0.05)
+  set(fig_hom_timeout 1800)
+  set(fig_init_timeout 600)
+  set(fig_concave_timeout 3600)
+  set(fig_analysis_timeout 900)
 elseif(GRANULAR_TIER STREQUAL "paper")
   set(fig_dt_over_tc 0.02)  # the paper's t_c/50
   set(fig_hom_cell 20)
@@ -78,7 +116,7 @@ elseif(GRANULAR_TIER STREQUAL "paper")
   set(fig_concave_timeout 86400)
   set(fig_analysis_timeout 7200)
 else()
-  message(FATAL_ERROR "GRANULAR_TIER must be small or paper (is '${GRANULAR_TIER}')")
+  message(FATAL_ERROR "GRANULAR_TIER must be small, resolved or paper (is '${GRANULAR_TIER}')")
 endif()
 
 # Case keys as in scaling.json: phi550, phi550_g1e-06.
@@ -90,6 +128,21 @@ endfunction()
 
 # ---- shared simulations and analyses ----------------------------------------------------------
 granular_chain(figdata LABELS figure)
+
+# The analysed outputs of an archived run of the tier (data-resolved/, `make figures
+# TIER=resolved FROM=archive`): with GRANULAR_FROM_ARCHIVE set to such a folder, no simulation
+# or analysis of a run is declared; one step, figdata.restore, copies the archive's run folders
+# into runs/figdata/, and the scaling, the plots, the checks and the document work on them.
+set(GRANULAR_FROM_ARCHIVE "" CACHE PATH
+    "archive of analysed runs (data-resolved/) to redraw the figures from, instead of running")
+if(GRANULAR_FROM_ARCHIVE)
+  set(fig_archive_mode ON)
+  granular_chain_dir(fig_runs_dir figdata)
+  granular_add_step(CHAIN figdata STEP restore OUTPUT_DIR ${fig_runs_dir} TIMEOUT 120
+    COMMAND ${CMAKE_COMMAND} -E copy_directory ${GRANULAR_FROM_ARCHIVE}/figdata ${fig_runs_dir})
+else()
+  set(fig_archive_mode OFF)
+endif()
 
 # Trajectories made elsewhere, e.g. the paper tier run with LAMMPS on a cluster (granular-sim
 # export-lammps, lmp, granular-analysis import-lammps; README): with GRANULAR_FIGURE_RUNS set,
@@ -114,18 +167,21 @@ foreach(phi IN LISTS fig_hom_phis)
   fig_phi_key(key ${phi})
   granular_chain_dir(dir figdata hs_${key})
   fig_run_command(cmd hs_${key}
-    ${fig_sim} run ${fig_scenes}/homogeneous_shear.toml --out . --quiet
+    ${fig_sim} run ${fig_scenes}/homogeneous_shear.toml --out . --quiet --overwrite
             --set "cell.size=[${fig_hom_cell},${fig_hom_cell},${fig_hom_cell}]"
             --set particles.phi=${phi} --set run.dt_over_tc=${fig_dt_over_tc}
             --set run.strain_prepare=${fig_hom_prepare}
             --set run.strain_measure=${fig_hom_measure}
             --set run.sample_every=${fig_hom_sample})
+  list(APPEND fig_hom_dirs ${dir})
+  if(fig_archive_mode)
+    continue()
+  endif()
   granular_add_step(CHAIN figdata STEP hs_${key}.run OUTPUT_DIR ${dir} TIMEOUT ${fig_hom_timeout}
     COMMAND ${cmd})
   granular_add_step(CHAIN figdata STEP hs_${key}.diffusion OUTPUT_DIR ${dir}
                     REQUIRES hs_${key}.run TIMEOUT ${fig_analysis_timeout}
     COMMAND ${fig_analysis} diffusion trajectory.h5 --out .)
-  list(APPEND fig_hom_dirs ${dir})
   list(APPEND fig_hom_steps hs_${key}.diffusion)
 endforeach()
 
@@ -134,11 +190,16 @@ endforeach()
 # (granular-analysis layer-control, layer_control.toml).
 fig_phi_key(control_key 0.55)
 granular_chain_dir(control_dir figdata hs_${control_key})
-granular_add_step(CHAIN figdata STEP hs_${control_key}.layer_control OUTPUT_DIR ${control_dir}
-                  REQUIRES hs_${control_key}.run TIMEOUT ${fig_analysis_timeout} LABELS validation
-  COMMAND ${fig_analysis} layer-control trajectory.h5 --out .)
+if(fig_archive_mode)
+  set(control_step restore)
+else()
+  set(control_step hs_${control_key}.layer_control)
+  granular_add_step(CHAIN figdata STEP hs_${control_key}.layer_control OUTPUT_DIR ${control_dir}
+                    REQUIRES hs_${control_key}.run TIMEOUT ${fig_analysis_timeout} LABELS validation
+    COMMAND ${fig_analysis} layer-control trajectory.h5 --out .)
+endif()
 granular_add_check(CHAIN figdata STEP hs_${control_key}.layer_control.check OUTPUT_DIR ${control_dir}
-                   REQUIRES hs_${control_key}.layer_control LABELS validation
+                   REQUIRES ${control_step} LABELS validation
                    MODE values JSON layer_control.json
                    TOLERANCES ${CMAKE_CURRENT_SOURCE_DIR}/layer_control.toml)
 
@@ -151,16 +212,20 @@ foreach(case IN LISTS fig_concave_cases)
 endforeach()
 list(REMOVE_DUPLICATES fig_init_phis)
 foreach(phi IN LISTS fig_init_phis)
+  if(fig_archive_mode)
+    break()
+  endif()
   fig_phi_key(key ${phi})
   granular_chain_dir(dir figdata init_${key})
   fig_run_command(cmd init_${key}
-    ${fig_sim} run ${fig_scenes}/homogeneous_shear.toml --out . --quiet
+    ${fig_sim} run ${fig_scenes}/homogeneous_shear.toml --out . --quiet --overwrite
             --set "cell.size=[${fig_concave_cell}]"
             --set particles.phi=${phi} --set run.dt_over_tc=${fig_dt_over_tc}
             --set run.strain_prepare=${fig_init_prepare}
             --set run.strain_measure=0.5 --set run.sample_every=0.5)
   granular_add_step(CHAIN figdata STEP init_${key}.run OUTPUT_DIR ${dir} TIMEOUT ${fig_init_timeout}
     COMMAND ${cmd})
+  set_tests_properties(figdata.init_${key}.run PROPERTIES COST 10000)
 endforeach()
 
 # A concave run that splits into two solid blocks (granular-sim and granular-analysis exit 4)
@@ -168,26 +233,32 @@ endforeach()
 # it under split_runs and leaves it out of every metric.
 set(fig_concave_dirs)
 set(fig_concave_steps)
-foreach(case IN LISTS fig_concave_cases)
-  string(REPLACE ":" ";" parts ${case})
-  list(GET parts 0 phi)
-  list(GET parts 1 g)
-  fig_phi_key(pkey ${phi})
-  set(key ${pkey}_g${g})
-  granular_chain_dir(init_dir figdata init_${pkey})
+# One concave case: run (from the homogeneous initial state of its phi, or with continuation from
+# the previous g of the same phi), profiles, diffusion and, from g = 1e-6, the momentum balance.
+#   fig_concave_case(<key> <phi> <g> <prepare> <initial key> <initial step>)
+function(fig_concave_case key phi g prepare initial_key initial_step)
+  granular_chain_dir(init_dir figdata ${initial_key})
   granular_chain_dir(dir figdata concave_${key})
+  if(fig_archive_mode)
+    set(profiles_step restore)
+  else()
+    set(profiles_step concave_${key}.profiles)
   fig_run_command(cmd concave_${key}
     ${CMAKE_COMMAND} -P ${fig_allow_split} --
-            ${fig_sim} run ${fig_scenes}/concave_flow.toml --out . --quiet
+            ${fig_sim} run ${fig_scenes}/concave_flow.toml --out . --quiet --overwrite
             --set "cell.size=[${fig_concave_cell}]"
             --set "initial.from=${init_dir}/trajectory.h5"
             --set flow.g=${g} --set particles.phi=${phi} --set run.dt_over_tc=${fig_dt_over_tc}
-            --set run.strain_prepare=${fig_concave_prepare}
+            --set run.strain_prepare=${prepare}
             --set run.strain_measure=${fig_concave_measure}
             --set run.sample_every=${fig_concave_sample})
   granular_add_step(CHAIN figdata STEP concave_${key}.run OUTPUT_DIR ${dir}
-                    REQUIRES init_${pkey}.run TIMEOUT ${fig_concave_timeout}
+                    REQUIRES ${initial_step} TIMEOUT ${fig_concave_timeout}
     COMMAND ${cmd})
+  # CTest starts the costliest ready steps first: the concave runs (whose chains are the longest)
+  # before the homogeneous ones.
+  math(EXPR cost "${prepare} + 2 * ${fig_concave_measure} + 1000")
+  set_tests_properties(figdata.concave_${key}.run PROPERTIES COST ${cost})
   granular_add_step(CHAIN figdata STEP concave_${key}.profiles OUTPUT_DIR ${dir}
                     REQUIRES concave_${key}.run TIMEOUT ${fig_analysis_timeout}
     COMMAND ${CMAKE_COMMAND} -P ${fig_allow_split} -- ${fig_analysis} profiles trajectory.h5 --out .)
@@ -195,22 +266,75 @@ foreach(case IN LISTS fig_concave_cases)
                     REQUIRES concave_${key}.profiles TIMEOUT ${fig_analysis_timeout}
     COMMAND ${CMAKE_COMMAND} -P ${fig_allow_split} -- ${fig_analysis} diffusion trajectory.h5 --out .
             --min-segments ${fig_min_segments})
+  endif()
   # Mechanics of the measured profiles: z-momentum balance d(sigma_zz)/dz = phi rho g sign(z - z0)
   # and uniform sigma_xz (momentum_balance.toml). At g = 1e-7 the body force is below the noise of
   # the layer stresses of a short run, so the check starts at g = 1e-6; a run that fails the
   # stationarity rules is skipped with a message (the balance holds in a steady state only).
   if(g GREATER_EQUAL 1e-6)
     granular_add_check(CHAIN figdata STEP concave_${key}.momentum OUTPUT_DIR ${dir}
-                       REQUIRES concave_${key}.profiles
+                       REQUIRES ${profiles_step}
                        MODE values JSON profiles.json
-                       TOLERANCES ${CMAKE_CURRENT_SOURCE_DIR}/momentum_balance.toml
+                       TOLERANCES ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/momentum_balance.toml
                        LAUNCHER ${CMAKE_COMMAND} -DSKIP_IF_SPLIT=1
                                 -DSKIP_IF_NOT_STATIONARY=profiles.json -P ${fig_allow_split} --
                        MUTATION_SKIP_REGULAR_EXPRESSION "nothing to check")
   endif()
+endfunction()
+
+# Cases are <phi>:<g>[:<strain of preparation>]; by increasing g within each phi for continuation.
+set(fig_previous_phi "")
+foreach(case IN LISTS fig_concave_cases)
+  string(REPLACE ":" ";" parts ${case})
+  list(GET parts 0 phi)
+  list(GET parts 1 g)
+  list(LENGTH parts n_parts)
+  set(prepare ${fig_concave_prepare})
+  if(n_parts GREATER 2)
+    list(GET parts 2 prepare)
+  endif()
+  fig_phi_key(pkey ${phi})
+  set(key ${pkey}_g${g})
+  if(fig_concave_continuation AND phi STREQUAL fig_previous_phi)
+    set(initial_key concave_${fig_previous_key})
+    set(initial_step concave_${fig_previous_key}.run)
+  else()
+    set(initial_key init_${pkey})
+    set(initial_step init_${pkey}.run)
+  endif()
+  fig_concave_case(${key} ${phi} ${g} ${prepare} ${initial_key} ${initial_step})
+  set(fig_previous_phi ${phi})
+  set(fig_previous_key ${key})
+  granular_chain_dir(dir figdata concave_${key})
   list(APPEND fig_concave_dirs ${dir})
-  list(APPEND fig_concave_steps concave_${key}.diffusion)
+  if(NOT fig_archive_mode)
+    list(APPEND fig_concave_steps concave_${key}.diffusion)
+  endif()
 endforeach()
+
+# The continuation against a preparation from scratch (resolved tier): the same case prepared
+# from the homogeneous state alone; its profiles must agree with the continued run's within
+# their intervals (continuation.toml). It stays out of the scalings.
+if(fig_concave_scratch)
+  string(REPLACE ":" ";" parts ${fig_concave_scratch})
+  list(GET parts 0 phi)
+  list(GET parts 1 g)
+  list(GET parts 2 prepare)
+  fig_phi_key(pkey ${phi})
+  fig_concave_case(${pkey}_g${g}_scratch ${phi} ${g} ${prepare} init_${pkey} init_${pkey}.run)
+  granular_chain_dir(scratch_dir figdata concave_${pkey}_g${g}_scratch)
+  granular_chain_dir(continued_dir figdata concave_${pkey}_g${g})
+  if(fig_archive_mode)
+    set(continuation_steps restore)
+  else()
+    set(continuation_steps concave_${pkey}_g${g}_scratch.profiles concave_${pkey}_g${g}.profiles)
+  endif()
+  granular_add_check(CHAIN figdata STEP continuation.check OUTPUT_DIR ${scratch_dir}
+                     REQUIRES ${continuation_steps}
+                     LABELS validation MODE compare
+                     JSON ${scratch_dir}/profiles.json ${continued_dir}/profiles.json
+                     TOLERANCES ${CMAKE_CURRENT_SOURCE_DIR}/continuation.toml)
+endif()
 
 # Fig. 1 snapshots: the homogeneous initial state at phi 0.55 (a 20 d tall cell, like the
 # concave one) and the most inhomogeneous concave run at phi 0.55 that the tier has.
@@ -219,12 +343,19 @@ granular_chain_dir(fig1_homogeneous figdata init_${fig1_key})
 set(fig1_concave_g 3e-06)
 granular_chain_dir(fig1_concave figdata concave_${fig1_key}_g${fig1_concave_g})
 granular_chain_dir(fig_scaling_dir figdata scaling)
+# From an archive the snapshot tables of Fig. 1 come with it (no trajectories are archived).
+if(fig_archive_mode)
+  set(fig_scaling_inputs restore)
+  set(fig_snapshots)
+else()
+  set(fig_scaling_inputs ${fig_hom_steps} ${fig_concave_steps})
+  set(fig_snapshots --snapshot-homogeneous ${fig1_homogeneous}/trajectory.h5
+                    --snapshot-concave ${fig1_concave}/trajectory.h5)
+endif()
 granular_add_step(CHAIN figdata STEP scaling OUTPUT_DIR ${fig_scaling_dir}
-                  REQUIRES ${fig_hom_steps} ${fig_concave_steps} TIMEOUT 600
+                  REQUIRES ${fig_scaling_inputs} TIMEOUT 600
   COMMAND ${fig_analysis} scaling --out . --layers ${fig_layers} --tier ${GRANULAR_TIER}
-          --homogeneous ${fig_hom_dirs} --concave ${fig_concave_dirs}
-          --snapshot-homogeneous ${fig1_homogeneous}/trajectory.h5
-          --snapshot-concave ${fig1_concave}/trajectory.h5)
+          --homogeneous ${fig_hom_dirs} --concave ${fig_concave_dirs} ${fig_snapshots})
 
 # A figure step needs the shared scaling: CTest fixtures across chains.
 function(fig_requires_scaling test)
@@ -275,5 +406,9 @@ add_subdirectory(fig2)
 add_subdirectory(fig3)
 add_subdirectory(fig4)
 add_subdirectory(figS)
-add_subdirectory(speed_vs_error)
+# The speed-against-error study is part of the small tier (it set that tier's timestep); the
+# resolved tier's own study is the longer one of figures/speed_vs_error/README.md.
+if(GRANULAR_TIER STREQUAL "small")
+  add_subdirectory(speed_vs_error)
+endif()
 add_subdirectory(${PROJECT_SOURCE_DIR}/paper ${CMAKE_BINARY_DIR}/paper-build)

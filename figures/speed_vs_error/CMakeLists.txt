@@ -35,7 +35,7 @@ foreach(row IN LISTS sve_cases)
   list(GET f 6 sample)
   granular_chain_dir(dir speed_vs_error ${name})
   granular_add_step(CHAIN speed_vs_error STEP ${name}.run OUTPUT_DIR ${dir} TIMEOUT 900
-    COMMAND ${fig_sim} run ${fig_scenes}/homogeneous_shear.toml --out . --quiet
+    COMMAND ${fig_sim} run ${fig_scenes}/homogeneous_shear.toml --out . --quiet --overwrite
             --set "cell.size=[${cell},${cell},${cell}]" --set particles.phi=${sve_phi}
             --set run.dt_over_tc=${dt} --set flow.shear_rate=${gdot}
             --set run.strain_prepare=${prepare} --set run.strain_measure=${measure}

@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
   run->add_option("--out", out, "output directory")->required();
   run->add_option("--set", overrides, "override a scene key: section.key=value (repeatable)");
   run->add_flag("--resume", opt.resume, "continue a killed run from OUT/checkpoint.h5");
+  run->add_flag("--overwrite", opt.overwrite,
+                "replace the run OUT holds (its files stay until the new run writes its first frame)");
   run->add_flag("--quiet", opt.quiet, "no progress output");
   run->add_option("--threads", opt.threads, "OpenMP threads of the step (1 to 64); results are deterministic for a "
                                             "fixed count and agree to rounding between counts")

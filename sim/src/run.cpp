@@ -247,8 +247,6 @@ bool load_initial_state(System& s, const Scene& scene) {
       if (std::abs(wall - scene.wall_thickness) > 1e-12)
         throw bad(fmt::format("its walls are {:g} d thick, flow.wall_thickness is {:g}", wall,
                               scene.wall_thickness));
-      if (hdf5::read_attr_int(par.get(), "split_into_blocks") == 1)
-        throw bad("the run that wrote it split into two solid blocks");
     }
     const auto edges = hdf5::read_doubles(f.get(), "/particles/all/box/edges");
     for (int d = 0; d < 3; ++d)
@@ -317,12 +315,131 @@ Schedule make_schedule(const Scene& scene, double dt) {
   return sched;
 }
 
+void check_schedule(const Scene& scene, const Schedule& sched, double dt,
+                    const std::filesystem::path& out_dir) {
+  const double strain_per_step = scene.shear_rate * dt;
+  const std::int64_t sample_steps = std::llround(scene.sample_every / strain_per_step);
+  if (sample_steps < min_sample_steps)
+    throw SceneError(fmt::format(
+        "{}: run.sample_every = {:g} is {} timestep(s) of this scene (dt = {:.4g}, shear rate {:g}); "
+        "it must be at least {} timesteps: run.sample_every >= {:.3g}",
+        scene.file, scene.sample_every, sample_steps, dt, scene.shear_rate, min_sample_steps,
+        static_cast<double>(min_sample_steps) * strain_per_step));
+  const std::int64_t frames = sched.measure / sched.sample + 1;
+  if (frames > max_frames)
+    throw SceneError(fmt::format(
+        "{}: run.strain_measure / run.sample_every = {:g} / {:g} gives {} frames, more than {}: "
+        "run.sample_every >= {:.3g}",
+        scene.file, scene.strain_measure, scene.sample_every, frames, max_frames,
+        scene.strain_measure / static_cast<double>(max_frames)));
+  // Particles from the solid fraction (mean d^3 of the diameters, uniform in the range); per
+  // frame and particle 10 doubles (position, velocity, angular velocity, non-affine x).
+  const double a = scene.diameter_range[0], b = scene.diameter_range[1];
+  const double mean_d3 = b > a ? (b * b * b * b - a * a * a * a) / (4.0 * (b - a)) : a * a * a;
+  const double volume = scene.cell_size[0] * scene.cell_size[1] * scene.cell_size[2];
+  const double particles = scene.phi * volume / (std::numbers::pi / 6.0 * mean_d3);
+  const double bytes = static_cast<double>(frames) * particles * 10.0 * 8.0;
+  // The folder may not exist yet: its nearest existing parent holds the space.
+  std::filesystem::path where = std::filesystem::absolute(out_dir);
+  while (!where.empty() && !std::filesystem::exists(where) && where != where.parent_path())
+    where = where.parent_path();
+  std::error_code ec;
+  const auto space = std::filesystem::space(where, ec);
+  if (!ec && bytes > 0.95 * static_cast<double>(space.available))
+    throw SceneError(fmt::format(
+        "{}: the trajectory of {} frames of about {:.0f} particles needs about {:.3g} GB, {} has "
+        "{:.3g} GB free: lower run.strain_measure or raise run.sample_every",
+        scene.file, frames, particles, bytes / 1e9, out_dir.string(),
+        static_cast<double>(space.available) / 1e9));
+}
+
+namespace {
+
+// What an output folder holds already.
+enum class Existing { none, finished, unfinished };
+
+struct ExistingRun {
+  Existing state = Existing::none;
+  std::int64_t seed = 0;
+  std::string what;  // how it was found
+};
+
+ExistingRun existing_run(const std::filesystem::path& dir) {
+  ExistingRun r;
+  const auto traj = dir / "trajectory.h5";
+  if (std::filesystem::exists(traj)) {
+    r.state = Existing::unfinished;
+    r.what = "trajectory.h5 incomplete";
+    hdf5::Handle f{H5Fopen(traj.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
+    if (f.get() < 0) {
+      r.what = "trajectory.h5 unreadable";
+      return r;
+    }
+    try {
+      auto par = hdf5::open_group(f.get(), "/parameters");
+      r.seed = hdf5::read_attr_int(par.get(), "seed");
+      if (hdf5::read_attr_int(par.get(), "complete") == 1) {
+        r.state = Existing::finished;
+        r.what = fmt::format("trajectory.h5 complete, seed {}", r.seed);
+      } else {
+        r.what = fmt::format("trajectory.h5 incomplete, seed {}", r.seed);
+      }
+    } catch (const std::runtime_error&) {
+      r.what = "trajectory.h5 without a readable run description";
+    }
+    return r;
+  }
+  if (std::filesystem::exists(dir / "checkpoint.h5")) {
+    r.state = Existing::unfinished;
+    r.what = "checkpoint.h5 of a run killed before its first frame";
+  }
+  return r;
+}
+
+// The refusals of run_scene before anything is touched.
+void check_output_folder(const RunOptions& opt, const ExistingRun& existing) {
+  const std::string dir = opt.out_dir.string();
+  if (opt.resume && opt.overwrite)
+    throw SceneError("--resume and --overwrite exclude each other: continue the run in " + dir +
+                     " or replace it, not both");
+  if (existing.state == Existing::finished && !opt.overwrite)
+    throw SceneError(fmt::format("{} holds a finished run ({}); choose another --out or pass --overwrite",
+                                 dir, existing.what));
+  if (existing.state == Existing::unfinished && !opt.resume && !opt.overwrite)
+    throw SceneError(fmt::format("{} holds an unfinished run ({}); continue it with --resume or replace "
+                                 "it with --overwrite",
+                                 dir, existing.what));
+}
+
+}  // namespace
+
 void run_scene(const Scene& scene, const RunOptions& opt) {
   // Failures are reported through exceptions naming the file, not the library's error stack.
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  std::filesystem::create_directories(opt.out_dir);
-  const auto traj_path = opt.out_dir / "trajectory.h5";
-  const auto ckpt_path = opt.out_dir / "checkpoint.h5";
+  const ExistingRun existing = existing_run(opt.out_dir);
+  check_output_folder(opt, existing);
+  // --overwrite over an existing run: the new files take temporary names until the first frame
+  // is written, so that a new run that fails before it leaves the old one as it was.
+  bool staging = opt.overwrite && existing.state != Existing::none;
+  const std::string suffix = staging ? ".new" : "";
+  const auto final_traj = opt.out_dir / "trajectory.h5";
+  const auto final_ckpt = opt.out_dir / "checkpoint.h5";
+  const auto final_timing = opt.out_dir / "timing.txt";
+  auto traj_path = opt.out_dir / ("trajectory.h5" + suffix);
+  auto ckpt_path = opt.out_dir / ("checkpoint.h5" + suffix);
+  auto timing_path = opt.out_dir / ("timing.txt" + suffix);
+  const auto commit_staging = [&] {
+    if (!staging) return;
+    for (const auto& old : {final_traj, final_ckpt, final_timing}) std::filesystem::remove(old);
+    // The open trajectory keeps being written under its new name (same file).
+    std::filesystem::rename(traj_path, final_traj);
+    std::filesystem::rename(ckpt_path, final_ckpt);
+    if (std::filesystem::exists(timing_path)) std::filesystem::rename(timing_path, final_timing);
+    traj_path = final_traj;
+    ckpt_path = final_ckpt;
+    timing_path = final_timing;
+    staging = false;
+  };
   const bool concave = is_concave(scene);
   const bool from_file = concave && !scene.initial_from.empty();
 
@@ -333,6 +450,8 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
   s.neighbours.skin = scene.skin;
   s.threads = opt.threads;
   const Schedule sched = make_schedule(scene, s.dt);
+  check_schedule(scene, sched, s.dt, opt.out_dir);
+  std::filesystem::create_directories(opt.out_dir);
 
   std::unique_ptr<h5md::Writer> writer;
   const std::array<double, 3> target = scene.cell_size;
@@ -361,7 +480,7 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
     }
     if (!opt.quiet) fmt::print(stderr, "resuming {} at step {} ({} frames kept)\n", traj_path.string(), s.step, info.frames);
   } else {
-    std::filesystem::remove(opt.out_dir / "timing.txt");  // a fresh run starts its cost from zero
+    std::filesystem::remove(timing_path);  // a fresh run starts its cost from zero
     bool walls_from_file = false;
     if (from_file) {
       walls_from_file = load_initial_state(s, scene);
@@ -433,6 +552,7 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
       writer->flush();
       s.stress = {};
       write_checkpoint(ckpt_path, s, {scene.resolved_toml, writer->frames(), energy_reference});
+      commit_staging();
     }
     if (s.step >= ph.end) continue;
     Progress progress(ph.name, ph.end - ph.begin, opt.quiet);
@@ -480,7 +600,7 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
       write_checkpoint(ckpt_path, s, {scene.resolved_toml, writer ? writer->frames() : 0, energy_reference});
     }
     progress.finish();
-    print_timing(opt.out_dir / "timing.txt", ph.name, s.step - first, s.p.n,
+    print_timing(timing_path, ph.name, s.step - first, s.p.n,
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), opt.threads);
   }
   fmt::print("stability max_overlap={:.4g} budget_residual={:.4g} max_budget_residual={:.4g} dt_over_tc={:g}\n",

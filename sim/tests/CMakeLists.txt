@@ -38,6 +38,22 @@ granular_bad_input(missing_file "nonexistent.toml: cannot open the scene file"
 granular_bad_input(window "run.sample_every = 5 must not exceed run.strain_measure = 1"
                    run ${scene} --out ${bad_out} --set run.strain_measure=1 --set run.sample_every=5)
 
+granular_bad_input(sample_below_timesteps
+                   "run.sample_every = 1e-09 is 0 timestep\\(s\\) of this scene .*it must be at least 10 timesteps: run.sample_every >= 0.000447"
+                   run ${scene} --out ${bad_out} --set run.sample_every=1e-9)
+granular_bad_input(too_many_frames "gives 2000001 frames, more than 1000000: run.sample_every >= 0.001"
+                   run ${scene} --out ${bad_out} --set run.strain_measure=1000 --set run.sample_every=0.0005)
+granular_bad_input(disk_space "the trajectory of 980001 frames of about 28081 particles needs about 2.2e\\+03 GB, .* has .* GB free"
+                   run ${scene} --out ${bad_out} --set cell.size=[30,30,30] --set run.strain_measure=49000
+                   --set run.sample_every=0.05)
+
+# A folder holding a run: refused without --overwrite or --resume; --overwrite replaces it only
+# once the new run has written its first frame.
+add_test(NAME sim.run_folder
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_folder.sh $<TARGET_FILE:granular-sim> ${scene}
+                 ${CMAKE_BINARY_DIR}/test-out/sim/run_folder)
+set_tests_properties(sim.run_folder PROPERTIES LABELS "quick;stability" TIMEOUT 120)
+
 add_test(NAME sim.resume_after_kill
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/resume_after_kill.sh $<TARGET_FILE:granular-sim>
                  $<TARGET_FILE:granular-analysis> ${scene} ${CMAKE_BINARY_DIR}/test-out/sim/resume)

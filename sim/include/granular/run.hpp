@@ -13,6 +13,9 @@ namespace granular {
 struct RunOptions {
   std::filesystem::path out_dir;
   bool resume = false;
+  // Replace a run that out_dir already holds; its files stay until the new run has written its
+  // first frame (the new files are written under a temporary name until then).
+  bool overwrite = false;
   bool quiet = false;
   int threads = 1;  // OpenMP threads of the step (results deterministic for a fixed count)
 };
@@ -47,5 +50,14 @@ struct Schedule {
 double scene_timestep(const Scene& scene);
 // A concave scene started from initial.from has no compression and no homogeneous phase.
 Schedule make_schedule(const Scene& scene, double dt);
+
+// Refuses a schedule that cannot be run as meant, with one line naming the scene file, the key
+// and the allowed value: a frame interval below min_sample_steps timesteps (the run would write
+// a checkpoint nearly every step), more frames than max_frames, or a trajectory larger than the
+// free space of out_dir (estimated from the scene's particle count).
+inline constexpr std::int64_t min_sample_steps = 10;
+inline constexpr std::int64_t max_frames = 1000000;
+void check_schedule(const Scene& scene, const Schedule& schedule, double dt,
+                    const std::filesystem::path& out_dir);
 
 }  // namespace granular
