@@ -1,12 +1,17 @@
 # Thin layer over the CMake presets (CMakePresets.json). Each target installs what is missing
 # (scripts/install-deps), configures and builds first.
-#   make figures   regenerate every figure of the paper (small tier; TIER=paper for the paper tier)
+#   make figures   regenerate every figure of the paper (small tier; TIER=resolved for the
+#                  resolved tier, TIER=resolved FROM=archive to redraw it from data-resolved/,
+#                  TIER=paper for the paper tier)
 #   make test      the whole CTest suite on 2 cores
 #   make paper     the literate reproduction document (build/paper/)
 #   make bench     granular-sim against LAMMPS on the same decks
 TIER ?= small
-PRESET := $(if $(filter paper,$(TIER)),paper,release)
-BUILD := $(if $(filter paper,$(TIER)),build-paper,build)
+# FROM=archive (resolved tier): redraw the figures and the document from data-resolved/.
+FROM ?=
+RESOLVED := resolved$(if $(filter archive,$(FROM)),-archive,)
+PRESET := $(if $(filter paper,$(TIER)),paper,$(if $(filter resolved,$(TIER)),$(RESOLVED),release))
+BUILD := $(if $(filter paper,$(TIER)),build-paper,$(if $(filter resolved,$(TIER)),build-$(RESOLVED),build))
 JOBS ?= 2
 
 .PHONY: all deps build test quick figures paper bench clean
@@ -40,4 +45,4 @@ bench: build
 	BUILD_DIR=$(CURDIR)/$(BUILD) scripts/bench
 
 clean:
-	rm -rf build build-paper build-debug
+	rm -rf build build-resolved build-resolved-archive build-paper build-debug

@@ -1,0 +1,45 @@
+# Archives the analysed outputs of a run of the resolved tier into data-resolved/ (no
+# trajectories), with their provenance:
+#   cmake -DRUNS=build-resolved/runs -DOUT=data-resolved -DWALL="<wall time of the tier>"
+#         -DMACHINE="<lscpu model name, cores>" -DCOMMIT=<git commit> -P figures/archive.cmake
+# Per run folder of figdata/: diffusion.json, profiles.json, profiles.vtp, timing.txt, the
+# split_into_blocks marker, layer_control.json (hs_phi550) and msd_layers.dat (the run of Fig. S);
+# figdata/scaling/: claims.json, claims.md, scaling.json and the snapshot tables of Fig. 1.
+# `make figures TIER=resolved FROM=archive` redraws every figure and the document from these.
+cmake_minimum_required(VERSION 3.25)
+if(NOT RUNS OR NOT OUT)
+  message(FATAL_ERROR "usage: cmake -DRUNS=<build>/runs -DOUT=<dir> [-DWALL=...] [-DMACHINE=...] [-DCOMMIT=...] -P archive.cmake")
+endif()
+set(src ${RUNS}/figdata)
+if(NOT EXISTS ${src}/scaling/claims.json)
+  message(FATAL_ERROR "${src}/scaling/claims.json: no finished scaling to archive")
+endif()
+file(REMOVE_RECURSE ${OUT}/figdata)
+file(GLOB run_dirs LIST_DIRECTORIES true ${src}/hs_* ${src}/concave_*)
+set(count 0)
+foreach(dir IN LISTS run_dirs)
+  if(NOT IS_DIRECTORY ${dir})
+    continue()
+  endif()
+  get_filename_component(name ${dir} NAME)
+  set(dest ${OUT}/figdata/${name})
+  file(MAKE_DIRECTORY ${dest})
+  foreach(f diffusion.json profiles.json profiles.vtp timing.txt split_into_blocks layer_control.json)
+    if(EXISTS ${dir}/${f})
+      file(COPY ${dir}/${f} DESTINATION ${dest})
+    endif()
+  endforeach()
+  if(name STREQUAL "concave_phi550_g3e-06")
+    file(COPY ${dir}/msd_layers.dat DESTINATION ${dest})
+  endif()
+  math(EXPR count "${count} + 1")
+endforeach()
+file(MAKE_DIRECTORY ${OUT}/figdata/scaling)
+foreach(f claims.json claims.md scaling.json snapshot_homogeneous.dat snapshot_concave.dat)
+  file(COPY ${src}/scaling/${f} DESTINATION ${OUT}/figdata/scaling)
+endforeach()
+file(READ ${src}/scaling/scaling.json doc)
+string(JSON version GET "${doc}" analysis_version)
+string(TIMESTAMP now "%Y-%m-%dT%H:%M:%SZ" UTC)
+file(WRITE ${OUT}/provenance.json "{\n  \"package_version\": \"${version}\",\n  \"commit\": \"${COMMIT}\",\n  \"archived\": \"${now}\",\n  \"tier\": \"resolved\",\n  \"engine\": \"granular-sim\",\n  \"command\": \"make figures TIER=resolved\",\n  \"wall_time\": \"${WALL}\",\n  \"machine\": \"${MACHINE}\",\n  \"runs\": ${count},\n  \"note\": \"every diffusion.json and profiles.json also records its scene, seed, engine and package version; timing.txt the wall time of each phase of its run\"\n}\n")
+message(STATUS "archived ${count} run folders and the scaling into ${OUT}")
