@@ -14,7 +14,7 @@ PRESET := $(if $(filter paper,$(TIER)),paper,$(if $(filter resolved,$(TIER)),$(R
 BUILD := $(if $(filter paper,$(TIER)),build-paper,$(if $(filter resolved,$(TIER)),build-$(RESOLVED),build))
 JOBS ?= 2
 
-.PHONY: all deps build test quick figures paper bench clean
+.PHONY: all deps build test quick figures paper bench lammps-reference speed-error clean
 
 all: build
 
@@ -40,6 +40,20 @@ figures: build
 # whatever figures are not yet made.
 paper: build
 	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure -R '^paper\.build$$'
+
+# The stored LAMMPS side of the validation chain (data-small/validation/lammps/): LAMMPS runs
+# the deck and its analysis is stored; then the suite compares against it again.
+lammps-reference: build
+	cmake --preset release -DGRANULAR_VALIDATION_LAMMPS_LIVE=ON
+	ctest --test-dir build -j $(JOBS) --output-on-failure -R '^validation[.]'
+	cmake --preset release -DGRANULAR_VALIDATION_LAMMPS_LIVE=OFF
+
+# The stored runs of the speed-against-error study (data-small/speed_vs_error/): every run of
+# figures/speed_vs_error/ live, then stored; the suite summarises the stored ones.
+speed-error: build
+	cmake --preset release -DGRANULAR_SPEED_ERROR_LIVE=ON
+	ctest --test-dir build -j $(JOBS) --output-on-failure -R '^speed_vs_error[.]'
+	cmake --preset release -DGRANULAR_SPEED_ERROR_LIVE=OFF
 
 bench: build
 	BUILD_DIR=$(CURDIR)/$(BUILD) scripts/bench

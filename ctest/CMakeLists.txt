@@ -158,26 +158,51 @@ set(GRANULAR_VALIDATION_SEED 12345 CACHE STRING "validation chain: LAMMPS seed")
 
 granular_chain(validation LABELS validation)
 set(cell ${GRANULAR_VALIDATION_CELL})
-if(LAMMPS_EXECUTABLE)
+# The LAMMPS side is the longest step of the suite (about 100 s on a fast core, 325 s on a 2-GHz
+# Xeon): its analysis is stored in data-small/validation/lammps/diffusion.json and compared with
+# a live granular-sim run, while lammps_smoke above keeps running the deck itself. Refresh the
+# stored side after a change of the deck or of the analysis with `make lammps-reference`
+# (GRANULAR_VALIDATION_LAMMPS_LIVE=ON runs LAMMPS here and stores its analysis).
+option(GRANULAR_VALIDATION_LAMMPS_LIVE
+       "validation chain: run LAMMPS and store its analysis in data-small/validation/lammps/" OFF)
+set(lammps_stored ${granular_root}/data-small/validation/lammps/diffusion.json)
+set(lammps_live OFF)
+if(LAMMPS_EXECUTABLE AND (GRANULAR_VALIDATION_LAMMPS_LIVE OR NOT EXISTS ${lammps_stored}))
+  set(lammps_live ON)
+endif()
+if(lammps_live OR EXISTS ${lammps_stored})
   granular_chain_dir(lammps_dir validation lammps)
   granular_chain_dir(sim_dir validation granular-sim)
-
-  granular_lammps_command(cmd
-    -var N ${GRANULAR_VALIDATION_N} -var L ${cell} -var phi ${GRANULAR_VALIDATION_PHI}
-    -var seed ${GRANULAR_VALIDATION_SEED} -var gdot ${GRANULAR_VALIDATION_SHEAR_RATE}
-    -var dt ${GRANULAR_VALIDATION_DT}
-    -var strain_prepare ${GRANULAR_VALIDATION_STRAIN_PREPARE}
-    -var strain_measure ${GRANULAR_VALIDATION_STRAIN_MEASURE}
-    -var sample_every ${GRANULAR_VALIDATION_SAMPLE_EVERY})
-  granular_add_step(CHAIN validation STEP lammps.run OUTPUT_DIR ${lammps_dir} LOG log.lammps
-                    TIMEOUT 3600 COMMAND ${cmd})
-  granular_add_step(CHAIN validation STEP lammps.import OUTPUT_DIR ${lammps_dir}
-                    REQUIRES lammps.run TIMEOUT 600
-    COMMAND ${granular_analysis_exe} import-lammps dump.meas.lammpstrj --stress stress.txt
-            --deck ${GRANULAR_LAMMPS_DECK} --out .)
-  granular_add_step(CHAIN validation STEP lammps.analysis OUTPUT_DIR ${lammps_dir}
-                    REQUIRES lammps.import TIMEOUT 1200
-    COMMAND ${granular_analysis_exe} diffusion trajectory.h5 --out .)
+  if(lammps_live)
+    granular_lammps_command(cmd
+      -var N ${GRANULAR_VALIDATION_N} -var L ${cell} -var phi ${GRANULAR_VALIDATION_PHI}
+      -var seed ${GRANULAR_VALIDATION_SEED} -var gdot ${GRANULAR_VALIDATION_SHEAR_RATE}
+      -var dt ${GRANULAR_VALIDATION_DT}
+      -var strain_prepare ${GRANULAR_VALIDATION_STRAIN_PREPARE}
+      -var strain_measure ${GRANULAR_VALIDATION_STRAIN_MEASURE}
+      -var sample_every ${GRANULAR_VALIDATION_SAMPLE_EVERY})
+    granular_add_step(CHAIN validation STEP lammps.run OUTPUT_DIR ${lammps_dir} LOG log.lammps
+                      TIMEOUT 3600 COMMAND ${cmd})
+    set_tests_properties(validation.lammps.run PROPERTIES COST 5000)
+    granular_add_step(CHAIN validation STEP lammps.import OUTPUT_DIR ${lammps_dir}
+                      REQUIRES lammps.run TIMEOUT 600
+      COMMAND ${granular_analysis_exe} import-lammps dump.meas.lammpstrj --stress stress.txt
+              --deck ${GRANULAR_LAMMPS_DECK} --out .)
+    granular_add_step(CHAIN validation STEP lammps.analysis OUTPUT_DIR ${lammps_dir}
+                      REQUIRES lammps.import TIMEOUT 1200
+      COMMAND ${granular_analysis_exe} diffusion trajectory.h5 --out .)
+    set(lammps_json ${lammps_dir}/diffusion.json)
+    set(lammps_ready lammps.analysis)
+    if(GRANULAR_VALIDATION_LAMMPS_LIVE)
+      get_filename_component(stored_dir ${lammps_stored} DIRECTORY)
+      granular_add_step(CHAIN validation STEP lammps.store OUTPUT_DIR ${lammps_dir}
+                        REQUIRES lammps.analysis TIMEOUT 60
+        COMMAND ${CMAKE_COMMAND} -E copy diffusion.json ${stored_dir}/diffusion.json)
+    endif()
+  else()
+    set(lammps_json ${lammps_stored})
+    set(lammps_ready)
+  endif()
 
   granular_add_step(CHAIN validation STEP granular-sim.run OUTPUT_DIR ${sim_dir} TIMEOUT 3600
     COMMAND ${granular_sim_exe} run ${granular_root}/sim/scenes/homogeneous_shear.toml
@@ -188,14 +213,15 @@ if(LAMMPS_EXECUTABLE)
             --set run.strain_prepare=${GRANULAR_VALIDATION_STRAIN_PREPARE}
             --set run.strain_measure=${GRANULAR_VALIDATION_STRAIN_MEASURE}
             --set run.sample_every=${GRANULAR_VALIDATION_SAMPLE_EVERY})
+  set_tests_properties(validation.granular-sim.run PROPERTIES COST 3000)
   granular_add_step(CHAIN validation STEP granular-sim.analysis OUTPUT_DIR ${sim_dir}
                     REQUIRES granular-sim.run TIMEOUT 1200
     COMMAND ${granular_analysis_exe} diffusion trajectory.h5 --out .)
 
   granular_chain_dir(dir validation)
   granular_add_check(CHAIN validation STEP compare OUTPUT_DIR ${dir}
-                     REQUIRES lammps.analysis granular-sim.analysis
-                     MODE compare JSON ${lammps_dir}/diffusion.json ${sim_dir}/diffusion.json
+                     REQUIRES ${lammps_ready} granular-sim.analysis
+                     MODE compare JSON ${lammps_json} ${sim_dir}/diffusion.json
                      TOLERANCES ${CMAKE_CURRENT_SOURCE_DIR}/validation_homogeneous.toml)
 else()
   granular_add_skip(validation lammps "${lammps_missing_message}")

@@ -185,6 +185,21 @@ foreach(phi IN LISTS fig_hom_phis)
   list(APPEND fig_hom_steps hs_${key}.diffusion)
 endforeach()
 
+# The archive of the resolved tier against this code (small tier, label validation): the resolved
+# tier's homogeneous run at phi 0.55 has the small tier's cell, timestep, seed and preparation, so
+# its first 25 strain of measurement are this tier's hs_phi550 run bit for bit; the small run's
+# T, pressure, mu and diffusivities must agree with the archived 200-strain ones within their
+# combined intervals (data-resolved/archive_check.toml). A change of the engine or the analysis
+# that moves them is caught here, without rerunning the resolved tier.
+set(fig_archived_hs ${PROJECT_SOURCE_DIR}/data-resolved/figdata/hs_phi550/diffusion.json)
+if(GRANULAR_TIER STREQUAL "small" AND EXISTS ${fig_archived_hs} AND NOT fig_archive_mode)
+  granular_chain_dir(archive_dir figdata hs_phi550)
+  granular_add_check(CHAIN figdata STEP archive.check OUTPUT_DIR ${archive_dir}
+                     REQUIRES hs_phi550.diffusion LABELS validation MODE compare
+                     JSON ${fig_archived_hs} ${archive_dir}/diffusion.json
+                     TOLERANCES ${PROJECT_SOURCE_DIR}/data-resolved/archive_check.toml)
+endif()
+
 # The control of the layer diffusivities (label validation): the concave flow's layer-piece
 # measurement on the homogeneous run at phi 0.55, against the whole-cell one on the same lags
 # (granular-analysis layer-control, layer_control.toml).
@@ -371,11 +386,20 @@ function(fig_plot fig)
   fig_requires_scaling(${fig}.plot)
 endfunction()
 
-# The claims of the figure, as bounds on measured quantities of scaling.json (tolerances.toml).
+# The claims of the figure, as bounds on measured quantities of scaling.json: tolerances.toml for
+# the small tier, tolerances_<tier>.toml for the others (each tier measures with its own noise).
 function(fig_check_claims fig)
+  set(tolerances ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/${fig}/tolerances.toml)
+  if(NOT GRANULAR_TIER STREQUAL "small")
+    set(tolerances ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/${fig}/tolerances_${GRANULAR_TIER}.toml)
+  endif()
+  if(NOT EXISTS ${tolerances})
+    granular_add_skip(${fig} check.claims
+      "no statistical bounds for the ${GRANULAR_TIER} tier (figures/${fig}/tolerances_${GRANULAR_TIER}.toml)")
+    return()
+  endif()
   granular_add_check(CHAIN ${fig} STEP check.claims
-                     MODE values JSON ${fig_scaling_dir}/scaling.json
-                     TOLERANCES ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/${fig}/tolerances.toml)
+                     MODE values JSON ${fig_scaling_dir}/scaling.json TOLERANCES ${tolerances})
   fig_requires_scaling(${fig}.check.claims)
   fig_requires_scaling(${fig}.check.claims.mutation)
 endfunction()
@@ -385,12 +409,19 @@ endfunction()
 # 1e-6. The small tier is deterministic for a given build; the references hold for Release builds
 # at -march=x86-64-v3 (GRANULAR_MARCH, the default on CPUs with AVX2, FMA and BMI2), whose
 # floating-point results other targets do not reproduce.
+# The resolved tier's references are those of its archive (data-resolved/references/), which a
+# rerun of the tier reproduces to the digit as well, and which its redrawing from the archive
+# (FROM=archive) must reproduce from the archived analyses alone.
 function(fig_check_regression fig)
-  set(reference ${fig_data_small}/${fig}_reference.toml)
+  if(GRANULAR_TIER STREQUAL "resolved")
+    set(reference ${PROJECT_SOURCE_DIR}/data-resolved/references/${fig}_reference.toml)
+  else()
+    set(reference ${fig_data_small}/${fig}_reference.toml)
+  endif()
   if(NOT GRANULAR_MARCH STREQUAL "x86-64-v3" OR NOT CMAKE_BUILD_TYPE STREQUAL "Release")
     granular_add_skip(${fig} check.regression
-      "the references of data-small/ are the small tier's outputs of a Release build at -march=x86-64-v3; this build (${CMAKE_BUILD_TYPE}, ${GRANULAR_MARCH}) makes other trajectories: the statistical checks (check.claims) still apply")
-  elseif(GRANULAR_TIER STREQUAL "small" AND EXISTS ${reference})
+      "the references of data-small/ and data-resolved/ are the tiers' outputs of a Release build at -march=x86-64-v3; this build (${CMAKE_BUILD_TYPE}, ${GRANULAR_MARCH}) makes other trajectories: the statistical checks (check.claims) still apply")
+  elseif((GRANULAR_TIER STREQUAL "small" OR GRANULAR_TIER STREQUAL "resolved") AND EXISTS ${reference})
     granular_add_check(CHAIN ${fig} STEP check.regression
                        MODE values JSON ${fig_scaling_dir}/scaling.json TOLERANCES ${reference})
     fig_requires_scaling(${fig}.check.regression)

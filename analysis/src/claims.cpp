@@ -285,13 +285,6 @@ ClaimEstimate cluster_difference(const std::vector<double>& a, const std::vector
   return {ma - mb, student_t_975(influence.size() - 1) * std::sqrt(var)};
 }
 
-const ScaledPoint* densest(const std::vector<ScaledPoint>& points) {
-  const ScaledPoint* best = nullptr;
-  for (const ScaledPoint& p : points)
-    if (std::isfinite(p.phi) && (!best || p.phi > best->phi)) best = &p;
-  return best;
-}
-
 // ---- the claims, one function each ----------------------------------------------------------
 
 // The runs at profiles_phi, not split, by increasing g.
@@ -545,14 +538,19 @@ std::vector<Part> kinetic_theory_parts(const ClaimInputs& in, ContactRdf rdf) {
                      fmt::format("weighted least-squares slope against phi of D_yy/(d sqrt T) measured "
                                  "over kinetic theory with {} ({} homogeneous runs)",
                                  rdf_formula(rdf), x.size())});
-  if (const ScaledPoint* p = densest(in.homogeneous)) {
-    const double kt = kinetic_theory_D_over_d_sqrtT(rdf, p->phi, in.kinetic_theory);
-    if (kt > 0.0)
-      parts.push_back({"ratio_at_densest_" + name, {p->yy_sqrtT.value / kt, p->yy_sqrtT.ci95 / kt},
-                       Threshold::between(2.0, 4.5),
-                       fmt::format("measured over kinetic theory at the densest homogeneous run, "
-                                   "phi = {:.3f} ('about 3' taken as 2 to 4.5)",
-                                   p->phi)});
+  // The densest run where this g0 is finite (the form diverging at phi_c has no value there).
+  const ScaledPoint* dense = nullptr;
+  for (const ScaledPoint& p : in.homogeneous)
+    if (kinetic_theory_D_over_d_sqrtT(rdf, p.phi, in.kinetic_theory) > 0.0 && usable(p.yy_sqrtT) &&
+        (!dense || p.phi > dense->phi))
+      dense = &p;
+  if (dense) {
+    const double kt = kinetic_theory_D_over_d_sqrtT(rdf, dense->phi, in.kinetic_theory);
+    parts.push_back({"ratio_at_densest_" + name, {dense->yy_sqrtT.value / kt, dense->yy_sqrtT.ci95 / kt},
+                     Threshold::between(2.0, 4.5),
+                     fmt::format("measured over kinetic theory at the densest homogeneous run where "
+                                 "the theory is finite, phi = {:.3f} ('about 3' taken as 2 to 4.5)",
+                                 dense->phi)});
   }
   return parts;
 }

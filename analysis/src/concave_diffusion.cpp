@@ -549,13 +549,18 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
   std::string statistics_reason;
   const std::size_t lag_fit_max = select_fit_lags(windows, layer_pieces(tracks), lags,
                                                   options.min_segments, statistics_reason);
-  if (lag_fit_max == 0)
-    throw InputError(trajectory.path(),
-                     "no flowing layer has enough statistics for a fit (" + statistics_reason +
-                         "); a longer window or a wider cell is needed");
+  // No layer with enough statistics (e.g. a flow whose every layer is either frozen or too
+  // dilute for pieces to last): reported with each layer's reason, nothing fitted.
+  result.fitted_layers = 0;
+  if (lag_fit_max == 0) {
+    result.no_fit_reason = "no flowing layer has enough statistics for a fit (" + statistics_reason +
+                           "); a longer window or a wider cell is needed";
+    s["no_fit_reason"] = result.no_fit_reason;
+  }
 
   // The blocks are as long as the longest fitted lag allows.
-  const std::size_t B = std::min(options.max_blocks, intervals / lag_fit_max);
+  const std::size_t B = lag_fit_max == 0 ? std::min<std::size_t>(options.max_blocks, 4)
+                                         : std::min(options.max_blocks, intervals / lag_fit_max);
   const FrameBlocks blocks = split_frames(n, B);
   std::vector<std::vector<double>> counts(n, std::vector<double>(L));
   for (std::size_t f = 0; f < n; ++f)
@@ -576,6 +581,7 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
     LayerWindow& w = windows[l];
     keep_covered_lags(w, msd, l);
     const bool fitted = w.eligible && w.rows.size() >= min_fit_lags;
+    result.fitted_layers += fitted ? 1 : 0;
     const double T = profile.T[l];
     nlohmann::json entry = {{"layer", l},
                             {"z", geometry.centre(l)},

@@ -38,7 +38,7 @@ int fail(const std::string& message, int code) {
 
 std::string split_message(const fs::path& trajectory_path, double centre_phi) {
   return fmt::format(
-      "{}: the flow has split into two solid blocks (centre solid fraction {:.3g}); not analysed "
+      "{}: the flow has split into two solid blocks (emptiest centre layer at solid fraction {:.3g}); not analysed "
       "as a flow",
       trajectory_path.string(), centre_phi);
 }
@@ -64,6 +64,9 @@ int run_diffusion(const fs::path& trajectory_path, const fs::path& out_dir,
     if (result.split_into_blocks)
       return fail(split_message(trajectory_path, result.centre_phi), exit_split);
     if (!result.stationary) warn_not_stationary(trajectory_path, result.stationarity_summary);
+    if (result.fitted_layers == 0)
+      std::cerr << "granular-analysis: " << trajectory_path.string() << ": warning: "
+                << result.no_fit_reason << "\n";
     return 0;
   }
   if (from_strain_given)
@@ -84,8 +87,15 @@ int run_profiles(const fs::path& trajectory_path, const fs::path& out_dir, doubl
   const Trajectory trajectory(trajectory_path);
   const LayerSamples samples = sample_layers(trajectory, from_strain);
   ProfilesResult result = analyse_profiles(trajectory, samples, options);
-  create_output_directory(out_dir);
   const std::size_t every = snapshot_every.value_or(default_snapshot_every(samples.size()));
+  // The snapshots read what nothing before them does (angular velocities, ids): read here so
+  // that a refused input leaves no output behind.
+  if (every > 0) {
+    trajectory.particle_integers("id");
+    for (std::size_t k = 0; k < samples.size(); k += every)
+      trajectory.frame_vectors("angular_velocity", samples.first_frame + k);
+  }
+  create_output_directory(out_dir);
   if (every > 0) {
     const std::vector<SnapshotEntry> snapshots =
         write_particle_snapshots(trajectory, samples, result.profile, out_dir, every);
@@ -293,6 +303,15 @@ int main(int argc, char** argv) {
 #endif
   } catch (const InputError& e) {
     return fail(e.what(), 2);
+  } catch (const std::invalid_argument& e) {
+    // The fits and block statistics refuse values they cannot use (e.g. an MSD that is zero);
+    // on a trajectory those values come from the file, so the file is named.
+    if (diffusion->parsed() || profiles->parsed() || control->parsed())
+      return fail(InputError(trajectory_path,
+                             std::string("the values cannot be analysed (") + e.what() + ")")
+                      .what(),
+                  2);
+    return fail(std::string("internal error: ") + e.what(), 1);
   } catch (const std::exception& e) {
     return fail(std::string("internal error: ") + e.what(), 1);
   }

@@ -52,7 +52,9 @@ double frame_local_temperature(const LayerSamples& samples, std::size_t begin, s
     sum += (J * C * J.transpose()).trace();
     dof += m.n - 1.0;
   }
-  return dof > 0.0 ? sum / (3.0 * dof) : nan;
+  // A block moving rigidly has no agitation: the centred sums then cancel to rounding, of
+  // either sign.
+  return dof > 0.0 ? std::max(0.0, sum) / (3.0 * dof) : nan;
 }
 
 double sign(double x) { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0); }
@@ -237,7 +239,7 @@ double layer_temperature(const LayerMoments& moments, double gdot) {
   if (!(moments.n > 0.0)) return nan;
   const Eigen::Matrix<double, 3, 4> J = peculiar_map(gdot);
   const Eigen::Matrix4d C = centred(moments.n, moments.s1, moments.s2, local_mean(moments));
-  return (J * C * J.transpose()).trace() / (3.0 * moments.n);
+  return std::max(0.0, (J * C * J.transpose()).trace()) / (3.0 * moments.n);
 }
 
 Eigen::Matrix3d kinetic_stress_sum(const LayerMoments& moments, double gdot) {
@@ -522,8 +524,9 @@ ProfilesResult analyse_profiles(const Trajectory& trajectory, const LayerSamples
   stationarity["halves_rule"] = fmt::format(
       "per quantity, the max over flowing layers of |a - b| / sqrt(ci_a^2 + ci_b^2), a and b the "
       "values of the first and second halves of the window, ci their 95% block half-widths "
-      "({} blocks per half); stationary if every max is below {}",
-      B_half, options.stationarity_threshold);
+      "({} blocks per half; at least {:g} of the value, the resolution of a layer frozen solid); "
+      "stationary if every max is below {}",
+      B_half, options.stationarity_resolution, options.stationarity_threshold);
   stationarity["threshold"] = options.stationarity_threshold;
   stationarity["trend_threshold"] = options.trend_threshold;
   stationarity["halves"] = {
@@ -548,7 +551,11 @@ ProfilesResult analyse_profiles(const Trajectory& trajectory, const LayerSamples
       if (!std::isfinite(a[l]) || !std::isfinite(b[l]) || !std::isfinite(ci_a[l]) ||
           !std::isfinite(ci_b[l]))
         continue;
-      const double scale = std::hypot(ci_a[l], ci_b[l]);
+      // A layer frozen solid has intervals at the round-off of its positions: differences below
+      // stationarity_resolution of the value are not resolved, whatever the interval.
+      const double scale =
+          std::max(std::hypot(ci_a[l], ci_b[l]),
+                   options.stationarity_resolution * std::max(std::abs(a[l]), std::abs(b[l])));
       const double difference = std::abs(a[l] - b[l]);
       const double stat = scale > 0.0 ? difference / scale
                                       : (difference == 0.0
@@ -589,8 +596,9 @@ ProfilesResult analyse_profiles(const Trajectory& trajectory, const LayerSamples
       "per quantity and flowing layer, least-squares slope of the {} block values against the "
       "block centre time, t = slope / standard error ({} degrees of freedom); the max over "
       "flowing layers of |t| / t_{{{},0.975}} ({:.4g}) must be below {} (about 1% false alarms on "
-      "stationary data with 8 blocks)",
-      B, B - 2, B - 2, t_trend, options.trend_threshold);
+      "stationary data with 8 blocks); a change over the window below {:g} of the value is not "
+      "resolved and counts as none",
+      B, B - 2, B - 2, t_trend, options.trend_threshold, options.stationarity_resolution);
   bool trend_passed = true;
   for (const Field& field : profile_fields()) {
     const std::string name = field.name;
@@ -615,9 +623,12 @@ ProfilesResult analyse_profiles(const Trajectory& trajectory, const LayerSamples
         spread += (block_time[b] - t_mean) * (block_time[b] - t_mean);
       }
       const double se = std::sqrt(residual / static_cast<double>(B - 2) / spread);
-      const double ratio = se > 0.0 ? std::abs(line.slope) / se / t_trend
-                                    : (line.slope == 0.0 ? 0.0
-                                                         : std::numeric_limits<double>::infinity());
+      const double window = samples.time.back() - samples.time.front();
+      const bool resolved = std::abs(line.slope) * window >
+                            options.stationarity_resolution * std::abs(mean(values));
+      const double ratio = !resolved ? 0.0
+                           : se > 0.0 ? std::abs(line.slope) / se / t_trend
+                                      : std::numeric_limits<double>::infinity();
       if (!(ratio <= max_ratio)) {
         max_ratio = ratio;
         max_layer = l;
@@ -649,31 +660,38 @@ ProfilesResult analyse_profiles(const Trajectory& trajectory, const LayerSamples
   result.stationary = stationary;
   result.stationarity_summary = worst_text;
 
-  // Two solid blocks: an empty centre.
-  double centre_phi = 0.0;
-  double centre_population = 0.0;
+  // Two solid blocks: an empty centre. One empty layer is enough to part the two blocks, so the
+  // emptiest of the centre layers decides (their mean would hide a gap of one or two layers
+  // between dense neighbours).
+  double centre_phi = 0.0, emptiest_phi = std::numeric_limits<double>::infinity();
+  double centre_population = 0.0, emptiest_population = std::numeric_limits<double>::infinity();
   std::size_t centre_layers = 0;
   for (std::size_t l = 0; l < L; ++l)
     if (!geometry.wall(l) && std::abs(geometry.centre(l) - geometry.z0) < options.centre_half_width) {
       centre_phi += p.phi[l];
       centre_population += p.population[l];
+      emptiest_phi = std::min(emptiest_phi, p.phi[l]);
+      emptiest_population = std::min(emptiest_population, p.population[l]);
       ++centre_layers;
     }
   if (centre_layers > 0) {
     centre_phi /= static_cast<double>(centre_layers);
     centre_population /= static_cast<double>(centre_layers);
   }
-  result.centre_phi = centre_phi;
-  result.split_into_blocks = centre_layers > 0 && (centre_phi < options.split_phi ||
-                                                   centre_population < options.split_population);
+  result.centre_phi = centre_layers > 0 ? emptiest_phi : 0.0;
+  result.split_into_blocks = centre_layers > 0 && (emptiest_phi < options.split_phi ||
+                                                   emptiest_population < options.split_population);
   s["split_into_blocks"] = result.split_into_blocks;
   s["centre"] = {
       {"rule", fmt::format("the flowing layers with |z - z0| < {} d; the flow has split into two "
-                           "solid blocks if their mean phi < {} or their mean population < {}",
+                           "solid blocks if one of them has phi < {} or a population < {}",
                            options.centre_half_width, options.split_phi, options.split_population)},
       {"layers", centre_layers},
       {"phi", centre_phi},
-      {"population", centre_population}};
+      {"population", centre_population},
+      {"emptiest_phi", centre_layers > 0 ? nlohmann::json(emptiest_phi) : nlohmann::json(nullptr)},
+      {"emptiest_population",
+       centre_layers > 0 ? nlohmann::json(emptiest_population) : nlohmann::json(nullptr)}};
 
   // Momentum balance: d sigma_zz/dz = phi rho g sign(z - z0), sigma_xz uniform.
   std::size_t first_flowing = L, last_flowing = 0;

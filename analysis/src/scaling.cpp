@@ -163,7 +163,9 @@ ConcaveCase read_case(const fs::path& dir, const std::string& rule, bool require
   c.g = c.diffusion.contains("g") && c.diffusion["g"].is_number() ? c.diffusion["g"].get<double>()
                                                                   : scene_number(c.diffusion, "flow.g");
   c.key = phi_key(c.phi_mean) + "_" + g_key(c.g);
-  c.split = c.diffusion.value("split_into_blocks", false);
+  // The engine's verdict (granular-sim exits 4, and the pipeline leaves the split_into_blocks
+  // marker) or the analysis's own.
+  c.split = c.diffusion.value("split_into_blocks", false) || fs::exists(dir / "split_into_blocks");
   c.stationary = c.diffusion.value("stationary", true);
   if (fs::exists(dir / "profiles.json")) {
     c.profiles = read_json(dir / "profiles.json");

@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <hdf5.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -122,6 +124,85 @@ class AttributeReader {
 
 constexpr const char* particles_group = "/particles/all";
 
+constexpr std::uint64_t saturated = std::numeric_limits<std::uint64_t>::max();
+
+// a * b, or `saturated` when the product does not fit.
+std::uint64_t saturating_product(std::uint64_t a, std::uint64_t b) {
+  if (a != 0 && b > saturated / a) return saturated;
+  return a * b;
+}
+
+std::uint64_t elements_of(const std::vector<std::size_t>& shape) {
+  std::uint64_t elements = 1;
+  for (const std::size_t d : shape) elements = saturating_product(elements, d);
+  return elements;
+}
+
+std::string bytes_text(std::uint64_t bytes) {
+  if (bytes == saturated) return "more than 2^64 bytes";
+  const auto b = static_cast<double>(bytes);
+  if (b >= 1e9) return fmt::format("{:.3g} GB", b / 1e9);
+  if (b >= 1e6) return fmt::format("{:.3g} MB", b / 1e6);
+  if (b >= 1e3) return fmt::format("{:.3g} kB", b / 1e3);
+  return fmt::format("{} bytes", bytes);
+}
+
+std::uint64_t physical_memory() {
+  const long pages = sysconf(_SC_PHYS_PAGES);
+  const long page_size = sysconf(_SC_PAGE_SIZE);
+  if (pages > 0 && page_size > 0)
+    return saturating_product(static_cast<std::uint64_t>(pages),
+                              static_cast<std::uint64_t>(page_size));
+  return std::uint64_t{1} << 40;
+}
+
+// Index of the first value that is not finite, or `count`. Blocks without one are scanned
+// without branching, so that the check costs little next to the read.
+std::size_t first_not_finite(const double* values, std::size_t count) {
+  constexpr std::size_t block = 4096;
+  for (std::size_t begin = 0; begin < count; begin += block) {
+    const std::size_t end = std::min(count, begin + block);
+    bool finite = true;
+    for (std::size_t k = begin; k < end; ++k) finite &= std::isfinite(values[k]);
+    if (!finite)
+      for (std::size_t k = begin; k < end; ++k)
+        if (!std::isfinite(values[k])) return k;
+  }
+  return count;
+}
+
+const char* tensor_component(std::size_t k) {
+  static constexpr const char* names[9] = {"xx", "xy", "xz", "yx", "yy", "yz", "zx", "zy", "zz"};
+  return names[k];
+}
+
+// One frame [N][3] of a per-particle vector dataset.
+bool read_frame(hid_t dataset, std::size_t frame, std::size_t particles, double* out) {
+  const Handle file_space(H5Dget_space(dataset), H5Sclose);
+  const hsize_t start[3] = {frame, 0, 0};
+  const hsize_t count[3] = {1, particles, 3};
+  H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr);
+  const hsize_t memory_dims[2] = {particles, 3};
+  const Handle memory_space(H5Screate_simple(2, memory_dims, nullptr), H5Sclose);
+  return H5Dread(dataset, H5T_NATIVE_DOUBLE, memory_space.get(), file_space.get(), H5P_DEFAULT,
+                 out) >= 0;
+}
+
+// True when every row of the [N][3] frame equals the first one.
+bool all_at_one_point(const ParticleVectors& r) {
+  if (r.rows() < 2) return false;
+  for (Eigen::Index i = 1; i < r.rows(); ++i)
+    if (r(i, 0) != r(0, 0) || r(i, 1) != r(0, 1) || r(i, 2) != r(0, 2)) return false;
+  return true;
+}
+
+[[noreturn]] void refuse_degenerate(const std::filesystem::path& file, const std::string& dataset,
+                                    std::size_t frame, const ParticleVectors& r) {
+  throw InputError(file, fmt::format("{}: frame {}: every particle is at the same position ({}, "
+                                     "{}, {}); degenerate frame",
+                                     dataset, frame, r(0, 0), r(0, 1), r(0, 2)));
+}
+
 }  // namespace
 
 double wrap(double coordinate, double length) {
@@ -130,7 +211,8 @@ double wrap(double coordinate, double length) {
   return wrapped < length ? wrapped : 0.0;
 }
 
-Trajectory::Trajectory(const std::filesystem::path& path) : path_(path) {
+Trajectory::Trajectory(const std::filesystem::path& path)
+    : path_(path), memory_limit_(physical_memory()) {
   // The library's own error stack would print many lines per failure; failures are reported
   // through InputError instead.
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
@@ -157,12 +239,33 @@ Trajectory::Trajectory(const std::filesystem::path& path) : path_(path) {
     parameters_.N = attributes.integer("N");
     parameters_.shear_rate = attributes.real("shear_rate");
     parameters_.phi = attributes.real("phi");
+    const auto require_finite = [&](const char* name, double value) {
+      if (!std::isfinite(value))
+        throw InputError(path,
+                         fmt::format("/parameters attribute {} = {} is not finite", name, value));
+    };
+    require_finite("shear_rate", parameters_.shear_rate);
+    if (!(parameters_.phi > 0.0 && parameters_.phi < 1.0))
+      throw InputError(path, fmt::format("/parameters attribute phi = {} is not in (0, 1)",
+                                         parameters_.phi));
+    // Not used by the analyses, so optional; checked when present.
+    if (attributes.has("dt")) {
+      const double dt = attributes.real("dt");
+      require_finite("dt", dt);
+      if (!(dt > 0.0))
+        throw InputError(path, fmt::format("/parameters attribute dt = {} is not positive", dt));
+    }
     if (parameters_.flow == "concave") {
       parameters_.g = attributes.real("g");
       parameters_.wall_velocity = attributes.real("wall_velocity");
       parameters_.wall_thickness = attributes.real("wall_thickness");
       parameters_.flow_height = attributes.real("flow_height");
       parameters_.layer_thickness = attributes.real("layer_thickness");
+      require_finite("g", parameters_.g);
+      require_finite("wall_velocity", parameters_.wall_velocity);
+      require_finite("wall_thickness", parameters_.wall_thickness);
+      require_finite("flow_height", parameters_.flow_height);
+      require_finite("layer_thickness", parameters_.layer_thickness);
     }
 
     const std::string edges_path = std::string(particles_group) + "/box/edges";
@@ -171,9 +274,18 @@ Trajectory::Trajectory(const std::filesystem::path& path) : path_(path) {
     if (dataset_shape(edges.get()) != std::vector<std::size_t>{3})
       throw InputError(path, fmt::format("dataset {} has shape {}, expected [3]", edges_path,
                                          shape_text(dataset_shape(edges.get()))));
-    H5Dread(edges.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, box_.data());
-    if (!(box_.minCoeff() > 0.0))
-      throw InputError(path, fmt::format("dataset {} holds non-positive edges", edges_path));
+    check_stored(edges.get(), edges_path, {3});
+    if (H5Dread(edges.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, box_.data()) < 0)
+      throw InputError(path, "cannot read " + edges_path);
+    for (int a = 0; a < 3; ++a) {
+      const char axis = "xyz"[a];
+      if (!std::isfinite(box_[a]))
+        throw InputError(path, fmt::format("{}: edge {} = {} is not finite", edges_path, axis,
+                                           box_[a]));
+      if (!(box_[a] > 0.0))
+        throw InputError(path, fmt::format("{}: edge {} = {} is not positive", edges_path, axis,
+                                           box_[a]));
+    }
 
     // The position time axis defines the frames; every other element is checked against it.
     const std::string time_path = std::string(particles_group) + "/position/time";
@@ -183,11 +295,21 @@ Trajectory::Trajectory(const std::filesystem::path& path) : path_(path) {
     if (time_shape.size() != 1)
       throw InputError(path, fmt::format("dataset {} has shape {}, expected [F]", time_path,
                                          shape_text(time_shape)));
+    check_stored(time.get(), time_path, time_shape);
+    check_allocation(time_path, time_shape[0], sizeof(double));
     time_.resize(time_shape[0]);
-    H5Dread(time.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, time_.data());
+    if (H5Dread(time.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, time_.data()) < 0)
+      throw InputError(path, "cannot read " + time_path);
     if (time_.size() < 2)
       throw InputError(path, fmt::format("{} holds {} frame(s), at least 2 are needed", time_path,
                                          time_.size()));
+    if (const std::size_t f = first_not_finite(time_.data(), time_.size()); f < time_.size())
+      throw InputError(path, fmt::format("{}: frame {}: not finite ({})", time_path, f, time_[f]));
+    for (std::size_t f = 1; f < time_.size(); ++f)
+      if (!(time_[f] > time_[f - 1]))
+        throw InputError(path, fmt::format("{}: frame {}: time {} is not after the time {} of "
+                                           "frame {}; the time axis must increase",
+                                           time_path, f, time_[f], time_[f - 1], f - 1));
     if (parameters_.N <= 0)
       throw InputError(path,
                        fmt::format("/parameters attribute N = {} is not positive", parameters_.N));
@@ -195,8 +317,6 @@ Trajectory::Trajectory(const std::filesystem::path& path) : path_(path) {
 
     // Lags are counted in frames, which is only meaningful for equally spaced frames.
     frame_interval_ = window_time() / static_cast<double>(time_.size() - 1);
-    if (!(frame_interval_ > 0.0))
-      throw InputError(path, fmt::format("{} is not increasing", time_path));
     for (std::size_t f = 1; f < time_.size(); ++f) {
       const double interval = time_[f] - time_[f - 1];
       if (std::abs(interval - frame_interval_) > 1e-6 * frame_interval_)
@@ -212,6 +332,41 @@ Trajectory::Trajectory(const std::filesystem::path& path) : path_(path) {
 
 Trajectory::~Trajectory() { H5Fclose(file_); }
 
+void Trajectory::check_stored(std::int64_t dataset, const std::string& path,
+                              const std::vector<std::size_t>& shape) const {
+  if (stored_.contains(path)) return;
+  const Handle type(H5Dget_type(dataset), H5Tclose);
+  const std::uint64_t element_size = H5Tget_size(type.get());
+  const std::uint64_t declared = saturating_product(elements_of(shape), element_size);
+  std::uint64_t stored = H5Dget_storage_size(dataset);
+  const Handle properties(H5Dget_create_plist(dataset), H5Pclose);
+  if (H5Pget_layout(properties.get()) == H5D_CHUNKED && H5Pget_nfilters(properties.get()) > 0) {
+    // Compressed chunks store less than they hold: count the stored chunks instead.
+    std::vector<hsize_t> chunk(shape.size(), 1);
+    H5Pget_chunk(properties.get(), static_cast<int>(chunk.size()), chunk.data());
+    const Handle space(H5Dget_space(dataset), H5Sclose);
+    hsize_t chunks = 0;
+    if (H5Dget_num_chunks(dataset, space.get(), &chunks) < 0) chunks = 0;
+    const std::vector<std::size_t> chunk_shape(chunk.begin(), chunk.end());
+    stored = saturating_product(saturating_product(chunks, elements_of(chunk_shape)), element_size);
+  }
+  if (stored < declared)
+    throw InputError(path_, fmt::format("{}: declares shape {} ({}) but stores {}; the data is "
+                                        "missing (truncated or never written)",
+                                        path, shape_text(shape), bytes_text(declared),
+                                        bytes_text(stored)));
+  stored_.insert(path);
+}
+
+void Trajectory::check_allocation(const std::string& path, std::uint64_t elements,
+                                  std::uint64_t element_size) const {
+  const std::uint64_t bytes = saturating_product(elements, element_size);
+  if (bytes > memory_limit_)
+    throw InputError(path_, fmt::format("{}: reading it needs {} of memory, more than the limit "
+                                        "of {}",
+                                        path, bytes_text(bytes), bytes_text(memory_limit_)));
+}
+
 std::int64_t Trajectory::open_series(const std::string& path,
                                      const std::vector<std::size_t>& trailing) const {
   const std::string value_path = path + "/value";
@@ -221,34 +376,41 @@ std::int64_t Trajectory::open_series(const std::string& path,
   std::vector<std::size_t> expected{frames()};
   expected.insert(expected.end(), trailing.begin(), trailing.end());
   const std::vector<std::size_t> shape = dataset_shape(dataset);
-  if (shape != expected) {
+  try {
+    if (shape != expected)
+      throw InputError(path_,
+                       fmt::format("dataset {} has shape {}, expected {} ({} frames)", value_path,
+                                   shape_text(shape), shape_text(expected), frames()));
+    check_stored(dataset, value_path, shape);
+  } catch (...) {
     H5Dclose(dataset);
-    throw InputError(path_,
-                     fmt::format("dataset {} has shape {}, expected {} ({} frames)", value_path,
-                                 shape_text(shape), shape_text(expected), frames()));
+    throw;
   }
   return dataset;
 }
 
 ParticleVectors Trajectory::frame_vectors(std::string_view element, std::size_t frame) const {
   const std::string path = fmt::format("{}/{}", particles_group, element);
+  const std::string value_path = path + "/value";
   const Handle dataset(open_series(path, {particles_, 3}), H5Dclose);
-  const Handle file_space(H5Dget_space(dataset.get()), H5Sclose);
-  const hsize_t start[3] = {frame, 0, 0};
-  const hsize_t count[3] = {1, particles_, 3};
-  H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr);
-  const hsize_t memory_dims[2] = {particles_, 3};
-  const Handle memory_space(H5Screate_simple(2, memory_dims, nullptr), H5Sclose);
+  check_allocation(value_path, saturating_product(particles_, 3), sizeof(double));
   ParticleVectors vectors(particles_, 3);
-  if (H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, memory_space.get(), file_space.get(), H5P_DEFAULT,
-              vectors.data()) < 0)
-    throw InputError(path_, fmt::format("cannot read frame {} of {}/value", frame, path));
+  if (!read_frame(dataset.get(), frame, particles_, vectors.data()))
+    throw InputError(path_, fmt::format("cannot read frame {} of {}", frame, value_path));
+  const std::size_t count = 3 * particles_;
+  if (const std::size_t k = first_not_finite(vectors.data(), count); k < count)
+    throw InputError(path_, fmt::format("{}: frame {}, particle {}: not finite ({})", value_path,
+                                        frame, k / 3, vectors.data()[k]));
+  if (element == "position" && all_at_one_point(vectors))
+    refuse_degenerate(path_, value_path, frame, vectors);
   return vectors;
 }
 
 FrameSeries Trajectory::vector_component(std::string_view element, int axis) const {
   const std::string path = fmt::format("{}/{}", particles_group, element);
+  const std::string value_path = path + "/value";
   const Handle dataset(open_series(path, {particles_, 3}), H5Dclose);
+  check_allocation(value_path, saturating_product(frames(), particles_), sizeof(double));
   const Handle file_space(H5Dget_space(dataset.get()), H5Sclose);
   const hsize_t start[3] = {0, 0, static_cast<hsize_t>(axis)};
   const hsize_t count[3] = {frames(), particles_, 1};
@@ -258,34 +420,68 @@ FrameSeries Trajectory::vector_component(std::string_view element, int axis) con
   FrameSeries series(frames(), particles_);
   if (H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, memory_space.get(), file_space.get(), H5P_DEFAULT,
               series.data()) < 0)
-    throw InputError(path_, fmt::format("cannot read {}/value", path));
+    throw InputError(path_, fmt::format("cannot read {}", value_path));
+  const std::size_t values = frames() * particles_;
+  if (const std::size_t k = first_not_finite(series.data(), values); k < values)
+    throw InputError(path_, fmt::format("{}: frame {}, particle {}: not finite ({})", value_path,
+                                        k / particles_, k % particles_, series.data()[k]));
+  if (element == "position" && particles_ >= 2) {
+    // One component alike for every particle is only a candidate: the frame is degenerate when
+    // the other two are alike as well.
+    for (std::size_t f = 0; f < frames(); ++f) {
+      const double* row = series.data() + f * particles_;
+      if (!std::all_of(row + 1, row + particles_, [&](double v) { return v == row[0]; })) continue;
+      ParticleVectors frame_positions(particles_, 3);
+      if (!read_frame(dataset.get(), f, particles_, frame_positions.data()))
+        throw InputError(path_, fmt::format("cannot read frame {} of {}", f, value_path));
+      if (all_at_one_point(frame_positions))
+        refuse_degenerate(path_, value_path, f, frame_positions);
+    }
+  }
   return series;
 }
 
 FrameSeries Trajectory::scalar_series(std::string_view element) const {
   const std::string path = fmt::format("{}/{}", particles_group, element);
+  const std::string value_path = path + "/value";
   const Handle dataset(open_series(path, {particles_}), H5Dclose);
+  check_allocation(value_path, saturating_product(frames(), particles_), sizeof(double));
   FrameSeries series(frames(), particles_);
   if (H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, series.data()) < 0)
-    throw InputError(path_, fmt::format("cannot read {}/value", path));
+    throw InputError(path_, fmt::format("cannot read {}", value_path));
+  const std::size_t values = frames() * particles_;
+  if (const std::size_t k = first_not_finite(series.data(), values); k < values)
+    throw InputError(path_, fmt::format("{}: frame {}, particle {}: not finite ({})", value_path,
+                                        k / particles_, k % particles_, series.data()[k]));
   return series;
 }
 
 std::vector<double> Trajectory::observable(std::string_view name) const {
   const std::string path = fmt::format("/observables/{}", name);
+  const std::string value_path = path + "/value";
   const Handle dataset(open_series(path, {}), H5Dclose);
+  check_allocation(value_path, frames(), sizeof(double));
   std::vector<double> values(frames());
   if (H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0)
-    throw InputError(path_, fmt::format("cannot read {}/value", path));
+    throw InputError(path_, fmt::format("cannot read {}", value_path));
+  if (const std::size_t f = first_not_finite(values.data(), values.size()); f < values.size())
+    throw InputError(path_,
+                     fmt::format("{}: frame {}: not finite ({})", value_path, f, values[f]));
   return values;
 }
 
 std::vector<Eigen::Matrix3d> Trajectory::observable_tensor(std::string_view name) const {
   const std::string path = fmt::format("/observables/{}", name);
+  const std::string value_path = path + "/value";
   const Handle dataset(open_series(path, {3, 3}), H5Dclose);
+  // The raw values and the tensors.
+  check_allocation(value_path, saturating_product(18, frames()), sizeof(double));
   std::vector<double> values(9 * frames());
   if (H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0)
-    throw InputError(path_, fmt::format("cannot read {}/value", path));
+    throw InputError(path_, fmt::format("cannot read {}", value_path));
+  if (const std::size_t k = first_not_finite(values.data(), values.size()); k < values.size())
+    throw InputError(path_, fmt::format("{}: frame {}, component {}: not finite ({})", value_path,
+                                        k / 9, tensor_component(k % 9), values[k]));
   std::vector<Eigen::Matrix3d> tensors(frames());
   for (std::size_t f = 0; f < frames(); ++f)
     tensors[f] = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(&values[9 * f]);
@@ -295,10 +491,17 @@ std::vector<Eigen::Matrix3d> Trajectory::observable_tensor(std::string_view name
 std::vector<std::vector<Eigen::Matrix3d>> Trajectory::observable_layer_tensors(
     std::string_view name, std::size_t layers) const {
   const std::string path = fmt::format("/observables/{}", name);
+  const std::string value_path = path + "/value";
   const Handle dataset(open_series(path, {layers, 3, 3}), H5Dclose);
+  check_allocation(value_path, saturating_product(saturating_product(18, layers), frames()),
+                   sizeof(double));
   std::vector<double> values(9 * layers * frames());
   if (H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0)
-    throw InputError(path_, fmt::format("cannot read {}/value", path));
+    throw InputError(path_, fmt::format("cannot read {}", value_path));
+  if (const std::size_t k = first_not_finite(values.data(), values.size()); k < values.size())
+    throw InputError(path_, fmt::format("{}: frame {}, layer {}, component {}: not finite ({})",
+                                        value_path, k / (9 * layers), k / 9 % layers,
+                                        tensor_component(k % 9), values[k]));
   std::vector<std::vector<Eigen::Matrix3d>> tensors(frames(),
                                                     std::vector<Eigen::Matrix3d>(layers));
   for (std::size_t f = 0; f < frames(); ++f)
@@ -314,10 +517,15 @@ std::int64_t Trajectory::open_particle_dataset(std::string_view element) const {
   const hid_t dataset = H5Dopen2(file_, path.c_str(), H5P_DEFAULT);
   if (dataset < 0) throw InputError(path_, "cannot open dataset " + path);
   const std::vector<std::size_t> shape = dataset_shape(dataset);
-  if (shape != std::vector<std::size_t>{particles_}) {
+  try {
+    if (shape != std::vector<std::size_t>{particles_})
+      throw InputError(path_, fmt::format("dataset {} has shape {}, expected [{}] (N)", path,
+                                          shape_text(shape), particles_));
+    check_stored(dataset, path, shape);
+    check_allocation(path, particles_, sizeof(double));
+  } catch (...) {
     H5Dclose(dataset);
-    throw InputError(path_, fmt::format("dataset {} has shape {}, expected [{}] (N)", path,
-                                        shape_text(shape), particles_));
+    throw;
   }
   return dataset;
 }
@@ -327,6 +535,12 @@ std::vector<std::int64_t> Trajectory::particle_integers(std::string_view element
   std::vector<std::int64_t> values(particles_);
   if (H5Dread(dataset.get(), H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0)
     throw InputError(path_, fmt::format("cannot read {}/{}", particles_group, element));
+  if (element == "species")
+    for (std::size_t i = 0; i < particles_; ++i)
+      if (values[i] < 0 || values[i] > 2)
+        throw InputError(path_, fmt::format("{}/species: particle {}: species {}, expected 0 "
+                                            "(flowing), 1 (bottom wall) or 2 (top wall)",
+                                            particles_group, i, values[i]));
   return values;
 }
 
@@ -335,6 +549,14 @@ std::vector<double> Trajectory::particle_reals(std::string_view element) const {
   std::vector<double> values(particles_);
   if (H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0)
     throw InputError(path_, fmt::format("cannot read {}/{}", particles_group, element));
+  if (const std::size_t i = first_not_finite(values.data(), values.size()); i < values.size())
+    throw InputError(path_, fmt::format("{}/{}: particle {}: not finite ({})", particles_group,
+                                        element, i, values[i]));
+  if (element == "mass" || element == "diameter")
+    for (std::size_t i = 0; i < particles_; ++i)
+      if (!(values[i] > 0.0))
+        throw InputError(path_, fmt::format("{}/{}: particle {}: not positive ({})",
+                                            particles_group, element, i, values[i]));
   return values;
 }
 

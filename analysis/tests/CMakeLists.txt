@@ -3,7 +3,7 @@ target_include_directories(granular_analysis_synthetic PUBLIC ${CMAKE_CURRENT_SO
 target_link_libraries(granular_analysis_synthetic PUBLIC granular_analysis)
 
 add_executable(granular_analysis_tests
-  test_claims.cpp test_concave_diffusion.cpp test_diffusion.cpp test_fit.cpp test_profiles.cpp
+  test_bad_values.cpp test_claims.cpp test_concave_diffusion.cpp test_diffusion.cpp test_fit.cpp test_profiles.cpp
   test_profiles_output.cpp test_scaling.cpp test_statistics.cpp test_trajectory.cpp)
 target_link_libraries(granular_analysis_tests PRIVATE granular_analysis_synthetic GTest::gtest_main
   VTK::IOXML VTK::IOXMLParser VTK::CommonCore VTK::CommonDataModel)
@@ -86,7 +86,7 @@ analysis_cli_run(concave_diffusion TRAJECTORY concave.h5 SUBCOMMAND diffusion EX
   EXPECT_FILES diffusion.json msd_layers.dat
   JSON_FILE diffusion.json JSON_REGEX "\"used_for_scalings\": true")
 analysis_cli_run(concave_split TRAJECTORY concave_split.h5 SUBCOMMAND profiles EXPECT_RC 4
-  STDERR_REGEX "^granular-analysis: [^\n]*concave_split.h5: the flow has split into two solid blocks \\(centre solid fraction 0\\); not analysed as a flow\n$"
+  STDERR_REGEX "^granular-analysis: [^\n]*concave_split.h5: the flow has split into two solid blocks \\(emptiest centre layer at solid fraction 0\\); not analysed as a flow\n$"
   EXPECT_FILES profiles.json
   JSON_FILE profiles.json JSON_REGEX "\"split_into_blocks\": true")
 analysis_cli_run(concave_split_diffusion TRAJECTORY concave_split.h5 SUBCOMMAND diffusion
@@ -106,3 +106,23 @@ analysis_cli_run(concave_not_stationary TRAJECTORY concave_nonstationary.h5 SUBC
   JSON_FILE profiles.json JSON_REGEX "\"stationary\": false")
 analysis_cli_run(profiles_homogeneous TRAJECTORY good.h5 SUBCOMMAND profiles EXPECT_RC 2
   STDERR_REGEX "good.h5: layer profiles need the concave flow")
+
+# Bad values: refused in one line naming the file, the dataset, the frame and the particle.
+analysis_cli_test(nan_displacement ${cli_dir}/nan_displacement.h5 2
+  "^granular-analysis: [^\n]*nan_displacement.h5: /particles/all/nonaffine_displacement/value: frame 12, particle 34: not finite \\(nan\\)\n$")
+analysis_cli_test(huge_time_axis ${cli_dir}/huge_time_axis.h5 2
+  "^granular-analysis: [^\n]*huge_time_axis.h5: /particles/all/position/time: declares shape \\[2147483648\\] \\(17.2 GB\\) but stores 3.2 kB; the data is missing")
+analysis_cli_test(frozen ${cli_dir}/frozen.h5 2
+  "^granular-analysis: [^\n]*frozen.h5: the values cannot be analysed \\(fit_power_law: x and y must be positive\\)\n$")
+analysis_cli_run(concave_nan_velocity TRAJECTORY concave_nan_velocity.h5 SUBCOMMAND profiles
+  EXPECT_RC 2
+  STDERR_REGEX "^granular-analysis: [^\n]*concave_nan_velocity.h5: /particles/all/velocity/value: frame 12, particle 3: not finite \\(nan\\)\n$")
+analysis_cli_run(concave_nan_velocity_diffusion TRAJECTORY concave_nan_velocity.h5
+  SUBCOMMAND diffusion EXPECT_RC 2
+  STDERR_REGEX "concave_nan_velocity.h5: /particles/all/velocity/value: frame 12, particle 3: not finite \\(nan\\)\n$")
+analysis_cli_run(concave_zero_diameter TRAJECTORY concave_zero_diameter.h5 SUBCOMMAND profiles
+  EXPECT_RC 2
+  STDERR_REGEX "^granular-analysis: [^\n]*concave_zero_diameter.h5: /particles/all/diameter: particle 3: not positive \\(0\\)\n$")
+analysis_cli_run(concave_nan_angular_velocity TRAJECTORY concave_nan_angular_velocity.h5
+  SUBCOMMAND profiles EXPECT_RC 2
+  STDERR_REGEX "concave_nan_angular_velocity.h5: /particles/all/angular_velocity/value: frame 0, particle 3: not finite \\(nan\\)\n$")

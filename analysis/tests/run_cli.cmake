@@ -2,7 +2,8 @@
 # a '|'-separated list) and checks the exit code, that stderr is one line matching
 # STDERR_REGEX, that the files of EXPECT_FILES ('|'-separated, relative to OUT; on success of
 # diffusion by default diffusion.json and msd.dat) exist, that JSON_FILE (relative to OUT)
-# matches JSON_REGEX, and that no temporary file is left behind.
+# matches JSON_REGEX, that no temporary file is left behind, and that a refused input (exit
+# code 2) leaves no output at all.
 if(NOT DEFINED SUBCOMMAND)
   set(SUBCOMMAND diffusion)
 endif()
@@ -42,6 +43,12 @@ if(DEFINED JSON_FILE)
   file(READ ${OUT}/${JSON_FILE} json)
   if(NOT json MATCHES "${JSON_REGEX}")
     message(FATAL_ERROR "${OUT}/${JSON_FILE} does not match '${JSON_REGEX}'")
+  endif()
+endif()
+if(EXPECT_RC EQUAL 2)
+  file(GLOB_RECURSE written ${OUT}/*)
+  if(written OR EXISTS ${OUT})
+    message(FATAL_ERROR "refused input, yet output was written: ${OUT} ${written}")
   endif()
 endif()
 file(GLOB_RECURSE leftovers ${OUT}/*.tmp)

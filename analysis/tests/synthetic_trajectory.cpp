@@ -418,4 +418,165 @@ void write_synthetic_concave_trajectory(const std::filesystem::path& path,
   file.series("/observables/layer_stress_contact", {F, L, 3, 3}, layers, step, time);
 }
 
+namespace {
+
+// An HDF5 file opened for writing, closed on scope exit.
+class OpenFile {
+ public:
+  explicit OpenFile(const std::filesystem::path& path)
+      : id_(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT)) {
+    if (id_ < 0) throw std::runtime_error("cannot open " + path.string());
+  }
+  ~OpenFile() { H5Fclose(id_); }
+  OpenFile(const OpenFile&) = delete;
+  OpenFile& operator=(const OpenFile&) = delete;
+  hid_t get() const { return id_; }
+
+ private:
+  hid_t id_;
+};
+
+hid_t open_dataset(const OpenFile& file, const std::string& dataset) {
+  const hid_t set = H5Dopen2(file.get(), dataset.c_str(), H5P_DEFAULT);
+  if (set < 0) throw std::runtime_error("no dataset " + dataset);
+  return set;
+}
+
+std::vector<hsize_t> dims_of(hid_t space) {
+  std::vector<hsize_t> dims(static_cast<std::size_t>(H5Sget_simple_extent_ndims(space)));
+  H5Sget_simple_extent_dims(space, dims.data(), nullptr);
+  return dims;
+}
+
+void check_status(herr_t status, const std::string& what) {
+  if (status < 0) throw std::runtime_error("cannot " + what);
+}
+
+}  // namespace
+
+void set_dataset_element(const std::filesystem::path& path, const std::string& dataset,
+                         const std::vector<std::uint64_t>& index, double value) {
+  const OpenFile file(path);
+  const hid_t set = open_dataset(file, dataset);
+  const hid_t space = H5Dget_space(set);
+  const std::vector<hsize_t> point(index.begin(), index.end());
+  herr_t status = point.size() == dims_of(space).size() ? 0 : -1;
+  if (status >= 0) status = H5Sselect_elements(space, H5S_SELECT_SET, 1, point.data());
+  const hsize_t one = 1;
+  const hid_t memory = H5Screate_simple(1, &one, nullptr);
+  if (status >= 0) status = H5Dwrite(set, H5T_NATIVE_DOUBLE, memory, space, H5P_DEFAULT, &value);
+  H5Sclose(memory);
+  H5Sclose(space);
+  H5Dclose(set);
+  check_status(status, "set an element of " + dataset);
+}
+
+void set_dataset_frame(const std::filesystem::path& path, const std::string& dataset,
+                       std::uint64_t frame, double value) {
+  const OpenFile file(path);
+  const hid_t set = open_dataset(file, dataset);
+  const hid_t space = H5Dget_space(set);
+  std::vector<hsize_t> count = dims_of(space);
+  std::vector<hsize_t> start(count.size(), 0);
+  start.at(0) = frame;
+  count[0] = 1;
+  hsize_t size = 1;
+  for (const hsize_t d : count) size *= d;
+  const std::vector<double> values(size, value);
+  herr_t status =
+      H5Sselect_hyperslab(space, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
+  const hid_t memory = H5Screate_simple(1, &size, nullptr);
+  if (status >= 0)
+    status = H5Dwrite(set, H5T_NATIVE_DOUBLE, memory, space, H5P_DEFAULT, values.data());
+  H5Sclose(memory);
+  H5Sclose(space);
+  H5Dclose(set);
+  check_status(status, "set a frame of " + dataset);
+}
+
+void repeat_first_frame(const std::filesystem::path& path, const std::string& dataset) {
+  const OpenFile file(path);
+  const hid_t set = open_dataset(file, dataset);
+  const hid_t space = H5Dget_space(set);
+  const std::vector<hsize_t> dims = dims_of(space);
+  H5Sclose(space);
+  hsize_t per_frame = 1;
+  for (std::size_t k = 1; k < dims.size(); ++k) per_frame *= dims[k];
+  std::vector<double> values(per_frame * dims.at(0));
+  herr_t status = H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data());
+  for (std::size_t k = per_frame; k < values.size(); ++k) values[k] = values[k % per_frame];
+  if (status >= 0)
+    status = H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data());
+  H5Dclose(set);
+  check_status(status, "repeat the first frame of " + dataset);
+}
+
+namespace {
+
+void replace_attribute(const std::filesystem::path& path, const std::string& object,
+                       const std::string& name, hid_t type, const void* value) {
+  const OpenFile file(path);
+  const hid_t target = H5Oopen(file.get(), object.c_str(), H5P_DEFAULT);
+  if (target < 0) throw std::runtime_error("no object " + object);
+  if (H5Aexists(target, name.c_str()) > 0) H5Adelete(target, name.c_str());
+  attribute(target, name.c_str(), type, value);
+  H5Oclose(target);
+}
+
+}  // namespace
+
+void set_real_attribute(const std::filesystem::path& path, const std::string& object,
+                        const std::string& name, double value) {
+  replace_attribute(path, object, name, H5T_NATIVE_DOUBLE, &value);
+}
+
+void set_integer_attribute(const std::filesystem::path& path, const std::string& object,
+                           const std::string& name, std::int64_t value) {
+  replace_attribute(path, object, name, H5T_NATIVE_INT64, &value);
+}
+
+void declare_larger_dataset(const std::filesystem::path& path, const std::string& dataset,
+                            const std::vector<std::uint64_t>& declared) {
+  const OpenFile file(path);
+  const hid_t set = open_dataset(file, dataset);
+  const hid_t type = H5Dget_type(set);
+  const hid_t old_space = H5Dget_space(set);
+  const std::vector<hsize_t> present = dims_of(old_space);
+  H5Sclose(old_space);
+  hsize_t size = 1;
+  for (const hsize_t d : present) size *= d;
+  std::vector<double> values(size);
+  herr_t status = H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data());
+  H5Dclose(set);
+  check_status(status, "read " + dataset);
+  const std::vector<hsize_t> dims(declared.begin(), declared.end());
+  if (dims.size() != present.size())
+    throw std::runtime_error("declare_larger_dataset: rank of " + dataset + " differs");
+  check_status(H5Ldelete(file.get(), dataset.c_str(), H5P_DEFAULT), "unlink " + dataset);
+
+  // One chunk per frame (the whole dataset if it has one dimension): the present data fills
+  // the first chunks, the rest is never allocated.
+  std::vector<hsize_t> chunk = present;
+  if (chunk.size() > 1) chunk[0] = 1;
+  const hid_t properties = H5Pcreate(H5P_DATASET_CREATE);
+  H5Pset_chunk(properties, static_cast<int>(chunk.size()), chunk.data());
+  const hid_t space = H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
+  const hid_t created =
+      H5Dcreate2(file.get(), dataset.c_str(), type, space, H5P_DEFAULT, properties, H5P_DEFAULT);
+  const std::vector<hsize_t> start(dims.size(), 0);
+  status = created < 0 ? -1 : 0;
+  if (status >= 0)
+    status = H5Sselect_hyperslab(space, H5S_SELECT_SET, start.data(), nullptr, present.data(),
+                                 nullptr);
+  const hid_t memory = H5Screate_simple(1, &size, nullptr);
+  if (status >= 0)
+    status = H5Dwrite(created, H5T_NATIVE_DOUBLE, memory, space, H5P_DEFAULT, values.data());
+  H5Sclose(memory);
+  if (created >= 0) H5Dclose(created);
+  H5Sclose(space);
+  H5Pclose(properties);
+  H5Tclose(type);
+  check_status(status, "re-create " + dataset);
+}
+
 }  // namespace granular_analysis::testing

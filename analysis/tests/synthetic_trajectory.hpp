@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace granular_analysis::testing {
 
@@ -89,5 +90,24 @@ struct ConcaveSpec {
 
 void write_synthetic_concave_trajectory(const std::filesystem::path& path,
                                         const ConcaveSpec& spec);
+
+// Defects injected into a written file, one at a time, for the tests of the reader's checks.
+// Sets one element (index: one entry per dimension) of a numeric dataset.
+void set_dataset_element(const std::filesystem::path& path, const std::string& dataset,
+                         const std::vector<std::uint64_t>& index, double value);
+// Sets every element of one frame (first index) of a numeric dataset.
+void set_dataset_frame(const std::filesystem::path& path, const std::string& dataset,
+                       std::uint64_t frame, double value);
+// Replaces a numeric attribute of `object` by a scalar of the same kind (real or integer).
+void set_real_attribute(const std::filesystem::path& path, const std::string& object,
+                        const std::string& name, double value);
+void set_integer_attribute(const std::filesystem::path& path, const std::string& object,
+                           const std::string& name, std::int64_t value);
+// Copies frame 0 of a dataset into every other frame (particles that never move).
+void repeat_first_frame(const std::filesystem::path& path, const std::string& dataset);
+// Re-creates a dataset, chunked, with the shape `declared` (no dimension smaller than now) but
+// only its present data stored: a file that declares more than it holds.
+void declare_larger_dataset(const std::filesystem::path& path, const std::string& dataset,
+                            const std::vector<std::uint64_t>& declared);
 
 }  // namespace granular_analysis::testing

@@ -1,6 +1,8 @@
 // Writes the synthetic trajectories that the command-line tests run granular-analysis on.
+#include <cstdint>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 
 #include "synthetic_trajectory.hpp"
 
@@ -53,5 +55,30 @@ int main(int argc, char** argv) {
   growing.hop_probability = 0.0;
   growing.redraw_probability = 0.5;
   write_synthetic_concave_trajectory(dir / "concave_nonstationary.h5", growing);
+
+  // One bad value (or one dataset declaring more than it stores) each.
+  using granular_analysis::testing::declare_larger_dataset;
+  using granular_analysis::testing::set_dataset_element;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  write_synthetic_trajectory(dir / "nan_displacement.h5", SyntheticSpec{});
+  set_dataset_element(dir / "nan_displacement.h5", "/particles/all/nonaffine_displacement/value",
+                      {12, 34}, nan);
+  write_synthetic_trajectory(dir / "huge_time_axis.h5", SyntheticSpec{});
+  declare_larger_dataset(dir / "huge_time_axis.h5", "/particles/all/position/time",
+                         {std::uint64_t{1} << 31});
+  write_synthetic_concave_trajectory(dir / "concave_nan_velocity.h5", small);
+  set_dataset_element(dir / "concave_nan_velocity.h5", "/particles/all/velocity/value",
+                      {12, 3, 0}, nan);
+  write_synthetic_concave_trajectory(dir / "concave_zero_diameter.h5", small);
+  set_dataset_element(dir / "concave_zero_diameter.h5", "/particles/all/diameter", {3}, 0.0);
+  // Valid values, but no particle ever moves: the MSD is zero and cannot be fitted.
+  write_synthetic_trajectory(dir / "frozen.h5", SyntheticSpec{});
+  granular_analysis::testing::repeat_first_frame(dir / "frozen.h5", "/particles/all/position/value");
+  granular_analysis::testing::repeat_first_frame(dir / "frozen.h5",
+                                                 "/particles/all/nonaffine_displacement/value");
+  // Read only by the particle snapshots, after the analysis.
+  write_synthetic_concave_trajectory(dir / "concave_nan_angular_velocity.h5", small);
+  set_dataset_element(dir / "concave_nan_angular_velocity.h5",
+                      "/particles/all/angular_velocity/value", {0, 3, 1}, nan);
   return 0;
 }

@@ -22,6 +22,19 @@ set(sve_cases
   "combined   10    0.04    3.333e-3   5        25       0.1")
 
 granular_chain(speed_vs_error LABELS figure)
+# The study's runs (about 290 s of one core here, three times that on a 2-GHz Xeon) are stored in
+# data-small/speed_vs_error/<run>/ (diffusion.json and timing.txt of each); the suite summarises
+# the stored runs and reruns the cheapest one, dt_tc10, live, to check that the stored ones still
+# are what this code computes (the same scene and seed: the same numbers, or numbers within
+# their intervals after a change of the engine). `make speed-error` (GRANULAR_SPEED_ERROR_LIVE=ON)
+# runs every run live and stores it again.
+option(GRANULAR_SPEED_ERROR_LIVE
+       "speed-against-error study: run every run live and store it in data-small/speed_vs_error/" OFF)
+set(sve_stored ${PROJECT_SOURCE_DIR}/data-small/speed_vs_error)
+set(sve_live_all ${GRANULAR_SPEED_ERROR_LIVE})
+if(NOT EXISTS ${sve_stored}/reference/diffusion.json)
+  set(sve_live_all ON)
+endif()
 set(sve_steps)
 set(sve_case_args)
 foreach(row IN LISTS sve_cases)
@@ -33,27 +46,54 @@ foreach(row IN LISTS sve_cases)
   list(GET f 4 prepare)
   list(GET f 5 measure)
   list(GET f 6 sample)
+  set(live ${sve_live_all})
+  if(name STREQUAL "dt_tc10")
+    set(live ON)
+  endif()
   granular_chain_dir(dir speed_vs_error ${name})
-  granular_add_step(CHAIN speed_vs_error STEP ${name}.run OUTPUT_DIR ${dir} TIMEOUT 900
-    COMMAND ${fig_sim} run ${fig_scenes}/homogeneous_shear.toml --out . --quiet --overwrite
-            --set "cell.size=[${cell},${cell},${cell}]" --set particles.phi=${sve_phi}
-            --set run.dt_over_tc=${dt} --set flow.shear_rate=${gdot}
-            --set run.strain_prepare=${prepare} --set run.strain_measure=${measure}
-            --set run.sample_every=${sample})
-  granular_add_step(CHAIN speed_vs_error STEP ${name}.diffusion OUTPUT_DIR ${dir}
-                    REQUIRES ${name}.run TIMEOUT 300
-    COMMAND ${fig_analysis} diffusion trajectory.h5 --out .)
-  list(APPEND sve_steps ${name}.diffusion)
-  if(NOT name STREQUAL "reference")
-    list(APPEND sve_case_args --case ${name}=${dir})
+  if(live)
+    granular_add_step(CHAIN speed_vs_error STEP ${name}.run OUTPUT_DIR ${dir} TIMEOUT 900
+      COMMAND ${fig_sim} run ${fig_scenes}/homogeneous_shear.toml --out . --quiet --overwrite
+              --set "cell.size=[${cell},${cell},${cell}]" --set particles.phi=${sve_phi}
+              --set run.dt_over_tc=${dt} --set flow.shear_rate=${gdot}
+              --set run.strain_prepare=${prepare} --set run.strain_measure=${measure}
+              --set run.sample_every=${sample})
+    granular_add_step(CHAIN speed_vs_error STEP ${name}.diffusion OUTPUT_DIR ${dir}
+                      REQUIRES ${name}.run TIMEOUT 300
+      COMMAND ${fig_analysis} diffusion trajectory.h5 --out .)
+    if(GRANULAR_SPEED_ERROR_LIVE)
+      file(MAKE_DIRECTORY ${sve_stored}/${name})
+      granular_add_step(CHAIN speed_vs_error STEP ${name}.store OUTPUT_DIR ${dir}
+                        REQUIRES ${name}.diffusion TIMEOUT 60
+        COMMAND ${CMAKE_COMMAND} -E copy diffusion.json timing.txt ${sve_stored}/${name}/)
+    endif()
+  endif()
+  if(sve_live_all)
+    list(APPEND sve_steps ${name}.diffusion)
+    set(case_dir ${dir})
+  else()
+    set(case_dir ${sve_stored}/${name})
+  endif()
+  if(name STREQUAL "reference")
+    set(sve_reference ${case_dir})
+  else()
+    list(APPEND sve_case_args --case ${name}=${case_dir})
   endif()
 endforeach()
 
 granular_chain_dir(sve_dir speed_vs_error)
 granular_add_step(CHAIN speed_vs_error STEP summary OUTPUT_DIR ${sve_dir} REQUIRES ${sve_steps} TIMEOUT 60
-  COMMAND ${fig_analysis} speed-error --reference ${sve_dir}/reference ${sve_case_args} --out .)
+  COMMAND ${fig_analysis} speed-error --reference ${sve_reference} ${sve_case_args} --out .)
 granular_add_step(CHAIN speed_vs_error STEP plot OUTPUT_DIR ${sve_dir} REQUIRES summary TIMEOUT 120
   COMMAND ${GNUPLOT} -c ${CMAKE_CURRENT_SOURCE_DIR}/plot.gp ${sve_dir}/speed_vs_error.dat)
-granular_add_step(CHAIN speed_vs_error STEP check OUTPUT_DIR ${sve_dir} REQUIRES summary TIMEOUT 60
-  COMMAND ${fig_check} values ${sve_dir}/speed_vs_error.json
-          --tolerances ${CMAKE_CURRENT_SOURCE_DIR}/tolerances.toml)
+granular_add_check(CHAIN speed_vs_error STEP check OUTPUT_DIR ${sve_dir} REQUIRES summary
+                   MODE values JSON ${sve_dir}/speed_vs_error.json
+                   TOLERANCES ${CMAKE_CURRENT_SOURCE_DIR}/tolerances.toml)
+# The stored runs against this code: the live dt_tc10 run against its stored analysis.
+if(NOT sve_live_all)
+  granular_chain_dir(live_dir speed_vs_error dt_tc10)
+  granular_add_check(CHAIN speed_vs_error STEP stored.check OUTPUT_DIR ${live_dir}
+                     REQUIRES dt_tc10.diffusion LABELS validation MODE compare
+                     JSON ${sve_stored}/dt_tc10/diffusion.json ${live_dir}/diffusion.json
+                     TOLERANCES ${CMAKE_CURRENT_SOURCE_DIR}/stored_check.toml)
+endif()

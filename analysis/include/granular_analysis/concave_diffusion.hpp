@@ -176,10 +176,14 @@ struct ConcaveDiffusion {
   double centre_phi = 0.0;
   bool stationary = true;
   std::string stationarity_summary;
+  std::size_t fitted_layers = 0;
+  std::string no_fit_reason;  // when no layer could be fitted
 };
 
-// Throws InputError for missing data or a window that leaves no layer a fit range. A flow split
-// into two solid blocks is returned with split_into_blocks set and no layers analysed.
+// Throws InputError for missing data or a window that leaves no layer a fit range (frames too
+// sparse, window too short). A flow split into two solid blocks is returned with
+// split_into_blocks set and no layers analysed; one whose layers all lack the statistics for a fit
+// with fitted_layers = 0 and no_fit_reason (each layer says why in diffusion.json).
 ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
                                            const ConcaveDiffusionOptions& options);
 

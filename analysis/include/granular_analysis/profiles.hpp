@@ -157,6 +157,9 @@ struct ProfilesOptions {
   // blocks (6 degrees of freedom) and ~14 layers x 3 quantities, 3 gives a false-alarm rate of
   // about 1% on stationary data (2 would give about 20%).
   double trend_threshold = 3.0;
+  // Relative differences and drifts below this are not resolved (a layer frozen solid moves at
+  // the round-off of its positions, so its block intervals vanish).
+  double stationarity_resolution = 1e-6;
   double split_phi = 0.05;          // centre solid fraction below this: two solid blocks
   double split_population = 1.0;    // or fewer flowing particles than this per centre layer
   double centre_half_width = 2.0;   // centre layers: |z - z0| < this (in d)

@@ -1,12 +1,15 @@
 #pragma once
 // Reader of trajectory.h5 (H5MD layout of sim/TRAJECTORY.md). Opening validates the run
 // description and the frame axis; every later read validates the dataset it touches, so that a
-// missing or malformed piece is reported by its HDF5 path as an InputError.
+// missing or malformed piece is reported by its HDF5 path as an InputError. Values are checked
+// as they are read (sim/TRAJECTORY.md, "What readers refuse"): a non-finite or out-of-range
+// value is an InputError naming the dataset, the frame and the particle.
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -40,7 +43,8 @@ struct RunParameters {
 
 class Trajectory {
  public:
-  // Refuses files that are not HDF5, lack /parameters or the frame axis, or have complete != 1.
+  // Refuses files that are not HDF5, lack /parameters or the frame axis, or have complete != 1,
+  // and files whose run description, box or time axis holds values out of range.
   explicit Trajectory(const std::filesystem::path& path);
   ~Trajectory();
   Trajectory(const Trajectory&) = delete;
@@ -55,7 +59,13 @@ class Trajectory {
   // Spacing of the (checked) equally spaced frame times.
   double frame_interval() const { return frame_interval_; }
   double window_time() const { return time_.back() - time_.front(); }
+  // Largest allocation a single read may make (bytes); a read that would need more is refused
+  // before allocating. Default: the machine's physical memory.
+  std::uint64_t memory_limit() const { return memory_limit_; }
+  void set_memory_limit(std::uint64_t bytes) { memory_limit_ = bytes; }
 
+  // Every read below refuses non-finite values; positions also refuse a degenerate frame (all
+  // particles at one point).
   // element: a per-particle vector under /particles/all ("position", "velocity", ...).
   ParticleVectors frame_vectors(std::string_view element, std::size_t frame) const;
   // All frames of one Cartesian component (0 = x, 1 = y, 2 = z) of a per-particle vector.
@@ -69,7 +79,8 @@ class Trajectory {
   std::vector<std::vector<Eigen::Matrix3d>> observable_layer_tensors(std::string_view name,
                                                                      std::size_t layers) const;
   // Time-independent per-particle datasets /particles/all/<element>, shape [N]
-  // ("species", "diameter", "mass", "id").
+  // ("species", "diameter", "mass", "id"). Species must be 0, 1 or 2, diameter and mass finite
+  // and positive.
   std::vector<std::int64_t> particle_integers(std::string_view element) const;
   std::vector<double> particle_reals(std::string_view element) const;
 
@@ -78,6 +89,12 @@ class Trajectory {
   std::int64_t open_series(const std::string& path, const std::vector<std::size_t>& trailing) const;
   // Opens /particles/all/<element> after checking it exists with shape [N].
   std::int64_t open_particle_dataset(std::string_view element) const;
+  // Refuses a dataset that stores less than its declared shape holds (checked once per path).
+  void check_stored(std::int64_t dataset, const std::string& path,
+                    const std::vector<std::size_t>& shape) const;
+  // Refuses a read of `elements` values of `element_size` bytes beyond memory_limit().
+  void check_allocation(const std::string& path, std::uint64_t elements,
+                        std::uint64_t element_size) const;
 
   std::filesystem::path path_;
   std::int64_t file_ = -1;
@@ -86,6 +103,8 @@ class Trajectory {
   std::size_t particles_ = 0;
   std::vector<double> time_;
   double frame_interval_ = 0.0;
+  std::uint64_t memory_limit_ = 0;
+  mutable std::set<std::string> stored_;  // datasets whose storage has been checked
 };
 
 // z wrapped into [0, Lz): the coordinate in which the Lees-Edwards streaming profile is linear.

@@ -19,6 +19,8 @@ expect_one_line 2 "cut.h5: .*(not an HDF5 file|cannot be opened)" "$analysis" pr
 [ ! -e "$out/a/diffusion.json" ] && [ ! -e "$out/a/profiles.json" ] || { echo "FAIL: output written"; exit 1; }
 
 cp -r "$out/run" "$out/resume"
+# As a run killed before its first frame: a checkpoint and no trajectory, here cut in half.
+rm "$out/resume/trajectory.h5"
 truncate -s $(( $(stat -c %s "$out/resume/checkpoint.h5") / 2 )) "$out/resume/checkpoint.h5"
 expect_one_line 2 "resume/checkpoint.h5: cannot resume, the checkpoint is unreadable" \
   "$sim" run "$scene" --out "$out/resume" "${set_args[@]}" --quiet --resume
