@@ -45,15 +45,15 @@ paper: build
 # the deck and its analysis is stored; then the suite compares against it again.
 lammps-reference: build
 	cmake --preset release -DGRANULAR_VALIDATION_LAMMPS_LIVE=ON
-	ctest --test-dir build -j $(JOBS) --output-on-failure -R '^validation[.]'
-	cmake --preset release -DGRANULAR_VALIDATION_LAMMPS_LIVE=OFF
+	ctest --test-dir build -j $(JOBS) --output-on-failure -R '^validation[.]'; status=$$?; \
+	  cmake --preset release -DGRANULAR_VALIDATION_LAMMPS_LIVE=OFF > /dev/null; exit $$status
 
 # The stored runs of the speed-against-error study (data-small/speed_vs_error/): every run of
 # figures/speed_vs_error/ live, then stored; the suite summarises the stored ones.
 speed-error: build
 	cmake --preset release -DGRANULAR_SPEED_ERROR_LIVE=ON
-	ctest --test-dir build -j $(JOBS) --output-on-failure -R '^speed_vs_error[.]'
-	cmake --preset release -DGRANULAR_SPEED_ERROR_LIVE=OFF
+	ctest --test-dir build -j $(JOBS) --output-on-failure -R '^speed_vs_error[.]'; status=$$?; \
+	  cmake --preset release -DGRANULAR_SPEED_ERROR_LIVE=OFF > /dev/null; exit $$status
 
 bench: build
 	BUILD_DIR=$(CURDIR)/$(BUILD) scripts/bench
