@@ -18,10 +18,17 @@ if(EXISTS /proc/cpuinfo)
   endif()
 endif()
 set(GRANULAR_MARCH "${granular_default_march}" CACHE STRING "Target ISA for Release builds (-march)")
-include(CheckIPOSupported)
-check_ipo_supported(RESULT granular_ipo OUTPUT granular_ipo_message LANGUAGES CXX)
-if(granular_ipo AND CMAKE_BUILD_TYPE STREQUAL "Release")
-  set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
+# Link-time optimisation is off by default: with it every executable that links the analysis
+# or the engine library re-optimises the whole library at link time, which makes the build
+# slower, while granular-sim with and without it writes bit-identical trajectories at the same
+# speed (homogeneous shear, phi 0.55, 10 d, 2.45e7 and 2.47e7 particle-steps/s, AMD EPYC).
+option(GRANULAR_LTO "link-time optimisation of Release builds" OFF)
+if(GRANULAR_LTO AND CMAKE_BUILD_TYPE STREQUAL "Release")
+  include(CheckIPOSupported)
+  check_ipo_supported(RESULT granular_ipo OUTPUT granular_ipo_message LANGUAGES CXX)
+  if(granular_ipo)
+    set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
+  endif()
 endif()
 # No errno from sqrt and no trapping floating-point exceptions (none is ever enabled): the force
 # loop has selects on sqrt and division, which the vectoriser may then evaluate on both sides.

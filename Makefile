@@ -48,12 +48,13 @@ lammps-reference: build
 	ctest --test-dir build -j $(JOBS) --output-on-failure -R '^validation[.]'; status=$$?; \
 	  cmake --preset release -DGRANULAR_VALIDATION_LAMMPS_LIVE=OFF > /dev/null; exit $$status
 
-# The stored runs of the speed-against-error study (data-small/speed_vs_error/): every run of
-# figures/speed_vs_error/ live, then stored; the suite summarises the stored ones.
+# The stored runs of the speed-against-error study (data-small/speed_vs_error/; TIER=resolved:
+# data-resolved/speed_vs_error/): every run of figures/speed_vs_error/ live, then stored; the
+# chains summarise the stored ones.
 speed-error: build
-	cmake --preset release -DGRANULAR_SPEED_ERROR_LIVE=ON
-	ctest --test-dir build -j $(JOBS) --output-on-failure -R '^speed_vs_error[.]'; status=$$?; \
-	  cmake --preset release -DGRANULAR_SPEED_ERROR_LIVE=OFF > /dev/null; exit $$status
+	cmake --preset $(PRESET) -DGRANULAR_SPEED_ERROR_LIVE=ON
+	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure -R '^speed_vs_error[.]'; status=$$?; \
+	  cmake --preset $(PRESET) -DGRANULAR_SPEED_ERROR_LIVE=OFF > /dev/null; exit $$status
 
 bench: build
 	BUILD_DIR=$(CURDIR)/$(BUILD) scripts/bench

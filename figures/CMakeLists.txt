@@ -437,9 +437,9 @@ add_subdirectory(fig2)
 add_subdirectory(fig3)
 add_subdirectory(fig4)
 add_subdirectory(figS)
-# The speed-against-error study is part of the small tier (it set that tier's timestep); the
-# resolved tier's own study is the longer one of figures/speed_vs_error/README.md.
-if(GRANULAR_TIER STREQUAL "small")
+# The speed-against-error study: the small tier's set that tier's timestep; the resolved tier's
+# is the longer one of figures/speed_vs_error/README.md (stored in data-resolved/speed_vs_error/).
+if(GRANULAR_TIER STREQUAL "small" OR GRANULAR_TIER STREQUAL "resolved")
   add_subdirectory(speed_vs_error)
 endif()
 add_subdirectory(${PROJECT_SOURCE_DIR}/paper ${CMAKE_BINARY_DIR}/paper-build)
