@@ -17,13 +17,9 @@ set(granular_analysis_sources
   src/statistics.cpp
   src/trajectory.cpp)
 
-# import_lammps.cpp is written separately and writes through the simulation's H5MD writer;
-# until both exist the subcommand is compiled out.
-set(granular_have_import_lammps OFF)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/import_lammps.cpp AND TARGET granular_sim)
-  list(APPEND granular_analysis_sources src/import_lammps.cpp)
-  set(granular_have_import_lammps ON)
-endif()
+# import-lammps writes trajectory.h5 through the engine's H5MD writer, so the library links the
+# engine library.
+list(APPEND granular_analysis_sources src/import_lammps.cpp)
 
 add_library(granular_analysis STATIC ${granular_analysis_sources})
 target_include_directories(granular_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -38,14 +34,9 @@ else()
   target_include_directories(granular_analysis SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})
   target_link_libraries(granular_analysis PUBLIC ${HDF5_C_LIBRARIES})
 endif()
-if(granular_have_import_lammps)
-  target_link_libraries(granular_analysis PUBLIC granular_sim)
-endif()
+target_link_libraries(granular_analysis PUBLIC granular_sim)
 
 add_executable(granular-analysis src/main.cpp)
 target_link_libraries(granular-analysis PRIVATE granular_analysis CLI11::CLI11)
-if(granular_have_import_lammps)
-  target_compile_definitions(granular-analysis PRIVATE GRANULAR_HAVE_IMPORT_LAMMPS=1)
-endif()
 
 add_subdirectory(tests)

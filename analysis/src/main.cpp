@@ -20,9 +20,7 @@
 #include "granular_analysis/scaling.hpp"
 #include "granular_analysis/speed_error.hpp"
 #include "granular_analysis/trajectory.hpp"
-#ifdef GRANULAR_HAVE_IMPORT_LAMMPS
 #include "granular_analysis/import_lammps.hpp"
-#endif
 
 namespace fs = std::filesystem;
 using namespace granular_analysis;
@@ -234,7 +232,6 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   speed->add_option("--out", speed_options.out_dir, "output directory")->required();
 
-#ifdef GRANULAR_HAVE_IMPORT_LAMMPS
   ImportLammpsOptions import_options;
   CLI::App* import =
       app.add_subcommand("import-lammps", "Convert LAMMPS dumps into DIR/trajectory.h5");
@@ -244,7 +241,6 @@ int main(int argc, char** argv) {
   import->add_option("--layer-stress", import_options.layer_stress,
                      "concave flow: fix ave/time per-layer stress output (layer_stress.txt)");
   import->add_option("--out", import_options.out_dir, "output directory")->required();
-#endif
 
   try {
     app.parse(argc, argv);
@@ -291,7 +287,6 @@ int main(int argc, char** argv) {
     if (profiles->parsed())
       return run_profiles(trajectory_path, out_dir, profiles_from_strain, profiles_options,
                           snapshot_every);
-#ifdef GRANULAR_HAVE_IMPORT_LAMMPS
     if (import->parsed()) {
       // The importer reports malformed input as std::runtime_error naming the file.
       try {
@@ -300,7 +295,6 @@ int main(int argc, char** argv) {
         return fail(e.what(), 2);
       }
     }
-#endif
   } catch (const InputError& e) {
     return fail(e.what(), 2);
   } catch (const std::invalid_argument& e) {

@@ -7,11 +7,9 @@ add_executable(granular_analysis_tests
   test_profiles_output.cpp test_scaling.cpp test_statistics.cpp test_trajectory.cpp)
 target_link_libraries(granular_analysis_tests PRIVATE granular_analysis_synthetic GTest::gtest_main
   VTK::IOXML VTK::IOXMLParser VTK::CommonCore VTK::CommonDataModel)
-if(granular_have_import_lammps)
-  target_sources(granular_analysis_tests PRIVATE test_import_lammps.cpp test_import_lammps_values.cpp)
-  target_compile_definitions(granular_analysis_tests PRIVATE
-    GRANULAR_IMPORT_DATA="${PROJECT_SOURCE_DIR}/ctest/data/import_lammps")
-endif()
+target_sources(granular_analysis_tests PRIVATE test_import_lammps.cpp test_import_lammps_values.cpp)
+target_compile_definitions(granular_analysis_tests PRIVATE
+  GRANULAR_IMPORT_DATA="${PROJECT_SOURCE_DIR}/ctest/data/import_lammps")
 # Prefixed: sim/ discovers its own GoogleTest suites into the same CTest namespace.
 gtest_discover_tests(granular_analysis_tests TEST_PREFIX analysis. PROPERTIES LABELS quick)
 

@@ -73,7 +73,7 @@ void System::kick_pass() {
     const double* __restrict x = p.x.data();
     const double* __restrict mass = p.mass.data();
     const std::int64_t* __restrict species = p.species.data();
-    const double g = cell.shear_rate, zm = 0.5 * cell.L[2];
+    const double gdot = cell.shear_rate, zm = 0.5 * cell.L[2];
     std::array<double, 9> k{};
     double power_n = 0.0, power_t = 0.0, power_s = 0.0;
     // Blocks that stay in L1: the kick (and kinetic stress) particle by particle, then the
@@ -85,7 +85,7 @@ void System::kick_pass() {
         half_kick(i, h, v, w, f, t, inv_m, inv_i);
         if constexpr (Stress) {
           if (species[i] != 0) continue;  // walls are boundary, not material
-          const double vp[3] = {v[3 * i] - g * (x[3 * i + 2] - zm), v[3 * i + 1], v[3 * i + 2]};
+          const double vp[3] = {v[3 * i] - gdot * (x[3 * i + 2] - zm), v[3 * i + 1], v[3 * i + 2]};
           for (int a = 0; a < 3; ++a)
             for (int b = 0; b < 3; ++b) k[3 * a + b] += mass[i] * vp[a] * vp[b];
         }
@@ -127,7 +127,7 @@ void System::kick_drift() {
   partials_.resize(static_cast<std::size_t>(threads));
   for_chunk_ranges(n, threads, [&](int c, std::size_t begin, std::size_t end) {
     // Local copies: the compiler cannot tell that the stores below leave them alone.
-    const double hk = 0.5 * dt, ht = dt, g = cell.shear_rate, Lx = cell.L[0], Ly = cell.L[1], Lz = cell.L[2];
+    const double hk = 0.5 * dt, ht = dt, gdot = cell.shear_rate, Lx = cell.L[0], Ly = cell.L[1], Lz = cell.L[2];
     const double zm = 0.5 * Lz, offset = cell.offset;
     const bool periodic_z = cell.periodic_z;
     double* __restrict x = p.x.data();
@@ -150,7 +150,7 @@ void System::kick_drift() {
       // Drift; the peculiar streamwise velocity along the step takes u(z) at the mean height.
       const double z_old = x[3 * i + 2];
       double x0 = x[3 * i] + ht * v0, x1 = x[3 * i + 1] + ht * v1, x2 = z_old + ht * v2;
-      const double vx_pec = v0 - 0.5 * (g * (z_old - zm) + g * (x2 - zm));
+      const double vx_pec = v0 - 0.5 * (gdot * (z_old - zm) + gdot * (x2 - zm));
       nonaffine[i] += vx_pec * ht;
       const double d0 = disp[3 * i] + vx_pec * ht, d1 = disp[3 * i + 1] + v1 * ht, d2 = disp[3 * i + 2] + v2 * ht;
       disp[3 * i] = d0;
