@@ -41,20 +41,23 @@ figures: build
 paper: build
 	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure -R '^paper\.build$$'
 
+# Refresh stored reference runs: configure with a LIVE option on, run the chain (which stores its
+# outputs), then configure with it off again, whatever the chain's result.
+#   $(call refresh_stored,<LIVE option>,<test regex>)
+refresh_stored = cmake --preset $(PRESET) -D$(1)=ON; \
+  ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure -R '$(2)'; status=$$?; \
+  cmake --preset $(PRESET) -D$(1)=OFF > /dev/null; exit $$status
+
 # The stored LAMMPS side of the validation chain (data-small/validation/lammps/): LAMMPS runs
 # the deck and its analysis is stored; then the suite compares against it again.
 lammps-reference: build
-	cmake --preset release -DGRANULAR_VALIDATION_LAMMPS_LIVE=ON
-	ctest --test-dir build -j $(JOBS) --output-on-failure -R '^validation[.]'; status=$$?; \
-	  cmake --preset release -DGRANULAR_VALIDATION_LAMMPS_LIVE=OFF > /dev/null; exit $$status
+	$(call refresh_stored,GRANULAR_VALIDATION_LAMMPS_LIVE,^validation[.])
 
 # The stored runs of the speed-against-error study (data-small/speed_vs_error/; TIER=resolved:
 # data-resolved/speed_vs_error/): every run of figures/speed_vs_error/ live, then stored; the
 # chains summarise the stored ones.
 speed-error: build
-	cmake --preset $(PRESET) -DGRANULAR_SPEED_ERROR_LIVE=ON
-	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure -R '^speed_vs_error[.]'; status=$$?; \
-	  cmake --preset $(PRESET) -DGRANULAR_SPEED_ERROR_LIVE=OFF > /dev/null; exit $$status
+	$(call refresh_stored,GRANULAR_SPEED_ERROR_LIVE,^speed_vs_error[.])
 
 bench: build
 	BUILD_DIR=$(CURDIR)/$(BUILD) scripts/bench

@@ -182,8 +182,7 @@ if(lammps_live OR EXISTS ${lammps_stored})
       -var strain_measure ${GRANULAR_VALIDATION_STRAIN_MEASURE}
       -var sample_every ${GRANULAR_VALIDATION_SAMPLE_EVERY})
     granular_add_step(CHAIN validation STEP lammps.run OUTPUT_DIR ${lammps_dir} LOG log.lammps
-                      TIMEOUT 3600 COMMAND ${cmd})
-    set_tests_properties(validation.lammps.run PROPERTIES COST 5000)
+                      TIMEOUT 3600 COST 5000 COMMAND ${cmd})
     granular_add_step(CHAIN validation STEP lammps.import OUTPUT_DIR ${lammps_dir}
                       REQUIRES lammps.run TIMEOUT 600
       COMMAND ${granular_analysis_exe} import-lammps dump.meas.lammpstrj --stress stress.txt
@@ -194,17 +193,16 @@ if(lammps_live OR EXISTS ${lammps_stored})
     set(lammps_json ${lammps_dir}/diffusion.json)
     set(lammps_ready lammps.analysis)
     if(GRANULAR_VALIDATION_LAMMPS_LIVE)
-      get_filename_component(stored_dir ${lammps_stored} DIRECTORY)
       granular_add_step(CHAIN validation STEP lammps.store OUTPUT_DIR ${lammps_dir}
                         REQUIRES lammps.analysis TIMEOUT 60
-        COMMAND ${CMAKE_COMMAND} -E copy diffusion.json ${stored_dir}/diffusion.json)
+        COMMAND ${CMAKE_COMMAND} -E copy diffusion.json ${lammps_stored})
     endif()
   else()
     set(lammps_json ${lammps_stored})
     set(lammps_ready)
   endif()
 
-  granular_add_step(CHAIN validation STEP granular-sim.run OUTPUT_DIR ${sim_dir} TIMEOUT 3600
+  granular_add_step(CHAIN validation STEP granular-sim.run OUTPUT_DIR ${sim_dir} TIMEOUT 3600 COST 3000
     COMMAND ${granular_sim_exe} run ${granular_root}/sim/scenes/homogeneous_shear.toml
             --out . --quiet --overwrite
             --set "cell.size=[${cell},${cell},${cell}]"
@@ -213,7 +211,6 @@ if(lammps_live OR EXISTS ${lammps_stored})
             --set run.strain_prepare=${GRANULAR_VALIDATION_STRAIN_PREPARE}
             --set run.strain_measure=${GRANULAR_VALIDATION_STRAIN_MEASURE}
             --set run.sample_every=${GRANULAR_VALIDATION_SAMPLE_EVERY})
-  set_tests_properties(validation.granular-sim.run PROPERTIES COST 3000)
   granular_add_step(CHAIN validation STEP granular-sim.analysis OUTPUT_DIR ${sim_dir}
                     REQUIRES granular-sim.run TIMEOUT 1200
     COMMAND ${granular_analysis_exe} diffusion trajectory.h5 --out .)

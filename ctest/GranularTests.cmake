@@ -67,7 +67,7 @@ endfunction()
 
 function(granular_add_step)
   cmake_parse_arguments(PARSE_ARGV 0 arg "WILL_FAIL"
-                        "CHAIN;STEP;OUTPUT_DIR;LOG;TIMEOUT;PROCESSORS;PASS_REGULAR_EXPRESSION;FAIL_REGULAR_EXPRESSION"
+                        "CHAIN;STEP;OUTPUT_DIR;LOG;TIMEOUT;PROCESSORS;COST;PASS_REGULAR_EXPRESSION;FAIL_REGULAR_EXPRESSION"
                         "COMMAND;REQUIRES;LABELS;RESOURCE_LOCK")
   if("${arg_CHAIN}" STREQUAL "" OR "${arg_STEP}" STREQUAL "" OR "${arg_COMMAND}" STREQUAL "")
     message(FATAL_ERROR "granular_add_step: CHAIN, STEP and COMMAND are required")
@@ -106,6 +106,10 @@ function(granular_add_step)
   endif()
   if(arg_RESOURCE_LOCK)
     set_tests_properties(${name} PROPERTIES RESOURCE_LOCK "${arg_RESOURCE_LOCK}")
+  endif()
+  # CTest starts the costliest ready tests first.
+  if(arg_COST)
+    set_tests_properties(${name} PROPERTIES COST ${arg_COST})
   endif()
   if(arg_WILL_FAIL)
     set_tests_properties(${name} PROPERTIES WILL_FAIL TRUE)

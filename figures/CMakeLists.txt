@@ -15,7 +15,6 @@ else()
   set(fig_sim ${CMAKE_BINARY_DIR}/bin/granular-sim)
 endif()
 set(fig_analysis $<TARGET_FILE:granular-analysis>)
-set(fig_check $<TARGET_FILE:granular-check>)
 set(fig_scenes ${PROJECT_SOURCE_DIR}/sim/scenes)
 set(fig_allow_split ${CMAKE_CURRENT_SOURCE_DIR}/allow_split.cmake)
 set(fig_data_small ${PROJECT_SOURCE_DIR}/data-small)
@@ -239,8 +238,7 @@ foreach(phi IN LISTS fig_init_phis)
             --set run.strain_prepare=${fig_init_prepare}
             --set run.strain_measure=0.5 --set run.sample_every=0.5)
   granular_add_step(CHAIN figdata STEP init_${key}.run OUTPUT_DIR ${dir} TIMEOUT ${fig_init_timeout}
-    COMMAND ${cmd})
-  set_tests_properties(figdata.init_${key}.run PROPERTIES COST 10000)
+    COST 10000 COMMAND ${cmd})
 endforeach()
 
 # A concave run that splits into two solid blocks (granular-sim and granular-analysis exit 4)
@@ -267,13 +265,12 @@ function(fig_concave_case key phi g prepare initial_key initial_step)
             --set run.strain_prepare=${prepare}
             --set run.strain_measure=${fig_concave_measure}
             --set run.sample_every=${fig_concave_sample})
-  granular_add_step(CHAIN figdata STEP concave_${key}.run OUTPUT_DIR ${dir}
-                    REQUIRES ${initial_step} TIMEOUT ${fig_concave_timeout}
-    COMMAND ${cmd})
   # CTest starts the costliest ready steps first: the concave runs (whose chains are the longest)
   # before the homogeneous ones.
   math(EXPR cost "${prepare} + 2 * ${fig_concave_measure} + 1000")
-  set_tests_properties(figdata.concave_${key}.run PROPERTIES COST ${cost})
+  granular_add_step(CHAIN figdata STEP concave_${key}.run OUTPUT_DIR ${dir}
+                    REQUIRES ${initial_step} TIMEOUT ${fig_concave_timeout} COST ${cost}
+    COMMAND ${cmd})
   granular_add_step(CHAIN figdata STEP concave_${key}.profiles OUTPUT_DIR ${dir}
                     REQUIRES concave_${key}.run TIMEOUT ${fig_analysis_timeout}
     COMMAND ${CMAKE_COMMAND} -P ${fig_allow_split} -- ${fig_analysis} profiles trajectory.h5 --out .)

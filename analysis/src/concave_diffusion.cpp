@@ -551,7 +551,6 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
                                                   options.min_segments, statistics_reason);
   // No layer with enough statistics (e.g. a flow whose every layer is either frozen or too
   // dilute for pieces to last): reported with each layer's reason, nothing fitted.
-  result.fitted_layers = 0;
   if (lag_fit_max == 0) {
     result.no_fit_reason = "no flowing layer has enough statistics for a fit (" + statistics_reason +
                            "); a longer window or a wider cell is needed";

@@ -171,6 +171,15 @@ std::size_t first_not_finite(const double* values, std::size_t count) {
   return count;
 }
 
+// A (frame, particle) table read from the file: refused at its first value that is not finite.
+void refuse_not_finite_series(const std::filesystem::path& file, const std::string& value_path,
+                              const double* values, std::size_t frames, std::size_t particles) {
+  const std::size_t count = frames * particles;
+  if (const std::size_t k = first_not_finite(values, count); k < count)
+    throw InputError(file, fmt::format("{}: frame {}, particle {}: not finite ({})", value_path,
+                                       k / particles, k % particles, values[k]));
+}
+
 const char* tensor_component(std::size_t k) {
   static constexpr const char* names[9] = {"xx", "xy", "xz", "yx", "yy", "yz", "zx", "zy", "zz"};
   return names[k];
@@ -421,10 +430,7 @@ FrameSeries Trajectory::vector_component(std::string_view element, int axis) con
   if (H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, memory_space.get(), file_space.get(), H5P_DEFAULT,
               series.data()) < 0)
     throw InputError(path_, fmt::format("cannot read {}", value_path));
-  const std::size_t values = frames() * particles_;
-  if (const std::size_t k = first_not_finite(series.data(), values); k < values)
-    throw InputError(path_, fmt::format("{}: frame {}, particle {}: not finite ({})", value_path,
-                                        k / particles_, k % particles_, series.data()[k]));
+  refuse_not_finite_series(path_, value_path, series.data(), frames(), particles_);
   if (element == "position" && particles_ >= 2) {
     // One component alike for every particle is only a candidate: the frame is degenerate when
     // the other two are alike as well.
@@ -449,10 +455,7 @@ FrameSeries Trajectory::scalar_series(std::string_view element) const {
   FrameSeries series(frames(), particles_);
   if (H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, series.data()) < 0)
     throw InputError(path_, fmt::format("cannot read {}", value_path));
-  const std::size_t values = frames() * particles_;
-  if (const std::size_t k = first_not_finite(series.data(), values); k < values)
-    throw InputError(path_, fmt::format("{}: frame {}, particle {}: not finite ({})", value_path,
-                                        k / particles_, k % particles_, series.data()[k]));
+  refuse_not_finite_series(path_, value_path, series.data(), frames(), particles_);
   return series;
 }
 

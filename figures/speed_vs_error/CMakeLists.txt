@@ -72,16 +72,18 @@ foreach(row IN LISTS sve_cases)
     set(live ON)
   endif()
   granular_chain_dir(dir speed_vs_error ${name})
+  # The reference is the longest run of the study: it starts first.
+  set(cost 0)
+  if(name STREQUAL "reference")
+    set(cost 100000)
+  endif()
   if(live)
-    granular_add_step(CHAIN speed_vs_error STEP ${name}.run OUTPUT_DIR ${dir} TIMEOUT 3600
+    granular_add_step(CHAIN speed_vs_error STEP ${name}.run OUTPUT_DIR ${dir} TIMEOUT 3600 COST ${cost}
       COMMAND ${fig_sim} run ${fig_scenes}/homogeneous_shear.toml --out . --quiet --overwrite
               --set "cell.size=[${cell},${cell},${cell}]" --set particles.phi=${sve_phi}
               --set run.dt_over_tc=${dt} --set flow.shear_rate=${gdot}
               --set run.strain_prepare=${prepare} --set run.strain_measure=${measure}
               --set run.sample_every=${sample})
-    if(name STREQUAL "reference")
-      set_tests_properties(speed_vs_error.${name}.run PROPERTIES COST 100000)
-    endif()
     granular_add_step(CHAIN speed_vs_error STEP ${name}.diffusion OUTPUT_DIR ${dir}
                       REQUIRES ${name}.run TIMEOUT 300
       COMMAND ${fig_analysis} diffusion trajectory.h5 --out .)

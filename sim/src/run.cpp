@@ -318,7 +318,8 @@ Schedule make_schedule(const Scene& scene, double dt) {
 void check_schedule(const Scene& scene, const Schedule& sched, double dt,
                     const std::filesystem::path& out_dir) {
   const double strain_per_step = scene.shear_rate * dt;
-  const std::int64_t sample_steps = std::llround(scene.sample_every / strain_per_step);
+  // Written as make_schedule writes it, so that the two agree on every rounding.
+  const std::int64_t sample_steps = std::llround(scene.sample_every * (1.0 / strain_per_step));
   if (sample_steps < min_sample_steps)
     throw SceneError(fmt::format(
         "{}: run.sample_every = {:g} is {} timestep(s) of this scene (dt = {:.4g}, shear rate {:g}); "
@@ -360,7 +361,6 @@ enum class Existing { none, finished, unfinished };
 
 struct ExistingRun {
   Existing state = Existing::none;
-  std::int64_t seed = 0;
   std::string what;  // how it was found
 };
 
@@ -369,7 +369,6 @@ ExistingRun existing_run(const std::filesystem::path& dir) {
   const auto traj = dir / "trajectory.h5";
   if (std::filesystem::exists(traj)) {
     r.state = Existing::unfinished;
-    r.what = "trajectory.h5 incomplete";
     hdf5::Handle f{H5Fopen(traj.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
     if (f.get() < 0) {
       r.what = "trajectory.h5 unreadable";
@@ -377,12 +376,12 @@ ExistingRun existing_run(const std::filesystem::path& dir) {
     }
     try {
       auto par = hdf5::open_group(f.get(), "/parameters");
-      r.seed = hdf5::read_attr_int(par.get(), "seed");
+      const std::int64_t seed = hdf5::read_attr_int(par.get(), "seed");
       if (hdf5::read_attr_int(par.get(), "complete") == 1) {
         r.state = Existing::finished;
-        r.what = fmt::format("trajectory.h5 complete, seed {}", r.seed);
+        r.what = fmt::format("trajectory.h5 complete, seed {}", seed);
       } else {
-        r.what = fmt::format("trajectory.h5 incomplete, seed {}", r.seed);
+        r.what = fmt::format("trajectory.h5 incomplete, seed {}", seed);
       }
     } catch (const std::runtime_error&) {
       r.what = "trajectory.h5 without a readable run description";
@@ -430,11 +429,14 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
   auto timing_path = opt.out_dir / ("timing.txt" + suffix);
   const auto commit_staging = [&] {
     if (!staging) return;
-    for (const auto& old : {final_traj, final_ckpt, final_timing}) std::filesystem::remove(old);
-    // The open trajectory keeps being written under its new name (same file).
+    // rename replaces the old file in one step, so the folder always holds a trajectory.h5; the
+    // open trajectory keeps being written under its new name (same file).
     std::filesystem::rename(traj_path, final_traj);
     std::filesystem::rename(ckpt_path, final_ckpt);
-    if (std::filesystem::exists(timing_path)) std::filesystem::rename(timing_path, final_timing);
+    if (std::filesystem::exists(timing_path))
+      std::filesystem::rename(timing_path, final_timing);
+    else
+      std::filesystem::remove(final_timing);
     traj_path = final_traj;
     ckpt_path = final_ckpt;
     timing_path = final_timing;

@@ -62,7 +62,7 @@ set_tests_properties(sim.resume_after_kill PROPERTIES LABELS "quick;stability" T
 # A timestep far too large (t_c/2) blows up; the run must stop early with a clear message.
 add_test(NAME sim.stability.large_timestep
          COMMAND ${CMAKE_COMMAND}
-                 "-DCMD=$<TARGET_FILE:granular-sim>;run;${scene};--out;${CMAKE_BINARY_DIR}/test-out/sim/large_dt;--quiet;--set;cell.size=[8,8,8];--set;run.dt_over_tc=0.5"
+                 "-DCMD=$<TARGET_FILE:granular-sim>;run;${scene};--out;${CMAKE_BINARY_DIR}/test-out/sim/large_dt;--quiet;--overwrite;--set;cell.size=[8,8,8];--set;run.dt_over_tc=0.5"
                  -DCODE=3 "-DREGEX=unstable dynamics at step [0-9]+ .*reduce run.dt_over_tc \\(now 0.5\\)"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_error.cmake)
 set_tests_properties(sim.stability.large_timestep PROPERTIES LABELS stability TIMEOUT 120)
