@@ -36,6 +36,11 @@ endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -march=${GRANULAR_MARCH} -fno-math-errno -fno-trapping-math -DNDEBUG")
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# Unity builds for the analysis library and the test programs (not the engine, whose force
+# loop is compiled on its own): same objects' results, about half the compile time.
+option(GRANULAR_UNITY_BUILD "Compile the analysis library and the tests in batches" ON)
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -22,6 +22,9 @@ set(granular_analysis_sources
 list(APPEND granular_analysis_sources src/import_lammps.cpp)
 
 add_library(granular_analysis STATIC ${granular_analysis_sources})
+# One compiler run per batch of sources: the JSON, Eigen and fmt headers are parsed once per
+# batch instead of once per file (GRANULAR_UNITY_BUILD, top-level CMakeLists.txt).
+set_target_properties(granular_analysis PROPERTIES UNITY_BUILD ${GRANULAR_UNITY_BUILD})
 target_include_directories(granular_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_definitions(granular_analysis PUBLIC GRANULAR_VERSION="${PROJECT_VERSION}")
 target_link_libraries(granular_analysis PUBLIC

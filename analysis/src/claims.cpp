@@ -1,4 +1,5 @@
 #include "granular_analysis/claims.hpp"
+#include "granular_analysis/common.hpp"
 
 #include <fmt/format.h>
 
@@ -14,9 +15,7 @@ namespace granular_analysis {
 namespace {
 
 using nlohmann::json;
-constexpr double nan = claim_nan;
 constexpr double z975 = 1.959963984540054;
-constexpr double rho = 6.0 / std::numbers::pi;  // mass per volume of a sphere of diameter d = 1
 
 json finite(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 

@@ -1,4 +1,5 @@
 #include "granular_analysis/concave_diffusion.hpp"
+#include "granular_analysis/common.hpp"
 
 #include <fmt/format.h>
 
@@ -15,16 +16,6 @@ namespace granular_analysis {
 
 namespace {
 
-constexpr double d = 1.0;
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-constexpr std::size_t min_fit_lags = 3;
-constexpr std::size_t min_intervals_per_lag = 4;
-
-nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; }
-
-nlohmann::json estimate(double value, double ci95) {
-  return {{"value", finite_or_null(value)}, {"ci95", finite_or_null(ci95)}};
-}
 
 // The 95% half-width of per-block values, NaN unless every block has one.
 double ci95_or_nan(const std::vector<double>& values, std::size_t blocks) {

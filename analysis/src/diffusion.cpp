@@ -1,4 +1,5 @@
 #include "granular_analysis/diffusion.hpp"
+#include "granular_analysis/common.hpp"
 #include "granular_analysis/profiles.hpp"
 
 #include <fmt/format.h>
@@ -18,10 +19,6 @@ namespace granular_analysis {
 
 namespace {
 
-constexpr double d = 1.0;                         // diameter scale
-constexpr double rho = 6.0 / std::numbers::pi;    // mass per volume of a sphere of diameter d
-constexpr std::size_t min_intervals_per_lag = 4;  // non-overlapping intervals in the window
-constexpr std::size_t min_fit_lags = 3;
 
 constexpr const char* window_rule =
     "lags k (frames) with tau_min <= k dt sqrt(T)/d <= tau_max and k dt <= window_time/4, "
@@ -88,7 +85,6 @@ LagWindow choose_lag_window(const Trajectory& trajectory, double sqrt_T,
   return window;
 }
 
-nlohmann::json estimate(double value, double ci95) { return {{"value", value}, {"ci95", ci95}}; }
 
 // msd = a + 2 D t over the fit lags, for the whole window and for each block.
 MsdFit fit_component(const DisplacementCorrelation& correlation,

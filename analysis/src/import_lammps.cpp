@@ -25,6 +25,7 @@
 //   - timesteps count from the deck's reset_timestep 0 (start of the fixed-volume shear after
 //     compression), so strain = gdot * step * dt includes the preparation strain.
 #include "granular_analysis/import_lammps.hpp"
+#include "granular_analysis/common.hpp"
 
 #include <algorithm>
 #include <array>
@@ -598,7 +599,6 @@ void import_lammps(const ImportLammpsOptions& options) {
   Box box0;
   std::int64_t prev_step = 0;
   std::vector<double> position, velocity, omega, nonaffine;
-  const double nan = std::numeric_limits<double>::quiet_NaN();
 
   try {
     for (const auto& dump_path : options.dumps) {
@@ -681,9 +681,9 @@ void import_lammps(const ImportLammpsOptions& options) {
             position[3 * i + 0] = v[cX] - box.xlo + v[cIx] * lx;
             position[3 * i + 1] = v[cY] - box.ylo + v[cIy] * ly;
             position[3 * i + 2] = v[cZ] - box.zlo;
-            for (int d = 0; d < 3; ++d) {
-              velocity[3 * i + d] = v[cVx + d];
-              omega[3 * i + d] = v[cWx + d];
+            for (int c = 0; c < 3; ++c) {
+              velocity[3 * i + c] = v[cVx + c];
+              omega[3 * i + c] = v[cWx + c];
             }
             const double v2 = v[cVx] * v[cVx] + v[cVy] * v[cVy] + v[cVz] * v[cVz];
             const double m = v[cMass], r = 0.5 * v[cDiam];

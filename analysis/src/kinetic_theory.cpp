@@ -1,4 +1,5 @@
 #include "granular_analysis/kinetic_theory.hpp"
+#include "granular_analysis/common.hpp"
 
 #include <cmath>
 #include <limits>
@@ -8,7 +9,6 @@ namespace granular_analysis {
 
 namespace {
 
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
 double carnahan_starling(double phi) {
   const double one_minus = 1.0 - phi;

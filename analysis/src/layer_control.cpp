@@ -1,4 +1,5 @@
 #include "granular_analysis/layer_control.hpp"
+#include "granular_analysis/common.hpp"
 
 #include <fmt/format.h>
 
@@ -17,9 +18,6 @@ namespace granular_analysis {
 
 namespace {
 
-constexpr double d = 1.0;
-constexpr std::size_t min_fit_lags = 3;
-constexpr std::size_t min_intervals_per_lag = 4;
 
 // x in the Lees-Edwards frame is wrapped into [0, Lx): made continuous frame to frame by the
 // nearest periodic image of each step. A crossing of the z boundary also shifts x (by the

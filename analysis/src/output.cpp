@@ -1,8 +1,10 @@
 #include "granular_analysis/output.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <system_error>
 
+#include "granular_analysis/common.hpp"
 #include "granular_analysis/error.hpp"
 
 namespace fs = std::filesystem;
@@ -68,6 +70,12 @@ nlohmann::json read_json(const fs::path& file) {
   } catch (const nlohmann::json::exception& e) {
     throw InputError(file, std::string("not valid JSON (") + e.what() + ")");
   }
+}
+
+nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; }
+
+nlohmann::json estimate(double value, double ci95) {
+  return {{"value", finite_or_null(value)}, {"ci95", finite_or_null(ci95)}};
 }
 
 }  // namespace granular_analysis

@@ -1,4 +1,5 @@
 #include "granular_analysis/profiles.hpp"
+#include "granular_analysis/common.hpp"
 
 #include <fmt/format.h>
 
@@ -13,9 +14,6 @@ namespace granular_analysis {
 
 namespace {
 
-constexpr double d = 1.0;                       // diameter scale
-constexpr double rho = 6.0 / std::numbers::pi;  // mass per volume of a sphere of diameter d
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 constexpr std::size_t min_window_frames = 8;
 
 // The local mean (mean velocity, z - z_l = 0) about which the moments are centred.
@@ -147,8 +145,6 @@ nlohmann::json array_json(const std::vector<double>& values) {
   for (const double v : values) a.push_back(std::isfinite(v) ? nlohmann::json(v) : nullptr);
   return a;
 }
-
-nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; }
 
 }  // namespace
 

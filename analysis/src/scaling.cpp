@@ -1,4 +1,5 @@
 #include "granular_analysis/scaling.hpp"
+#include "granular_analysis/common.hpp"
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
@@ -23,9 +24,7 @@ namespace granular_analysis {
 
 namespace {
 
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
-json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 json to_json(const ClaimEstimate& e) {
   return {{"value", finite_or_null(e.value)}, {"ci95", finite_or_null(e.ci95)}};
@@ -441,18 +440,18 @@ json run_scaling(const ScalingOptions& options) {
   // ---- homogeneous shear: the reference curve of Figs. 3 and 4 ----
   std::vector<std::pair<ScaledPoint, json>> hom_runs;
   for (const fs::path& dir : options.homogeneous) {
-    const json d = read_json(dir / "diffusion.json");
-    if (d.value("flow", std::string()) != "homogeneous_shear")
+    const json doc = read_json(dir / "diffusion.json");
+    if (doc.value("flow", std::string()) != "homogeneous_shear")
       throw InputError(dir / "diffusion.json", "not a homogeneous-shear analysis");
-    hom_runs.emplace_back(homogeneous_point(d, dir.filename().string()), d);
+    hom_runs.emplace_back(homogeneous_point(doc, dir.filename().string()), doc);
   }
   std::ranges::stable_sort(hom_runs, [](const auto& a, const auto& b) { return a.first.phi < b.first.phi; });
   std::vector<ScaledPoint> hom;
   std::vector<json> hom_docs;
   json hom_json = json::object();
-  for (const auto& [p, d] : hom_runs) {
+  for (const auto& [p, doc] : hom_runs) {
     hom.push_back(p);
-    hom_docs.push_back(d);
+    hom_docs.push_back(doc);
     hom_json[phi_key(p.phi)] = point_json(p);
   }
 

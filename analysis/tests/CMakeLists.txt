@@ -8,6 +8,10 @@ add_executable(granular_analysis_tests
 target_link_libraries(granular_analysis_tests PRIVATE granular_analysis_synthetic GTest::gtest_main
   VTK::IOXML VTK::IOXMLParser VTK::CommonCore VTK::CommonDataModel)
 target_sources(granular_analysis_tests PRIVATE test_import_lammps.cpp test_import_lammps_values.cpp)
+set_target_properties(granular_analysis_tests PROPERTIES UNITY_BUILD ${GRANULAR_UNITY_BUILD})
+# In a unity source the test files are included, and GCC takes the fixtures in their anonymous
+# namespaces for types of a header.
+target_compile_options(granular_analysis_tests PRIVATE -Wno-subobject-linkage)
 target_compile_definitions(granular_analysis_tests PRIVATE
   GRANULAR_IMPORT_DATA="${PROJECT_SOURCE_DIR}/ctest/data/import_lammps")
 # Prefixed: sim/ discovers its own GoogleTest suites into the same CTest namespace.

@@ -52,15 +52,15 @@
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kData = GRANULAR_IMPORT_DATA;
+const fs::path kImportData = GRANULAR_IMPORT_DATA;
 constexpr double kTol = 1e-12;
 
 fs::path import_tiny() {
   const fs::path out = granular_analysis::testing::temporary_path("tiny");
   granular_analysis::ImportLammpsOptions o;
-  o.dumps = {kData / "tiny.dump"};
-  o.stress = kData / "tiny_stress.txt";
-  o.deck = kData / "tiny_deck.lmp";
+  o.dumps = {kImportData / "tiny.dump"};
+  o.stress = kImportData / "tiny_stress.txt";
+  o.deck = kImportData / "tiny_deck.lmp";
   o.out_dir = out;
   granular_analysis::import_lammps(o);
   return out / "trajectory.h5";

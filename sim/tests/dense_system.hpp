@@ -2,14 +2,23 @@
 // A dense, sheared, overlapping packing for the tests of the force loop: random loose insertion
 // at phi 0.3, squeezed affinely to `phi`, with Gaussian velocities on top of the shear profile
 // and Gaussian spins.
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "granular/packing.hpp"
 #include "granular/system.hpp"
 #include "granular/units.hpp"
 
 namespace granular::testing {
+
+// Largest |a_k| (0 for an empty vector).
+inline double max_abs(const std::vector<double>& a) {
+  double m = 0.0;
+  for (double x : a) m = std::max(m, std::abs(x));
+  return m;
+}
 
 struct DenseSpec {
   double edge = 14.0;  // cell edge at phi 0.3

@@ -80,11 +80,7 @@ Reference reference_forces(const granular::System& s) {
   return ref;
 }
 
-double max_abs(const std::vector<double>& a) {
-  double m = 0.0;
-  for (double x : a) m = std::max(m, std::abs(x));
-  return m;
-}
+using granular::testing::max_abs;
 
 double max_diff(const std::vector<double>& a, const std::vector<double>& b) {
   double m = 0.0;

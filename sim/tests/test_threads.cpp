@@ -23,11 +23,7 @@ granular::System dense_system(int threads) {
   return s;
 }
 
-double max_abs(const std::vector<double>& a) {
-  double m = 0.0;
-  for (double x : a) m = std::max(m, std::abs(x));
-  return m;
-}
+using granular::testing::max_abs;
 
 TEST(Threads, ForcesMatchOneThread) {
   const granular::System one = dense_system(1);
