@@ -118,13 +118,19 @@ double budget_energy(const System& s, const StateSummary& sum) {
 }
 
 // Energy-budget residual since the first frame: change of energy + dissipation - work of the
-// boundaries (Lees-Edwards or walls), relative to the energy turned over, the larger of the work
-// and the dissipation (the dissipation also takes up what the body force releases).
+// boundaries (Lees-Edwards or walls), relative to the energy turned over, the largest of the
+// work, the dissipation (which also takes up what the body force releases) and the elastic
+// energy held in the contacts now. The last keeps the ratio defined where the flow has set into
+// blocks carried by the walls: there work and dissipation stay at round-off (1e-15 and 1e-18)
+// while the contacts hold 1e-4, and the residual is the round-off of the sums (sim/README.md,
+// Hard cases). In a flowing state the dissipation exceeds the elastic energy by orders of
+// magnitude within the first frame, so the ratio is the one of the work and the dissipation.
 double budget_relative_residual(const System& s, const StateSummary& sum, double energy_reference) {
   const EnergyBudget& b = s.budget;
   const double work = b.work_shear + b.work_walls;
   const double dissipated = b.dissipated_normal + b.dissipated_tangential + b.dissipated_sliding;
-  return (budget_energy(s, sum) - energy_reference + dissipated - work) / std::max(std::abs(work), dissipated);
+  const double turned_over = std::max({std::abs(work), dissipated, s.elastic_energy()});
+  return (budget_energy(s, sum) - energy_reference + dissipated - work) / turned_over;
 }
 
 void check_energy_budget(double relative_residual, double window_strain, const System& s, const Scene& scene) {
@@ -588,12 +594,8 @@ void run_scene(const Scene& scene, const RunOptions& opt) {
       if (s.step == sched.measure_start()) continue;  // the first frame is written by the next phase
       if (s.step > sched.measure_start()) {
         budget_residual = budget_relative_residual(s, sum, energy_reference);
-        // Homogeneous shear only: in the concave flow the walls can carry rigid blocks that turn
-        // over almost no energy, where the relative residual is ill-conditioned (sim/README.md,
-        // Hard cases), so it is reported, not checked.
-        if (!concave)
-          check_energy_budget(budget_residual,
-                              scene.shear_rate * s.dt * static_cast<double>(s.step - sched.measure_start()), s, scene);
+        check_energy_budget(budget_residual,
+                            scene.shear_rate * s.dt * static_cast<double>(s.step - sched.measure_start()), s, scene);
         largest_budget_residual = std::max(largest_budget_residual, std::abs(budget_residual));
         regime.add(append_frame(*writer, s, sum, scene, frame_buffers), s, scene.k_n);
         writer->flush();

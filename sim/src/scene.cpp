@@ -69,8 +69,7 @@ const std::vector<Key>& keys() {
       {"run.strain_measure", Kind::number, 0, 1e5, true, false, "length of the measuring window"},
       {"run.sample_every", Kind::number, 0, 1e3, true, false, "strain between frames"},
       {"run.energy_tolerance", Kind::number, 0, 1, true, false,
-       "largest |energy-budget residual| / energy turned over in the measuring window before the run is stopped",
-       {}, "homogeneous_shear"},
+       "largest |energy-budget residual| / energy turned over in the measuring window before the run is stopped"},
   };
   return k;
 }

@@ -123,9 +123,32 @@ foreach(case IN ITEMS "tc5;0.2;t_c/5" "tc4;0.25;t_c/4" "tc3;0.3333333333;t_c/3")
   add_test(NAME sim.stability.timestep_${name}
            COMMAND ${stability_dir}/large_timestep.sh $<TARGET_FILE:granular-sim> $<TARGET_FILE:granular-analysis>
                    ${scene} ${stability_out}/timestep_${name} ${ratio}
-                   "energy budget does not close at step [0-9]+ .*dt = ${text} is too large")
+                   "energy budget does not close at step [0-9]+ .*dt = ${text} is too large"
+                   --set cell.size=[8,8,8] --set run.strain_compress=0.3 --set run.strain_prepare=0.3)
   set_tests_properties(sim.stability.timestep_${name} PROPERTIES LABELS "quick;stability" TIMEOUT 120)
 endforeach()
+
+# The same monitor in the concave flow (walls, body force and its potential in the budget):
+# t_c/5 in a 6 x 6 x 12 cell at phi 0.55, g = 2e-6 is stopped at the first frame (residual -0.02;
+# t_c/10 closes to 5e-3, t_c/25 to 9e-4).
+set(concave_scene ${CMAKE_CURRENT_SOURCE_DIR}/../scenes/concave_flow.toml)
+add_test(NAME sim.stability.concave_timestep_tc5
+         COMMAND ${stability_dir}/large_timestep.sh $<TARGET_FILE:granular-sim> $<TARGET_FILE:granular-analysis>
+                 ${concave_scene} ${stability_out}/concave_timestep_tc5 0.2
+                 "energy budget does not close at step [0-9]+ .*dt = t_c/5 is too large"
+                 --set cell.size=[6,6,12] --set flow.g=2e-06 --set run.strain_homogeneous=1
+                 --set run.strain_prepare=1 --set run.strain_measure=1)
+set_tests_properties(sim.stability.concave_timestep_tc5 PROPERTIES LABELS "quick;stability" TIMEOUT 120)
+
+# A concave flow that has set into two blocks carried by the walls turns over almost nothing
+# (work 1e-15, dissipation 1e-18 per frame): the budget monitor stays on and must not take the
+# round-off of its sums for a failure. phi 0.45, g = 2e-4, 6 x 6 x 12, 20 strain of preparation,
+# 3 measured at t_c/25: exit 4 (split) and a residual below 1e-6 of the energy turned over
+# (measured 5.5e-11; relative to the work and dissipation alone it was -0.40 and stopped the run).
+add_test(NAME sim.stability.split_flow_budget
+         COMMAND ${stability_dir}/split_flow_budget.sh $<TARGET_FILE:granular-sim> ${concave_scene}
+                 ${stability_out}/split_flow_budget 1e-6)
+set_tests_properties(sim.stability.split_flow_budget PROPERTIES LABELS stability TIMEOUT 120)
 
 # Dense homogeneous shear around phi_c = 0.587: labels as measured (sim/README.md, Hard cases).
 foreach(case IN ITEMS "0.58;inertial;5e-4" "0.59;quasi-static or jammed;" "0.60;quasi-static or jammed;5e-4")
