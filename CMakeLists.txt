@@ -62,6 +62,7 @@ set_property(CACHE GRANULAR_TIER PROPERTY STRINGS small paper)
 enable_testing()
 include(GoogleTest)
 
+add_subdirectory(trajectory)
 add_subdirectory(sim)
 add_subdirectory(analysis)
 add_subdirectory(ctest)

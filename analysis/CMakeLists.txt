@@ -1,4 +1,4 @@
-# granular_analysis: readers and statistics for trajectory.h5 (sim/TRAJECTORY.md), and the
+# granular_analysis: readers and statistics for trajectory.h5 (trajectory/TRAJECTORY.md), and the
 # granular-analysis command line front end.
 
 set(granular_analysis_sources
@@ -17,8 +17,6 @@ set(granular_analysis_sources
   src/statistics.cpp
   src/trajectory.cpp)
 
-# import-lammps writes trajectory.h5 through the engine's H5MD writer, so the library links the
-# engine library.
 list(APPEND granular_analysis_sources src/import_lammps.cpp)
 
 add_library(granular_analysis STATIC ${granular_analysis_sources})
@@ -31,13 +29,8 @@ target_link_libraries(granular_analysis PUBLIC
   Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 # ParaView output (profiles.vtp, particle snapshots) through VTK's own XML writers.
 target_link_libraries(granular_analysis PRIVATE VTK::IOXML VTK::CommonCore VTK::CommonDataModel)
-if(TARGET hdf5::hdf5)
-  target_link_libraries(granular_analysis PUBLIC hdf5::hdf5)
-else()
-  target_include_directories(granular_analysis SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})
-  target_link_libraries(granular_analysis PUBLIC ${HDF5_C_LIBRARIES})
-endif()
-target_link_libraries(granular_analysis PUBLIC granular_sim)
+# The HDF5 layer and the H5MD writer (import-lammps writes trajectory.h5 with it); not the engine.
+target_link_libraries(granular_analysis PUBLIC granular_trajectory)
 
 add_executable(granular-analysis src/main.cpp)
 target_link_libraries(granular-analysis PRIVATE granular_analysis CLI11::CLI11)

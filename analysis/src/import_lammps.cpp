@@ -1,4 +1,4 @@
-// Conversion of LAMMPS output into trajectory.h5 (sim/TRAJECTORY.md): the homogeneous-shear deck
+// Conversion of LAMMPS output into trajectory.h5 (trajectory/TRAJECTORY.md): the homogeneous-shear deck
 // ctest/lammps/homogeneous_shear.lmp and the decks of granular-sim export-lammps.
 //
 // Concave flow (parameter flow=concave, boundary p p f): atom type 1 is flowing (species 0),

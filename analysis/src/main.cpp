@@ -120,7 +120,7 @@ int run_profiles(const fs::path& trajectory_path, const fs::path& out_dir, doubl
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Analysis of granular shear trajectories (trajectory.h5, see sim/TRAJECTORY.md)"};
+  CLI::App app{"Analysis of granular shear trajectories (trajectory.h5, see trajectory/TRAJECTORY.md)"};
   app.set_version_flag("--version", std::string(GRANULAR_VERSION));
   app.require_subcommand(1);
 

@@ -9,41 +9,14 @@
 #include <cmath>
 #include <utility>
 
+#include "granular/hdf5_util.hpp"
 #include "granular_analysis/error.hpp"
 
 namespace granular_analysis {
 
 namespace {
 
-// Owns one HDF5 identifier; the close function depends on the kind of object.
-class Handle {
- public:
-  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
-  ~Handle() {
-    if (id_ >= 0) close_(id_);
-  }
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  hid_t get() const { return id_; }
-
- private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
-};
-
-// H5Lexists fails (rather than returning false) when an intermediate group is missing, so
-// every prefix of the path is checked in turn.
-bool path_exists(hid_t file, std::string_view path) {
-  std::size_t next = 1;
-  while (next <= path.size()) {
-    const std::size_t slash = path.find('/', next);
-    const std::string prefix(path.substr(0, slash));
-    if (H5Lexists(file, prefix.c_str(), H5P_DEFAULT) <= 0) return false;
-    if (slash == std::string_view::npos) break;
-    next = slash + 1;
-  }
-  return true;
-}
+using granular::hdf5::Handle;
 
 std::vector<std::size_t> dataset_shape(hid_t dataset) {
   const Handle space(H5Dget_space(dataset), H5Sclose);
@@ -232,7 +205,7 @@ Trajectory::Trajectory(const std::filesystem::path& path)
   if (file_ < 0) throw InputError(path, "cannot be opened as HDF5");
 
   try {
-    if (!path_exists(file_, "/parameters")) throw InputError(path, "missing group /parameters");
+    if (!granular::hdf5::exists(file_, "/parameters")) throw InputError(path, "missing group /parameters");
     const Handle group(H5Gopen2(file_, "/parameters", H5P_DEFAULT), H5Gclose);
     const AttributeReader attributes(path, group.get(), "/parameters");
     // Checked first: a truncated run may lack anything else, and this is the real cause.
@@ -278,7 +251,7 @@ Trajectory::Trajectory(const std::filesystem::path& path)
     }
 
     const std::string edges_path = std::string(particles_group) + "/box/edges";
-    if (!path_exists(file_, edges_path)) throw InputError(path, "missing dataset " + edges_path);
+    if (!granular::hdf5::exists(file_, edges_path)) throw InputError(path, "missing dataset " + edges_path);
     const Handle edges(H5Dopen2(file_, edges_path.c_str(), H5P_DEFAULT), H5Dclose);
     if (dataset_shape(edges.get()) != std::vector<std::size_t>{3})
       throw InputError(path, fmt::format("dataset {} has shape {}, expected [3]", edges_path,
@@ -298,7 +271,7 @@ Trajectory::Trajectory(const std::filesystem::path& path)
 
     // The position time axis defines the frames; every other element is checked against it.
     const std::string time_path = std::string(particles_group) + "/position/time";
-    if (!path_exists(file_, time_path)) throw InputError(path, "missing dataset " + time_path);
+    if (!granular::hdf5::exists(file_, time_path)) throw InputError(path, "missing dataset " + time_path);
     const Handle time(H5Dopen2(file_, time_path.c_str(), H5P_DEFAULT), H5Dclose);
     const std::vector<std::size_t> time_shape = dataset_shape(time.get());
     if (time_shape.size() != 1)
@@ -379,7 +352,7 @@ void Trajectory::check_allocation(const std::string& path, std::uint64_t element
 std::int64_t Trajectory::open_series(const std::string& path,
                                      const std::vector<std::size_t>& trailing) const {
   const std::string value_path = path + "/value";
-  if (!path_exists(file_, value_path)) throw InputError(path_, "missing dataset " + value_path);
+  if (!granular::hdf5::exists(file_, value_path)) throw InputError(path_, "missing dataset " + value_path);
   const hid_t dataset = H5Dopen2(file_, value_path.c_str(), H5P_DEFAULT);
   if (dataset < 0) throw InputError(path_, "cannot open dataset " + value_path);
   std::vector<std::size_t> expected{frames()};
@@ -516,7 +489,7 @@ std::vector<std::vector<Eigen::Matrix3d>> Trajectory::observable_layer_tensors(
 
 std::int64_t Trajectory::open_particle_dataset(std::string_view element) const {
   const std::string path = fmt::format("{}/{}", particles_group, element);
-  if (!path_exists(file_, path)) throw InputError(path_, "missing dataset " + path);
+  if (!granular::hdf5::exists(file_, path)) throw InputError(path_, "missing dataset " + path);
   const hid_t dataset = H5Dopen2(file_, path.c_str(), H5P_DEFAULT);
   if (dataset < 0) throw InputError(path_, "cannot open dataset " + path);
   const std::vector<std::size_t> shape = dataset_shape(dataset);

@@ -1,5 +1,5 @@
 #pragma once
-// Writes small trajectory.h5 files in the layout of sim/TRAJECTORY.md with known statistics,
+// Writes small trajectory.h5 files in the layout of trajectory/TRAJECTORY.md with known statistics,
 // independently of the simulation's writer, so that the analysis is tested against exact
 // inputs.
 #include <cmath>
@@ -35,7 +35,7 @@ struct SyntheticSpec {
 
 void write_synthetic_trajectory(const std::filesystem::path& path, const SyntheticSpec& spec);
 
-// A concave-flow trajectory (sim/TRAJECTORY.md "Concave flow") with known layer statistics:
+// A concave-flow trajectory (trajectory/TRAJECTORY.md "Concave flow") with known layer statistics:
 // rigid walls of particles (species 1 and 2) in the wall layers moving at -V and +V, flowing
 // particles (species 0) in the other layers. A flowing particle keeps its height while it stays
 // in a layer and hops to a neighbouring flowing layer (new random height in it) with a fixed

@@ -14,7 +14,7 @@
 // Atoms, sorted by id (id 1 -> particle 0, id 2 -> particle 1), the same values in every frame:
 //   id 1: x 5.0  y 1.0  z 3.5  image (0, 0, 0)   v (0.36, 0.00,  0.01)  f_vpa 0.01
 //   id 2: x 0.2  y 3.9  z 4.1  image (0, -1, 1)  v (0.41, 0.02, -0.01)  f_vpa 0.00
-// Conventions of the importer (its header comment, sim/TRAJECTORY.md):
+// Conventions of the importer (its header comment, trajectory/TRAJECTORY.md):
 //   z_r = z - zlo; k = floor(z_r / Lz) images to move down into [0, Lz); z_w = z_r - k Lz;
 //   x = (x - xlo - k xz) wrapped into [0, Lx)      (the image k boundaries below is shifted by
 //                                                   -k xz: the Lees-Edwards x shift)

@@ -18,7 +18,7 @@
 #include <system_error>
 #include <vector>
 
-#include "granular/hdf5_util.hpp"
+#include "granular/h5md.hpp"
 #include "granular/packing.hpp"
 #include "granular/run.hpp"
 #include "granular/system.hpp"
@@ -61,23 +61,22 @@ State initial_from_state(const Scene& scene) {
   auto bad = [&](const std::string& what) {
     return SceneError(scene.file + ": initial.from = \"" + file + "\": " + what);
   };
-  hdf5::Handle f{H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
-  if (f.get() < 0) throw bad("not a readable HDF5 file");
   State st;
   try {
-    auto par = hdf5::open_group(f.get(), "/parameters");
-    if (hdf5::read_attr_int(par.get(), "complete") != 1) throw bad("the run that wrote it is incomplete");
-    if (hdf5::read_attr_string(par.get(), "flow") != "homogeneous_shear") throw bad("not a homogeneous-shear trajectory");
-    const auto edges = hdf5::read_doubles(f.get(), "/particles/all/box/edges");
+    const h5md::Reader f(file);
+    if (f.parameter_int("complete") != 1) throw bad("the run that wrote it is incomplete");
+    if (f.parameter_string("flow") != "homogeneous_shear") throw bad("not a homogeneous-shear trajectory");
+    const auto edges = f.box();
     for (int d = 0; d < 3; ++d)
       if (std::abs(edges[d] - scene.cell_size[d]) > 1e-9)
         throw bad(fmt::format("its cell [{:g}, {:g}, {:g}] differs from cell.size [{:g}, {:g}, {:g}]", edges[0],
                               edges[1], edges[2], scene.cell_size[0], scene.cell_size[1], scene.cell_size[2]));
-    st.diameter = hdf5::read_doubles(f.get(), "/particles/all/diameter");
-    const auto frames = hdf5::read_doubles(f.get(), "/particles/all/position/time").size();
-    st.x = hdf5::read_frame(f.get(), "/particles/all/position/value", frames - 1);
-    st.v = hdf5::read_frame(f.get(), "/particles/all/velocity/value", frames - 1);
-    st.w = hdf5::read_frame(f.get(), "/particles/all/angular_velocity/value", frames - 1);
+    st.diameter = f.diameter();
+    const std::size_t frames = f.frames();
+    if (frames == 0 || st.diameter.empty()) throw bad("holds no frame or no particle");
+    st.x = f.particle_frame("position", frames - 1);
+    st.v = f.particle_frame("velocity", frames - 1);
+    st.w = f.particle_frame("angular_velocity", frames - 1);
   } catch (const std::runtime_error& e) {
     if (dynamic_cast<const SceneError*>(&e)) throw;
     throw bad(e.what());

@@ -7,10 +7,11 @@
 #include <memory>
 #include <numbers>
 #include <numeric>
+#include <optional>
 
 #include "granular/checkpoint.hpp"
 #include "granular/h5md.hpp"
-#include "granular/hdf5_util.hpp"
+#include <hdf5.h>
 #include "granular/packing.hpp"
 #include "granular/progress.hpp"
 #include "granular/system.hpp"
@@ -239,35 +240,33 @@ void check_initial_overlaps(const Particles& p, const std::array<double, 3>& L, 
 bool load_initial_state(System& s, const Scene& scene) {
   const std::string file = scene.initial_from;
   auto bad = [&](const std::string& what) { return SceneError(scene.file + ": initial.from = \"" + file + "\": " + what); };
-  hdf5::Handle f{H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
-  if (f.get() < 0) throw bad("not a readable HDF5 file");
   try {
-    auto par = hdf5::open_group(f.get(), "/parameters");
-    if (hdf5::read_attr_int(par.get(), "complete") != 1) throw bad("the run that wrote it is incomplete");
-    const std::string flow = hdf5::read_attr_string(par.get(), "flow");
+    const h5md::Reader f(file);
+    if (f.parameter_int("complete") != 1) throw bad("the run that wrote it is incomplete");
+    const std::string flow = f.parameter_string("flow");
     if (flow != "homogeneous_shear" && flow != "concave")
       throw bad("not a homogeneous-shear or concave-flow trajectory");
     const bool continuation = flow == "concave";
     if (continuation) {
-      const double wall = hdf5::read_attr_double(par.get(), "wall_thickness");
+      const double wall = f.parameter_double("wall_thickness");
       if (std::abs(wall - scene.wall_thickness) > 1e-12)
         throw bad(fmt::format("its walls are {:g} d thick, flow.wall_thickness is {:g}", wall,
                               scene.wall_thickness));
     }
-    const auto edges = hdf5::read_doubles(f.get(), "/particles/all/box/edges");
+    const auto edges = f.box();
     for (int d = 0; d < 3; ++d)
       if (std::abs(edges[d] - scene.cell_size[d]) > 1e-9)
         throw bad(fmt::format("its cell [{:g}, {:g}, {:g}] differs from cell.size [{:g}, {:g}, {:g}]", edges[0],
                               edges[1], edges[2], scene.cell_size[0], scene.cell_size[1], scene.cell_size[2]));
-    const auto diameter = hdf5::read_doubles(f.get(), "/particles/all/diameter");
+    const auto diameter = f.diameter();
     const std::size_t n = diameter.size();
-    const auto frames = hdf5::read_doubles(f.get(), "/particles/all/position/time").size();
+    const std::size_t frames = f.frames();
     if (frames == 0 || n == 0) throw bad("holds no frame or no particle");
     s.p.resize(n);
     for (std::size_t i = 0; i < n; ++i) s.p.set_radius(i, 0.5 * diameter[i]);
-    s.p.x = hdf5::read_frame(f.get(), "/particles/all/position/value", frames - 1);
-    s.p.v = hdf5::read_frame(f.get(), "/particles/all/velocity/value", frames - 1);
-    s.p.w = hdf5::read_frame(f.get(), "/particles/all/angular_velocity/value", frames - 1);
+    s.p.x = f.particle_frame("position", frames - 1);
+    s.p.v = f.particle_frame("velocity", frames - 1);
+    s.p.w = f.particle_frame("angular_velocity", frames - 1);
     for (std::size_t i = 0; i < n; ++i)
       for (int d = 0; d < 3; ++d)
         if (!std::isfinite(s.p.x[3 * i + d]) || !std::isfinite(s.p.v[3 * i + d]) || !std::isfinite(s.p.w[3 * i + d]))
@@ -277,7 +276,7 @@ bool load_initial_state(System& s, const Scene& scene) {
       for (int d = 0; d < 3; ++d) s.p.x[3 * i + d] -= scene.cell_size[d] * std::floor(s.p.x[3 * i + d] / scene.cell_size[d]);
     check_initial_overlaps(s.p, scene.cell_size, bad);
     if (continuation) {
-      const std::vector<std::int64_t> species = hdf5::read_int64s(f.get(), "/particles/all/species");
+      const std::vector<std::int64_t> species = f.int64s("/particles/all/species");
       if (species.size() != n) throw bad("/particles/all/species does not hold one value per particle");
       for (std::size_t i = 0; i < n; ++i) {
         if (species[i] < 0 || species[i] > 2)
@@ -375,15 +374,16 @@ ExistingRun existing_run(const std::filesystem::path& dir) {
   const auto traj = dir / "trajectory.h5";
   if (std::filesystem::exists(traj)) {
     r.state = Existing::unfinished;
-    hdf5::Handle f{H5Fopen(traj.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
-    if (f.get() < 0) {
+    std::optional<h5md::Reader> f;
+    try {
+      f.emplace(traj);
+    } catch (const std::runtime_error&) {
       r.what = "trajectory.h5 unreadable";
       return r;
     }
     try {
-      auto par = hdf5::open_group(f.get(), "/parameters");
-      const std::int64_t seed = hdf5::read_attr_int(par.get(), "seed");
-      if (hdf5::read_attr_int(par.get(), "complete") == 1) {
+      const std::int64_t seed = f->parameter_int("seed");
+      if (f->parameter_int("complete") == 1) {
         r.state = Existing::finished;
         r.what = fmt::format("trajectory.h5 complete, seed {}", seed);
       } else {

@@ -1,32 +1,35 @@
 #pragma once
-// Test-side access to a trajectory file through the HDF5 library (the real reader).
+// Test-side access to a trajectory file through the trajectory library's reader (the real HDF5
+// library underneath); ok() is false when the file cannot be opened.
 #include <hdf5.h>
 
 #include <filesystem>
+#include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "granular/h5md.hpp"
 #include "granular/hdf5_util.hpp"
 
 namespace granular::testing {
 
 class TrajectoryFile {
  public:
-  explicit TrajectoryFile(const std::filesystem::path& p)
-      : file_(H5Fopen(p.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose) {}
-  bool ok() const { return file_.get() >= 0; }
-  hid_t id() const { return file_.get(); }
-  std::vector<double> doubles(const std::string& path) const { return hdf5::read_doubles(id(), path); }
-  std::vector<double> observable(const std::string& name) const {
-    return doubles("/observables/" + name + "/value");
+  explicit TrajectoryFile(const std::filesystem::path& p) {
+    try {
+      reader_.emplace(p);
+    } catch (const std::runtime_error&) {
+    }
   }
-  std::int64_t parameter_int(const std::string& name) const {
-    auto g = hdf5::open_group(id(), "/parameters");
-    return hdf5::read_attr_int(g.get(), name);
-  }
+  bool ok() const { return reader_.has_value(); }
+  hid_t id() const { return reader_->file_id(); }
+  std::vector<double> doubles(const std::string& path) const { return reader_->doubles(path); }
+  std::vector<double> observable(const std::string& name) const { return reader_->observable(name); }
+  std::int64_t parameter_int(const std::string& name) const { return reader_->parameter_int(name); }
 
  private:
-  hdf5::Handle file_;
+  std::optional<h5md::Reader> reader_;
 };
 
 }  // namespace granular::testing

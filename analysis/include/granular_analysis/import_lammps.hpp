@@ -1,7 +1,7 @@
 #pragma once
 // Conversion of LAMMPS output (text dumps of the homogeneous-shear deck in ctest/lammps/, and of
 // the decks written by granular-sim export-lammps, homogeneous or concave)
-// into this package's trajectory.h5 layout (sim/TRAJECTORY.md), so that every analysis runs
+// into this package's trajectory.h5 layout (trajectory/TRAJECTORY.md), so that every analysis runs
 // unchanged on data produced by the reference engine.
 #include <filesystem>
 #include <vector>

@@ -1,5 +1,5 @@
 #pragma once
-// Concave flow (sim/TRAJECTORY.md "Concave flow"): profiles across layers of thickness h normal
+// Concave flow (trajectory/TRAJECTORY.md "Concave flow"): profiles across layers of thickness h normal
 // to z. Per layer: mean streamwise velocity, local shear rate, granular temperature with the
 // gradient-expansion correction, solid fraction from exact sphere-slab volumes, stress (layer
 // contact stress observable + kinetic part from the frames), inertial number; block confidence

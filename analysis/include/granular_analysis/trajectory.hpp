@@ -1,8 +1,8 @@
 #pragma once
-// Reader of trajectory.h5 (H5MD layout of sim/TRAJECTORY.md). Opening validates the run
+// Reader of trajectory.h5 (H5MD layout of trajectory/TRAJECTORY.md). Opening validates the run
 // description and the frame axis; every later read validates the dataset it touches, so that a
 // missing or malformed piece is reported by its HDF5 path as an InputError. Values are checked
-// as they are read (sim/TRAJECTORY.md, "What readers refuse"): a non-finite or out-of-range
+// as they are read (trajectory/TRAJECTORY.md, "What readers refuse"): a non-finite or out-of-range
 // value is an InputError naming the dataset, the frame and the particle.
 #include <Eigen/Core>
 #include <cstddef>

@@ -1,6 +1,6 @@
 #pragma once
 // Complete engine state in DIR/checkpoint.h5, replaced atomically, so that a killed run can be
-// resumed bit-identically (see sim/TRAJECTORY.md).
+// resumed bit-identically (see trajectory/TRAJECTORY.md).
 #include <cstdint>
 #include <filesystem>
 #include <string>

@@ -1,5 +1,5 @@
 #pragma once
-// Writer of trajectory.h5 in the H5MD 1.1 layout described in sim/TRAJECTORY.md.
+// Writer of trajectory.h5 in the H5MD 1.1 layout described in trajectory/TRAJECTORY.md.
 // One frame = particle data + one sample of every observable, appended together so that all
 // time-dependent elements share the same step/time datasets.
 #include <array>
@@ -90,6 +90,40 @@ class Writer {
   std::size_t n_ = 0;
   std::size_t layers_ = 0;
   std::int64_t frames_ = 0;
+};
+
+// Read access to the run description and the frames of a trajectory.h5, for the readers that
+// start from a state of it (initial.from, export-lammps) and for the tests. Every failure throws
+// std::runtime_error naming the HDF5 object; nothing is validated beyond the shapes.
+class Reader {
+ public:
+  // Throws "not a readable HDF5 file" when the file cannot be opened as HDF5.
+  explicit Reader(const std::filesystem::path& path);
+  ~Reader();
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  // Attributes of /parameters.
+  bool has_parameter(const std::string& name) const;
+  std::string parameter_string(const std::string& name) const;
+  double parameter_double(const std::string& name) const;
+  std::int64_t parameter_int(const std::string& name) const;
+
+  bool has(const std::string& dataset) const;
+  std::vector<double> doubles(const std::string& dataset) const;
+  std::vector<std::int64_t> int64s(const std::string& dataset) const;
+  // Frame `frame` of /particles/all/<element>/value (position, velocity, angular_velocity, ...).
+  std::vector<double> particle_frame(const std::string& element, std::size_t frame) const;
+  // Values of /observables/<name>/value over the frames.
+  std::vector<double> observable(const std::string& name) const;
+
+  std::array<double, 3> box() const;         // /particles/all/box/edges
+  std::vector<double> diameter() const;      // /particles/all/diameter
+  std::size_t frames() const;                // length of the frame axis
+  std::int64_t file_id() const { return file_; }
+
+ private:
+  std::int64_t file_ = -1;
 };
 
 }  // namespace granular::h5md

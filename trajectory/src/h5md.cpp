@@ -189,4 +189,59 @@ void Writer::mark_complete() {
   flush();
 }
 
+Reader::Reader(const std::filesystem::path& path) {
+  file_ = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file_ < 0) throw std::runtime_error("not a readable HDF5 file");
+}
+
+Reader::~Reader() {
+  if (file_ >= 0) H5Fclose(file_);
+}
+
+bool Reader::has_parameter(const std::string& name) const {
+  const hdf5::Handle par = hdf5::open_group(file_, "/parameters");
+  return H5Aexists(par.get(), name.c_str()) > 0;
+}
+
+std::string Reader::parameter_string(const std::string& name) const {
+  const hdf5::Handle par = hdf5::open_group(file_, "/parameters");
+  return hdf5::read_attr_string(par.get(), name);
+}
+
+double Reader::parameter_double(const std::string& name) const {
+  const hdf5::Handle par = hdf5::open_group(file_, "/parameters");
+  return hdf5::read_attr_double(par.get(), name);
+}
+
+std::int64_t Reader::parameter_int(const std::string& name) const {
+  const hdf5::Handle par = hdf5::open_group(file_, "/parameters");
+  return hdf5::read_attr_int(par.get(), name);
+}
+
+bool Reader::has(const std::string& dataset) const { return hdf5::exists(file_, dataset); }
+
+std::vector<double> Reader::doubles(const std::string& dataset) const { return hdf5::read_doubles(file_, dataset); }
+
+std::vector<std::int64_t> Reader::int64s(const std::string& dataset) const {
+  return hdf5::read_int64s(file_, dataset);
+}
+
+std::vector<double> Reader::particle_frame(const std::string& element, std::size_t frame) const {
+  return hdf5::read_frame(file_, "/particles/all/" + element + "/value", frame);
+}
+
+std::vector<double> Reader::observable(const std::string& name) const {
+  return hdf5::read_doubles(file_, "/observables/" + name + "/value");
+}
+
+std::array<double, 3> Reader::box() const {
+  const std::vector<double> edges = hdf5::read_doubles(file_, "/particles/all/box/edges");
+  if (edges.size() != 3) throw std::runtime_error("/particles/all/box/edges does not hold 3 values");
+  return {edges[0], edges[1], edges[2]};
+}
+
+std::vector<double> Reader::diameter() const { return hdf5::read_doubles(file_, "/particles/all/diameter"); }
+
+std::size_t Reader::frames() const { return hdf5::read_doubles(file_, "/particles/all/position/time").size(); }
+
 }  // namespace granular::h5md
