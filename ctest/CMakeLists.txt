@@ -320,3 +320,4 @@ else()
   granular_add_skip(validation_export lammps
     "LAMMPS (lmp), mpirun or the importer not found: install lammps and openmpi-bin (scripts/install-deps)")
 endif()
+add_subdirectory(paraview)  # optional ParaView test, label paraview (ctest/paraview/CMakeLists.txt)

@@ -1,16 +1,19 @@
-"""Open the ParaView files of one run: the layer profiles (profiles.vtp, a polyline along z
-with every profile quantity as point data) and the particle snapshots (snapshots.pvd, spheres
-of their own radius coloured by the streamwise velocity, dark blue leftwards to yellow
-rightwards as in Fig. 1 of the paper).
+"""Open one concave run in ParaView from Python, with the view of the ParaView GUI's state file:
+the particles of the last snapshot coloured by v_x (dark blue-purple leftwards to yellow
+rightwards, as in Fig. 1 of the paper) and, beside the cell, the layer profile u(z) coloured by
+the granular temperature (paper/paraview/README.md).
 
-    pvpython paper/paraview/open_run.py build/runs/figdata/concave_phi550_g2e-06
+    build/bin/granular-paraview state RUN_DIR        # writes RUN_DIR/view.pvsm
+    pvpython paper/paraview/open_run.py RUN_DIR
     xvfb-run -a pvbatch3.11 paper/paraview/open_run.py RUN_DIR --screenshot run.png
 
-The first opens a ParaView window; the second renders the last snapshot to a PNG without a
-display (Debian 12: packages paraview, python3-paraview and xvfb; pvbatch3.11 is Debian's name
-of pvbatch; python3-paraview conflicts with libvtk9-dev, the build's VTK, so use a machine
-without the build dependencies).
-RUN_DIR is a folder where `granular-analysis profiles` has written its output.
+The first opens a ParaView window; the second renders the view to a PNG without a display
+(Debian 12: packages paraview, python3-paraview and xvfb; pvbatch3.11 is Debian's name of
+pvbatch). python3-paraview conflicts with libvtk9-dev, the build's VTK, so these two commands run
+on a machine without the build dependencies; beside the build, `paraview --state=RUN_DIR/view.pvsm`
+opens the same view without Python.
+RUN_DIR is a folder where `granular-analysis profiles` has written its output; a .pvsm file may
+be given instead of RUN_DIR.
 """
 import argparse
 import os
@@ -21,44 +24,20 @@ from paraview import simple as pv
 
 def main(argv):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("run_dir")
-    parser.add_argument("--screenshot", help="write a PNG of the last snapshot and exit")
+    parser.add_argument("run", help="run folder holding view.pvsm, or a state file (.pvsm)")
+    parser.add_argument("--screenshot", help="write a PNG of the view and exit")
     args = parser.parse_args(argv)
 
-    profiles_file = os.path.join(args.run_dir, "profiles.vtp")
-    snapshots_file = os.path.join(args.run_dir, "snapshots.pvd")
-    for f in (profiles_file, snapshots_file):
-        if not os.path.exists(f):
-            sys.exit(f"open_run.py: {f}: missing (run granular-analysis profiles on the trajectory first)")
+    state = os.path.join(args.run, "view.pvsm") if os.path.isdir(args.run) else args.run
+    if not os.path.exists(state):
+        sys.exit(f"open_run.py: {state}: missing (write it with: build/bin/granular-paraview state {args.run})")
 
-    view = pv.GetActiveViewOrCreate("RenderView")
-    snapshots = pv.PVDReader(registrationName="snapshots", FileName=snapshots_file)
-    spheres = pv.Glyph(registrationName="particles", Input=snapshots, GlyphType="Sphere")
-    spheres.ScaleArray = ["POINTS", "radius"]
-    spheres.ScaleFactor = 2.0  # the unit sphere glyph has diameter 1
-    spheres.GlyphMode = "All Points"
-    shown = pv.Show(spheres, view)
-    pv.ColorBy(shown, ("POINTS", "velocity", "X"))
-    lut = pv.GetColorTransferFunction("velocity")
-    lut.ApplyPreset("Viridis (matplotlib)", True)
-    lut.VectorMode = "Component"
-    lut.VectorComponent = 0
-    shown.SetScalarBarVisibility(view, True)
-
-    profiles = pv.XMLPolyDataReader(registrationName="profiles", FileName=[profiles_file])
-    line = pv.Show(profiles, view)
-    line.LineWidth = 3.0
-    pv.ColorBy(line, ("POINTS", "T"))
-
-    animation = pv.GetAnimationScene()
-    animation.UpdateAnimationUsingDataTimeSteps()
-    animation.AnimationTime = snapshots.TimestepValues[-1] if snapshots.TimestepValues else 0.0
-    view.CameraPosition = [0.0, -60.0, 10.0]
-    view.CameraFocalPoint = [5.0, 5.0, 10.0]
-    view.CameraViewUp = [0.0, 0.0, 1.0]
-    pv.ResetCamera(view)
+    pv.LoadState(state)
+    view = pv.GetRenderViews()[0]
+    pv.SetActiveView(view)
     if args.screenshot:
-        pv.SaveScreenshot(args.screenshot, view, ImageResolution=[1200, 900])
+        # The size of the screenshot of the ParaView test (ctest/paraview/screenshot.cmake).
+        pv.SaveScreenshot(args.screenshot, view, ImageResolution=[1000, 800])
     else:
         pv.Render(view)
         pv.Interact(view)
