@@ -64,6 +64,7 @@ include(GoogleTest)
 
 add_subdirectory(trajectory)
 add_subdirectory(sim)
+add_subdirectory(lammps)
 add_subdirectory(analysis)
 add_subdirectory(ctest)
 

@@ -17,7 +17,6 @@ set(granular_analysis_sources
   src/statistics.cpp
   src/trajectory.cpp)
 
-list(APPEND granular_analysis_sources src/import_lammps.cpp)
 
 add_library(granular_analysis STATIC ${granular_analysis_sources})
 # One compiler run per batch of sources: the JSON, Eigen and fmt headers are parsed once per
@@ -29,10 +28,10 @@ target_link_libraries(granular_analysis PUBLIC
   Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 # ParaView output (profiles.vtp, particle snapshots) through VTK's own XML writers.
 target_link_libraries(granular_analysis PRIVATE VTK::IOXML VTK::CommonCore VTK::CommonDataModel)
-# The HDF5 layer and the H5MD writer (import-lammps writes trajectory.h5 with it); not the engine.
+# The HDF5 layer (trajectory/); not the engine.
 target_link_libraries(granular_analysis PUBLIC granular_trajectory)
 
 add_executable(granular-analysis src/main.cpp)
-target_link_libraries(granular-analysis PRIVATE granular_analysis CLI11::CLI11)
+target_link_libraries(granular-analysis PRIVATE granular_analysis granular_lammps_import CLI11::CLI11)
 
 add_subdirectory(tests)

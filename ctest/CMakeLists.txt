@@ -10,7 +10,7 @@ add_executable(granular-check src/check.cpp)
 target_link_libraries(granular-check PRIVATE
   CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 
-set(GRANULAR_LAMMPS_DECK ${CMAKE_CURRENT_SOURCE_DIR}/lammps/homogeneous_shear.lmp)
+set(GRANULAR_LAMMPS_DECK ${granular_root}/lammps/decks/homogeneous_shear.lmp)
 set(check_data ${CMAKE_CURRENT_SOURCE_DIR}/data/check)
 set(import_data ${CMAKE_CURRENT_SOURCE_DIR}/data/import_lammps)
 
@@ -25,8 +25,8 @@ if(TARGET granular-analysis)
 else()
   set(granular_analysis_exe ${CMAKE_BINARY_DIR}/bin/granular-analysis)
 endif()
-# analysis/CMakeLists.txt compiles the import-lammps subcommand only when its source exists.
-if(TARGET granular-analysis AND EXISTS ${granular_root}/analysis/src/import_lammps.cpp)
+# The import-lammps subcommand (lammps/, granular_lammps_import).
+if(TARGET granular-analysis AND TARGET granular_lammps_import)
   set(granular_have_importer TRUE)
 else()
   set(granular_have_importer FALSE)

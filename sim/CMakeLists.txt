@@ -1,7 +1,6 @@
 add_library(granular_sim STATIC
   src/checkpoint.cpp
   src/contact_law.cpp
-  src/lammps_export.cpp
   src/neighbours.cpp
   src/packing.cpp
   src/particles.cpp
@@ -15,6 +14,6 @@ target_link_libraries(granular_sim PUBLIC granular_trajectory Eigen3::Eigen fmt:
 target_compile_definitions(granular_sim PRIVATE GRANULAR_VERSION="${PROJECT_VERSION}")
 
 add_executable(granular-sim app/main.cpp)
-target_link_libraries(granular-sim PRIVATE granular_sim CLI11::CLI11)
+target_link_libraries(granular-sim PRIVATE granular_sim granular_lammps_export CLI11::CLI11)
 
 add_subdirectory(tests)

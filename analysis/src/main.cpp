@@ -20,7 +20,7 @@
 #include "granular_analysis/scaling.hpp"
 #include "granular_analysis/speed_error.hpp"
 #include "granular_analysis/trajectory.hpp"
-#include "granular_analysis/import_lammps.hpp"
+#include "granular_lammps/import.hpp"
 
 namespace fs = std::filesystem;
 using namespace granular_analysis;

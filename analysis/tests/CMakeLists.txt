@@ -5,7 +5,7 @@ target_link_libraries(granular_analysis_synthetic PUBLIC granular_analysis)
 add_executable(granular_analysis_tests
   test_bad_values.cpp test_claims.cpp test_concave_diffusion.cpp test_diffusion.cpp test_fit.cpp test_profiles.cpp
   test_profiles_output.cpp test_scaling.cpp test_statistics.cpp test_trajectory.cpp)
-target_link_libraries(granular_analysis_tests PRIVATE granular_analysis_synthetic GTest::gtest_main
+target_link_libraries(granular_analysis_tests PRIVATE granular_analysis_synthetic granular_lammps_import GTest::gtest_main
   VTK::IOXML VTK::IOXMLParser VTK::CommonCore VTK::CommonDataModel)
 target_sources(granular_analysis_tests PRIVATE test_import_lammps.cpp test_import_lammps_values.cpp)
 set_target_properties(granular_analysis_tests PROPERTIES UNITY_BUILD ${GRANULAR_UNITY_BUILD})

@@ -5,7 +5,7 @@
 
 #include <filesystem>
 
-#include "granular_analysis/import_lammps.hpp"
+#include "granular_lammps/import.hpp"
 #include "granular_analysis/trajectory.hpp"
 #include "temporary_path.hpp"
 

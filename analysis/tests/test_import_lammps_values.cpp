@@ -45,7 +45,7 @@
 #include <string>
 #include <vector>
 
-#include "granular_analysis/import_lammps.hpp"
+#include "granular_lammps/import.hpp"
 #include "granular_analysis/trajectory.hpp"
 #include "temporary_path.hpp"
 

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <exception>
 
-#include "granular/lammps_export.hpp"
+#include "granular_lammps/export.hpp"
 #include "granular/run.hpp"
 #include "granular/scene.hpp"
 

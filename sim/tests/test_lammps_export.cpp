@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "granular/lammps_export.hpp"
+#include "granular_lammps/export.hpp"
 #include "granular/packing.hpp"
 #include "granular/run.hpp"
 #include "granular/scene.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-// Conversion of LAMMPS output (text dumps of the homogeneous-shear deck in ctest/lammps/, and of
+// Conversion of LAMMPS output (text dumps of the homogeneous-shear deck in lammps/decks/, and of
 // the decks written by granular-sim export-lammps, homogeneous or concave)
 // into this package's trajectory.h5 layout (trajectory/TRAJECTORY.md), so that every analysis runs
 // unchanged on data produced by the reference engine.

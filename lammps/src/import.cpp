@@ -1,5 +1,5 @@
 // Conversion of LAMMPS output into trajectory.h5 (trajectory/TRAJECTORY.md): the homogeneous-shear deck
-// ctest/lammps/homogeneous_shear.lmp and the decks of granular-sim export-lammps.
+// lammps/decks/homogeneous_shear.lmp and the decks of granular-sim export-lammps.
 //
 // Concave flow (parameter flow=concave, boundary p p f): atom type 1 is flowing (species 0),
 // 2 and 3 the bottom and top walls (species 1, 2); x and y are unwrapped with the image flags,
@@ -24,8 +24,7 @@
 //     end at the frame; the non-affine displacement is its running sum times nsample dt;
 //   - timesteps count from the deck's reset_timestep 0 (start of the fixed-volume shear after
 //     compression), so strain = gdot * step * dt includes the preparation strain.
-#include "granular_analysis/import_lammps.hpp"
-#include "granular_analysis/common.hpp"
+#include "granular_lammps/import.hpp"
 
 #include <algorithm>
 #include <array>
@@ -47,6 +46,7 @@
 #include <fmt/format.h>
 
 #include "granular/h5md.hpp"
+#include "granular_lammps/params.hpp"
 #include "granular_analysis/error.hpp"
 
 namespace granular_analysis {
@@ -107,7 +107,7 @@ struct StressFile {
   std::map<std::int64_t, std::array<double, 12>> rows;  // timestep -> pc(6), pk(6)
 };
 
-constexpr std::string_view kParamsTag = "granular-lammps-params";
+constexpr std::string_view kParamsTag = granular_lammps::params_tag;
 
 StressFile read_stress(const fs::path& path) {
   std::ifstream in(path);
@@ -123,22 +123,12 @@ StressFile read_stress(const fs::path& path) {
       std::string_view body = trim(l.substr(1));
       if (body.starts_with(kParamsTag)) {
         body.remove_prefix(kParamsTag.size());
-        std::size_t start = 0;
-        while (start <= body.size()) {
-          std::size_t end = body.find(';', start);
-          if (end == std::string_view::npos) end = body.size();
-          std::string_view item = trim(body.substr(start, end - start));
-          if (!item.empty()) {
-            auto eq = item.find('=');
-            if (eq == std::string_view::npos || eq == 0)
-              throw InputError(path, fmt::format("line {}: parameter item '{}' is not key=value",
-                                                 lineno, item));
-            std::string key(trim(item.substr(0, eq)));
-            if (!out.params.contains(key)) out.param_order.push_back(key);
-            out.params[key] = std::string(trim(item.substr(eq + 1)));
-          }
-          start = end + 1;
-        }
+        granular_lammps::ParsedParams parsed{std::move(out.params), std::move(out.param_order)};
+        std::string bad_item;
+        if (!granular_lammps::parse_params(body, parsed, bad_item))
+          throw InputError(path, fmt::format("line {}: parameter item '{}' is not key=value", lineno, bad_item));
+        out.params = std::move(parsed.values);
+        out.param_order = std::move(parsed.order);
       }
       continue;
     }
@@ -164,7 +154,7 @@ StressFile read_stress(const fs::path& path) {
   }
   if (out.params.empty())
     throw InputError(path, fmt::format("no '#{}' header line: not written by "
-                                       "ctest/lammps/homogeneous_shear.lmp",
+                                       "lammps/decks/homogeneous_shear.lmp",
                                        kParamsTag));
   if (out.rows.empty()) throw InputError(path, "no data rows");
   return out;
@@ -599,6 +589,7 @@ void import_lammps(const ImportLammpsOptions& options) {
   Box box0;
   std::int64_t prev_step = 0;
   std::vector<double> position, velocity, omega, nonaffine;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
 
   try {
     for (const auto& dump_path : options.dumps) {

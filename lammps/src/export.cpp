@@ -8,7 +8,7 @@
 // trajectory named by initial.from, with the wall particles as atom types 2 (bottom, -V) and
 // 3 (top, +V); z is a fixed boundary; the walls move with fix move linear, the flowing
 // particles (type 1) feel fix addforce m g sign(z - z0) and are the only ones integrated.
-#include "granular/lammps_export.hpp"
+#include "granular_lammps/export.hpp"
 
 #include <fmt/format.h>
 
@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "granular/h5md.hpp"
+#include "granular_lammps/params.hpp"
 #include "granular/packing.hpp"
 #include "granular/run.hpp"
 #include "granular/system.hpp"
@@ -207,16 +208,24 @@ LammpsDeck make_lammps_deck(const Scene& scene) {
   line("neigh_modify    delay 0 every 1 check yes");
   line(fmt::format("timestep        {:.17g}", dt));
 
-  std::string params = fmt::format(
-      "#granular-lammps-params;flow={};N={};Lx={:.17g};Ly={:.17g};Lz={:.17g};seed={};gdot={:.17g};dt={:.17g};"
-      "nsample={};ncompress={};nprepare={};nmeasure={};kn={:.17g};kt={:.17g};gamman={:.17g};gammat={:.17g};"
-      "xmu={:.17g};skin={:.17g}",
-      scene.flow, n, L[0], L[1], L[2], scene.seed, gdot, dt, ns, ncomp, nprep, nmeas, scene.k_n,
-      scene.kt_over_kn * scene.k_n, gamma_n, gamma_t, scene.friction, scene.skin);
+  // The run parameters for the importer (lammps/include/granular_lammps/params.hpp).
+  const auto real = [](double v) { return fmt::format("{:.17g}", v); };
+  const auto whole = [](auto v) { return fmt::format("{}", v); };
+  std::vector<std::pair<std::string, std::string>> items = {
+      {"flow", scene.flow},       {"N", whole(n)},          {"Lx", real(L[0])},
+      {"Ly", real(L[1])},         {"Lz", real(L[2])},       {"seed", whole(scene.seed)},
+      {"gdot", real(gdot)},       {"dt", real(dt)},         {"nsample", whole(ns)},
+      {"ncompress", whole(ncomp)}, {"nprepare", whole(nprep)}, {"nmeasure", whole(nmeas)},
+      {"kn", real(scene.k_n)},    {"kt", real(scene.kt_over_kn * scene.k_n)}, {"gamman", real(gamma_n)},
+      {"gammat", real(gamma_t)},  {"xmu", real(scene.friction)}, {"skin", real(scene.skin)}};
   if (concave)
-    params += fmt::format(";g={:.17g};wall_velocity={:.17g};wall_thickness={:.17g};flow_height={:.17g};"
-                          "layer_thickness={:.17g};layers={}",
-                          scene.g, V, scene.wall_thickness, scene.flow_height(), scene.layer_thickness, layers);
+    items.insert(items.end(), {{"g", real(scene.g)},
+                               {"wall_velocity", real(V)},
+                               {"wall_thickness", real(scene.wall_thickness)},
+                               {"flow_height", real(scene.flow_height())},
+                               {"layer_thickness", real(scene.layer_thickness)},
+                               {"layers", whole(layers)}});
+  const std::string params = granular_lammps::format_params(items);
 
   if (!concave) {
     line("fix             integ all nve/sphere");
