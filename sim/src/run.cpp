@@ -418,210 +418,276 @@ void check_output_folder(const RunOptions& opt, const ExistingRun& existing) {
 
 }  // namespace
 
+namespace {
+
+// The files of a run folder. With --overwrite over an existing run the new files take temporary
+// names until the first frame is written, so that a new run that fails before it leaves the old
+// one as it was.
+class RunFiles {
+ public:
+  RunFiles(const std::filesystem::path& dir, bool staging)
+      : final_traj_(dir / "trajectory.h5"), final_ckpt_(dir / "checkpoint.h5"), final_timing_(dir / "timing.txt"),
+        staging_(staging) {
+    const std::string suffix = staging ? ".new" : "";
+    trajectory = dir / ("trajectory.h5" + suffix);
+    checkpoint = dir / ("checkpoint.h5" + suffix);
+    timing = dir / ("timing.txt" + suffix);
+  }
+  std::filesystem::path trajectory, checkpoint, timing;
+
+  // Puts the staged files in place. rename replaces the old file in one step, so the folder
+  // always holds a trajectory.h5; the open trajectory keeps being written under its new name
+  // (same file).
+  void commit() {
+    if (!staging_) return;
+    std::filesystem::rename(trajectory, final_traj_);
+    std::filesystem::rename(checkpoint, final_ckpt_);
+    if (std::filesystem::exists(timing))
+      std::filesystem::rename(timing, final_timing_);
+    else
+      std::filesystem::remove(final_timing_);
+    trajectory = final_traj_;
+    checkpoint = final_ckpt_;
+    timing = final_timing_;
+    staging_ = false;
+  }
+
+ private:
+  std::filesystem::path final_traj_, final_ckpt_, final_timing_;
+  bool staging_;
+};
+
+// One run of a scene: the system, its schedule and files, and the monitors reported at the end
+// (since the start or the resume of this process).
+class SceneRun {
+ public:
+  SceneRun(const Scene& scene, const RunOptions& opt, bool staging)
+      : scene_(scene), opt_(opt), files_(opt.out_dir, staging), concave_(is_concave(scene)),
+        target_(scene.cell_size), L_insert_(target_[0] * std::cbrt(scene.phi / scene.phi_insert)) {
+    s_.contact = make_contact_params(scene.k_n, scene.kt_over_kn, scene.friction, scene.restitution, scene.damping);
+    s_.dt = scene_timestep(scene);
+    s_.cell.shear_rate = scene.shear_rate;
+    s_.neighbours.skin = scene.skin;
+    s_.threads = opt.threads;
+    sched_ = make_schedule(scene, s_.dt);
+    check_schedule(scene, sched_, s_.dt, opt.out_dir);
+    std::filesystem::create_directories(opt.out_dir);
+  }
+
+  void execute() {
+    if (opt_.resume && std::filesystem::exists(files_.checkpoint))
+      resume();
+    else
+      start();
+    struct Phase {
+      const char* name;
+      std::int64_t begin, end;
+    };
+    const Phase phases[] = {{"compress", 0, sched_.compress},
+                            {"homogeneous", sched_.compress, sched_.switch_step()},
+                            {"prepare", sched_.switch_step(), sched_.measure_start()},
+                            {"measure", sched_.measure_start(), sched_.total()}};
+    for (const Phase& ph : phases) {
+      if (ph.begin == sched_.measure_start() && s_.step == ph.begin && !writer_) open_window();
+      if (s_.step < ph.end) run_phase(ph.name, ph.begin, ph.end);
+    }
+    finish();
+  }
+
+ private:
+  // The state of a killed run, from its checkpoint, and its trajectory reopened for appending.
+  void resume() {
+    CheckpointInfo info;
+    try {
+      info = read_checkpoint(files_.checkpoint, s_);
+    } catch (const std::runtime_error& e) {
+      throw SceneError(fmt::format("{}: cannot resume, the checkpoint is unreadable (truncated or damaged): {}",
+                                   files_.checkpoint.string(), e.what()));
+    }
+    energy_reference_ = info.energy_reference;
+    if (info.scene_toml != scene_.resolved_toml)
+      throw SceneError(scene_.file + ": the scene (after --set) differs from the one of the run in " +
+                       opt_.out_dir.string() + "; resume needs the same scene and overrides");
+    if (concave_ && s_.step >= sched_.switch_step()) switch_to_concave(s_, scene_, false);
+    if (info.frames > 0) {
+      try {
+        writer_ = std::make_unique<h5md::Writer>(files_.trajectory, info.frames);
+      } catch (const std::runtime_error& e) {
+        throw SceneError(fmt::format("{}: cannot resume, the trajectory is unreadable (truncated or damaged): {}",
+                                     files_.trajectory.string(), e.what()));
+      }
+    }
+    if (!opt_.quiet)
+      fmt::print(stderr, "resuming {} at step {} ({} frames kept)\n", files_.trajectory.string(), s_.step, info.frames);
+  }
+
+  // A fresh run: random insertion, or the state of initial.from.
+  void start() {
+    std::filesystem::remove(files_.timing);  // a fresh run starts its cost from zero
+    bool walls_from_file = false;
+    if (concave_ && !scene_.initial_from.empty()) {
+      walls_from_file = load_initial_state(s_, scene_);
+    } else {
+      insert_random(s_, {target_, scene_.phi, scene_.phi_insert, scene_.diameter_range,
+                         static_cast<std::uint64_t>(scene_.seed)});
+    }
+    if (concave_ && sched_.switch_step() == 0) switch_to_concave(s_, scene_, !walls_from_file);
+    s_.compute_forces();
+    if (!opt_.quiet)
+      fmt::print(stderr, "{}: N = {}, phi = {:.4f}, dt = {:.5g} (t_c/{:g}), {} steps ({} compress, {} homogeneous, "
+                 "{} prepare, {} measure)\n", scene_.file, s_.p.n, solid_fraction(s_) * s_.cell.volume() /
+                 (target_[0] * target_[1] * target_[2]), s_.dt, 1.0 / scene_.dt_over_tc, sched_.total(),
+                 sched_.compress, sched_.homogeneous, sched_.prepare, sched_.measure);
+  }
+
+  // The run description of /parameters.
+  h5md::RunInfo run_info() const {
+    h5md::RunInfo info;
+    info.scene_toml = scene_.resolved_toml;
+    info.scene_file = scene_.file;
+    info.version = GRANULAR_VERSION;
+    info.flow = scene_.flow;
+    info.seed = scene_.seed;
+    info.threads = opt_.threads;
+    info.shear_rate = scene_.shear_rate;
+    info.dt = s_.dt;
+    info.phi = solid_fraction(s_);
+    info.box = target_;
+    if (concave_) {
+      info.g = scene_.g;
+      info.wall_velocity = scene_.wall_velocity();
+      info.wall_thickness = scene_.wall_thickness;
+      info.flow_height = scene_.flow_height();
+      info.layer_thickness = scene_.layer_thickness;
+      info.layers = static_cast<std::int64_t>(layer_count(scene_));
+    }
+    return info;
+  }
+
+  // The first frame opens the measuring window: the trajectory is created, the energy budget and
+  // the non-affine displacements start from zero, and a staged run replaces the old one.
+  void open_window() {
+    std::vector<std::int64_t> ids(s_.p.n);
+    std::iota(ids.begin(), ids.end(), 0);
+    std::vector<double> diam, mass;
+    std::vector<std::int64_t> species;
+    s_.p.to_id_order(s_.p.radius, 1, diam);
+    for (double& d : diam) d *= 2.0;
+    s_.p.to_id_order(s_.p.mass, 1, mass);
+    s_.p.to_id_order(s_.p.species, 1, species);
+    writer_ = std::make_unique<h5md::Writer>(files_.trajectory, run_info(), ids, diam, mass, species);
+    s_.budget = {};
+    std::fill(s_.p.nonaffine_dx.begin(), s_.p.nonaffine_dx.end(), 0.0);
+    const StateSummary sum = summarize(s_);
+    energy_reference_ = budget_energy(s_, sum);
+    append_frame(*writer_, s_, sum, scene_, frame_buffers_);
+    writer_->flush();
+    s_.stress = {};
+    write_checkpoint(files_.checkpoint, s_, {scene_.resolved_toml, writer_->frames(), energy_reference_});
+    files_.commit();
+  }
+
+  // One step of the protocol: the compression's rescaling, the step itself, and the switch to
+  // walls and body force of the concave flow.
+  void step() {
+    if (s_.step < sched_.compress) {
+      // Linear approach of the cell edge to its target, affine for the particles.
+      auto edge = [&](std::int64_t k) {
+        return L_insert_ + (target_[0] - L_insert_) * static_cast<double>(k) / static_cast<double>(sched_.compress);
+      };
+      s_.rescale(edge(s_.step + 1) / edge(s_.step));
+      if (s_.step + 1 == sched_.compress) s_.cell.L = target_;  // no rounding residue in the final cell
+    }
+    // Stresses are needed from the interval that ends at the first frame on, the energy budget
+    // from the first frame on.
+    s_.accumulate_stress = s_.step >= sched_.measure_start() - sched_.sample;
+    s_.track_energy = s_.step >= sched_.measure_start();
+    s_.advance();
+    if (s_.step == sched_.compress) remove_peculiar_momentum(s_);
+    if (concave_ && s_.step == sched_.switch_step()) {
+      switch_to_concave(s_, scene_, true);
+      s_.neighbours.build(s_.p, s_.cell);  // pairs through the former z boundary are gone
+      s_.compute_forces();
+    }
+  }
+
+  // At a sample point: the stability monitors, and in the measuring window the energy budget
+  // and a frame; then a checkpoint.
+  void sample() {
+    const StateSummary sum = summarize(s_);
+    check_stability(s_, sum, scene_);
+    largest_overlap_ = std::max(largest_overlap_, s_.max_relative_overlap());
+    if (s_.step == sched_.measure_start()) return;  // the first frame is written by the next phase
+    if (s_.step > sched_.measure_start()) {
+      budget_residual_ = budget_relative_residual(s_, sum, energy_reference_);
+      check_energy_budget(budget_residual_,
+                          scene_.shear_rate * s_.dt * static_cast<double>(s_.step - sched_.measure_start()), s_,
+                          scene_);
+      largest_budget_residual_ = std::max(largest_budget_residual_, std::abs(budget_residual_));
+      regime_.add(append_frame(*writer_, s_, sum, scene_, frame_buffers_), s_, scene_.k_n);
+      writer_->flush();
+    }
+    s_.stress = {};
+    write_checkpoint(files_.checkpoint, s_, {scene_.resolved_toml, writer_ ? writer_->frames() : 0, energy_reference_});
+  }
+
+  void run_phase(const char* name, std::int64_t begin, std::int64_t end) {
+    Progress progress(name, end - begin, opt_.quiet);
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::int64_t first = s_.step;
+    while (s_.step < end) {
+      step();
+      progress.update(s_.step - begin);
+      if (sched_.sample_point(s_.step)) sample();
+    }
+    progress.finish();
+    print_timing(files_.timing, name, s_.step - first, s_.p.n,
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), opt_.threads);
+  }
+
+  // The end-of-run lines, the two-block detection of the concave flow, and complete = 1.
+  void finish() {
+    fmt::print("stability max_overlap={:.4g} budget_residual={:.4g} max_budget_residual={:.4g} dt_over_tc={:g}\n",
+               largest_overlap_, budget_residual_, largest_budget_residual_, scene_.dt_over_tc);
+    print_regime(regime_, scene_);
+    if (concave_) {
+      const double centre = central_solid_fraction(s_, 0.5 * target_[2]);
+      const bool split = centre < 0.05;
+      writer_->set_attribute("split_into_blocks", split ? 1 : 0);
+      writer_->mark_complete();
+      if (split)
+        throw FlowSplit(fmt::format("{}: the flow has split into two solid blocks (solid fraction {:.3g} within 1 d of "
+                                    "the mid-plane at the end of the run, g = {:g}); the trajectory is kept but is not "
+                                    "a flow to analyse", files_.trajectory.string(), centre, scene_.g));
+      return;
+    }
+    writer_->mark_complete();
+  }
+
+  const Scene& scene_;
+  const RunOptions& opt_;
+  RunFiles files_;
+  const bool concave_;
+  const std::array<double, 3> target_;
+  const double L_insert_;
+  System s_;
+  Schedule sched_;
+  std::unique_ptr<h5md::Writer> writer_;
+  double energy_reference_ = 0.0;  // budget energy at the first frame
+  FrameBuffers frame_buffers_;
+  double largest_overlap_ = 0.0, budget_residual_ = 0.0, largest_budget_residual_ = 0.0;
+  RegimeSums regime_;
+};
+
+}  // namespace
+
 void run_scene(const Scene& scene, const RunOptions& opt) {
   // Failures are reported through exceptions naming the file, not the library's error stack.
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   const ExistingRun existing = existing_run(opt.out_dir);
   check_output_folder(opt, existing);
-  // --overwrite over an existing run: the new files take temporary names until the first frame
-  // is written, so that a new run that fails before it leaves the old one as it was.
-  bool staging = opt.overwrite && existing.state != Existing::none;
-  const std::string suffix = staging ? ".new" : "";
-  const auto final_traj = opt.out_dir / "trajectory.h5";
-  const auto final_ckpt = opt.out_dir / "checkpoint.h5";
-  const auto final_timing = opt.out_dir / "timing.txt";
-  auto traj_path = opt.out_dir / ("trajectory.h5" + suffix);
-  auto ckpt_path = opt.out_dir / ("checkpoint.h5" + suffix);
-  auto timing_path = opt.out_dir / ("timing.txt" + suffix);
-  const auto commit_staging = [&] {
-    if (!staging) return;
-    // rename replaces the old file in one step, so the folder always holds a trajectory.h5; the
-    // open trajectory keeps being written under its new name (same file).
-    std::filesystem::rename(traj_path, final_traj);
-    std::filesystem::rename(ckpt_path, final_ckpt);
-    if (std::filesystem::exists(timing_path))
-      std::filesystem::rename(timing_path, final_timing);
-    else
-      std::filesystem::remove(final_timing);
-    traj_path = final_traj;
-    ckpt_path = final_ckpt;
-    timing_path = final_timing;
-    staging = false;
-  };
-  const bool concave = is_concave(scene);
-  const bool from_file = concave && !scene.initial_from.empty();
-
-  System s;
-  s.contact = make_contact_params(scene.k_n, scene.kt_over_kn, scene.friction, scene.restitution, scene.damping);
-  s.dt = scene_timestep(scene);
-  s.cell.shear_rate = scene.shear_rate;
-  s.neighbours.skin = scene.skin;
-  s.threads = opt.threads;
-  const Schedule sched = make_schedule(scene, s.dt);
-  check_schedule(scene, sched, s.dt, opt.out_dir);
-  std::filesystem::create_directories(opt.out_dir);
-
-  std::unique_ptr<h5md::Writer> writer;
-  const std::array<double, 3> target = scene.cell_size;
-  const double L_insert = target[0] * std::cbrt(scene.phi / scene.phi_insert);
-  double energy_reference = 0.0;  // budget energy at the first frame
-  if (opt.resume && std::filesystem::exists(ckpt_path)) {
-    CheckpointInfo info;
-    try {
-      info = read_checkpoint(ckpt_path, s);
-    } catch (const std::runtime_error& e) {
-      throw SceneError(fmt::format("{}: cannot resume, the checkpoint is unreadable (truncated or damaged): {}",
-                                   ckpt_path.string(), e.what()));
-    }
-    energy_reference = info.energy_reference;
-    if (info.scene_toml != scene.resolved_toml)
-      throw SceneError(scene.file + ": the scene (after --set) differs from the one of the run in " +
-                       opt.out_dir.string() + "; resume needs the same scene and overrides");
-    if (concave && s.step >= sched.switch_step()) switch_to_concave(s, scene, false);
-    if (info.frames > 0) {
-      try {
-        writer = std::make_unique<h5md::Writer>(traj_path, info.frames);
-      } catch (const std::runtime_error& e) {
-        throw SceneError(fmt::format("{}: cannot resume, the trajectory is unreadable (truncated or damaged): {}",
-                                     traj_path.string(), e.what()));
-      }
-    }
-    if (!opt.quiet) fmt::print(stderr, "resuming {} at step {} ({} frames kept)\n", traj_path.string(), s.step, info.frames);
-  } else {
-    std::filesystem::remove(timing_path);  // a fresh run starts its cost from zero
-    bool walls_from_file = false;
-    if (from_file) {
-      walls_from_file = load_initial_state(s, scene);
-    } else {
-      insert_random(s, {target, scene.phi, scene.phi_insert, scene.diameter_range,
-                        static_cast<std::uint64_t>(scene.seed)});
-    }
-    if (concave && sched.switch_step() == 0) switch_to_concave(s, scene, !walls_from_file);
-    s.compute_forces();
-    if (!opt.quiet)
-      fmt::print(stderr, "{}: N = {}, phi = {:.4f}, dt = {:.5g} (t_c/{:g}), {} steps ({} compress, {} homogeneous, "
-                 "{} prepare, {} measure)\n", scene.file, s.p.n, solid_fraction(s) * s.cell.volume() /
-                 (target[0] * target[1] * target[2]), s.dt, 1.0 / scene.dt_over_tc, sched.total(), sched.compress,
-                 sched.homogeneous, sched.prepare, sched.measure);
-  }
-
-  auto open_writer = [&] {
-    std::vector<std::int64_t> ids(s.p.n);
-    std::iota(ids.begin(), ids.end(), 0);
-    std::vector<double> diam, mass;
-    std::vector<std::int64_t> species;
-    s.p.to_id_order(s.p.radius, 1, diam);
-    for (double& d : diam) d *= 2.0;
-    s.p.to_id_order(s.p.mass, 1, mass);
-    s.p.to_id_order(s.p.species, 1, species);
-    h5md::RunInfo info;
-    info.scene_toml = scene.resolved_toml;
-    info.scene_file = scene.file;
-    info.version = GRANULAR_VERSION;
-    info.flow = scene.flow;
-    info.seed = scene.seed;
-    info.threads = opt.threads;
-    info.shear_rate = scene.shear_rate;
-    info.dt = s.dt;
-    info.phi = solid_fraction(s);
-    info.box = target;
-    if (concave) {
-      info.g = scene.g;
-      info.wall_velocity = scene.wall_velocity();
-      info.wall_thickness = scene.wall_thickness;
-      info.flow_height = scene.flow_height();
-      info.layer_thickness = scene.layer_thickness;
-      info.layers = static_cast<std::int64_t>(layer_count(scene));
-    }
-    writer = std::make_unique<h5md::Writer>(traj_path, info, ids, diam, mass, species);
-  };
-
-  FrameBuffers frame_buffers;
-  // Reported at the end (since the start or the resume of this process).
-  double largest_overlap = 0.0, budget_residual = 0.0, largest_budget_residual = 0.0;
-  RegimeSums regime;
-  struct Phase {
-    const char* name;
-    std::int64_t begin, end;
-  };
-  const Phase phases[] = {{"compress", 0, sched.compress},
-                          {"homogeneous", sched.compress, sched.switch_step()},
-                          {"prepare", sched.switch_step(), sched.measure_start()},
-                          {"measure", sched.measure_start(), sched.total()}};
-  for (const Phase& ph : phases) {
-    // The first frame opens the measuring window.
-    if (ph.begin == sched.measure_start() && s.step == ph.begin && !writer) {
-      open_writer();
-      s.budget = {};
-      std::fill(s.p.nonaffine_dx.begin(), s.p.nonaffine_dx.end(), 0.0);
-      const StateSummary sum = summarize(s);
-      energy_reference = budget_energy(s, sum);
-      append_frame(*writer, s, sum, scene, frame_buffers);
-      writer->flush();
-      s.stress = {};
-      write_checkpoint(ckpt_path, s, {scene.resolved_toml, writer->frames(), energy_reference});
-      commit_staging();
-    }
-    if (s.step >= ph.end) continue;
-    Progress progress(ph.name, ph.end - ph.begin, opt.quiet);
-    const auto t0 = std::chrono::steady_clock::now();
-    const std::int64_t first = s.step;
-    while (s.step < ph.end) {
-      if (s.step < sched.compress) {
-        // Linear approach of the cell edge to its target, affine for the particles.
-        auto edge = [&](std::int64_t k) {
-          return L_insert + (target[0] - L_insert) * static_cast<double>(k) / static_cast<double>(sched.compress);
-        };
-        s.rescale(edge(s.step + 1) / edge(s.step));
-        if (s.step + 1 == sched.compress) s.cell.L = target;  // no rounding residue in the final cell
-      }
-      // Stresses are needed from the interval that ends at the first frame on, the energy budget
-      // from the first frame on.
-      s.accumulate_stress = s.step >= sched.measure_start() - sched.sample;
-      s.track_energy = s.step >= sched.measure_start();
-      s.advance();
-      if (s.step == sched.compress) remove_peculiar_momentum(s);
-      if (concave && s.step == sched.switch_step()) {
-        switch_to_concave(s, scene, true);
-        s.neighbours.build(s.p, s.cell);  // pairs through the former z boundary are gone
-        s.compute_forces();
-      }
-      progress.update(s.step - ph.begin);
-      if (!sched.sample_point(s.step)) continue;
-      const StateSummary sum = summarize(s);
-      check_stability(s, sum, scene);
-      largest_overlap = std::max(largest_overlap, s.max_relative_overlap());
-      if (s.step == sched.measure_start()) continue;  // the first frame is written by the next phase
-      if (s.step > sched.measure_start()) {
-        budget_residual = budget_relative_residual(s, sum, energy_reference);
-        check_energy_budget(budget_residual,
-                            scene.shear_rate * s.dt * static_cast<double>(s.step - sched.measure_start()), s, scene);
-        largest_budget_residual = std::max(largest_budget_residual, std::abs(budget_residual));
-        regime.add(append_frame(*writer, s, sum, scene, frame_buffers), s, scene.k_n);
-        writer->flush();
-      }
-      s.stress = {};
-      write_checkpoint(ckpt_path, s, {scene.resolved_toml, writer ? writer->frames() : 0, energy_reference});
-    }
-    progress.finish();
-    print_timing(timing_path, ph.name, s.step - first, s.p.n,
-                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), opt.threads);
-  }
-  fmt::print("stability max_overlap={:.4g} budget_residual={:.4g} max_budget_residual={:.4g} dt_over_tc={:g}\n",
-             largest_overlap, budget_residual, largest_budget_residual, scene.dt_over_tc);
-  print_regime(regime, scene);
-  if (concave) {
-    const double centre = central_solid_fraction(s, 0.5 * target[2]);
-    const bool split = centre < 0.05;
-    writer->set_attribute("split_into_blocks", split ? 1 : 0);
-    writer->mark_complete();
-    if (split)
-      throw FlowSplit(fmt::format("{}: the flow has split into two solid blocks (solid fraction {:.3g} within 1 d of "
-                                  "the mid-plane at the end of the run, g = {:g}); the trajectory is kept but is not a "
-                                  "flow to analyse", traj_path.string(), centre, scene.g));
-    return;
-  }
-  writer->mark_complete();
+  SceneRun run(scene, opt, opt.overwrite && existing.state != Existing::none);
+  run.execute();
 }
 
 }  // namespace granular
