@@ -523,252 +523,332 @@ std::string make_scene(const ImportLammpsOptions& opt, const StressFile& stress,
 
 }  // namespace
 
-void import_lammps(const ImportLammpsOptions& options) {
-  if (options.dumps.empty()) throw std::runtime_error("import-lammps: no dump file given");
-  if (options.out_dir.empty()) throw std::runtime_error("import-lammps: no output folder given");
+namespace {
 
-  const StressFile stress = read_stress(options.stress);
-  const double gdot = param_double(stress, options.stress, "gdot");
-  const double dt = param_double(stress, options.stress, "dt");
-  const std::int64_t nsample = param_int(stress, options.stress, "nsample");
-  const std::int64_t seed = param_int(stress, options.stress, "seed");
-  if (!(dt > 0.0)) throw InputError(options.stress, fmt::format("parameter dt={} is not positive", dt));
-  if (nsample <= 0)
-    throw InputError(options.stress, fmt::format("parameter nsample={} is not positive", nsample));
-  const std::string flow = param_text(stress, "flow", "homogeneous_shear");
-  if (flow != "homogeneous_shear" && flow != "concave")
-    throw InputError(options.stress, fmt::format("parameter flow={} is not homogeneous_shear or concave", flow));
-  const bool concave = flow == "concave";
+// What the stress file (and, for the concave flow, the layer stress file) says about the run.
+struct ImportedRun {
+  StressFile stress;
+  double gdot = 0.0, dt = 0.0;
+  std::int64_t nsample = 0, seed = 0;
+  std::string flow;
+  bool concave = false;
   std::size_t layers = 0;
   std::map<std::int64_t, std::vector<double>> layer_rows;
-  if (concave) {
+};
+
+ImportedRun read_run(const ImportLammpsOptions& options) {
+  ImportedRun r;
+  r.stress = read_stress(options.stress);
+  r.gdot = param_double(r.stress, options.stress, "gdot");
+  r.dt = param_double(r.stress, options.stress, "dt");
+  r.nsample = param_int(r.stress, options.stress, "nsample");
+  r.seed = param_int(r.stress, options.stress, "seed");
+  if (!(r.dt > 0.0)) throw InputError(options.stress, fmt::format("parameter dt={} is not positive", r.dt));
+  if (r.nsample <= 0)
+    throw InputError(options.stress, fmt::format("parameter nsample={} is not positive", r.nsample));
+  r.flow = param_text(r.stress, "flow", "homogeneous_shear");
+  if (r.flow != "homogeneous_shear" && r.flow != "concave")
+    throw InputError(options.stress, fmt::format("parameter flow={} is not homogeneous_shear or concave", r.flow));
+  r.concave = r.flow == "concave";
+  if (r.concave) {
     if (options.layer_stress.empty())
       throw InputError(options.stress, "parameter flow=concave: the layer stress file is needed (--layer-stress)");
-    const std::int64_t l = param_int(stress, options.stress, "layers");
+    const std::int64_t l = param_int(r.stress, options.stress, "layers");
     if (l <= 0) throw InputError(options.stress, fmt::format("parameter layers={} is not positive", l));
-    layers = static_cast<std::size_t>(l);
-    layer_rows = read_layer_stress(options.layer_stress, layers);
+    r.layers = static_cast<std::size_t>(l);
+    r.layer_rows = read_layer_stress(options.layer_stress, r.layers);
   } else if (!options.layer_stress.empty()) {
     throw InputError(options.layer_stress, "given for a homogeneous-shear run (parameter flow is not concave)");
   }
+  return r;
+}
 
-  std::string deck_text;
-  {
-    std::ifstream in(options.deck, std::ios::binary);
-    if (!in) throw InputError(options.deck, "cannot be opened");
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    deck_text = ss.str();
-    if (deck_text.empty()) throw InputError(options.deck, "is empty");
+std::string read_deck(const fs::path& deck) {
+  std::ifstream in(deck, std::ios::binary);
+  if (!in) throw InputError(deck, "cannot be opened");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  if (text.empty()) throw InputError(deck, "is empty");
+  return text;
+}
+
+// /parameters of the imported trajectory, but for the box and phi (from the first frame).
+granular::h5md::RunInfo run_info(const ImportLammpsOptions& options, const ImportedRun& run,
+                                  const std::string& deck_text) {
+  granular::h5md::RunInfo info;
+  info.scene_toml = make_scene(options, run.stress, deck_text);
+  info.scene_file = options.deck.string();
+  info.flow = run.flow;
+  info.engine = "lammps";
+  if (run.concave) {
+    info.g = param_double(run.stress, options.stress, "g");
+    info.wall_velocity = param_double(run.stress, options.stress, "wall_velocity");
+    info.wall_thickness = param_double(run.stress, options.stress, "wall_thickness");
+    info.flow_height = param_double(run.stress, options.stress, "flow_height");
+    info.layer_thickness = param_double(run.stress, options.stress, "layer_thickness");
+    info.layers = static_cast<std::int64_t>(run.layers);
   }
+  info.seed = run.seed;
+  info.shear_rate = run.gdot;
+  info.dt = run.dt;
+  return info;
+}
+
+// Sums over the particles of a frame for its observables.
+struct FrameSums {
+  double sum_v2 = 0.0, ke = 0.0, ke_lab = 0.0, rot = 0.0;
+};
+
+// LAMMPS order xx yy zz xy xz yz -> symmetric row-major 3x3
+void fill_tensor(std::array<double, 9>& t, const double* p) {
+  t = {p[0], p[3], p[4], p[3], p[1], p[5], p[4], p[5], p[2]};
+}
+
+// The conversion of the frames of the dumps, one at a time, into the trajectory.
+class FrameConverter {
+ public:
+  FrameConverter(const ImportLammpsOptions& options, const ImportedRun& run, granular::h5md::RunInfo info,
+                 const fs::path& out_path)
+      : options_(options), run_(run), info_(std::move(info)), out_path_(out_path) {}
+
+  // Converts one frame (a frame repeated at a file boundary is skipped).
+  void convert(const fs::path& dump_path, const DumpReader& reader, const DumpFrame& frame) {
+    const auto fail = [&](const std::string& what) -> void {
+      throw InputError(dump_path,
+                       fmt::format("frame at timestep {} (ending line {}): {}", frame.step, reader.line(), what));
+    };
+    const Box& box = frame.box;
+    if (std::abs(box.xy) > 1e-12 * box.lx() || std::abs(box.yz) > 1e-12 * box.ly())
+      fail("xy or yz tilt is not zero: only shear in x with gradient z (xz tilt) is supported");
+    if (!writer_) {
+      open(frame, fail);
+    } else {
+      if (frame.step == prev_step_) return;  // repeated frame at a file boundary
+      check_continuation(frame, fail);
+    }
+    const FrameSums sums = particles_of(frame);
+    writer_->append(view_of(frame), sample_of(dump_path, frame, sums));
+    prev_step_ = frame.step;
+  }
+
+  bool opened() const { return writer_.has_value(); }
+  void complete() {
+    writer_->mark_complete();
+    writer_.reset();
+  }
+  void abandon() { writer_.reset(); }
+
+ private:
+  static constexpr std::size_t nk = kColumns.size();
+
+  // The first frame: the time-independent particle data, the box and phi of /parameters.
+  template <typename Fail>
+  void open(const DumpFrame& frame, const Fail& fail) {
+    const std::size_t n = frame.id.size();
+    const Box& box = frame.box;
+    ids0_ = frame.id;
+    box0_ = box;
+    std::vector<std::int64_t> id_out(n);
+    std::vector<double> diameter(n), mass(n);
+    std::vector<std::int64_t> species(n, 0);
+    if (run_.concave && frame.type.empty()) fail("a concave-flow dump needs the column 'type'");
+    double solid = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (run_.concave) {
+        if (frame.type[i] < 1 || frame.type[i] > 3)
+          fail(fmt::format("atom {} has type {}; expected 1 (flowing), 2 or 3 (walls)", frame.id[i], frame.type[i]));
+        species[i] = frame.type[i] - 1;
+      }
+      id_out[i] = static_cast<std::int64_t>(i);
+      diameter[i] = frame.values[i * nk + cDiam];
+      mass[i] = frame.values[i * nk + cMass];
+      solid += std::numbers::pi / 6.0 * diameter[i] * diameter[i] * diameter[i];
+    }
+    info_.box = {box.lx(), box.ly(), box.lz()};
+    info_.phi = solid / (box.lx() * box.ly() * box.lz());
+    if (run_.stress.params.contains("N") &&
+        param_int(run_.stress, options_.stress, "N") != static_cast<std::int64_t>(n))
+      fail(fmt::format("{} atoms, the stress file's parameter line says N={}", n, run_.stress.params.at("N")));
+    if (run_.concave)
+      writer_.emplace(out_path_, info_, id_out, diameter, mass, species);
+    else
+      writer_.emplace(out_path_, info_, id_out, diameter, mass);
+    position_.resize(3 * n);
+    velocity_.resize(3 * n);
+    omega_.resize(3 * n);
+    nonaffine_.assign(n, 0.0);
+  }
+
+  // A later frame: the same atoms and box, one averaging interval after the previous frame; the
+  // non-affine displacement is integrated over the interval.
+  template <typename Fail>
+  void check_continuation(const DumpFrame& frame, const Fail& fail) {
+    const std::size_t n = frame.id.size();
+    const Box& box = frame.box;
+    if (frame.step < prev_step_) fail(fmt::format("timestep goes back (previous frame {})", prev_step_));
+    if (frame.step - prev_step_ != run_.nsample)
+      fail(fmt::format("frames {} steps apart, the averaging interval is nsample={} steps: "
+                       "the non-affine displacement cannot be integrated",
+                       frame.step - prev_step_, run_.nsample));
+    if (n != ids0_.size()) fail(fmt::format("{} atoms, the first frame has {}", n, ids0_.size()));
+    if (frame.id != ids0_) fail("the atom ids differ from those of the first frame");
+    const double tol = 1e-9;
+    if (std::abs(box.lx() - box0_.lx()) > tol * box0_.lx() || std::abs(box.ly() - box0_.ly()) > tol * box0_.ly() ||
+        std::abs(box.lz() - box0_.lz()) > tol * box0_.lz())
+      fail(fmt::format("box edges {} {} {} differ from the first frame's {} {} {} (the "
+                       "measuring window must have a fixed box)",
+                       box.lx(), box.ly(), box.lz(), box0_.lx(), box0_.ly(), box0_.lz()));
+    const double interval = static_cast<double>(frame.step - prev_step_) * run_.dt;
+    for (std::size_t i = 0; i < n; ++i) nonaffine_[i] += frame.values[i * nk + cVpa] * interval;
+  }
+
+  // Positions, velocities and spins in this package's conventions, and the frame's sums.
+  FrameSums particles_of(const DumpFrame& frame) {
+    const std::size_t n = frame.id.size();
+    const Box& box = frame.box;
+    const double lx = box.lx(), ly = box.ly(), lz = box.lz(), gdot = run_.gdot;
+    FrameSums out;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double* v = &frame.values[i * nk];
+      if (run_.concave) {
+        position_[3 * i + 0] = v[cX] - box.xlo + v[cIx] * lx;
+        position_[3 * i + 1] = v[cY] - box.ylo + v[cIy] * ly;
+        position_[3 * i + 2] = v[cZ] - box.zlo;
+        for (int c = 0; c < 3; ++c) {
+          velocity_[3 * i + c] = v[cVx + c];
+          omega_[3 * i + c] = v[cWx + c];
+        }
+        const double v2 = v[cVx] * v[cVx] + v[cVy] * v[cVy] + v[cVz] * v[cVz];
+        const double m = v[cMass], r = 0.5 * v[cDiam];
+        out.sum_v2 += v2;
+        out.ke += 0.5 * m * v2;
+        out.ke_lab += 0.5 * m * v2;
+        out.rot += 0.5 * 0.4 * m * r * r * (v[cWx] * v[cWx] + v[cWy] * v[cWy] + v[cWz] * v[cWz]);
+        continue;
+      }
+      const double zr = v[cZ] - box.zlo;
+      const double k = std::floor(zr / lz);  // images to move down to enter [0, Lz)
+      double zw = zr - k * lz;
+      if (zw >= lz) zw -= lz;
+      if (zw < 0.0) zw = 0.0;
+      const double xs = v[cX] - box.xlo - k * box.xz;
+      position_[3 * i + 0] = wrap_into(xs, lx);
+      position_[3 * i + 1] = v[cY] - box.ylo + v[cIy] * ly;
+      position_[3 * i + 2] = zr + v[cIz] * lz;
+      const double vpx = v[cVx] - gdot * zr;  // peculiar, LAMMPS streaming profile
+      velocity_[3 * i + 0] = vpx + gdot * (zw - 0.5 * lz);
+      velocity_[3 * i + 1] = v[cVy];
+      velocity_[3 * i + 2] = v[cVz];
+      omega_[3 * i + 0] = v[cWx];
+      omega_[3 * i + 1] = v[cWy];
+      omega_[3 * i + 2] = v[cWz];
+      const double p2 = vpx * vpx + v[cVy] * v[cVy] + v[cVz] * v[cVz];
+      const double l2 = velocity_[3 * i] * velocity_[3 * i] + v[cVy] * v[cVy] + v[cVz] * v[cVz];
+      const double m = v[cMass];
+      const double r = 0.5 * v[cDiam];
+      out.sum_v2 += p2;
+      out.ke += 0.5 * m * p2;
+      out.ke_lab += 0.5 * m * l2;
+      out.rot += 0.5 * 0.4 * m * r * r * (v[cWx] * v[cWx] + v[cWy] * v[cWy] + v[cWz] * v[cWz]);
+    }
+    return out;
+  }
+
+  // The frame's observables: stresses of the stress file's row (and the layer stress file's
+  // block), temperature and energies; what LAMMPS does not report is NaN.
+  granular::h5md::ObservableSample sample_of(const fs::path& dump_path, const DumpFrame& frame,
+                                             const FrameSums& sums) const {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const std::size_t n = frame.id.size();
+    auto row = run_.stress.rows.find(frame.step);
+    if (row == run_.stress.rows.end())
+      throw InputError(options_.stress,
+                       fmt::format("no row for timestep {} (a frame of {})", frame.step, dump_path.string()));
+    granular::h5md::ObservableSample sample;
+    const double time = static_cast<double>(frame.step) * run_.dt;
+    sample.strain = run_.gdot * time;
+    fill_tensor(sample.stress_contact, row->second.data());
+    fill_tensor(sample.stress_kinetic, row->second.data() + 6);
+    sample.temperature = sums.sum_v2 / (3.0 * static_cast<double>(n));
+    sample.kinetic_energy = sums.ke;
+    sample.kinetic_energy_lab = sums.ke_lab;
+    sample.rotational_energy = sums.rot;
+    sample.elastic_energy = nan;
+    sample.work_shear = nan;
+    sample.dissipated_normal = nan;
+    sample.dissipated_tangential = nan;
+    sample.dissipated_sliding = nan;
+    if (run_.concave) {
+      auto lrow = run_.layer_rows.find(frame.step);
+      if (lrow == run_.layer_rows.end())
+        throw InputError(options_.layer_stress,
+                         fmt::format("no block for timestep {} (a frame of {})", frame.step, dump_path.string()));
+      const double volume = frame.box.lx() * frame.box.ly() * info_.layer_thickness;
+      sample.layer_stress_contact.assign(9 * run_.layers, 0.0);
+      for (std::size_t l = 0; l < run_.layers; ++l) {
+        std::array<double, 6> p{};
+        for (std::size_t k = 0; k < 6; ++k) p[k] = -lrow->second[6 * l + k] / volume;
+        std::array<double, 9> t{};
+        fill_tensor(t, p.data());
+        std::copy(t.begin(), t.end(), sample.layer_stress_contact.begin() + static_cast<std::ptrdiff_t>(9 * l));
+      }
+      sample.work_walls = nan;
+    }
+    return sample;
+  }
+
+  granular::h5md::FrameView view_of(const DumpFrame& frame) const {
+    granular::h5md::FrameView view;
+    view.step = frame.step;
+    view.time = static_cast<double>(frame.step) * run_.dt;
+    view.lees_edwards_offset = run_.concave ? 0.0 : wrap_into(frame.box.xz, frame.box.lx());
+    view.position = position_;
+    view.nonaffine_displacement = nonaffine_;
+    view.velocity = velocity_;
+    view.angular_velocity = omega_;
+    return view;
+  }
+
+  const ImportLammpsOptions& options_;
+  const ImportedRun& run_;
+  granular::h5md::RunInfo info_;
+  fs::path out_path_;
+  std::optional<granular::h5md::Writer> writer_;
+  std::vector<std::int64_t> ids0_;
+  Box box0_;
+  std::int64_t prev_step_ = 0;
+  std::vector<double> position_, velocity_, omega_, nonaffine_;
+};
+
+}  // namespace
+
+void import_lammps(const ImportLammpsOptions& options) {
+  if (options.dumps.empty()) throw std::runtime_error("import-lammps: no dump file given");
+  if (options.out_dir.empty()) throw std::runtime_error("import-lammps: no output folder given");
+  const ImportedRun run = read_run(options);
+  const std::string deck_text = read_deck(options.deck);
 
   fs::create_directories(options.out_dir);
   const fs::path final_path = options.out_dir / "trajectory.h5";
   const fs::path tmp_path = options.out_dir / "trajectory.h5.importing";
-
-  granular::h5md::RunInfo info;
-  info.scene_toml = make_scene(options, stress, deck_text);
-  info.scene_file = options.deck.string();
-  info.flow = flow;
-  info.engine = "lammps";
-  if (concave) {
-    info.g = param_double(stress, options.stress, "g");
-    info.wall_velocity = param_double(stress, options.stress, "wall_velocity");
-    info.wall_thickness = param_double(stress, options.stress, "wall_thickness");
-    info.flow_height = param_double(stress, options.stress, "flow_height");
-    info.layer_thickness = param_double(stress, options.stress, "layer_thickness");
-    info.layers = static_cast<std::int64_t>(layers);
-  }
-  info.seed = seed;
-  info.shear_rate = gdot;
-  info.dt = dt;
-
-  const std::size_t nk = kColumns.size();
-  std::optional<granular::h5md::Writer> writer;
-  std::vector<std::int64_t> ids0;
-  Box box0;
-  std::int64_t prev_step = 0;
-  std::vector<double> position, velocity, omega, nonaffine;
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-
+  FrameConverter converter(options, run, run_info(options, run, deck_text), tmp_path);
   try {
     for (const auto& dump_path : options.dumps) {
-      DumpReader reader(dump_path, concave);
+      DumpReader reader(dump_path, run.concave);
       DumpFrame frame;
       bool any = false;
       while (reader.next(frame)) {
         any = true;
-        const std::size_t n = frame.id.size();
-        const Box& box = frame.box;
-        auto fail = [&](const std::string& what) -> void {
-          throw InputError(dump_path,
-                           fmt::format("frame at timestep {} (ending line {}): {}", frame.step,
-                                       reader.line(), what));
-        };
-        if (std::abs(box.xy) > 1e-12 * box.lx() || std::abs(box.yz) > 1e-12 * box.ly())
-          fail("xy or yz tilt is not zero: only shear in x with gradient z (xz tilt) is supported");
-
-        if (!writer) {
-          ids0 = frame.id;
-          box0 = box;
-          std::vector<std::int64_t> id_out(n);
-          std::vector<double> diameter(n), mass(n);
-          std::vector<std::int64_t> species(n, 0);
-          if (concave && frame.type.empty()) fail("a concave-flow dump needs the column 'type'");
-          double solid = 0.0;
-          for (std::size_t i = 0; i < n; ++i) {
-            if (concave) {
-              if (frame.type[i] < 1 || frame.type[i] > 3)
-                fail(fmt::format("atom {} has type {}; expected 1 (flowing), 2 or 3 (walls)", frame.id[i],
-                                 frame.type[i]));
-              species[i] = frame.type[i] - 1;
-            }
-            id_out[i] = static_cast<std::int64_t>(i);
-            diameter[i] = frame.values[i * nk + cDiam];
-            mass[i] = frame.values[i * nk + cMass];
-            solid += std::numbers::pi / 6.0 * diameter[i] * diameter[i] * diameter[i];
-          }
-          info.box = {box.lx(), box.ly(), box.lz()};
-          info.phi = solid / (box.lx() * box.ly() * box.lz());
-          if (stress.params.contains("N") && param_int(stress, options.stress, "N") !=
-                                                 static_cast<std::int64_t>(n))
-            fail(fmt::format("{} atoms, the stress file's parameter line says N={}", n,
-                             stress.params.at("N")));
-          if (concave)
-            writer.emplace(tmp_path, info, id_out, diameter, mass, species);
-          else
-            writer.emplace(tmp_path, info, id_out, diameter, mass);
-          position.resize(3 * n);
-          velocity.resize(3 * n);
-          omega.resize(3 * n);
-          nonaffine.assign(n, 0.0);
-        } else {
-          if (frame.step == prev_step) continue;  // repeated frame at a file boundary
-          if (frame.step < prev_step)
-            fail(fmt::format("timestep goes back (previous frame {})", prev_step));
-          if (frame.step - prev_step != nsample)
-            fail(fmt::format("frames {} steps apart, the averaging interval is nsample={} steps: "
-                             "the non-affine displacement cannot be integrated",
-                             frame.step - prev_step, nsample));
-          if (n != ids0.size())
-            fail(fmt::format("{} atoms, the first frame has {}", n, ids0.size()));
-          if (frame.id != ids0) fail("the atom ids differ from those of the first frame");
-          const double tol = 1e-9;
-          if (std::abs(box.lx() - box0.lx()) > tol * box0.lx() ||
-              std::abs(box.ly() - box0.ly()) > tol * box0.ly() ||
-              std::abs(box.lz() - box0.lz()) > tol * box0.lz())
-            fail(fmt::format("box edges {} {} {} differ from the first frame's {} {} {} (the "
-                             "measuring window must have a fixed box)",
-                             box.lx(), box.ly(), box.lz(), box0.lx(), box0.ly(), box0.lz()));
-          const double interval = static_cast<double>(frame.step - prev_step) * dt;
-          for (std::size_t i = 0; i < n; ++i) nonaffine[i] += frame.values[i * nk + cVpa] * interval;
-        }
-
-        const double lx = box.lx(), ly = box.ly(), lz = box.lz();
-        double sum_v2 = 0.0, ke = 0.0, ke_lab = 0.0, rot = 0.0;
-        for (std::size_t i = 0; i < n; ++i) {
-          const double* v = &frame.values[i * nk];
-          if (concave) {
-            position[3 * i + 0] = v[cX] - box.xlo + v[cIx] * lx;
-            position[3 * i + 1] = v[cY] - box.ylo + v[cIy] * ly;
-            position[3 * i + 2] = v[cZ] - box.zlo;
-            for (int c = 0; c < 3; ++c) {
-              velocity[3 * i + c] = v[cVx + c];
-              omega[3 * i + c] = v[cWx + c];
-            }
-            const double v2 = v[cVx] * v[cVx] + v[cVy] * v[cVy] + v[cVz] * v[cVz];
-            const double m = v[cMass], r = 0.5 * v[cDiam];
-            sum_v2 += v2;
-            ke += 0.5 * m * v2;
-            ke_lab += 0.5 * m * v2;
-            rot += 0.5 * 0.4 * m * r * r * (v[cWx] * v[cWx] + v[cWy] * v[cWy] + v[cWz] * v[cWz]);
-            continue;
-          }
-          const double zr = v[cZ] - box.zlo;
-          const double k = std::floor(zr / lz);  // images to move down to enter [0, Lz)
-          double zw = zr - k * lz;
-          if (zw >= lz) zw -= lz;
-          if (zw < 0.0) zw = 0.0;
-          const double xs = v[cX] - box.xlo - k * box.xz;
-          position[3 * i + 0] = wrap_into(xs, lx);
-          position[3 * i + 1] = v[cY] - box.ylo + v[cIy] * ly;
-          position[3 * i + 2] = zr + v[cIz] * lz;
-          const double vpx = v[cVx] - gdot * zr;  // peculiar, LAMMPS streaming profile
-          velocity[3 * i + 0] = vpx + gdot * (zw - 0.5 * lz);
-          velocity[3 * i + 1] = v[cVy];
-          velocity[3 * i + 2] = v[cVz];
-          omega[3 * i + 0] = v[cWx];
-          omega[3 * i + 1] = v[cWy];
-          omega[3 * i + 2] = v[cWz];
-          const double p2 = vpx * vpx + v[cVy] * v[cVy] + v[cVz] * v[cVz];
-          const double l2 = velocity[3 * i] * velocity[3 * i] + v[cVy] * v[cVy] + v[cVz] * v[cVz];
-          const double m = v[cMass];
-          const double r = 0.5 * v[cDiam];
-          sum_v2 += p2;
-          ke += 0.5 * m * p2;
-          ke_lab += 0.5 * m * l2;
-          rot += 0.5 * 0.4 * m * r * r * (v[cWx] * v[cWx] + v[cWy] * v[cWy] + v[cWz] * v[cWz]);
-        }
-
-        auto row = stress.rows.find(frame.step);
-        if (row == stress.rows.end())
-          throw InputError(options.stress,
-                           fmt::format("no row for timestep {} (a frame of {})", frame.step,
-                                       dump_path.string()));
-        granular::h5md::ObservableSample sample;
-        const double time = static_cast<double>(frame.step) * dt;
-        sample.strain = gdot * time;
-        // LAMMPS order xx yy zz xy xz yz -> symmetric row-major 3x3
-        auto fill = [](std::array<double, 9>& t, const double* p) {
-          t = {p[0], p[3], p[4], p[3], p[1], p[5], p[4], p[5], p[2]};
-        };
-        fill(sample.stress_contact, row->second.data());
-        fill(sample.stress_kinetic, row->second.data() + 6);
-        sample.temperature = sum_v2 / (3.0 * static_cast<double>(n));
-        sample.kinetic_energy = ke;
-        sample.kinetic_energy_lab = ke_lab;
-        sample.rotational_energy = rot;
-        sample.elastic_energy = nan;
-        sample.work_shear = nan;
-        sample.dissipated_normal = nan;
-        sample.dissipated_tangential = nan;
-        sample.dissipated_sliding = nan;
-        if (concave) {
-          auto lrow = layer_rows.find(frame.step);
-          if (lrow == layer_rows.end())
-            throw InputError(options.layer_stress, fmt::format("no block for timestep {} (a frame of {})",
-                                                               frame.step, dump_path.string()));
-          const double volume = lx * ly * info.layer_thickness;
-          sample.layer_stress_contact.assign(9 * layers, 0.0);
-          for (std::size_t l = 0; l < layers; ++l) {
-            std::array<double, 6> p{};
-            for (std::size_t k = 0; k < 6; ++k) p[k] = -lrow->second[6 * l + k] / volume;
-            std::array<double, 9> t{};
-            fill(t, p.data());
-            std::copy(t.begin(), t.end(), sample.layer_stress_contact.begin() + static_cast<std::ptrdiff_t>(9 * l));
-          }
-          sample.work_walls = nan;
-        }
-
-        granular::h5md::FrameView view;
-        view.step = frame.step;
-        view.time = time;
-        view.lees_edwards_offset = concave ? 0.0 : wrap_into(box.xz, lx);
-        view.position = position;
-        view.nonaffine_displacement = nonaffine;
-        view.velocity = velocity;
-        view.angular_velocity = omega;
-        writer->append(view, sample);
-        prev_step = frame.step;
+        converter.convert(dump_path, reader, frame);
       }
       if (!any) throw InputError(dump_path, "no frame");
     }
-    if (!writer) throw std::runtime_error("import-lammps: no frame in the dumps");
-    writer->mark_complete();
-    writer.reset();
+    if (!converter.opened()) throw std::runtime_error("import-lammps: no frame in the dumps");
+    converter.complete();
     fs::rename(tmp_path, final_path);
   } catch (...) {
-    writer.reset();
+    converter.abandon();
     std::error_code ec;
     fs::remove(tmp_path, ec);
     throw;
