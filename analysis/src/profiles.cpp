@@ -453,35 +453,34 @@ nlohmann::json window_json(const Trajectory& trajectory, const LayerSamples& sam
           {"window_strain", samples.strain.back() - samples.strain.front()}};
 }
 
-ProfilesResult analyse_profiles(const Trajectory& trajectory, const LayerSamples& samples,
-                                const ProfilesOptions& options) {
-  const LayerGeometry& geometry = samples.geometry;
+namespace {
+
+// The columns of profiles.dat: the layer geometry, then every field with its block interval.
+std::vector<ProfileColumn> profile_columns(const LayerGeometry& geometry, const WindowPart& whole) {
   const std::size_t L = geometry.count;
-  const std::size_t n = samples.size();
-  const std::size_t B = std::min(options.max_blocks, n - 1);
-  const WindowPart whole = window_part(samples, 0, n, B);
-  const Profile& p = whole.profile;
-
-  ProfilesResult result;
-  result.profile = p;
-
-  // Columns: the layer geometry, then every field with its block interval.
+  std::vector<ProfileColumn> columns;
   std::vector<double> layer_index(L), z(L), wall(L);
   for (std::size_t l = 0; l < L; ++l) {
     layer_index[l] = static_cast<double>(l);
     z[l] = geometry.centre(l);
     wall[l] = geometry.wall(l) ? 1.0 : 0.0;
   }
-  result.columns.push_back({"layer", layer_index, {}, "layer index l, covering [l h, (l+1) h)"});
-  result.columns.push_back({"z", z, {}, "layer centre (l + 1/2) h"});
-  result.columns.push_back(
+  columns.push_back({"layer", layer_index, {}, "layer index l, covering [l h, (l+1) h)"});
+  columns.push_back({"z", z, {}, "layer centre (l + 1/2) h"});
+  columns.push_back(
       {"wall", wall, {}, "1 for a wall layer (centre within wall_thickness of an end), else 0"});
   for (const Field& field : profile_fields())
-    result.columns.push_back({field.name, p.*(field.member),
-                              field_ci95(whole.blocks, field.member, L), field.description});
+    columns.push_back({field.name, whole.profile.*(field.member),
+                       field_ci95(whole.blocks, field.member, L), field.description});
+  return columns;
+}
 
-  nlohmann::json& s = result.summary;
-  s = provenance(trajectory);
+// profiles.json's run, window and layers, every column with its interval, and the block method.
+nlohmann::json profile_summary(const Trajectory& trajectory, const LayerSamples& samples,
+                               const std::vector<ProfileColumn>& columns, std::size_t B) {
+  const LayerGeometry& geometry = samples.geometry;
+  const std::size_t L = geometry.count;
+  nlohmann::json s = provenance(trajectory);
   s["window"] = window_json(trajectory, samples);
   s["layers"] = {{"count", L},
                  {"thickness", geometry.h},
@@ -493,7 +492,7 @@ ProfilesResult analyse_profiles(const Trajectory& trajectory, const LayerSamples
   nlohmann::json wall_flags = nlohmann::json::array();
   for (std::size_t l = 0; l < L; ++l) wall_flags.push_back(geometry.wall(l));
   nlohmann::json descriptions;
-  for (const ProfileColumn& column : result.columns) {
+  for (const ProfileColumn& column : columns) {
     descriptions[column.name] = column.description;
     if (column.name == "wall") {
       s["wall"] = wall_flags;
@@ -508,15 +507,67 @@ ProfilesResult analyse_profiles(const Trajectory& trajectory, const LayerSamples
        "B contiguous blocks of frames; each block's profile is computed like the window's "
        "(its own u, shear rate and local means); ci95 = t_{B-1,0.975} sd_blocks / sqrt(B)"},
       {"blocks", B},
-      {"block_frames", n / B},
+      {"block_frames", samples.size() / B},
       {"student_t", student_t_975(B - 1)}};
+  return s;
+}
 
-  // Stationarity: the two halves of the window, each with its own blocks.
+// The quantities the stationarity rules test.
+bool tested_for_stationarity(const Field& field) {
+  const std::string name = field.name;
+  return name == "u" || name == "T" || name == "phi";
+}
+
+// The quantity furthest from stationarity so far, and the line that names it.
+struct StationarityWorst {
+  double value = -1.0;
+  std::string text;
+};
+
+// A statistic's largest value over the flowing layers and the layer where it is reached.
+struct LayerMaximum {
+  double value = nan;
+  std::size_t layer = 0;
+};
+
+// The largest normalised difference between the two halves' values a and b of one quantity.
+LayerMaximum max_halves_difference(const LayerGeometry& geometry, const std::vector<double>& a,
+                                   const std::vector<double>& b, const std::vector<double>& ci_a,
+                                   const std::vector<double>& ci_b, double resolution) {
+  LayerMaximum largest;
+  for (std::size_t l = 0; l < geometry.count; ++l) {
+    if (geometry.wall(l)) continue;
+    if (!std::isfinite(a[l]) || !std::isfinite(b[l]) || !std::isfinite(ci_a[l]) ||
+        !std::isfinite(ci_b[l]))
+      continue;
+    // A layer frozen solid has intervals at the round-off of its positions: differences below
+    // stationarity_resolution of the value are not resolved, whatever the interval.
+    const double scale =
+        std::max(std::hypot(ci_a[l], ci_b[l]), resolution * std::max(std::abs(a[l]), std::abs(b[l])));
+    const double difference = std::abs(a[l] - b[l]);
+    const double stat = scale > 0.0 ? difference / scale
+                                    : (difference == 0.0
+                                           ? 0.0
+                                           : std::numeric_limits<double>::infinity());
+    if (!(stat <= largest.value)) {
+      largest.value = stat;
+      largest.layer = l;
+    }
+  }
+  return largest;
+}
+
+// Stationarity: the two halves of the window, each with its own blocks. Writes the halves rule
+// and one entry per tested quantity into `stationarity`; true if every quantity passes.
+bool halves_rule_passes(const LayerSamples& samples, std::size_t B, const ProfilesOptions& options,
+                        nlohmann::json& stationarity, StationarityWorst& worst) {
+  const LayerGeometry& geometry = samples.geometry;
+  const std::size_t L = geometry.count;
+  const std::size_t n = samples.size();
   const std::size_t half = n / 2;
   const std::size_t B_half = std::max<std::size_t>(2, std::min(B / 2, half - 1));
   const WindowPart first = window_part(samples, 0, half, B_half);
   const WindowPart second = window_part(samples, half, n, B_half);
-  nlohmann::json stationarity;
   stationarity["halves_rule"] = fmt::format(
       "per quantity, the max over flowing layers of |a - b| / sqrt(ci_a^2 + ci_b^2), a and b the "
       "values of the first and second halves of the window, ci their 95% block half-widths "
@@ -530,63 +581,97 @@ ProfilesResult analyse_profiles(const Trajectory& trajectory, const LayerSamples
                  {"strain_last", samples.strain[half - 1]}}},
       {"second", {{"frames", n - half}, {"strain_first", samples.strain[half]},
                   {"strain_last", samples.strain.back()}}}};
-  bool stationary = true;
-  std::string worst_text;
-  double worst = -1.0;
+  bool passed = true;
   for (const Field& field : profile_fields()) {
+    if (!tested_for_stationarity(field)) continue;
     const std::string name = field.name;
-    if (name != "u" && name != "T" && name != "phi") continue;
     const std::vector<double>& a = first.profile.*(field.member);
     const std::vector<double>& b = second.profile.*(field.member);
-    const std::vector<double> ci_a = field_ci95(first.blocks, field.member, L);
-    const std::vector<double> ci_b = field_ci95(second.blocks, field.member, L);
-    double max_stat = nan;
-    std::size_t max_layer = 0;
-    for (std::size_t l = 0; l < L; ++l) {
-      if (geometry.wall(l)) continue;
-      if (!std::isfinite(a[l]) || !std::isfinite(b[l]) || !std::isfinite(ci_a[l]) ||
-          !std::isfinite(ci_b[l]))
-        continue;
-      // A layer frozen solid has intervals at the round-off of its positions: differences below
-      // stationarity_resolution of the value are not resolved, whatever the interval.
-      const double scale =
-          std::max(std::hypot(ci_a[l], ci_b[l]),
-                   options.stationarity_resolution * std::max(std::abs(a[l]), std::abs(b[l])));
-      const double difference = std::abs(a[l] - b[l]);
-      const double stat = scale > 0.0 ? difference / scale
-                                      : (difference == 0.0
-                                             ? 0.0
-                                             : std::numeric_limits<double>::infinity());
-      if (!(stat <= max_stat)) {
-        max_stat = stat;
-        max_layer = l;
-      }
-    }
-    const bool ok = std::isfinite(max_stat) && max_stat < options.stationarity_threshold;
-    stationary = stationary && ok;
-    stationarity[name] = {{"max_normalised_difference", finite_or_null(max_stat)},
-                          {"layer", max_layer},
-                          {"z", geometry.centre(max_layer)},
-                          {"first_half", finite_or_null(a[max_layer])},
-                          {"second_half", finite_or_null(b[max_layer])},
+    const LayerMaximum largest =
+        max_halves_difference(geometry, a, b, field_ci95(first.blocks, field.member, L),
+                              field_ci95(second.blocks, field.member, L),
+                              options.stationarity_resolution);
+    const bool ok = std::isfinite(largest.value) && largest.value < options.stationarity_threshold;
+    passed = passed && ok;
+    stationarity[name] = {{"max_normalised_difference", finite_or_null(largest.value)},
+                          {"layer", largest.layer},
+                          {"z", geometry.centre(largest.layer)},
+                          {"first_half", finite_or_null(a[largest.layer])},
+                          {"second_half", finite_or_null(b[largest.layer])},
                           {"below_threshold", ok}};
-    if (!std::isfinite(max_stat) || max_stat > worst) {
-      worst = std::isfinite(max_stat) ? max_stat : std::numeric_limits<double>::infinity();
-      worst_text = fmt::format("{} differs by {:.3g} combined ci95 between the halves at z = {}",
-                               name, max_stat, geometry.centre(max_layer));
+    if (!std::isfinite(largest.value) || largest.value > worst.value) {
+      worst.value = std::isfinite(largest.value) ? largest.value : std::numeric_limits<double>::infinity();
+      worst.text = fmt::format("{} differs by {:.3g} combined ci95 between the halves at z = {}",
+                               name, largest.value, geometry.centre(largest.layer));
     }
   }
-  const bool halves_passed = stationary;
+  return passed;
+}
 
-  // Trend: a steady drift inflates the half-window block intervals as much as it separates the
-  // halves (for a linear drift and 4 blocks per half the statistic above stays near 1.4), so
-  // the window's block values are also regressed on time.
+// The centre time of each of the window's B blocks.
+std::vector<double> block_centre_times(const LayerSamples& samples, std::size_t B) {
   std::vector<double> block_time(B);
-  {
-    const FrameBlocks blocks = split_frames(n, B);
-    for (std::size_t b = 0; b < B; ++b)
-      block_time[b] = (samples.time[blocks.owned_begin(b)] + samples.time[blocks.owned_end(b) - 1]) / 2.0;
+  const FrameBlocks blocks = split_frames(samples.size(), B);
+  for (std::size_t b = 0; b < B; ++b)
+    block_time[b] = (samples.time[blocks.owned_begin(b)] + samples.time[blocks.owned_end(b) - 1]) / 2.0;
+  return block_time;
+}
+
+// The largest trend ratio |t| / t_975 of one quantity over the flowing layers, with the change
+// over the window of the layer where it is reached.
+struct LayerTrendMaximum {
+  LayerMaximum ratio;
+  double change = nan;
+};
+
+LayerTrendMaximum max_layer_trend(const LayerSamples& samples, const std::vector<Profile>& blocks,
+                                  std::vector<double> Profile::*member,
+                                  const std::vector<double>& block_time, double t_trend,
+                                  double resolution) {
+  const LayerGeometry& geometry = samples.geometry;
+  const std::size_t B = blocks.size();
+  LayerTrendMaximum largest;
+  for (std::size_t l = 0; l < geometry.count && B > 2; ++l) {
+    if (geometry.wall(l)) continue;
+    std::vector<double> values(B);
+    bool finite = true;
+    for (std::size_t b = 0; b < B; ++b) {
+      values[b] = (blocks[b].*member)[l];
+      finite = finite && std::isfinite(values[b]);
+    }
+    if (!finite) continue;
+    const LineFit line = fit_line(block_time, values);
+    double residual = 0.0, spread = 0.0;
+    const double t_mean = mean(block_time);
+    for (std::size_t b = 0; b < B; ++b) {
+      const double r = values[b] - line.intercept - line.slope * block_time[b];
+      residual += r * r;
+      spread += (block_time[b] - t_mean) * (block_time[b] - t_mean);
+    }
+    const double se = std::sqrt(residual / static_cast<double>(B - 2) / spread);
+    const double window = samples.time.back() - samples.time.front();
+    const bool resolved = std::abs(line.slope) * window > resolution * std::abs(mean(values));
+    const double ratio = !resolved ? 0.0
+                         : se > 0.0 ? std::abs(line.slope) / se / t_trend
+                                    : std::numeric_limits<double>::infinity();
+    if (!(ratio <= largest.ratio.value)) {
+      largest.ratio.value = ratio;
+      largest.ratio.layer = l;
+      largest.change = line.slope * (samples.time.back() - samples.time.front());
+    }
   }
+  return largest;
+}
+
+// Trend: a steady drift inflates the half-window block intervals as much as it separates the
+// halves (for a linear drift and 4 blocks per half the statistic above stays near 1.4), so
+// the window's block values are also regressed on time. Writes the trend rule and one entry per
+// tested quantity into `stationarity`; true if every quantity passes.
+bool trend_rule_passes(const LayerSamples& samples, const WindowPart& whole, std::size_t B,
+                       const ProfilesOptions& options, bool halves_passed,
+                       nlohmann::json& stationarity, StationarityWorst& worst) {
+  const LayerGeometry& geometry = samples.geometry;
+  const std::vector<double> block_time = block_centre_times(samples, B);
   const double t_trend = B > 2 ? student_t_975(B - 2) : nan;
   stationarity["trend_rule"] = fmt::format(
       "per quantity and flowing layer, least-squares slope of the {} block values against the "
@@ -595,74 +680,71 @@ ProfilesResult analyse_profiles(const Trajectory& trajectory, const LayerSamples
       "stationary data with 8 blocks); a change over the window below {:g} of the value is not "
       "resolved and counts as none",
       B, B - 2, B - 2, t_trend, options.trend_threshold, options.stationarity_resolution);
-  bool trend_passed = true;
+  bool passed = true;
   for (const Field& field : profile_fields()) {
+    if (!tested_for_stationarity(field)) continue;
     const std::string name = field.name;
-    if (name != "u" && name != "T" && name != "phi") continue;
-    double max_ratio = nan, change = nan;
-    std::size_t max_layer = 0;
-    for (std::size_t l = 0; l < L && B > 2; ++l) {
-      if (geometry.wall(l)) continue;
-      std::vector<double> values(B);
-      bool finite = true;
-      for (std::size_t b = 0; b < B; ++b) {
-        values[b] = (whole.blocks[b].*(field.member))[l];
-        finite = finite && std::isfinite(values[b]);
-      }
-      if (!finite) continue;
-      const LineFit line = fit_line(block_time, values);
-      double residual = 0.0, spread = 0.0;
-      const double t_mean = mean(block_time);
-      for (std::size_t b = 0; b < B; ++b) {
-        const double r = values[b] - line.intercept - line.slope * block_time[b];
-        residual += r * r;
-        spread += (block_time[b] - t_mean) * (block_time[b] - t_mean);
-      }
-      const double se = std::sqrt(residual / static_cast<double>(B - 2) / spread);
-      const double window = samples.time.back() - samples.time.front();
-      const bool resolved = std::abs(line.slope) * window >
-                            options.stationarity_resolution * std::abs(mean(values));
-      const double ratio = !resolved ? 0.0
-                           : se > 0.0 ? std::abs(line.slope) / se / t_trend
-                                      : std::numeric_limits<double>::infinity();
-      if (!(ratio <= max_ratio)) {
-        max_ratio = ratio;
-        max_layer = l;
-        change = line.slope * (samples.time.back() - samples.time.front());
-      }
-    }
+    const LayerTrendMaximum largest = max_layer_trend(samples, whole.blocks, field.member, block_time,
+                                                  t_trend, options.stationarity_resolution);
+    const double max_ratio = largest.ratio.value;
     const bool ok = std::isfinite(max_ratio) && max_ratio < options.trend_threshold;
-    trend_passed = trend_passed && ok;
+    passed = passed && ok;
     stationarity["trend"][name] = {{"max_t_over_t975", finite_or_null(max_ratio)},
-                                   {"layer", max_layer},
-                                   {"z", geometry.centre(max_layer)},
-                                   {"change_over_window", finite_or_null(change)},
+                                   {"layer", largest.ratio.layer},
+                                   {"z", geometry.centre(largest.ratio.layer)},
+                                   {"change_over_window", finite_or_null(largest.change)},
                                    {"below_threshold", ok}};
-    if (!ok && halves_passed && (!std::isfinite(max_ratio) || max_ratio > worst)) {
-      worst = std::isfinite(max_ratio) ? max_ratio : std::numeric_limits<double>::infinity();
-      worst_text = fmt::format(
-          "{} drifts by {:.3g} over the window at z = {}, |t| = {:.3g} t_975", name, change,
-          geometry.centre(max_layer), max_ratio);
+    if (!ok && halves_passed && (!std::isfinite(max_ratio) || max_ratio > worst.value)) {
+      worst.value = std::isfinite(max_ratio) ? max_ratio : std::numeric_limits<double>::infinity();
+      worst.text = fmt::format(
+          "{} drifts by {:.3g} over the window at z = {}, |t| = {:.3g} t_975", name, largest.change,
+          geometry.centre(largest.ratio.layer), max_ratio);
     }
   }
-  stationary = halves_passed && trend_passed;
+  return passed;
+}
+
+struct StationarityVerdict {
+  nlohmann::json summary;  // profiles.json "stationarity"
+  bool stationary = true;
+  std::string worst;       // names the quantity furthest from stationarity
+};
+
+// Both stationarity rules on the window (whole: the window's profile and its B blocks).
+StationarityVerdict assess_stationarity(const LayerSamples& samples, const WindowPart& whole,
+                                        std::size_t B, const ProfilesOptions& options) {
+  StationarityVerdict verdict;
+  nlohmann::json& stationarity = verdict.summary;
+  StationarityWorst worst;
+  const bool halves_passed = halves_rule_passes(samples, B, options, stationarity, worst);
+  const bool trend_passed =
+      trend_rule_passes(samples, whole, B, options, halves_passed, stationarity, worst);
+  const bool stationary = halves_passed && trend_passed;
   stationarity["halves_passed"] = halves_passed;
   stationarity["trend_passed"] = trend_passed;
   stationarity["stationary"] = stationary;
   stationarity["stationary_rule"] = "stationary = both the halves rule and the trend rule pass";
-  stationarity["worst"] = stationary ? nlohmann::json(nullptr) : nlohmann::json(worst_text);
-  s["stationarity"] = stationarity;
-  s["stationary"] = stationary;
-  result.stationary = stationary;
-  result.stationarity_summary = worst_text;
+  stationarity["worst"] = stationary ? nlohmann::json(nullptr) : nlohmann::json(worst.text);
+  verdict.stationary = stationary;
+  verdict.worst = worst.text;
+  return verdict;
+}
 
-  // Two solid blocks: an empty centre. One empty layer is enough to part the two blocks, so the
-  // emptiest of the centre layers decides (their mean would hide a gap of one or two layers
-  // between dense neighbours).
+struct CentreVerdict {
+  nlohmann::json summary;  // profiles.json "centre"
+  bool split_into_blocks = false;
+  double centre_phi = 0.0;  // the emptiest centre layer's phi
+};
+
+// Two solid blocks: an empty centre. One empty layer is enough to part the two blocks, so the
+// emptiest of the centre layers decides (their mean would hide a gap of one or two layers
+// between dense neighbours).
+CentreVerdict assess_centre(const LayerGeometry& geometry, const Profile& p,
+                            const ProfilesOptions& options) {
   double centre_phi = 0.0, emptiest_phi = std::numeric_limits<double>::infinity();
   double centre_population = 0.0, emptiest_population = std::numeric_limits<double>::infinity();
   std::size_t centre_layers = 0;
-  for (std::size_t l = 0; l < L; ++l)
+  for (std::size_t l = 0; l < geometry.count; ++l)
     if (!geometry.wall(l) && std::abs(geometry.centre(l) - geometry.z0) < options.centre_half_width) {
       centre_phi += p.phi[l];
       centre_population += p.population[l];
@@ -674,11 +756,11 @@ ProfilesResult analyse_profiles(const Trajectory& trajectory, const LayerSamples
     centre_phi /= static_cast<double>(centre_layers);
     centre_population /= static_cast<double>(centre_layers);
   }
-  result.centre_phi = centre_layers > 0 ? emptiest_phi : 0.0;
-  result.split_into_blocks = centre_layers > 0 && (emptiest_phi < options.split_phi ||
-                                                   emptiest_population < options.split_population);
-  s["split_into_blocks"] = result.split_into_blocks;
-  s["centre"] = {
+  CentreVerdict verdict;
+  verdict.centre_phi = centre_layers > 0 ? emptiest_phi : 0.0;
+  verdict.split_into_blocks = centre_layers > 0 && (emptiest_phi < options.split_phi ||
+                                                    emptiest_population < options.split_population);
+  verdict.summary = {
       {"rule", fmt::format("the flowing layers with |z - z0| < {} d; the flow has split into two "
                            "solid blocks if one of them has phi < {} or a population < {}",
                            options.centre_half_width, options.split_phi, options.split_population)},
@@ -688,27 +770,35 @@ ProfilesResult analyse_profiles(const Trajectory& trajectory, const LayerSamples
       {"emptiest_phi", centre_layers > 0 ? nlohmann::json(emptiest_phi) : nlohmann::json(nullptr)},
       {"emptiest_population",
        centre_layers > 0 ? nlohmann::json(emptiest_population) : nlohmann::json(nullptr)}};
+  return verdict;
+}
 
-  // Momentum balance: d sigma_zz/dz = phi rho g sign(z - z0), sigma_xz uniform.
-  std::size_t first_flowing = L, last_flowing = 0;
+// The first and last flowing (not wall) layer.
+struct FlowingLayers {
+  std::size_t first = 0;
+  std::size_t last = 0;
+};
+
+FlowingLayers flowing_layers(const LayerGeometry& geometry) {
+  const std::size_t L = geometry.count;
+  FlowingLayers range{L, 0};
   for (std::size_t l = 0; l < L; ++l)
     if (!geometry.wall(l)) {
-      first_flowing = std::min(first_flowing, l);
-      last_flowing = std::max(last_flowing, l);
+      range.first = std::min(range.first, l);
+      range.last = std::max(range.last, l);
     }
-  nlohmann::json balance;
-  balance["rule"] =
-      "z-momentum: d sigma_zz/dz (central differences of the layer sigma_zz) against the body "
-      "force phi_flowing rho g sign(z - z0), over the flowing layers not adjacent to a wall layer "
-      "and whose stencil does not straddle the mid-plane (|z - z0| >= h); relative deviation "
-      "(d sigma_zz/dz - body force) / |body force|. Integrated form per half: sigma_zz(inner) - "
-      "sigma_zz(outer) against the trapezoid integral of the body force between the layer next to "
-      "the wall-adjacent one and the layer next to z0. x-momentum: sigma_xz uniform over the "
-      "flowing layers with particles, max |sigma_xz - mean| / |mean|.";
+  return range;
+}
+
+// Local z-momentum balance: per layer away from the walls and the mid-plane, the relative
+// deviation of d sigma_zz/dz from the body force; the layers, their max and mean |deviation|.
+void add_local_z_balance(nlohmann::json& balance, const LayerGeometry& geometry, const Profile& p,
+                         FlowingLayers flowing) {
+  const std::size_t L = geometry.count;
   nlohmann::json rel_layers = nlohmann::json::array();
   double max_rel = nan, sum_rel = 0.0;
   std::size_t rel_count = 0;
-  for (std::size_t l = first_flowing + 1; l + 1 <= last_flowing && l < L; ++l) {
+  for (std::size_t l = flowing.first + 1; l + 1 <= flowing.last && l < L; ++l) {
     if (std::abs(geometry.centre(l) - geometry.z0) < geometry.h) continue;
     const double bf = p.body_force[l];
     const double gradient = p.dsigma_zz_dz[l];
@@ -725,57 +815,92 @@ ProfilesResult analyse_profiles(const Trajectory& trajectory, const LayerSamples
   balance["max_abs_relative_deviation"] = finite_or_null(max_rel);
   balance["mean_abs_relative_deviation"] =
       rel_count > 0 ? nlohmann::json(sum_rel / static_cast<double>(rel_count)) : nullptr;
-  const auto integrated = [&](std::size_t outer, std::size_t inner) -> nlohmann::json {
-    if (outer >= L || inner >= L || outer == inner) return nullptr;
-    const std::size_t lo = std::min(outer, inner), hi = std::max(outer, inner);
-    double integral = 0.0;
-    for (std::size_t l = lo; l < hi; ++l)
-      integral += geometry.h * (p.body_force[l] + p.body_force[l + 1]) / 2.0;
-    // Integral from z_outer to z_inner; reversed for the upper half.
-    if (outer > inner) integral = -integral;
-    const double delta = p.sigma_zz[inner] - p.sigma_zz[outer];
-    return {{"z_outer", geometry.centre(outer)},
-            {"z_inner", geometry.centre(inner)},
-            {"delta_sigma_zz", finite_or_null(delta)},
-            {"integrated_body_force", finite_or_null(integral)},
-            {"relative_deviation",
-             finite_or_null(integral != 0.0 ? (delta - integral) / std::abs(integral) : nan)}};
-  };
-  std::size_t below_centre = first_flowing, above_centre = last_flowing;
-  for (std::size_t l = first_flowing; l <= last_flowing; ++l) {
+}
+
+// Integrated z-momentum balance between layers outer and inner: sigma_zz(inner) - sigma_zz(outer)
+// against the trapezoid integral of the body force; null for an empty or invalid span.
+nlohmann::json integrated_z_balance(const LayerGeometry& geometry, const Profile& p,
+                                    std::size_t outer, std::size_t inner) {
+  const std::size_t L = geometry.count;
+  if (outer >= L || inner >= L || outer == inner) return nullptr;
+  const std::size_t lo = std::min(outer, inner), hi = std::max(outer, inner);
+  double integral = 0.0;
+  for (std::size_t l = lo; l < hi; ++l)
+    integral += geometry.h * (p.body_force[l] + p.body_force[l + 1]) / 2.0;
+  // Integral from z_outer to z_inner; reversed for the upper half.
+  if (outer > inner) integral = -integral;
+  const double delta = p.sigma_zz[inner] - p.sigma_zz[outer];
+  return {{"z_outer", geometry.centre(outer)},
+          {"z_inner", geometry.centre(inner)},
+          {"delta_sigma_zz", finite_or_null(delta)},
+          {"integrated_body_force", finite_or_null(integral)},
+          {"relative_deviation",
+           finite_or_null(integral != 0.0 ? (delta - integral) / std::abs(integral) : nan)}};
+}
+
+// The integrated balance of each half, from the layer next to the wall-adjacent one to the
+// layer next to z0.
+void add_integrated_z_balance(nlohmann::json& balance, const LayerGeometry& geometry,
+                              const Profile& p, FlowingLayers flowing) {
+  std::size_t below_centre = flowing.first, above_centre = flowing.last;
+  for (std::size_t l = flowing.first; l <= flowing.last; ++l) {
     if (geometry.centre(l) < geometry.z0) below_centre = l;
     if (geometry.centre(l) > geometry.z0) {
       above_centre = l;
       break;
     }
   }
-  balance["lower_half"] = integrated(first_flowing + 1, below_centre);
-  balance["upper_half"] = integrated(last_flowing - 1, above_centre);
+  balance["lower_half"] = integrated_z_balance(geometry, p, flowing.first + 1, below_centre);
+  balance["upper_half"] = integrated_z_balance(geometry, p, flowing.last - 1, above_centre);
+}
+
+// x-momentum: sigma_xz uniform over the flowing layers with particles; its mean and the largest
+// relative deviation from it.
+void add_sigma_xz_uniformity(nlohmann::json& balance, const Profile& p, FlowingLayers flowing) {
   double xz_mean = 0.0;
   std::size_t xz_count = 0;
-  for (std::size_t l = first_flowing; l <= last_flowing; ++l)
+  for (std::size_t l = flowing.first; l <= flowing.last; ++l)
     if (p.population[l] > 0.0 && std::isfinite(p.sigma_xz[l])) {
       xz_mean += p.sigma_xz[l];
       ++xz_count;
     }
   xz_mean = xz_count > 0 ? xz_mean / static_cast<double>(xz_count) : nan;
   double xz_dev = nan;
-  for (std::size_t l = first_flowing; l <= last_flowing; ++l)
+  for (std::size_t l = flowing.first; l <= flowing.last; ++l)
     if (p.population[l] > 0.0 && std::isfinite(p.sigma_xz[l])) {
       const double dev = std::abs(p.sigma_xz[l] - xz_mean) / std::abs(xz_mean);
       if (!(dev <= xz_dev)) xz_dev = dev;
     }
   balance["sigma_xz_mean"] = finite_or_null(xz_mean);
   balance["sigma_xz_max_relative_deviation"] = finite_or_null(xz_dev);
-  s["momentum_balance"] = balance;
+}
 
-  // Global inertial numbers.
-  const RunParameters& run = trajectory.parameters();
+// Momentum balance: d sigma_zz/dz = phi rho g sign(z - z0), sigma_xz uniform.
+nlohmann::json momentum_balance(const LayerGeometry& geometry, const Profile& p,
+                                FlowingLayers flowing) {
+  nlohmann::json balance;
+  balance["rule"] =
+      "z-momentum: d sigma_zz/dz (central differences of the layer sigma_zz) against the body "
+      "force phi_flowing rho g sign(z - z0), over the flowing layers not adjacent to a wall layer "
+      "and whose stencil does not straddle the mid-plane (|z - z0| >= h); relative deviation "
+      "(d sigma_zz/dz - body force) / |body force|. Integrated form per half: sigma_zz(inner) - "
+      "sigma_zz(outer) against the trapezoid integral of the body force between the layer next to "
+      "the wall-adjacent one and the layer next to z0. x-momentum: sigma_xz uniform over the "
+      "flowing layers with particles, max |sigma_xz - mean| / |mean|.";
+  add_local_z_balance(balance, geometry, p, flowing);
+  add_integrated_z_balance(balance, geometry, p, flowing);
+  add_sigma_xz_uniformity(balance, p, flowing);
+  return balance;
+}
+
+// Global inertial numbers.
+void add_global_inertial_numbers(nlohmann::json& s, const RunParameters& run, const Profile& p,
+                                 FlowingLayers flowing) {
   const double V = run.wall_velocity;
   const double H = run.flow_height;
   double p_mean = 0.0;
   std::size_t p_count = 0;
-  for (std::size_t l = first_flowing; l <= last_flowing; ++l)
+  for (std::size_t l = flowing.first; l <= flowing.last; ++l)
     if (p.population[l] > 0.0 && std::isfinite(p.pressure[l])) {
       p_mean += p.pressure[l];
       ++p_count;
@@ -791,6 +916,39 @@ ProfilesResult analyse_profiles(const Trajectory& trajectory, const LayerSamples
       "I_global_measured = (2V/H) d / sqrt(pressure_mean/rho), pressure_mean the mean pressure "
       "over the flowing layers with particles. With 2V/H = 1e-3 (V = 8e-3, H = 16) the formula "
       "gives 0.04 to 0.4 for g = 1e-5 .. 1e-7, about 3.5 below the paper's stated 0.14 to 1.4.";
+}
+
+}  // namespace
+
+ProfilesResult analyse_profiles(const Trajectory& trajectory, const LayerSamples& samples,
+                                const ProfilesOptions& options) {
+  const LayerGeometry& geometry = samples.geometry;
+  const std::size_t n = samples.size();
+  const std::size_t B = std::min(options.max_blocks, n - 1);
+  const WindowPart whole = window_part(samples, 0, n, B);
+  const Profile& p = whole.profile;
+
+  ProfilesResult result;
+  result.profile = p;
+  result.columns = profile_columns(geometry, whole);
+  nlohmann::json& s = result.summary;
+  s = profile_summary(trajectory, samples, result.columns, B);
+
+  const StationarityVerdict stationarity = assess_stationarity(samples, whole, B, options);
+  s["stationarity"] = stationarity.summary;
+  s["stationary"] = stationarity.stationary;
+  result.stationary = stationarity.stationary;
+  result.stationarity_summary = stationarity.worst;
+
+  const CentreVerdict centre = assess_centre(geometry, p, options);
+  result.centre_phi = centre.centre_phi;
+  result.split_into_blocks = centre.split_into_blocks;
+  s["split_into_blocks"] = result.split_into_blocks;
+  s["centre"] = centre.summary;
+
+  const FlowingLayers flowing = flowing_layers(geometry);
+  s["momentum_balance"] = momentum_balance(geometry, p, flowing);
+  add_global_inertial_numbers(s, trajectory.parameters(), p, flowing);
   return result;
 }
 
