@@ -480,15 +480,12 @@ LayerPieceMsd layer_piece_msd(const FrameSeries& x, const FrameSeries& y, const 
   return result;
 }
 
-ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
-                                           const ConcaveDiffusionOptions& options) {
-  const LayerSamples samples = sample_layers(trajectory, options.from_strain);
-  const ProfilesResult profiles = analyse_profiles(trajectory, samples, options.profiles);
-  const LayerGeometry& geometry = samples.geometry;
-  const Profile& profile = profiles.profile;
-  const std::size_t L = geometry.count;
+namespace {
 
-  ConcaveDiffusion result;
+// The verdicts of the layer profiles (split, stationarity, global inertial numbers), which
+// diffusion.json repeats.
+void copy_profile_verdicts(ConcaveDiffusion& result, const Trajectory& trajectory,
+                           const LayerSamples& samples, const ProfilesResult& profiles) {
   result.split_into_blocks = profiles.split_into_blocks;
   result.centre_phi = profiles.centre_phi;
   result.stationary = profiles.stationary;
@@ -502,161 +499,159 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
   s["stationarity"] = profiles.summary["stationarity"];
   s["I_global_formula"] = profiles.summary["I_global_formula"];
   s["I_global_measured"] = profiles.summary["I_global_measured"];
-  if (profiles.split_into_blocks) {
-    s["layers"] = nlohmann::json::array();
-    return result;
-  }
+}
 
-  const std::size_t n = samples.size();
-  const std::size_t intervals = n - 1;
-  const double dt = trajectory.frame_interval();
-  const double gdot_global = trajectory.parameters().shear_rate;
+// The lags (frames) at which the layer MSDs are computed: every stride-th frame up to the
+// longest candidate lag of any layer, at most max_lags of them.
+struct LagGrid {
+  std::size_t stride = 1;
+  std::vector<std::size_t> lags;
+};
 
-  std::size_t lag_needed = 0;
-  std::string sparse_reason;
-  std::vector<LayerWindow> windows =
-      candidate_windows(profile, geometry, dt, intervals, options, lag_needed, sparse_reason);
+// InputError when no layer has a candidate lag (lag_needed = 0); sparse_reason says why.
+LagGrid lag_grid(const Trajectory& trajectory, std::size_t lag_needed,
+                 const std::string& sparse_reason, std::size_t max_lags) {
   if (lag_needed == 0)
     throw InputError(trajectory.path(),
                      "no flowing layer has a fit range: " +
                          (sparse_reason.empty() ? std::string("no flowing particles")
                                                 : sparse_reason));
-  const std::size_t stride = (lag_needed + options.max_lags - 1) / options.max_lags;
-  std::vector<std::size_t> lags;
-  for (std::size_t lag = stride; lag <= lag_needed; lag += stride) lags.push_back(lag);
+  LagGrid grid;
+  grid.stride = (lag_needed + max_lags - 1) / max_lags;
+  for (std::size_t lag = grid.stride; lag <= lag_needed; lag += grid.stride) grid.lags.push_back(lag);
+  return grid;
+}
 
+// Positions of the window frames and the layer of every flowing particle in each.
+struct WindowTracks {
+  FrameSeries x, y, z;
+  LayerTracks tracks;
+};
+
+WindowTracks window_tracks(const Trajectory& trajectory, std::size_t n, const LayerGeometry& geometry) {
   // Displacements of the window frames; x and y are unwrapped in the concave flow.
   const auto window_rows = [&](FrameSeries all) -> FrameSeries {
     return all.bottomRows(static_cast<Eigen::Index>(n));
   };
-  const FrameSeries x = window_rows(trajectory.vector_component("position", 0));
-  const FrameSeries y = window_rows(trajectory.vector_component("position", 1));
-  const FrameSeries z = window_rows(trajectory.vector_component("position", 2));
+  WindowTracks w;
+  w.x = window_rows(trajectory.vector_component("position", 0));
+  w.y = window_rows(trajectory.vector_component("position", 1));
+  w.z = window_rows(trajectory.vector_component("position", 2));
   const std::vector<std::int64_t> species = trajectory.particle_integers("species");
   std::vector<bool> flowing(species.size());
   for (std::size_t i = 0; i < species.size(); ++i) flowing[i] = species[i] == 0;
-  const LayerTracks tracks = concave_tracks(z, flowing, geometry);
+  w.tracks = concave_tracks(w.z, flowing, geometry);
+  return w;
+}
 
-  std::string statistics_reason;
-  const std::size_t lag_fit_max = select_fit_lags(windows, layer_pieces(tracks), lags,
-                                                  options.min_segments, statistics_reason);
-  // No layer with enough statistics (e.g. a flow whose every layer is either frozen or too
-  // dilute for pieces to last): reported with each layer's reason, nothing fitted.
-  if (lag_fit_max == 0) {
-    result.no_fit_reason = "no flowing layer has enough statistics for a fit (" + statistics_reason +
-                           "); a longer window or a wider cell is needed";
-    s["no_fit_reason"] = result.no_fit_reason;
-  }
-
-  // The blocks are as long as the longest fitted lag allows.
-  const std::size_t B = lag_fit_max == 0 ? std::min<std::size_t>(options.max_blocks, 4)
-                                         : std::min(options.max_blocks, intervals / lag_fit_max);
-  const FrameBlocks blocks = split_frames(n, B);
+// Flowing particles per window frame and layer.
+std::vector<std::vector<double>> flowing_counts(const LayerSamples& samples) {
+  const std::size_t n = samples.size();
+  const std::size_t L = samples.geometry.count;
   std::vector<std::vector<double>> counts(n, std::vector<double>(L));
   for (std::size_t f = 0; f < n; ++f)
     for (std::size_t l = 0; l < L; ++l) counts[f][l] = samples.frames[f][l].flowing.n;
-  const MeanFlow flow =
-      mean_flow(instantaneous_layer_velocity(samples), counts, profile.u, geometry, dt);
-  const LayerPieceMsd msd = layer_piece_msd(x, y, z, tracks, flow, dt, lags, blocks);
+  return counts;
+}
 
-  std::vector<Profile> block_profiles;
-  for (std::size_t b = 0; b < B; ++b)
-    block_profiles.push_back(profile_of(samples, blocks.owned_begin(b), blocks.owned_end(b)));
-
-  nlohmann::json layers = nlohmann::json::array();
-  // Mean over the fitted flowing layers not next to a wall, per component and per block.
-  std::map<std::string, std::vector<double>> mean_value, mean_blocks;
-  std::size_t mean_layers = 0;
-  for (std::size_t l = 0; l < L; ++l) {
-    LayerWindow& w = windows[l];
-    keep_covered_lags(w, msd, l);
-    const bool fitted = w.eligible && w.rows.size() >= min_fit_lags;
-    result.fitted_layers += fitted ? 1 : 0;
-    const double T = profile.T[l];
-    nlohmann::json entry = {{"layer", l},
-                            {"z", geometry.centre(l)},
-                            {"wall", geometry.wall(l)},
-                            {"population", finite_or_null(profile.population[l])},
-                            {"phi", finite_or_null(profile.phi[l])},
-                            {"u", finite_or_null(profile.u[l])},
-                            {"T", finite_or_null(T)},
-                            {"T_window_mean", finite_or_null(profile.T_window_mean[l])},
-                            {"shear_rate", finite_or_null(profile.shear_rate[l])},
-                            {"pressure", finite_or_null(profile.pressure[l])},
-                            {"inertial_number", finite_or_null(profile.inertial_number[l])},
-                            {"dgradT_over_T", finite_or_null(profile.dgradT_over_T[l])},
-                            {"n_pieces", msd.pieces[l]}};
-    for (const char* key : {"u", "phi", "T", "shear_rate", "pressure", "inertial_number",
-                            "dgradT_over_T"}) {
-      for (const ProfileColumn& column : profiles.columns)
-        if (column.name == key) entry[std::string(key) + "_ci95"] = finite_or_null(column.ci95[l]);
-    }
-    BlockValues D_blocks;
-    const nlohmann::json D = fitted ? layer_D_json(msd, l, w, lags, dt, profile, block_profiles,
-                                                   D_blocks)
-                                    : nlohmann::json(nullptr);
-    entry["D"] = D;
-    const bool inner = !geometry.wall(l) && !(l > 0 && geometry.wall(l - 1)) &&
-                       !(l + 1 < L && geometry.wall(l + 1));
-    if (fitted && inner) {
-      ++mean_layers;
-      for (const Component& component : components()) {
-        mean_value[component.name].push_back(D[component.name]["value"].get<double>());
-        std::vector<double>& sum = mean_blocks[component.name];
-        sum.resize(B, 0.0);
-        for (std::size_t b = 0; b < B; ++b) sum[b] += D_blocks[component.name][b];
-      }
-    }
-    if (w.eligible) {
-      nlohmann::json fw = {{"lag_candidates",
-                            {{"frames_min", w.lag_lo}, {"frames_max", w.lag_hi}}},
-                           {"n_lags", w.rows.size()},
-                           {"limited_by", w.limited_by}};
-      if (!w.rows.empty()) {
-        fw["lag_min"] = lag_json(lags[w.rows.front()], dt, T, gdot_global);
-        fw["lag_max"] = lag_json(lags[w.rows.back()], dt, T, gdot_global);
-        const double reached = static_cast<double>(lags[w.rows.back()]) * dt * std::sqrt(T) / d;
-        fw["tau_reached"] = reached;
-        fw["short_of_tau_max"] = reached < options.tau_max - static_cast<double>(stride) * dt *
-                                                                 std::sqrt(T) / d;
-        fw["segments_at_lag_max"] = msd.segments[l * lags.size() + w.rows.back()];
-        fw["pairs_at_lag_max"] = msd.at(l, w.rows.back(), 0).count;
-      }
-      entry["fit_window"] = fw;
-    } else {
-      entry["fit_window"] = nullptr;
-    }
-    const std::string not_used =
-        scaling_exclusion(geometry, l, w, fitted, D, options.max_relative_ci);
-    entry["used_for_scalings"] = not_used.empty();
-    entry["not_used_because"] = not_used.empty() ? nlohmann::json(nullptr) : nlohmann::json(not_used);
-    layers.push_back(entry);
-
-    // msd_layers.dat rows.
-    if (!std::isfinite(T)) continue;
-    for (std::size_t j = 0; j < lags.size(); ++j) {
-      const MsdSums& sums = msd.at(l, j, 0);
-      if (!(sums.count > 0.0)) continue;
-      const double time = static_cast<double>(lags[j]) * dt;
-      result.msd.push_back({l, geometry.centre(l), lags[j], time, time * std::sqrt(T) / d,
-                            sums.xx_instantaneous / sums.count, sums.xx_time_averaged / sums.count,
-                            sums.xx_plug / sums.count, sums.yy / sums.count, sums.xy / sums.count,
-                            sums.count, msd.segments[l * lags.size() + j]});
-    }
+// A layer's profile values and their intervals as written in diffusion.json "layers".
+nlohmann::json layer_profile_json(const ProfilesResult& profiles, const LayerGeometry& geometry,
+                                  std::size_t l, std::size_t n_pieces) {
+  const Profile& profile = profiles.profile;
+  nlohmann::json entry = {{"layer", l},
+                          {"z", geometry.centre(l)},
+                          {"wall", geometry.wall(l)},
+                          {"population", finite_or_null(profile.population[l])},
+                          {"phi", finite_or_null(profile.phi[l])},
+                          {"u", finite_or_null(profile.u[l])},
+                          {"T", finite_or_null(profile.T[l])},
+                          {"T_window_mean", finite_or_null(profile.T_window_mean[l])},
+                          {"shear_rate", finite_or_null(profile.shear_rate[l])},
+                          {"pressure", finite_or_null(profile.pressure[l])},
+                          {"inertial_number", finite_or_null(profile.inertial_number[l])},
+                          {"dgradT_over_T", finite_or_null(profile.dgradT_over_T[l])},
+                          {"n_pieces", n_pieces}};
+  for (const char* key : {"u", "phi", "T", "shear_rate", "pressure", "inertial_number",
+                          "dgradT_over_T"}) {
+    for (const ProfileColumn& column : profiles.columns)
+      if (column.name == key) entry[std::string(key) + "_ci95"] = finite_or_null(column.ci95[l]);
   }
-  s["layers"] = layers;
-  nlohmann::json flowing_mean = {{"layers", mean_layers}};
+  return entry;
+}
+
+// The lags a layer fitted, in frames, time, strain and rescaled lag (null if not eligible).
+nlohmann::json layer_fit_window_json(const LayerWindow& w, const LayerPieceMsd& msd, std::size_t l,
+                                     const LagGrid& grid, double dt, double T, double gdot_global,
+                                     double tau_max) {
+  if (!w.eligible) return nullptr;
+  const std::vector<std::size_t>& lags = grid.lags;
+  nlohmann::json fw = {{"lag_candidates", {{"frames_min", w.lag_lo}, {"frames_max", w.lag_hi}}},
+                       {"n_lags", w.rows.size()},
+                       {"limited_by", w.limited_by}};
+  if (!w.rows.empty()) {
+    fw["lag_min"] = lag_json(lags[w.rows.front()], dt, T, gdot_global);
+    fw["lag_max"] = lag_json(lags[w.rows.back()], dt, T, gdot_global);
+    const double reached = static_cast<double>(lags[w.rows.back()]) * dt * std::sqrt(T) / d;
+    fw["tau_reached"] = reached;
+    fw["short_of_tau_max"] =
+        reached < tau_max - static_cast<double>(grid.stride) * dt * std::sqrt(T) / d;
+    fw["segments_at_lag_max"] = msd.segments[l * lags.size() + w.rows.back()];
+    fw["pairs_at_lag_max"] = msd.at(l, w.rows.back(), 0).count;
+  }
+  return fw;
+}
+
+// msd_layers.dat rows of one layer: every lag with pairs.
+void append_layer_msd_rows(std::vector<LayerMsdRow>& rows, const LayerPieceMsd& msd, std::size_t l,
+                           const LayerGeometry& geometry, const std::vector<std::size_t>& lags,
+                           double dt, double T) {
+  for (std::size_t j = 0; j < lags.size(); ++j) {
+    const MsdSums& sums = msd.at(l, j, 0);
+    if (!(sums.count > 0.0)) continue;
+    const double time = static_cast<double>(lags[j]) * dt;
+    rows.push_back({l, geometry.centre(l), lags[j], time, time * std::sqrt(T) / d,
+                    sums.xx_instantaneous / sums.count, sums.xx_time_averaged / sums.count,
+                    sums.xx_plug / sums.count, sums.yy / sums.count, sums.xy / sums.count,
+                    sums.count, msd.segments[l * lags.size() + j]});
+  }
+}
+
+// Mean over the fitted flowing layers not next to a wall, per component and per block.
+struct FlowingMeanSums {
+  std::map<std::string, std::vector<double>> value, block_sums;
+  std::size_t layers = 0;
+};
+
+void add_to_flowing_mean(FlowingMeanSums& sums, const nlohmann::json& D, const BlockValues& D_blocks,
+                         std::size_t B) {
+  ++sums.layers;
   for (const Component& component : components()) {
-    if (mean_layers == 0) break;
-    std::vector<double> blocks_mean = mean_blocks[component.name];
-    for (double& v : blocks_mean) v /= static_cast<double>(mean_layers);
-    flowing_mean["D"][component.name] = estimate(mean(mean_value[component.name]),
-                                                 ci95_or_nan(blocks_mean, B));
+    sums.value[component.name].push_back(D[component.name]["value"].get<double>());
+    std::vector<double>& sum = sums.block_sums[component.name];
+    sum.resize(B, 0.0);
+    for (std::size_t b = 0; b < B; ++b) sum[b] += D_blocks.at(component.name)[b];
+  }
+}
+
+nlohmann::json flowing_mean_json(const FlowingMeanSums& sums, std::size_t B) {
+  nlohmann::json flowing_mean = {{"layers", sums.layers}};
+  for (const Component& component : components()) {
+    if (sums.layers == 0) break;
+    std::vector<double> blocks_mean = sums.block_sums.at(component.name);
+    for (double& v : blocks_mean) v /= static_cast<double>(sums.layers);
+    flowing_mean["D"][component.name] =
+        estimate(mean(sums.value.at(component.name)), ci95_or_nan(blocks_mean, B));
   }
   flowing_mean["definition"] =
       "mean of D over the fitted flowing layers not adjacent to a wall layer; ci95 from the "
       "blocks' means over the same layers (neighbouring layers' correlation included)";
-  s["flowing_mean"] = flowing_mean;
+  return flowing_mean;
+}
+
+// diffusion.json's statement of the fit rule, the mean-flow removal, the pieces, the layer
+// selection and the blocks.
+void add_concave_method(nlohmann::json& s, const ConcaveDiffusionOptions& options,
+                        const LagGrid& grid, std::size_t B, std::size_t intervals) {
   s["fit_window"] = {
       {"rule",
        fmt::format("per layer, lags k (frames) from the first with tau = k dt sqrt(T_l)/d >= "
@@ -672,8 +667,8 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
       {"tau_min", options.tau_min},
       {"tau_max", options.tau_max},
       {"min_segments", options.min_segments},
-      {"stride", stride},
-      {"lags_computed", {{"frames_min", lags.front()}, {"frames_max", lags.back()}}}};
+      {"stride", grid.stride},
+      {"lags_computed", {{"frames_min", grid.lags.front()}, {"frames_max", grid.lags.back()}}}};
   s["mean_flow"] = {
       {"interpolation",
        "layer means at the layer centres, linear between neighbouring centres; beyond the "
@@ -703,6 +698,94 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
       {"blocks", B},
       {"block_intervals", intervals / B},
       {"student_t", student_t_975(B - 1)}};
+}
+
+}  // namespace
+
+ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
+                                           const ConcaveDiffusionOptions& options) {
+  const LayerSamples samples = sample_layers(trajectory, options.from_strain);
+  const ProfilesResult profiles = analyse_profiles(trajectory, samples, options.profiles);
+  const LayerGeometry& geometry = samples.geometry;
+  const Profile& profile = profiles.profile;
+  const std::size_t L = geometry.count;
+
+  ConcaveDiffusion result;
+  copy_profile_verdicts(result, trajectory, samples, profiles);
+  nlohmann::json& s = result.summary;
+  if (profiles.split_into_blocks) {
+    s["layers"] = nlohmann::json::array();
+    return result;
+  }
+
+  const std::size_t n = samples.size();
+  const std::size_t intervals = n - 1;
+  const double dt = trajectory.frame_interval();
+  const double gdot_global = trajectory.parameters().shear_rate;
+
+  std::size_t lag_needed = 0;
+  std::string sparse_reason;
+  std::vector<LayerWindow> windows =
+      candidate_windows(profile, geometry, dt, intervals, options, lag_needed, sparse_reason);
+  const LagGrid grid = lag_grid(trajectory, lag_needed, sparse_reason, options.max_lags);
+  const std::vector<std::size_t>& lags = grid.lags;
+  const WindowTracks window = window_tracks(trajectory, n, geometry);
+
+  std::string statistics_reason;
+  const std::size_t lag_fit_max = select_fit_lags(windows, layer_pieces(window.tracks), lags,
+                                                  options.min_segments, statistics_reason);
+  // No layer with enough statistics (e.g. a flow whose every layer is either frozen or too
+  // dilute for pieces to last): reported with each layer's reason, nothing fitted.
+  if (lag_fit_max == 0) {
+    result.no_fit_reason = "no flowing layer has enough statistics for a fit (" + statistics_reason +
+                           "); a longer window or a wider cell is needed";
+    s["no_fit_reason"] = result.no_fit_reason;
+  }
+
+  // The blocks are as long as the longest fitted lag allows.
+  const std::size_t B = lag_fit_max == 0 ? std::min<std::size_t>(options.max_blocks, 4)
+                                         : std::min(options.max_blocks, intervals / lag_fit_max);
+  const FrameBlocks blocks = split_frames(n, B);
+  const MeanFlow flow = mean_flow(instantaneous_layer_velocity(samples), flowing_counts(samples),
+                                  profile.u, geometry, dt);
+  const LayerPieceMsd msd =
+      layer_piece_msd(window.x, window.y, window.z, window.tracks, flow, dt, lags, blocks);
+
+  std::vector<Profile> block_profiles;
+  for (std::size_t b = 0; b < B; ++b)
+    block_profiles.push_back(profile_of(samples, blocks.owned_begin(b), blocks.owned_end(b)));
+
+  nlohmann::json layers = nlohmann::json::array();
+  FlowingMeanSums flowing_sums;
+  for (std::size_t l = 0; l < L; ++l) {
+    LayerWindow& w = windows[l];
+    keep_covered_lags(w, msd, l);
+    const bool fitted = w.eligible && w.rows.size() >= min_fit_lags;
+    result.fitted_layers += fitted ? 1 : 0;
+    const double T = profile.T[l];
+    nlohmann::json entry = layer_profile_json(profiles, geometry, l, msd.pieces[l]);
+    BlockValues D_blocks;
+    const nlohmann::json D = fitted ? layer_D_json(msd, l, w, lags, dt, profile, block_profiles,
+                                                   D_blocks)
+                                    : nlohmann::json(nullptr);
+    entry["D"] = D;
+    const bool inner = !geometry.wall(l) && !(l > 0 && geometry.wall(l - 1)) &&
+                       !(l + 1 < L && geometry.wall(l + 1));
+    if (fitted && inner) add_to_flowing_mean(flowing_sums, D, D_blocks, B);
+    entry["fit_window"] =
+        layer_fit_window_json(w, msd, l, grid, dt, T, gdot_global, options.tau_max);
+    const std::string not_used =
+        scaling_exclusion(geometry, l, w, fitted, D, options.max_relative_ci);
+    entry["used_for_scalings"] = not_used.empty();
+    entry["not_used_because"] = not_used.empty() ? nlohmann::json(nullptr) : nlohmann::json(not_used);
+    layers.push_back(entry);
+
+    // msd_layers.dat rows.
+    if (std::isfinite(T)) append_layer_msd_rows(result.msd, msd, l, geometry, lags, dt, T);
+  }
+  s["layers"] = layers;
+  s["flowing_mean"] = flowing_mean_json(flowing_sums, B);
+  add_concave_method(s, options, grid, B, intervals);
   return result;
 }
 
