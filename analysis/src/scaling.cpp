@@ -429,47 +429,61 @@ double interpolate_linear(const std::vector<double>& x, const std::vector<double
   return (1.0 - w) * y[j] + w * y[i];
 }
 
-json run_scaling(const ScalingOptions& options) {
-  if (options.homogeneous.empty())
-    throw InputError(options.out_dir, "scaling needs at least one --homogeneous run folder");
-  if (options.layers != "analysis" && options.layers != "fitted")
-    throw InputError(options.out_dir, "--layers must be analysis or fitted, not '" + options.layers + "'");
-  create_output_directory(options.out_dir);
-  const fs::path& out = options.out_dir;
+namespace {
 
-  // ---- homogeneous shear: the reference curve of Figs. 3 and 4 ----
+// The homogeneous-shear runs sorted by phi: their points, analyses and scaling.json entries.
+struct HomogeneousPoints {
+  std::vector<ScaledPoint> points;
+  std::vector<json> docs;
+  json by_phi = json::object();
+};
+
+// ---- homogeneous shear: the reference curve of Figs. 3 and 4 ----
+HomogeneousPoints collect_homogeneous_points(const std::vector<fs::path>& dirs) {
   std::vector<std::pair<ScaledPoint, json>> hom_runs;
-  for (const fs::path& dir : options.homogeneous) {
+  for (const fs::path& dir : dirs) {
     const json doc = read_json(dir / "diffusion.json");
     if (doc.value("flow", std::string()) != "homogeneous_shear")
       throw InputError(dir / "diffusion.json", "not a homogeneous-shear analysis");
     hom_runs.emplace_back(homogeneous_point(doc, dir.filename().string()), doc);
   }
   std::ranges::stable_sort(hom_runs, [](const auto& a, const auto& b) { return a.first.phi < b.first.phi; });
-  std::vector<ScaledPoint> hom;
-  std::vector<json> hom_docs;
-  json hom_json = json::object();
+  HomogeneousPoints hom;
   for (const auto& [p, doc] : hom_runs) {
-    hom.push_back(p);
-    hom_docs.push_back(doc);
-    hom_json[phi_key(p.phi)] = point_json(p);
+    hom.points.push_back(p);
+    hom.docs.push_back(doc);
+    hom.by_phi[phi_key(p.phi)] = point_json(p);
   }
+  return hom;
+}
 
-  // ---- concave flow ----
+// ---- concave flow ----
+// Every concave run, sorted by mean phi, then g.
+std::vector<ConcaveCase> read_concave_cases(const ScalingOptions& options) {
   std::vector<ConcaveCase> cases;
   for (const fs::path& dir : options.concave)
     cases.push_back(read_case(dir, options.layers, options.require_stationary));
   std::ranges::stable_sort(cases, [](const ConcaveCase& a, const ConcaveCase& b) {
     return a.phi_mean != b.phi_mean ? a.phi_mean < b.phi_mean : a.g < b.g;
   });
-  std::vector<ScaledPoint> concave;
-  std::vector<json> concave_docs;
-  json concave_json = json::object();
+  return cases;
+}
+
+// The layers of the concave runs that enter the scalings, and the runs' scaling.json entries.
+struct ConcavePoints {
+  std::vector<ScaledPoint> points;
+  std::vector<json> docs;
+  json by_case = json::object();
   json split_runs = json::array();
+};
+
+ConcavePoints collect_concave_points(const std::vector<ConcaveCase>& cases) {
+  ConcavePoints concave;
   for (const ConcaveCase& c : cases) {
-    concave_docs.push_back(c.diffusion);
+    concave.docs.push_back(c.diffusion);
     if (c.split)
-      split_runs.push_back({{"case", c.key}, {"dir", c.dir.string()}, {"phi_mean", c.phi_mean}, {"g", c.g}});
+      concave.split_runs.push_back(
+          {{"case", c.key}, {"dir", c.dir.string()}, {"phi_mean", c.phi_mean}, {"g", c.g}});
     json entry = {{"dir", c.dir.string()},
                   {"phi_mean", finite_or_null(c.phi_mean)},
                   {"g", finite_or_null(c.g)},
@@ -480,44 +494,65 @@ json run_scaling(const ScalingOptions& options) {
     const double t = at_path(c.diffusion, "statistics.student_t");
     for (const json& layer : c.used_layers) {
       const ScaledPoint p = concave_point(layer, c.key, t);
-      concave.push_back(p);
+      concave.points.push_back(p);
       json lj = point_json(p);
       lj["z"] = layer["z"];
       lj["dgradT_over_T"] = layer["dgradT_over_T"];
       layers[fmt::format("layer{:02d}", layer.value("layer", 0))] = lj;
     }
     entry["layers"] = layers;
-    concave_json[c.key] = entry;
+    concave.by_case[c.key] = entry;
   }
+  return concave;
+}
 
-  // ---- tables ----
-  write_homogeneous_table(out, hom, hom_docs);
+// ---- tables ----
+void write_scaling_tables(const ScalingOptions& options, const HomogeneousPoints& hom,
+                          const std::vector<ConcaveCase>& cases) {
+  const fs::path& out = options.out_dir;
+  write_homogeneous_table(out, hom.points, hom.docs);
   std::vector<const ConcaveCase*> plotted, fig2;
   for (const ConcaveCase& c : cases) {
     if (!c.used_layers.empty()) plotted.push_back(&c);
     if (std::abs(c.phi_mean - options.profiles_phi) < 1e-6 && !c.split) fig2.push_back(&c);
   }
   write_concave_tables(out, plotted);
-  write_kinetic_theory_tables(out, hom, options.kinetic_theory);
+  write_kinetic_theory_tables(out, hom.points, options.kinetic_theory);
   write_fig2_tables(out, fig2, options.profiles_phi);
   write_alpha_tables(out, cases);
   if (!options.snapshot_homogeneous.empty())
     write_snapshot(options.snapshot_homogeneous, out / "snapshot_homogeneous.dat");
   if (!options.snapshot_concave.empty())
     write_snapshot(options.snapshot_concave, out / "snapshot_concave.dat");
+}
 
-  // ---- the claims ----
+// ---- the claims ----
+ClaimInputs claim_inputs(const ScalingOptions& options, const HomogeneousPoints& hom,
+                         const ConcavePoints& concave, const std::vector<ConcaveCase>& cases) {
   ClaimInputs inputs;
   inputs.tier = options.tier;
-  inputs.homogeneous = hom;
-  inputs.concave = concave;
+  inputs.homogeneous = hom.points;
+  inputs.concave = concave.points;
   for (const ConcaveCase& c : cases) inputs.runs.push_back(claim_run(c));
-  inputs.homogeneous_measure_strain = mean_window_strain(hom_docs);
-  inputs.concave_measure_strain = mean_window_strain(concave_docs);
-  inputs.shear_rate_homogeneous = hom_docs.empty() ? nan : number(hom_docs.front()["shear_rate"]);
+  inputs.homogeneous_measure_strain = mean_window_strain(hom.docs);
+  inputs.concave_measure_strain = mean_window_strain(concave.docs);
+  inputs.shear_rate_homogeneous = hom.docs.empty() ? nan : number(hom.docs.front()["shear_rate"]);
   inputs.profiles_phi = options.profiles_phi;
   inputs.kinetic_theory = options.kinetic_theory;
-  const json claims = evaluate_claims(inputs);
+  return inputs;
+}
+
+// How many claims have each verdict.
+json verdict_counts(const json& claims) {
+  json verdicts = {{"reproduced", 0}, {"not reproduced", 0}, {"unresolved", 0}};
+  for (const json& c : claims) verdicts[c["verdict"].get<std::string>()] = verdicts[c["verdict"].get<std::string>()].get<int>() + 1;
+  return verdicts;
+}
+
+// scaling.json: the inputs, the points of both flows, the runs set apart, counts and claims.
+json scaling_json(const ScalingOptions& options, const HomogeneousPoints& hom,
+                  const ConcavePoints& concave, const std::vector<ConcaveCase>& cases,
+                  const json& claims) {
   json claims_by_id = json::object();
   for (const json& c : claims) claims_by_id[c["id"].get<std::string>()] = c;
 
@@ -532,9 +567,9 @@ json run_scaling(const ScalingOptions& options) {
       options.layers == "analysis"
           ? "used_for_scalings of diffusion.json (its used_for_scalings_rule)"
           : "fitted: every flowing layer not adjacent to a wall with D_yy and D_xx fitted, whatever its ci95";
-  result["homogeneous"] = hom_json;
-  result["concave"] = concave_json;
-  result["split_runs"] = split_runs;
+  result["homogeneous"] = hom.by_phi;
+  result["concave"] = concave.by_case;
+  result["split_runs"] = concave.split_runs;
   json not_stationary = json::array();
   for (const ConcaveCase& c : cases)
     if (!c.split && !c.stationary) not_stationary.push_back(c.key);
@@ -545,14 +580,32 @@ json run_scaling(const ScalingOptions& options) {
             "listed in not_stationary_runs and kept out of the scalings and the claims about "
             "steady flows"
           : "every unsplit run enters the scalings, stationary or not";
-  result["counts"] = {{"homogeneous_runs", hom.size()},
+  result["counts"] = {{"homogeneous_runs", hom.points.size()},
                       {"concave_runs", cases.size()},
-                      {"concave_split", split_runs.size()},
-                      {"concave_layers_used", concave.size()}};
+                      {"concave_split", concave.split_runs.size()},
+                      {"concave_layers_used", concave.points.size()}};
   result["claims"] = claims_by_id;
-  json verdicts = {{"reproduced", 0}, {"not reproduced", 0}, {"unresolved", 0}};
-  for (const json& c : claims) verdicts[c["verdict"].get<std::string>()] = verdicts[c["verdict"].get<std::string>()].get<int>() + 1;
-  result["verdict_counts"] = verdicts;
+  result["verdict_counts"] = verdict_counts(claims);
+  return result;
+}
+
+}  // namespace
+
+json run_scaling(const ScalingOptions& options) {
+  if (options.homogeneous.empty())
+    throw InputError(options.out_dir, "scaling needs at least one --homogeneous run folder");
+  if (options.layers != "analysis" && options.layers != "fitted")
+    throw InputError(options.out_dir, "--layers must be analysis or fitted, not '" + options.layers + "'");
+  create_output_directory(options.out_dir);
+  const fs::path& out = options.out_dir;
+
+  const HomogeneousPoints hom = collect_homogeneous_points(options.homogeneous);
+  const std::vector<ConcaveCase> cases = read_concave_cases(options);
+  const ConcavePoints concave = collect_concave_points(cases);
+  write_scaling_tables(options, hom, cases);
+
+  const json claims = evaluate_claims(claim_inputs(options, hom, concave, cases));
+  json result = scaling_json(options, hom, concave, cases, claims);
   write_atomically(out / "claims.md", [&](std::ostream& o) { o << claims_table(claims); });
   write_atomically(out / "claims.json", [&](std::ostream& o) { o << claims.dump(2) << '\n'; });
   // Written last: its presence means every table above is complete.
