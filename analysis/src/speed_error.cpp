@@ -114,132 +114,177 @@ Run read_run(const std::string& name, const fs::path& dir) {
   return r;
 }
 
-}  // namespace
-
-void run_speed_error(const SpeedErrorOptions& options) {
-  const Run ref = read_run("reference", options.reference);
+// The runs named NAME=FOLDER, in the order given.
+std::vector<Run> read_cases(const std::vector<std::string>& specs) {
   std::vector<Run> runs;
-  for (const std::string& spec : options.cases) {
+  for (const std::string& spec : specs) {
     const auto eq = spec.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
       throw std::invalid_argument(fmt::format("--case '{}': expected NAME=FOLDER", spec));
     runs.push_back(read_run(spec.substr(0, eq), spec.substr(eq + 1)));
   }
+  return runs;
+}
+
+// A run's settings and cost as written in speed_vs_error.json.
+json run_settings_json(const Run& r) {
+  return json{{"folder", r.dir.string()},   {"N", r.N},
+              {"cell", r.cell},             {"shear_rate", r.shear_rate},
+              {"tau_gamma_over_tau_s", 1.0 / r.shear_rate},
+              {"dt_over_tc", r.dt_over_tc}, {"strain_prepare", r.strain_prepare},
+              {"strain_measure", r.strain_measure}, {"sample_every", r.sample_every},
+              {"particle_steps", r.particle_steps}, {"wall_s", r.wall_s}};
+}
+
+// The comment lines at the top of speed_vs_error.dat.
+std::string speed_error_table_header(const Run& ref) {
+  std::ostringstream header;
+  header << "# speed against error: each run compared with the reference run " << ref.dir.string() << "\n"
+         << "# errors: rel = x/x_ref - 1 of T/(gdot d)^2, p/(gdot^2 d^2), D_yy/(gdot d^2), D_xx/(gdot d^2), each\n"
+         << "# followed by its ci95 (both runs' 95% intervals combined)\n"
+         << "# index name cell dt_over_tc tau_gamma_over_tau_s strain_prepare strain_measure sample_every "
+            "particle_steps wall_s cost_fraction T T_ci95 p p_ci95 D_yy D_yy_ci95 D_xx D_xx_ci95 max_abs within\n";
+  return header.str();
+}
+
+// One run against the reference: its entry in speed_vs_error.json and its row of the table.
+struct Comparison {
+  json entry;
+  std::string row;
+  bool within = false;
+};
+
+Comparison compare_with_reference(const Run& run, std::size_t index, const Run& ref, double tolerance) {
+  Comparison comparison;
+  json& c = comparison.entry;
+  c = run_settings_json(run);
+  c["cost_fraction"] = run.particle_steps / ref.particle_steps;
+  double worst = 0.0, worst_ci = 0.0;
+  std::string row = fmt::format("{} {} {:g} {:g} {:g} {:g} {:g} {:g} {:.6g} {:.4g} {:.4g}", index, run.name, run.cell,
+                                run.dt_over_tc, 1.0 / run.shear_rate, run.strain_prepare, run.strain_measure,
+                                run.sample_every, run.particle_steps, run.wall_s,
+                                run.particle_steps / ref.particle_steps);
+  for (std::size_t k = 0; k < ref.q.size(); ++k) {
+    const Quantity& a = run.q[k];
+    const Quantity& b = ref.q[k];
+    const double rel = a.value / b.value - 1.0;
+    const double ci = std::hypot(a.ci95 / b.value, a.value * b.ci95 / (b.value * b.value));
+    // within: the deviation is at most the tolerance; resolved: the interval is narrower than
+    // the tolerance, so that a deviation of that size would have been seen.
+    c["errors"][a.name] = {{"rel", rel},
+                           {"ci95", ci},
+                           {"value", a.value},
+                           {"value_ci95", a.ci95},
+                           {"within_tolerance", std::abs(rel) <= tolerance},
+                           {"resolved_at_tolerance", ci < tolerance},
+                           {"significant", std::abs(rel) > ci}};
+    row += fmt::format(" {:.4f} {:.4f}", rel, ci);
+    worst = std::max(worst, std::abs(rel));
+    worst_ci = std::max(worst_ci, ci);
+  }
+  const bool within = worst <= tolerance;
+  c["max_abs_rel"] = worst;
+  c["max_ci95"] = worst_ci;
+  c["within_tolerance"] = within;
+  // The deviation is measured, not just consistent with zero, only if the intervals are
+  // narrower than the tolerance.
+  c["resolved_at_tolerance"] = worst_ci < tolerance;
+  comparison.row = row + fmt::format(" {:.4f} {}\n", worst, within ? 1 : 0);
+  comparison.within = within;
+  return comparison;
+}
+
+// Per quantity: the cheapest run within the tolerance among those whose interval resolves it
+// (out: speed_vs_error.json with the runs' "cases").
+json cheapest_resolved_json(const json& out, const std::vector<Run>& runs, const Run& ref) {
+  json cheapest;
+  for (std::size_t k = 0; k < ref.q.size(); ++k) {
+    const char* q = ref.q[k].name;
+    const Run* best = nullptr;
+    for (const Run& run : runs) {
+      const json& e = out.at("cases").at(run.name).at("errors").at(q);
+      if (e["within_tolerance"].get<bool>() && e["resolved_at_tolerance"].get<bool>() &&
+          (!best || run.particle_steps < best->particle_steps))
+        best = &run;
+    }
+    if (best) {
+      const json& e = out.at("cases").at(best->name).at("errors").at(q);
+      cheapest[q] = {{"name", best->name},
+                     {"cost_fraction", best->particle_steps / ref.particle_steps},
+                     {"rel", e["rel"]},
+                     {"ci95", e["ci95"]}};
+    } else {
+      cheapest[q] = nullptr;
+    }
+  }
+  return cheapest;
+}
+
+// The cheapest run within the tolerance on all four quantities, null if none is.
+json cheapest_within_json(const Run* cheapest, const json& out, const Run& ref) {
+  if (!cheapest) return nullptr;
+  return {{"name", cheapest->name},
+          {"particle_steps", cheapest->particle_steps},
+          {"cost_fraction", cheapest->particle_steps / ref.particle_steps},
+          {"max_abs_rel", out.at("cases").at(cheapest->name).at("max_abs_rel")},
+          {"max_ci95", out.at("cases").at(cheapest->name).at("max_ci95")}};
+}
+
+// The table and the cheapest runs, on standard output.
+void print_speed_error_summary(const std::string& table, const json& out, const Run* cheapest,
+                               const Run& ref, double tolerance) {
+  std::cout << table;
+  if (cheapest)
+    std::cout << fmt::format("cheapest run within {:g}%: {} at {:.3g} of the reference cost (largest |error| {:.3f}, "
+                             "largest ci95 {:.3f})\n",
+                             100.0 * tolerance, cheapest->name, cheapest->particle_steps / ref.particle_steps,
+                             out.at("cases").at(cheapest->name).at("max_abs_rel").get<double>(),
+                             out.at("cases").at(cheapest->name).at("max_ci95").get<double>());
+  else
+    std::cout << fmt::format("no run is within {:g}% of the reference on all four quantities\n",
+                             100.0 * tolerance);
+  for (const auto& [q, e] : out.at("cheapest_resolved_within_tolerance").items()) {
+    if (e.is_null())
+      std::cout << fmt::format("{}: no run resolves {:g}% (every 95% interval is wider)\n", q, 100.0 * tolerance);
+    else
+      std::cout << fmt::format("{}: cheapest run within {:g}% with a narrower 95% interval: {} at {:.3g} of the "
+                               "reference cost ({:+.3f} +- {:.3f})\n",
+                               q, 100.0 * tolerance, e["name"].get<std::string>(),
+                               e["cost_fraction"].get<double>(), e["rel"].get<double>(), e["ci95"].get<double>());
+  }
+}
+
+}  // namespace
+
+void run_speed_error(const SpeedErrorOptions& options) {
+  const Run ref = read_run("reference", options.reference);
+  const std::vector<Run> runs = read_cases(options.cases);
 
   json out;
   out["tolerance"] = options.tolerance;
   out["quantities"] = "T/(gdot d)^2, p/(gdot^2 d^2) (d = m = 1), D_yy and D_xx /(gdot d^2)";
   out["error_definition"] =
       "rel = x/x_ref - 1; ci95 = sqrt((ci_x/x_ref)^2 + (x ci_ref/x_ref^2)^2), the 95% intervals of both runs combined";
-  auto settings = [](const Run& r) {
-    return json{{"folder", r.dir.string()},   {"N", r.N},
-                {"cell", r.cell},             {"shear_rate", r.shear_rate},
-                {"tau_gamma_over_tau_s", 1.0 / r.shear_rate},
-                {"dt_over_tc", r.dt_over_tc}, {"strain_prepare", r.strain_prepare},
-                {"strain_measure", r.strain_measure}, {"sample_every", r.sample_every},
-                {"particle_steps", r.particle_steps}, {"wall_s", r.wall_s}};
-  };
-  out["reference"] = settings(ref);
+  out["reference"] = run_settings_json(ref);
   for (std::size_t k = 0; k < ref.q.size(); ++k)
     out["reference"]["values"][ref.q[k].name] = {{"value", ref.q[k].value}, {"ci95", ref.q[k].ci95}};
 
-  std::ostringstream table;
-  table << "# speed against error: each run compared with the reference run " << ref.dir.string() << "\n"
-        << "# errors: rel = x/x_ref - 1 of T/(gdot d)^2, p/(gdot^2 d^2), D_yy/(gdot d^2), D_xx/(gdot d^2), each\n"
-        << "# followed by its ci95 (both runs' 95% intervals combined)\n"
-        << "# index name cell dt_over_tc tau_gamma_over_tau_s strain_prepare strain_measure sample_every "
-           "particle_steps wall_s cost_fraction T T_ci95 p p_ci95 D_yy D_yy_ci95 D_xx D_xx_ci95 max_abs within\n";
+  std::string table = speed_error_table_header(ref);
   const Run* cheapest = nullptr;
   for (std::size_t r = 0; r < runs.size(); ++r) {
     const Run& run = runs[r];
-    json c = settings(run);
-    c["cost_fraction"] = run.particle_steps / ref.particle_steps;
-    double worst = 0.0, worst_ci = 0.0;
-    std::string row = fmt::format("{} {} {:g} {:g} {:g} {:g} {:g} {:g} {:.6g} {:.4g} {:.4g}", r, run.name, run.cell,
-                                  run.dt_over_tc, 1.0 / run.shear_rate, run.strain_prepare, run.strain_measure,
-                                  run.sample_every, run.particle_steps, run.wall_s,
-                                  run.particle_steps / ref.particle_steps);
-    for (std::size_t k = 0; k < ref.q.size(); ++k) {
-      const Quantity& a = run.q[k];
-      const Quantity& b = ref.q[k];
-      const double rel = a.value / b.value - 1.0;
-      const double ci = std::hypot(a.ci95 / b.value, a.value * b.ci95 / (b.value * b.value));
-      // within: the deviation is at most the tolerance; resolved: the interval is narrower than
-      // the tolerance, so that a deviation of that size would have been seen.
-      c["errors"][a.name] = {{"rel", rel},
-                             {"ci95", ci},
-                             {"value", a.value},
-                             {"value_ci95", a.ci95},
-                             {"within_tolerance", std::abs(rel) <= options.tolerance},
-                             {"resolved_at_tolerance", ci < options.tolerance},
-                             {"significant", std::abs(rel) > ci}};
-      row += fmt::format(" {:.4f} {:.4f}", rel, ci);
-      worst = std::max(worst, std::abs(rel));
-      worst_ci = std::max(worst_ci, ci);
-    }
-    const bool within = worst <= options.tolerance;
-    c["max_abs_rel"] = worst;
-    c["max_ci95"] = worst_ci;
-    c["within_tolerance"] = within;
-    // The deviation is measured, not just consistent with zero, only if the intervals are
-    // narrower than the tolerance.
-    c["resolved_at_tolerance"] = worst_ci < options.tolerance;
-    out["cases"][run.name] = c;
-    table << row << fmt::format(" {:.4f} {}\n", worst, within ? 1 : 0);
-    if (within && (!cheapest || run.particle_steps < cheapest->particle_steps)) cheapest = &run;
+    const Comparison comparison = compare_with_reference(run, r, ref, options.tolerance);
+    out["cases"][run.name] = comparison.entry;
+    table += comparison.row;
+    if (comparison.within && (!cheapest || run.particle_steps < cheapest->particle_steps)) cheapest = &run;
   }
-  // Per quantity: the cheapest run within the tolerance among those whose interval resolves it.
-  for (std::size_t k = 0; k < ref.q.size(); ++k) {
-    const char* q = ref.q[k].name;
-    const Run* best = nullptr;
-    for (const Run& run : runs) {
-      const json& e = out["cases"][run.name]["errors"][q];
-      if (e["within_tolerance"].get<bool>() && e["resolved_at_tolerance"].get<bool>() &&
-          (!best || run.particle_steps < best->particle_steps))
-        best = &run;
-    }
-    if (best) {
-      const json& e = out["cases"][best->name]["errors"][q];
-      out["cheapest_resolved_within_tolerance"][q] = {{"name", best->name},
-                                                     {"cost_fraction", best->particle_steps / ref.particle_steps},
-                                                     {"rel", e["rel"]},
-                                                     {"ci95", e["ci95"]}};
-    } else {
-      out["cheapest_resolved_within_tolerance"][q] = nullptr;
-    }
-  }
-  if (cheapest) {
-    out["cheapest_within_tolerance"] = {{"name", cheapest->name},
-                                        {"particle_steps", cheapest->particle_steps},
-                                        {"cost_fraction", cheapest->particle_steps / ref.particle_steps},
-                                        {"max_abs_rel", out["cases"][cheapest->name]["max_abs_rel"]},
-                                        {"max_ci95", out["cases"][cheapest->name]["max_ci95"]}};
-  } else {
-    out["cheapest_within_tolerance"] = nullptr;
-  }
+  out["cheapest_resolved_within_tolerance"] = cheapest_resolved_json(out, runs, ref);
+  out["cheapest_within_tolerance"] = cheapest_within_json(cheapest, out, ref);
 
   create_output_directory(options.out_dir);
-  write_atomically(options.out_dir / "speed_vs_error.dat", [&](std::ostream& o) { o << table.str(); });
+  write_atomically(options.out_dir / "speed_vs_error.dat", [&](std::ostream& o) { o << table; });
   write_atomically(options.out_dir / "speed_vs_error.json", [&](std::ostream& o) { o << out.dump(2) << '\n'; });
-  std::cout << table.str();
-  if (cheapest)
-    std::cout << fmt::format("cheapest run within {:g}%: {} at {:.3g} of the reference cost (largest |error| {:.3f}, "
-                             "largest ci95 {:.3f})\n",
-                             100.0 * options.tolerance, cheapest->name, cheapest->particle_steps / ref.particle_steps,
-                             out["cases"][cheapest->name]["max_abs_rel"].get<double>(),
-                             out["cases"][cheapest->name]["max_ci95"].get<double>());
-  else
-    std::cout << fmt::format("no run is within {:g}% of the reference on all four quantities\n",
-                             100.0 * options.tolerance);
-  for (const auto& [q, e] : out["cheapest_resolved_within_tolerance"].items()) {
-    if (e.is_null())
-      std::cout << fmt::format("{}: no run resolves {:g}% (every 95% interval is wider)\n", q, 100.0 * options.tolerance);
-    else
-      std::cout << fmt::format("{}: cheapest run within {:g}% with a narrower 95% interval: {} at {:.3g} of the "
-                               "reference cost ({:+.3f} +- {:.3f})\n",
-                               q, 100.0 * options.tolerance, e["name"].get<std::string>(),
-                               e["cost_fraction"].get<double>(), e["rel"].get<double>(), e["ci95"].get<double>());
-  }
+  print_speed_error_summary(table, out, cheapest, ref, options.tolerance);
 }
 
 }  // namespace granular_analysis
