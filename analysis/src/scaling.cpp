@@ -30,7 +30,7 @@ json to_json(const ClaimEstimate& e) {
   return {{"value", finite_or_null(e.value)}, {"ci95", finite_or_null(e.ci95)}};
 }
 
-double number(const json& node) { return node.is_number() ? node.get<double>() : nan; }
+double number_or_nan(const json& node) { return node.is_number() ? node.get<double>() : nan; }
 
 // doc at a dotted path, NaN when absent or null.
 double at_path(const json& doc, const std::string& path) {
@@ -44,7 +44,7 @@ double at_path(const json& doc, const std::string& path) {
     if (dot == std::string::npos) break;
     start = dot + 1;
   }
-  return number(*node);
+  return number_or_nan(*node);
 }
 
 ClaimEstimate estimate_at(const json& doc, const std::string& path) {
@@ -58,7 +58,7 @@ constexpr const char* concave_xx = "xx_instantaneous";
 ScaledPoint homogeneous_point(const json& d, const std::string& run) {
   ScaledPoint p;
   p.cluster = run;
-  p.phi = number(d["phi"]);
+  p.phi = number_or_nan(d["phi"]);
   p.student_t = at_path(d, "statistics.student_t");
   p.D_yy = estimate_at(d, "D.yy");
   p.D_xx = estimate_at(d, "D.xx");
@@ -77,8 +77,8 @@ ScaledPoint homogeneous_point(const json& d, const std::string& run) {
 ScaledPoint concave_point(const json& layer, const std::string& run, double student_t) {
   ScaledPoint p;
   p.cluster = run;
-  p.phi = number(layer["phi"]);
-  p.dgradT_over_T = number(layer["dgradT_over_T"]);
+  p.phi = number_or_nan(layer["phi"]);
+  p.dgradT_over_T = number_or_nan(layer["dgradT_over_T"]);
   p.student_t = student_t;
   const std::string xx = std::string("D.") + concave_xx;
   p.D_yy = estimate_at(layer, "D.yy");
@@ -186,8 +186,8 @@ ConcaveRun claim_run(const ConcaveCase& c) {
   r.split = c.split;
   r.stationary = c.stationary;
   r.measure_strain = at_path(c.diffusion, "window.window_strain");
-  r.wall_velocity = number(c.diffusion.value("wall_velocity", json()));
-  r.flow_height = number(c.diffusion.value("flow_height", json()));
+  r.wall_velocity = number_or_nan(c.diffusion.value("wall_velocity", json()));
+  r.flow_height = number_or_nan(c.diffusion.value("flow_height", json()));
   const json& st = c.profiles.is_object() ? c.profiles : c.diffusion;
   if (st.contains("stationarity") && st["stationarity"].is_object() &&
       st["stationarity"].value("worst", json()).is_string())
@@ -201,10 +201,10 @@ ConcaveRun claim_run(const ConcaveCase& c) {
     if (wall || next_to_wall) continue;
     const json& l = layers[i];
     const auto e = [&](const char* key) {
-      return ClaimEstimate{number(l.value(key, json())), number(l.value(std::string(key) + "_ci95", json()))};
+      return ClaimEstimate{number_or_nan(l.value(key, json())), number_or_nan(l.value(std::string(key) + "_ci95", json()))};
     };
     ProfileLayer p;
-    p.z = number(l["z"]);
+    p.z = number_or_nan(l["z"]);
     p.used = std::ranges::any_of(c.used_layers, [&](const json& u) { return u["layer"] == l["layer"]; });
     p.u = e("u");
     p.T = e("T");
@@ -237,8 +237,8 @@ void write_homogeneous_table(const fs::path& out, const std::vector<ScaledPoint>
          "# phi T shear_rate  Dyy/(gdot d^2) ci95  Dxx/(gdot d^2) ci95  Dyy/(d sqrtT) ci95  "
          "Dxx/(d sqrtT) ci95  alpha_yy ci95  alpha_xx ci95\n";
     for (std::size_t i = 0; i < hom.size(); ++i) {
-      o << fmt::format("{:.6g} {:.6g} {:.6g}", hom[i].phi, number(docs[i]["T"]),
-                       number(docs[i]["shear_rate"]));
+      o << fmt::format("{:.6g} {:.6g} {:.6g}", hom[i].phi, number_or_nan(docs[i]["T"]),
+                       number_or_nan(docs[i]["shear_rate"]));
       write_point_columns(o, hom[i]);
       o << '\n';
     }
@@ -261,9 +261,9 @@ void write_concave_tables(const fs::path& out, const std::vector<const ConcaveCa
                        plotted[k]->g);
       for (const json& layer : plotted[k]->used_layers) {
         const ScaledPoint p = concave_point(layer, plotted[k]->key, nan);
-        o << fmt::format("{:.4g} {:.6g} {:.6g} {:.6g} {:.6g}", number(layer["z"]), p.phi,
-                         number(layer["T"]), number(layer["shear_rate"]),
-                         number(layer["dgradT_over_T"]));
+        o << fmt::format("{:.4g} {:.6g} {:.6g} {:.6g} {:.6g}", number_or_nan(layer["z"]), p.phi,
+                         number_or_nan(layer["T"]), number_or_nan(layer["shear_rate"]),
+                         number_or_nan(layer["dgradT_over_T"]));
         write_point_columns(o, p);
         o << '\n';
       }
@@ -328,9 +328,9 @@ void write_fig2_tables(const fs::path& out, const std::vector<const ConcaveCase*
         const bool used = std::ranges::any_of(fig2[k]->used_layers, [&](const json& u) {
           return u["layer"] == layer["layer"];
         });
-        o << fmt::format("{:.4g} {:.6g} {:.6g} {:.6g} {} {:.6g}\n", number(layer["z"]),
-                         number(layer["u"]), number(layer["T"]), number(layer["phi"]),
-                         used ? 1 : 0, number(layer["dgradT_over_T"]));
+        o << fmt::format("{:.4g} {:.6g} {:.6g} {:.6g} {} {:.6g}\n", number_or_nan(layer["z"]),
+                         number_or_nan(layer["u"]), number_or_nan(layer["T"]), number_or_nan(layer["phi"]),
+                         used ? 1 : 0, number_or_nan(layer["dgradT_over_T"]));
       }
     }
   });
@@ -359,14 +359,14 @@ void write_alpha_tables(const fs::path& out, const std::vector<ConcaveCase>& cas
       o << fmt::format("# case {} phi_mean {} g {:g}\n", c.key, c.phi_mean, c.g);
       for (const json& layer : c.diffusion["layers"]) {
         if (layer.value("wall", false) || !layer.contains("D") || !layer["D"].is_object()) continue;
-        o << fmt::format("{:.4g}", number(layer["z"]));
+        o << fmt::format("{:.4g}", number_or_nan(layer["z"]));
         for (const char* comp : {"xx_instantaneous", "xx_time_averaged", "yy"})
           write_estimate(o, {at_path(layer, std::string("D.") + comp + ".alpha"),
                              at_path(layer, std::string("D.") + comp + ".alpha_ci95")});
         const bool used = std::ranges::any_of(c.used_layers, [&](const json& u) {
           return u["layer"] == layer["layer"];
         });
-        o << fmt::format(" {:.6g} {}", number(layer["dgradT_over_T"]), used ? 1 : 0);
+        o << fmt::format(" {:.6g} {}", number_or_nan(layer["dgradT_over_T"]), used ? 1 : 0);
         write_estimate(o, {at_path(layer, "D.xx_plug.alpha"), at_path(layer, "D.xx_plug.alpha_ci95")});
         o << '\n';
       }
@@ -409,7 +409,7 @@ void write_snapshot(const fs::path& trajectory_path, const fs::path& target) {
 double mean_window_strain(const std::vector<json>& docs) {
   std::vector<double> s;
   for (const json& d : docs) {
-    double v = number(d.value("window_strain", json()));
+    double v = number_or_nan(d.value("window_strain", json()));
     if (!std::isfinite(v)) v = at_path(d, "window.window_strain");
     if (std::isfinite(v)) s.push_back(v);
   }
@@ -536,7 +536,7 @@ ClaimInputs claim_inputs(const ScalingOptions& options, const HomogeneousPoints&
   for (const ConcaveCase& c : cases) inputs.runs.push_back(claim_run(c));
   inputs.homogeneous_measure_strain = mean_window_strain(hom.docs);
   inputs.concave_measure_strain = mean_window_strain(concave.docs);
-  inputs.shear_rate_homogeneous = hom.docs.empty() ? nan : number(hom.docs.front()["shear_rate"]);
+  inputs.shear_rate_homogeneous = hom.docs.empty() ? nan : number_or_nan(hom.docs.front()["shear_rate"]);
   inputs.profiles_phi = options.profiles_phi;
   inputs.kinetic_theory = options.kinetic_theory;
   return inputs;
