@@ -117,130 +117,208 @@ int run_profiles(const fs::path& trajectory_path, const fs::path& out_dir, doubl
   return 0;
 }
 
+// The options of every subcommand and the subcommands themselves; one subcommand is parsed.
+struct Cli {
+  fs::path trajectory_path;
+  fs::path out_dir;
+  DiffusionOptions diffusion_options;
+  ConcaveDiffusionOptions concave_options;
+  double from_strain = -std::numeric_limits<double>::infinity();
+  ProfilesOptions profiles_options;
+  double profiles_from_strain = -std::numeric_limits<double>::infinity();
+  std::optional<std::size_t> snapshot_every;
+  LayerControlOptions control_options;
+  ScalingOptions scaling_options;
+  SpeedErrorOptions speed_options;
+  ImportLammpsOptions import_options;
+  CLI::App* diffusion = nullptr;
+  CLI::App* profiles = nullptr;
+  CLI::App* control = nullptr;
+  CLI::App* scaling = nullptr;
+  CLI::App* speed = nullptr;
+  CLI::App* import = nullptr;
+};
+
+void add_diffusion(CLI::App& app, Cli& c) {
+  c.diffusion = app.add_subcommand(
+      "diffusion",
+      "Homogeneous shear: MSD tensor, D, T, stresses -> DIR/diffusion.json, DIR/msd.dat; "
+      "concave flow: per-layer D -> DIR/diffusion.json, DIR/msd_layers.dat");
+  c.diffusion->add_option("trajectory", c.trajectory_path, "trajectory.h5")->required();
+  c.diffusion->add_option("--out", c.out_dir, "output directory")->required();
+  c.diffusion
+      ->add_option("--fit-min", c.diffusion_options.tau_min,
+                   "smallest rescaled lag tau = lag sqrt(T)/d in the fit")
+      ->capture_default_str();
+  c.diffusion->add_option("--fit-max", c.diffusion_options.tau_max, "largest rescaled lag in the fit")
+      ->capture_default_str();
+  c.diffusion
+      ->add_option("--blocks", c.diffusion_options.max_blocks,
+                   "number of blocks for the confidence intervals (at most; at least 4)")
+      ->check(CLI::Range(4, 64))
+      ->capture_default_str();
+  c.diffusion
+      ->add_option("--min-segments", c.concave_options.min_segments,
+                   "concave flow: independent piece segments a lag needs to be fitted")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  c.diffusion->add_option("--from-strain", c.from_strain,
+                        "concave flow: average over the frames with strain >= this");
+}
+
+void add_profiles(CLI::App& app, Cli& c) {
+  c.profiles = app.add_subcommand(
+      "profiles",
+      "Concave flow: layer profiles (u, shear rate, T, phi, stress, I) -> DIR/profiles.json, "
+      ".dat, .h5, .vtp, snapshots/ and snapshots.pvd");
+  c.profiles->add_option("trajectory", c.trajectory_path, "trajectory.h5")->required();
+  c.profiles->add_option("--out", c.out_dir, "output directory")->required();
+  c.profiles->add_option("--from-strain", c.profiles_from_strain,
+                       "average over the frames with strain >= this (default: all frames)");
+  c.profiles
+      ->add_option("--blocks", c.profiles_options.max_blocks,
+                   "number of blocks for the confidence intervals (at most)")
+      ->check(CLI::Range(4, 64))
+      ->capture_default_str();
+  c.profiles->add_option("--snapshot-every", c.snapshot_every,
+                       "particle snapshot every K frames of the window (0: none; default: about "
+                       "20 snapshots)");
+}
+
+void add_layer_control(CLI::App& app, Cli& c) {
+  c.control = app.add_subcommand(
+      "layer-control",
+      "Homogeneous shear: the concave flow's layer-piece diffusivities against the whole-cell "
+      "ones on the same lags -> DIR/layer_control.json");
+  c.control->add_option("trajectory", c.trajectory_path, "trajectory.h5 of a homogeneous shear")
+      ->required();
+  c.control->add_option("--out", c.out_dir, "output directory")->required();
+  c.control->add_option("--layer", c.control_options.layer_thickness, "layer thickness (d)")
+      ->check(CLI::Range(0.1, 100.0))
+      ->capture_default_str();
+  c.control
+      ->add_option("--min-segments", c.control_options.min_segments,
+                   "independent piece segments, pooled over the layers, a lag needs")
+      ->check(CLI::Range(1, 100000000))
+      ->capture_default_str();
+}
+
+void add_scaling(CLI::App& app, Cli& c) {
+  c.scaling = app.add_subcommand(
+      "scaling",
+      "Figures 1-4 and the supplementary analysis: collect diffusion.json of homogeneous and "
+      "concave runs into tables and DIR/scaling.json (the paper's claims quantified)");
+  c.scaling->add_option("--homogeneous", c.scaling_options.homogeneous,
+                      "homogeneous-shear run folders (diffusion.json)")->required();
+  c.scaling->add_option("--concave", c.scaling_options.concave,
+                      "concave-flow run folders (diffusion.json, profiles.json)");
+  c.scaling->add_option("--out", c.scaling_options.out_dir, "output directory")->required();
+  c.scaling->add_option("--snapshot-homogeneous", c.scaling_options.snapshot_homogeneous,
+                      "trajectory.h5 whose last frame is written as snapshot_homogeneous.dat");
+  c.scaling->add_option("--snapshot-concave", c.scaling_options.snapshot_concave,
+                      "trajectory.h5 whose last frame is written as snapshot_concave.dat");
+  c.scaling->add_option("--layers", c.scaling_options.layers,
+                      "concave layers in the scalings: analysis (used_for_scalings) or fitted")
+      ->capture_default_str();
+  c.scaling->add_option("--profiles-phi", c.scaling_options.profiles_phi,
+                      "mean solid fraction of the concave runs drawn in Fig. 2")->capture_default_str();
+  c.scaling->add_option("--restitution", c.scaling_options.kinetic_theory.restitution,
+                      "e in the kinetic-theory diffusivity")->capture_default_str();
+  c.scaling->add_option("--phi-c", c.scaling_options.kinetic_theory.phi_c,
+                      "solid fraction where the diverging g0 is infinite")->capture_default_str();
+  c.scaling->add_option("--tier", c.scaling_options.tier, "tier name written into claims.json")
+      ->capture_default_str();
+  c.scaling->add_flag("!--include-not-stationary", c.scaling_options.require_stationary,
+                    "let runs that fail the stationarity rules into the scalings");
+}
+
+void add_speed_error(CLI::App& app, Cli& c) {
+  c.speed = app.add_subcommand(
+      "speed-error",
+      "Speed against error: homogeneous runs with cheaper settings compared with a reference run "
+      "(T, p, D_yy, D_xx) against their cost -> DIR/speed_vs_error.dat, DIR/speed_vs_error.json");
+  c.speed->add_option("--reference", c.speed_options.reference,
+                    "reference run folder (diffusion.json, timing.txt)")->required();
+  c.speed->add_option("--case", c.speed_options.cases, "NAME=FOLDER of a compared run (repeatable)")->required();
+  c.speed->add_option("--tolerance", c.speed_options.tolerance, "relative deviation called within")
+      ->check(CLI::Range(1e-6, 1.0))
+      ->capture_default_str();
+  c.speed->add_option("--out", c.speed_options.out_dir, "output directory")->required();
+}
+
+void add_import_lammps(CLI::App& app, Cli& c) {
+  c.import = app.add_subcommand("import-lammps", "Convert LAMMPS dumps into DIR/trajectory.h5");
+  c.import->add_option("dumps", c.import_options.dumps, "text dumps, in time order")->required();
+  c.import->add_option("--stress", c.import_options.stress, "fix ave/time stress output")->required();
+  c.import->add_option("--deck", c.import_options.deck, "LAMMPS input deck")->required();
+  c.import->add_option("--layer-stress", c.import_options.layer_stress,
+                     "concave flow: fix ave/time per-layer stress output (layer_stress.txt)");
+  c.import->add_option("--out", c.import_options.out_dir, "output directory")->required();
+}
+
+// Runs the parsed subcommand; InputError and the exceptions below are mapped by main.
+int run_parsed(Cli& c) {
+  if (c.diffusion->parsed()) {
+    if (!(c.diffusion_options.tau_min > 0.0 &&
+          c.diffusion_options.tau_max > c.diffusion_options.tau_min))
+      return fail(fmt::format("--fit-min {} and --fit-max {} must satisfy 0 < min < max",
+                              c.diffusion_options.tau_min, c.diffusion_options.tau_max),
+                  2);
+    c.concave_options.tau_min = c.diffusion_options.tau_min;
+    c.concave_options.tau_max = c.diffusion_options.tau_max;
+    c.concave_options.max_blocks = c.diffusion_options.max_blocks;
+    c.concave_options.profiles.max_blocks = c.diffusion_options.max_blocks;
+    c.concave_options.from_strain = c.from_strain;
+    return run_diffusion(c.trajectory_path, c.out_dir, c.diffusion_options, c.concave_options,
+                         c.diffusion->count("--from-strain") > 0);
+  }
+  if (c.control->parsed()) {
+    const Trajectory trajectory(c.trajectory_path);
+    const nlohmann::json summary = analyse_layer_control(trajectory, c.control_options);
+    create_output_directory(c.out_dir);
+    write_atomically(c.out_dir / "layer_control.json",
+                     [&](std::ostream& out) { out << summary.dump(2) << '\n'; });
+    return 0;
+  }
+  if (c.scaling->parsed()) {
+    run_scaling(c.scaling_options);
+    return 0;
+  }
+  if (c.speed->parsed()) {
+    try {
+      run_speed_error(c.speed_options);
+    } catch (const std::invalid_argument& e) {
+      return fail(e.what(), 2);
+    }
+    return 0;
+  }
+  if (c.profiles->parsed())
+    return run_profiles(c.trajectory_path, c.out_dir, c.profiles_from_strain, c.profiles_options,
+                        c.snapshot_every);
+  if (c.import->parsed()) {
+    // The importer reports malformed input as std::runtime_error naming the file.
+    try {
+      import_lammps(c.import_options);
+    } catch (const std::runtime_error& e) {
+      return fail(e.what(), 2);
+    }
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Analysis of granular shear trajectories (trajectory.h5, see trajectory/TRAJECTORY.md)"};
   app.set_version_flag("--version", std::string(GRANULAR_VERSION));
   app.require_subcommand(1);
-
-  fs::path trajectory_path;
-  fs::path out_dir;
-  DiffusionOptions diffusion_options;
-  ConcaveDiffusionOptions concave_options;
-  double from_strain = -std::numeric_limits<double>::infinity();
-  CLI::App* diffusion = app.add_subcommand(
-      "diffusion",
-      "Homogeneous shear: MSD tensor, D, T, stresses -> DIR/diffusion.json, DIR/msd.dat; "
-      "concave flow: per-layer D -> DIR/diffusion.json, DIR/msd_layers.dat");
-  diffusion->add_option("trajectory", trajectory_path, "trajectory.h5")->required();
-  diffusion->add_option("--out", out_dir, "output directory")->required();
-  diffusion
-      ->add_option("--fit-min", diffusion_options.tau_min,
-                   "smallest rescaled lag tau = lag sqrt(T)/d in the fit")
-      ->capture_default_str();
-  diffusion->add_option("--fit-max", diffusion_options.tau_max, "largest rescaled lag in the fit")
-      ->capture_default_str();
-  diffusion
-      ->add_option("--blocks", diffusion_options.max_blocks,
-                   "number of blocks for the confidence intervals (at most; at least 4)")
-      ->check(CLI::Range(4, 64))
-      ->capture_default_str();
-  diffusion
-      ->add_option("--min-segments", concave_options.min_segments,
-                   "concave flow: independent piece segments a lag needs to be fitted")
-      ->check(CLI::Range(1, 1000000))
-      ->capture_default_str();
-  diffusion->add_option("--from-strain", from_strain,
-                        "concave flow: average over the frames with strain >= this");
-
-  ProfilesOptions profiles_options;
-  double profiles_from_strain = -std::numeric_limits<double>::infinity();
-  std::optional<std::size_t> snapshot_every;
-  CLI::App* profiles = app.add_subcommand(
-      "profiles",
-      "Concave flow: layer profiles (u, shear rate, T, phi, stress, I) -> DIR/profiles.json, "
-      ".dat, .h5, .vtp, snapshots/ and snapshots.pvd");
-  profiles->add_option("trajectory", trajectory_path, "trajectory.h5")->required();
-  profiles->add_option("--out", out_dir, "output directory")->required();
-  profiles->add_option("--from-strain", profiles_from_strain,
-                       "average over the frames with strain >= this (default: all frames)");
-  profiles
-      ->add_option("--blocks", profiles_options.max_blocks,
-                   "number of blocks for the confidence intervals (at most)")
-      ->check(CLI::Range(4, 64))
-      ->capture_default_str();
-  profiles->add_option("--snapshot-every", snapshot_every,
-                       "particle snapshot every K frames of the window (0: none; default: about "
-                       "20 snapshots)");
-
-  LayerControlOptions control_options;
-  CLI::App* control = app.add_subcommand(
-      "layer-control",
-      "Homogeneous shear: the concave flow's layer-piece diffusivities against the whole-cell "
-      "ones on the same lags -> DIR/layer_control.json");
-  control->add_option("trajectory", trajectory_path, "trajectory.h5 of a homogeneous shear")
-      ->required();
-  control->add_option("--out", out_dir, "output directory")->required();
-  control->add_option("--layer", control_options.layer_thickness, "layer thickness (d)")
-      ->check(CLI::Range(0.1, 100.0))
-      ->capture_default_str();
-  control
-      ->add_option("--min-segments", control_options.min_segments,
-                   "independent piece segments, pooled over the layers, a lag needs")
-      ->check(CLI::Range(1, 100000000))
-      ->capture_default_str();
-
-  ScalingOptions scaling_options;
-  CLI::App* scaling = app.add_subcommand(
-      "scaling",
-      "Figures 1-4 and the supplementary analysis: collect diffusion.json of homogeneous and "
-      "concave runs into tables and DIR/scaling.json (the paper's claims quantified)");
-  scaling->add_option("--homogeneous", scaling_options.homogeneous,
-                      "homogeneous-shear run folders (diffusion.json)")->required();
-  scaling->add_option("--concave", scaling_options.concave,
-                      "concave-flow run folders (diffusion.json, profiles.json)");
-  scaling->add_option("--out", scaling_options.out_dir, "output directory")->required();
-  scaling->add_option("--snapshot-homogeneous", scaling_options.snapshot_homogeneous,
-                      "trajectory.h5 whose last frame is written as snapshot_homogeneous.dat");
-  scaling->add_option("--snapshot-concave", scaling_options.snapshot_concave,
-                      "trajectory.h5 whose last frame is written as snapshot_concave.dat");
-  scaling->add_option("--layers", scaling_options.layers,
-                      "concave layers in the scalings: analysis (used_for_scalings) or fitted")
-      ->capture_default_str();
-  scaling->add_option("--profiles-phi", scaling_options.profiles_phi,
-                      "mean solid fraction of the concave runs drawn in Fig. 2")->capture_default_str();
-  scaling->add_option("--restitution", scaling_options.kinetic_theory.restitution,
-                      "e in the kinetic-theory diffusivity")->capture_default_str();
-  scaling->add_option("--phi-c", scaling_options.kinetic_theory.phi_c,
-                      "solid fraction where the diverging g0 is infinite")->capture_default_str();
-  scaling->add_option("--tier", scaling_options.tier, "tier name written into claims.json")
-      ->capture_default_str();
-  scaling->add_flag("!--include-not-stationary", scaling_options.require_stationary,
-                    "let runs that fail the stationarity rules into the scalings");
-
-  SpeedErrorOptions speed_options;
-  CLI::App* speed = app.add_subcommand(
-      "speed-error",
-      "Speed against error: homogeneous runs with cheaper settings compared with a reference run "
-      "(T, p, D_yy, D_xx) against their cost -> DIR/speed_vs_error.dat, DIR/speed_vs_error.json");
-  speed->add_option("--reference", speed_options.reference,
-                    "reference run folder (diffusion.json, timing.txt)")->required();
-  speed->add_option("--case", speed_options.cases, "NAME=FOLDER of a compared run (repeatable)")->required();
-  speed->add_option("--tolerance", speed_options.tolerance, "relative deviation called within")
-      ->check(CLI::Range(1e-6, 1.0))
-      ->capture_default_str();
-  speed->add_option("--out", speed_options.out_dir, "output directory")->required();
-
-  ImportLammpsOptions import_options;
-  CLI::App* import =
-      app.add_subcommand("import-lammps", "Convert LAMMPS dumps into DIR/trajectory.h5");
-  import->add_option("dumps", import_options.dumps, "text dumps, in time order")->required();
-  import->add_option("--stress", import_options.stress, "fix ave/time stress output")->required();
-  import->add_option("--deck", import_options.deck, "LAMMPS input deck")->required();
-  import->add_option("--layer-stress", import_options.layer_stress,
-                     "concave flow: fix ave/time per-layer stress output (layer_stress.txt)");
-  import->add_option("--out", import_options.out_dir, "output directory")->required();
+  Cli c;
+  add_diffusion(app, c);
+  add_profiles(app, c);
+  add_layer_control(app, c);
+  add_scaling(app, c);
+  add_speed_error(app, c);
+  add_import_lammps(app, c);
 
   try {
     app.parse(argc, argv);
@@ -250,58 +328,14 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (diffusion->parsed()) {
-      if (!(diffusion_options.tau_min > 0.0 &&
-            diffusion_options.tau_max > diffusion_options.tau_min))
-        return fail(fmt::format("--fit-min {} and --fit-max {} must satisfy 0 < min < max",
-                                diffusion_options.tau_min, diffusion_options.tau_max),
-                    2);
-      concave_options.tau_min = diffusion_options.tau_min;
-      concave_options.tau_max = diffusion_options.tau_max;
-      concave_options.max_blocks = diffusion_options.max_blocks;
-      concave_options.profiles.max_blocks = diffusion_options.max_blocks;
-      concave_options.from_strain = from_strain;
-      return run_diffusion(trajectory_path, out_dir, diffusion_options, concave_options,
-                           diffusion->count("--from-strain") > 0);
-    }
-    if (control->parsed()) {
-      const Trajectory trajectory(trajectory_path);
-      const nlohmann::json summary = analyse_layer_control(trajectory, control_options);
-      create_output_directory(out_dir);
-      write_atomically(out_dir / "layer_control.json",
-                       [&](std::ostream& out) { out << summary.dump(2) << '\n'; });
-      return 0;
-    }
-    if (scaling->parsed()) {
-      run_scaling(scaling_options);
-      return 0;
-    }
-    if (speed->parsed()) {
-      try {
-        run_speed_error(speed_options);
-      } catch (const std::invalid_argument& e) {
-        return fail(e.what(), 2);
-      }
-      return 0;
-    }
-    if (profiles->parsed())
-      return run_profiles(trajectory_path, out_dir, profiles_from_strain, profiles_options,
-                          snapshot_every);
-    if (import->parsed()) {
-      // The importer reports malformed input as std::runtime_error naming the file.
-      try {
-        import_lammps(import_options);
-      } catch (const std::runtime_error& e) {
-        return fail(e.what(), 2);
-      }
-    }
+    return run_parsed(c);
   } catch (const InputError& e) {
     return fail(e.what(), 2);
   } catch (const std::invalid_argument& e) {
     // The fits and block statistics refuse values they cannot use (e.g. an MSD that is zero);
     // on a trajectory those values come from the file, so the file is named.
-    if (diffusion->parsed() || profiles->parsed() || control->parsed())
-      return fail(InputError(trajectory_path,
+    if (c.diffusion->parsed() || c.profiles->parsed() || c.control->parsed())
+      return fail(InputError(c.trajectory_path,
                              std::string("the values cannot be analysed (") + e.what() + ")")
                       .what(),
                   2);
