@@ -220,7 +220,7 @@ std::string params_line(const Scene& scene, const DeckNumbers& k, std::size_t n,
   const auto real = [](double v) { return fmt::format("{:.17g}", v); };
   const auto whole = [](auto v) { return fmt::format("{}", v); };
   std::vector<std::pair<std::string, std::string>> items = {
-      {"flow", scene.flow},         {"N", whole(n)},            {"Lx", real(L[0])},
+      {"flow", std::string(flow_name(scene.flow))},         {"N", whole(n)},            {"Lx", real(L[0])},
       {"Ly", real(L[1])},           {"Lz", real(L[2])},         {"seed", whole(scene.seed)},
       {"gdot", real(k.gdot)},       {"dt", real(k.dt)},         {"nsample", whole(k.ns)},
       {"ncompress", whole(k.ncomp)}, {"nprepare", whole(k.nprep)}, {"nmeasure", whole(k.nmeas)},
@@ -323,7 +323,7 @@ void write_window(DeckText& d, const DeckNumbers& k, const std::string& params, 
 }  // namespace
 
 LammpsDeck make_lammps_deck(const Scene& scene) {
-  const bool concave = scene.flow == "concave";
+  const bool concave = scene.flow == Flow::concave;
   if (scene.damping != DampingConvention::lammps)
     throw SceneError(scene.file + ": contact.damping = \"exact\" cannot be exported: LAMMPS gran/hooke/history "
                                   "has one gamma_n for every pair (allowed for export-lammps: \"lammps\")");

@@ -12,7 +12,7 @@ void Particles::resize(std::size_t count) {
   n = count;
   for (auto* a : {&x, &v, &w, &f, &torque}) a->assign(3 * n, 0.0);
   image.assign(3 * n, 0);
-  species.assign(n, 0);
+  species.assign(n, species_flowing);
   walls.clear();
   id.resize(n);
   std::iota(id.begin(), id.end(), 0U);

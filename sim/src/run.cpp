@@ -28,7 +28,7 @@ namespace {
 // Steps of each phase. Homogeneous shear: compress, prepare, measure. Concave flow: compress and
 // `homogeneous` in the Lees-Edwards cell (skipped when the state comes from initial.from), then
 // the walls and the body force are switched on for prepare and measure.
-bool is_concave(const Scene& scene) { return scene.flow == "concave"; }
+bool is_concave(const Scene& scene) { return scene.flow == Flow::concave; }
 
 // Steps between samples of the layer contact stress: five per contact time t_c.
 std::int64_t layer_stress_every(const Scene& scene) {
@@ -114,7 +114,7 @@ double budget_energy(const System& s, const StateSummary& sum) {
   double e = sum.kinetic_energy_lab + sum.rotational_energy + s.elastic_energy();
   if (s.body_force.g != 0.0)
     for (std::size_t i = 0; i < s.p.n; ++i)
-      if (s.p.species[i] == 0) e -= s.p.mass[i] * s.body_force.g * std::abs(s.p.x[3 * i + 2] - s.body_force.z0);
+      if (s.p.species[i] == species_flowing) e -= s.p.mass[i] * s.body_force.g * std::abs(s.p.x[3 * i + 2] - s.body_force.z0);
   return e;
 }
 
@@ -198,10 +198,11 @@ void switch_to_concave(System& s, const Scene& scene, bool assign_walls) {
     std::int64_t species = s.p.species[i];
     if (assign_walls) {
       const double z = s.p.x[3 * i + 2];
-      species = z < scene.wall_thickness ? 1 : (z >= Lz - scene.wall_thickness ? 2 : 0);
+      species = z < scene.wall_thickness ? species_bottom_wall
+                : (z >= Lz - scene.wall_thickness ? species_top_wall : species_flowing);
     }
-    if (species == 1) s.p.make_wall(i, 1, -V);
-    if (species == 2) s.p.make_wall(i, 2, V);
+    if (species == species_bottom_wall) s.p.make_wall(i, species_bottom_wall, -V);
+    if (species == species_top_wall) s.p.make_wall(i, species_top_wall, V);
     if (assign_walls)  // positions are counted from the switch on
       for (int d = 0; d < 3; ++d) s.p.image[3 * i + d] = 0;
   }
@@ -243,10 +244,9 @@ bool load_initial_state(System& s, const Scene& scene) {
   try {
     const h5md::Reader f(file);
     if (f.parameter_int("complete") != 1) throw bad("the run that wrote it is incomplete");
-    const std::string flow = f.parameter_string("flow");
-    if (flow != "homogeneous_shear" && flow != "concave")
-      throw bad("not a homogeneous-shear or concave-flow trajectory");
-    const bool continuation = flow == "concave";
+    const std::optional<Flow> flow = flow_from_name(f.parameter_string("flow"));
+    if (!flow) throw bad("not a homogeneous-shear or concave-flow trajectory");
+    const bool continuation = *flow == Flow::concave;
     if (continuation) {
       const double wall = f.parameter_double("wall_thickness");
       if (std::abs(wall - scene.wall_thickness) > 1e-12)
@@ -279,7 +279,7 @@ bool load_initial_state(System& s, const Scene& scene) {
       const std::vector<std::int64_t> species = f.int64s("/particles/all/species");
       if (species.size() != n) throw bad("/particles/all/species does not hold one value per particle");
       for (std::size_t i = 0; i < n; ++i) {
-        if (species[i] < 0 || species[i] > 2)
+        if (species[i] < species_flowing || species[i] > species_top_wall)
           throw bad(fmt::format("particle {} has species {}, not 0, 1 or 2", i, species[i]));
         s.p.species[i] = species[i];
       }
@@ -295,7 +295,7 @@ bool load_initial_state(System& s, const Scene& scene) {
 double central_solid_fraction(const System& s, double z0) {
   double volume = 0.0;
   for (std::size_t i = 0; i < s.p.n; ++i)
-    if (s.p.species[i] == 0 && std::abs(s.p.x[3 * i + 2] - z0) < 1.0) volume += 4.0 / 3.0 * std::numbers::pi * std::pow(s.p.radius[i], 3);
+    if (s.p.species[i] == species_flowing && std::abs(s.p.x[3 * i + 2] - z0) < 1.0) volume += 4.0 / 3.0 * std::numbers::pi * std::pow(s.p.radius[i], 3);
   return volume / (2.0 * s.cell.L[0] * s.cell.L[1]);
 }
 
@@ -546,7 +546,7 @@ class SceneRun {
     info.scene_toml = scene_.resolved_toml;
     info.scene_file = scene_.file;
     info.version = GRANULAR_VERSION;
-    info.flow = scene_.flow;
+    info.flow = std::string(flow_name(scene_.flow));
     info.seed = scene_.seed;
     info.threads = opt_.threads;
     info.shear_rate = scene_.shear_rate;

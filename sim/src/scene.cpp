@@ -3,14 +3,20 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <functional>
 #include <limits>
-#include <map>
 #include <optional>
 #include <sstream>
 #include <toml++/toml.h>
 
 namespace granular {
+
+std::string_view flow_name(Flow flow) { return flow == Flow::concave ? "concave" : "homogeneous_shear"; }
+
+std::optional<Flow> flow_from_name(std::string_view name) {
+  if (name == "homogeneous_shear") return Flow::homogeneous_shear;
+  if (name == "concave") return Flow::concave;
+  return std::nullopt;
+}
 
 namespace {
 
@@ -18,58 +24,97 @@ constexpr double inf = std::numeric_limits<double>::infinity();
 
 enum class Kind { number, integer, string, vec2, vec3 };
 
+struct Key;
+
+// What a setter needs besides the node: the file name for messages and the checked readers.
+struct KeyReader {
+  const std::string& file;
+  SceneError error(const std::string& what) const { return SceneError(file + ": " + what); }
+  double number(const Key& k, const toml::node* n) const;
+};
+
+// Stores the (type-checked) value of a key into the scene, with its own range checks.
+using Setter = void (*)(Scene&, const KeyReader&, const Key&, const toml::node*);
+
+// One row per scene key: its path, type, range and help text, and where its value goes.
 struct Key {
   const char* path;
   Kind kind;
   double min, max;
   bool min_open, max_open;  // exclusive bounds
   const char* help;
+  Setter set;
   std::vector<std::string> choices = {};
   const char* only_for = nullptr;  // a flow.kind the key belongs to; nullptr: every flow
 };
 
+// The setter of a plain number key: the member of Scene it fills.
+template <double Scene::*member>
+void set_number(Scene& s, const KeyReader& r, const Key& k, const toml::node* n) {
+  s.*member = r.number(k, n);
+}
+
+void set_flow(Scene& s, const KeyReader&, const Key&, const toml::node* n) {
+  s.flow = *flow_from_name(*n->value<std::string>());
+}
+
+void set_cell_size(Scene& s, const KeyReader& r, const Key& k, const toml::node* n) {
+  for (int d = 0; d < 3; ++d) s.cell_size[d] = r.number(k, n->as_array()->get(d));
+}
+
+void set_seed(Scene& s, const KeyReader& r, const Key& k, const toml::node* n);
+void set_diameter_range(Scene& s, const KeyReader& r, const Key& k, const toml::node* n);
+
+void set_damping(Scene& s, const KeyReader&, const Key&, const toml::node* n) {
+  s.damping = *n->value<std::string>() == "exact" ? DampingConvention::exact : DampingConvention::lammps;
+}
+
+void set_initial_from(Scene& s, const KeyReader&, const Key&, const toml::node* n) {
+  s.initial_from = *n->value<std::string>();
+}
+
 const std::vector<Key>& keys() {
   static const std::vector<Key> k = {
-      {"flow.kind", Kind::string, 0, 0, false, false, "flow configuration", {"homogeneous_shear", "concave"}},
+      {"flow.kind", Kind::string, 0, 0, false, false, "flow configuration", set_flow, {"homogeneous_shear", "concave"}},
       {"flow.shear_rate", Kind::number, 0, 0.1, true, false,
-       "imposed shear rate gdot (1/tau_s); concave flow: the global 2V/H"},
-      {"flow.g", Kind::number, 0, 1e-2, false, false, "concave flow: body-force acceleration g", {}, "concave"},
+       "imposed shear rate gdot (1/tau_s); concave flow: the global 2V/H", set_number<&Scene::shear_rate>},
+      {"flow.g", Kind::number, 0, 1e-2, false, false, "concave flow: body-force acceleration g", set_number<&Scene::g>, {}, "concave"},
       {"flow.wall_thickness", Kind::number, 0, 10, true, false,
-       "concave flow: thickness of each particle wall (d)", {}, "concave"},
+       "concave flow: thickness of each particle wall (d)", set_number<&Scene::wall_thickness>, {}, "concave"},
       {"flow.layer_thickness", Kind::number, 0, 10, true, false,
-       "concave flow: thickness of the layers that collect the contact stress (d)", {}, "concave"},
+       "concave flow: thickness of the layers that collect the contact stress (d)", set_number<&Scene::layer_thickness>, {}, "concave"},
       {"initial.from", Kind::string, 0, 0, false, false,
        "concave flow: trajectory.h5 whose last frame is the initial state: a homogeneous shear of the same cell "
-       "(walls assigned by height), or a concave flow (a continuation, walls kept) (\"\" = prepare it here)",
+       "(walls assigned by height), or a concave flow (a continuation, walls kept) (\"\" = prepare it here)", set_initial_from,
        {}, "concave"},
       {"run.strain_homogeneous", Kind::number, 0, 1e5, false, false,
-       "concave flow: homogeneous shear before the walls and the body force are switched on (when initial.from = \"\")",
+       "concave flow: homogeneous shear before the walls and the body force are switched on (when initial.from = \"\")", set_number<&Scene::strain_homogeneous>,
        {}, "concave"},
-      {"cell.size", Kind::vec3, 4, 1000, false, false, "cell edges [Lx, Ly, Lz] in d"},
-      {"particles.phi", Kind::number, 0, 0.7, true, false, "target solid fraction"},
+      {"cell.size", Kind::vec3, 4, 1000, false, false, "cell edges [Lx, Ly, Lz] in d", set_cell_size},
+      {"particles.phi", Kind::number, 0, 0.7, true, false, "target solid fraction", set_number<&Scene::phi>},
       {"particles.phi_insert", Kind::number, 0, 0.3, true, false,
-       "solid fraction of the random loose insertion"},
-      {"particles.seed", Kind::integer, 0, 9.0e15, false, false, "random seed"},
+       "solid fraction of the random loose insertion", set_number<&Scene::phi_insert>},
+      {"particles.seed", Kind::integer, 0, 9.0e15, false, false, "random seed", set_seed},
       {"particles.diameter_range", Kind::vec2, 0.1, 10, false, false,
-       "[d_min, d_max], uniform number distribution"},
-      {"contact.k_n", Kind::number, 0, inf, true, false, "normal stiffness"},
-      {"contact.kt_over_kn", Kind::number, 0, 10, false, false, "tangential over normal stiffness"},
-      {"contact.restitution", Kind::number, 0, 1, true, false, "normal restitution e_n"},
-      {"contact.friction", Kind::number, 0, 10, false, false, "sliding friction coefficient mu"},
+       "[d_min, d_max], uniform number distribution", set_diameter_range},
+      {"contact.k_n", Kind::number, 0, inf, true, false, "normal stiffness", set_number<&Scene::k_n>},
+      {"contact.kt_over_kn", Kind::number, 0, 10, false, false, "tangential over normal stiffness", set_number<&Scene::kt_over_kn>},
+      {"contact.restitution", Kind::number, 0, 1, true, false, "normal restitution e_n", set_number<&Scene::restitution>},
+      {"contact.friction", Kind::number, 0, 10, false, false, "sliding friction coefficient mu", set_number<&Scene::friction>},
       {"contact.damping", Kind::string, 0, 0, false, false,
-       "damping convention: lammps (one gamma_n from the d-d pair) or exact (per pair)",
+       "damping convention: lammps (one gamma_n from the d-d pair) or exact (per pair)", set_damping,
        {"lammps", "exact"}},
-      {"neighbour.skin", Kind::number, 0, 1, true, false, "Verlet-list skin in d"},
+      {"neighbour.skin", Kind::number, 0, 1, true, false, "Verlet-list skin in d", set_number<&Scene::skin>},
       {"run.dt_over_tc", Kind::number, 0, 0.5, true, false,
-       "timestep as a fraction of the d-d contact time"},
+       "timestep as a fraction of the d-d contact time", set_number<&Scene::dt_over_tc>},
       {"run.strain_compress", Kind::number, 0, 1e4, true, false,
-       "shear strain over which the cell is compressed to phi"},
+       "shear strain over which the cell is compressed to phi", set_number<&Scene::strain_compress>},
       {"run.strain_prepare", Kind::number, 0, 1e5, false, false,
-       "shear strain at fixed volume before the measuring window"},
-      {"run.strain_measure", Kind::number, 0, 1e5, true, false, "length of the measuring window"},
-      {"run.sample_every", Kind::number, 0, 1e3, true, false, "strain between frames"},
+       "shear strain at fixed volume before the measuring window", set_number<&Scene::strain_prepare>},
+      {"run.strain_measure", Kind::number, 0, 1e5, true, false, "length of the measuring window", set_number<&Scene::strain_measure>},
+      {"run.sample_every", Kind::number, 0, 1e3, true, false, "strain between frames", set_number<&Scene::sample_every>},
       {"run.energy_tolerance", Kind::number, 0, 1, true, false,
-       "largest |energy-budget residual| / energy turned over in the measuring window before the run is stopped"},
+       "largest |energy-budget residual| / energy turned over in the measuring window before the run is stopped", set_number<&Scene::energy_tolerance>},
   };
   return k;
 }
@@ -90,6 +135,26 @@ bool in_range(const Key& k, double v) {
   const bool lo = k.min_open ? v > k.min : v >= k.min;
   const bool hi = k.max_open ? v < k.max : v <= k.max;
   return lo && hi;
+}
+
+double KeyReader::number(const Key& k, const toml::node* n) const {
+  std::optional<double> v = n->value<double>();
+  if (!v || n->is_string() || n->is_boolean()) throw error(fmt::format("{} must be a number in {}", k.path, range_text(k)));
+  if (!in_range(k, *v)) throw error(fmt::format("{} = {:g} is outside {}", k.path, *v, range_text(k)));
+  return *v;
+}
+
+void set_seed(Scene& s, const KeyReader& r, const Key& k, const toml::node* n) {
+  if (!n->is_integer()) throw r.error(fmt::format("{} must be an integer in {}", k.path, range_text(k)));
+  s.seed = *n->value<std::int64_t>();
+  if (!in_range(k, static_cast<double>(s.seed)))
+    throw r.error(fmt::format("{} = {} is outside {}", k.path, s.seed, range_text(k)));
+}
+
+void set_diameter_range(Scene& s, const KeyReader& r, const Key& k, const toml::node* n) {
+  for (int d = 0; d < 2; ++d) s.diameter_range[d] = r.number(k, n->as_array()->get(d));
+  if (s.diameter_range[0] > s.diameter_range[1])
+    throw r.error(fmt::format("{} must be [d_min, d_max] with d_min <= d_max", k.path));
 }
 
 const toml::node* find(const toml::table& t, std::string_view path) {
@@ -170,56 +235,7 @@ Scene load_scene(const std::filesystem::path& file, const std::vector<std::strin
 
   Scene s;
   s.file = fname;
-  auto number = [&](const Key& k, const toml::node* n) {
-    std::optional<double> v = n->value<double>();
-    if (!v || n->is_string() || n->is_boolean()) throw err(fmt::format("{} must be a number in {}", k.path, range_text(k)));
-    if (!in_range(k, *v)) throw err(fmt::format("{} = {:g} is outside {}", k.path, *v, range_text(k)));
-    return *v;
-  };
-  const std::map<std::string, std::function<void(const Key&, const toml::node*)>> setters = {
-      {"flow.kind", [&](const Key&, const toml::node* n) { s.flow = *n->value<std::string>(); }},
-      {"flow.shear_rate", [&](const Key& k, const toml::node* n) { s.shear_rate = number(k, n); }},
-      {"cell.size",
-       [&](const Key& k, const toml::node* n) {
-         for (int d = 0; d < 3; ++d) s.cell_size[d] = number(k, n->as_array()->get(d));
-       }},
-      {"particles.phi", [&](const Key& k, const toml::node* n) { s.phi = number(k, n); }},
-      {"particles.phi_insert", [&](const Key& k, const toml::node* n) { s.phi_insert = number(k, n); }},
-      {"particles.seed",
-       [&](const Key& k, const toml::node* n) {
-         if (!n->is_integer()) throw err(fmt::format("{} must be an integer in {}", k.path, range_text(k)));
-         s.seed = *n->value<std::int64_t>();
-         if (!in_range(k, static_cast<double>(s.seed)))
-           throw err(fmt::format("{} = {} is outside {}", k.path, s.seed, range_text(k)));
-       }},
-      {"particles.diameter_range",
-       [&](const Key& k, const toml::node* n) {
-         for (int d = 0; d < 2; ++d) s.diameter_range[d] = number(k, n->as_array()->get(d));
-         if (s.diameter_range[0] > s.diameter_range[1])
-           throw err(fmt::format("{} must be [d_min, d_max] with d_min <= d_max", k.path));
-       }},
-      {"contact.k_n", [&](const Key& k, const toml::node* n) { s.k_n = number(k, n); }},
-      {"contact.kt_over_kn", [&](const Key& k, const toml::node* n) { s.kt_over_kn = number(k, n); }},
-      {"contact.restitution", [&](const Key& k, const toml::node* n) { s.restitution = number(k, n); }},
-      {"contact.friction", [&](const Key& k, const toml::node* n) { s.friction = number(k, n); }},
-      {"contact.damping",
-       [&](const Key&, const toml::node* n) {
-         s.damping = *n->value<std::string>() == "exact" ? DampingConvention::exact : DampingConvention::lammps;
-       }},
-      {"neighbour.skin", [&](const Key& k, const toml::node* n) { s.skin = number(k, n); }},
-      {"flow.g", [&](const Key& k, const toml::node* n) { s.g = number(k, n); }},
-      {"flow.wall_thickness", [&](const Key& k, const toml::node* n) { s.wall_thickness = number(k, n); }},
-      {"flow.layer_thickness", [&](const Key& k, const toml::node* n) { s.layer_thickness = number(k, n); }},
-      {"initial.from", [&](const Key&, const toml::node* n) { s.initial_from = *n->value<std::string>(); }},
-      {"run.strain_homogeneous", [&](const Key& k, const toml::node* n) { s.strain_homogeneous = number(k, n); }},
-      {"run.dt_over_tc", [&](const Key& k, const toml::node* n) { s.dt_over_tc = number(k, n); }},
-      {"run.strain_compress", [&](const Key& k, const toml::node* n) { s.strain_compress = number(k, n); }},
-      {"run.strain_prepare", [&](const Key& k, const toml::node* n) { s.strain_prepare = number(k, n); }},
-      {"run.strain_measure", [&](const Key& k, const toml::node* n) { s.strain_measure = number(k, n); }},
-      {"run.sample_every", [&](const Key& k, const toml::node* n) { s.sample_every = number(k, n); }},
-      {"run.energy_tolerance", [&](const Key& k, const toml::node* n) { s.energy_tolerance = number(k, n); }},
-  };
-
+  const KeyReader reader{fname};
   for (const auto& k : keys()) {
     if (!applies(k)) continue;
     const toml::node* n = find(t, k.path);
@@ -244,12 +260,12 @@ Scene load_scene(const std::filesystem::path& file, const std::vector<std::strin
       default:
         break;
     }
-    setters.at(k.path)(k, n);
+    k.set(s, reader, k, n);
   }
   if (s.sample_every > s.strain_measure)
     throw err(fmt::format("run.sample_every = {:g} must not exceed run.strain_measure = {:g}", s.sample_every,
                           s.strain_measure));
-  if (s.flow == "concave") {
+  if (s.flow == Flow::concave) {
     const double H = s.cell_size[2] - 2.0 * s.wall_thickness;
     if (H < 4.0)
       throw err(fmt::format("cell.size z = {:g} leaves a flow height {:g} < 4 d between walls of flow.wall_thickness = {:g}",

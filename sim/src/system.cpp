@@ -84,7 +84,7 @@ void System::kick_pass() {
       for (std::size_t i = b0; i < b1; ++i) {
         half_kick(i, h, v, w, f, t, inv_m, inv_i);
         if constexpr (Stress) {
-          if (species[i] != 0) continue;  // walls are boundary, not material
+          if (species[i] != species_flowing) continue;  // walls are boundary, not material
           const double vp[3] = {v[3 * i] - gdot * (x[3 * i + 2] - zm), v[3 * i + 1], v[3 * i + 2]};
           for (int a = 0; a < 3; ++a)
             for (int b = 0; b < 3; ++b) k[3 * a + b] += mass[i] * vp[a] * vp[b];
@@ -245,7 +245,7 @@ void System::account_dissipation(double wall_power_start) {
 
 void System::apply_body_force() {
   for (std::size_t i = 0; i < p.n; ++i)
-    if (p.species[i] == 0) p.f[3 * i + 2] += p.mass[i] * body_force.g * (p.x[3 * i + 2] > body_force.z0 ? 1.0 : -1.0);
+    if (p.species[i] == species_flowing) p.f[3 * i + 2] += p.mass[i] * body_force.g * (p.x[3 * i + 2] > body_force.z0 ? 1.0 : -1.0);
 }
 
 void System::accumulate_layer_stress() {
@@ -771,7 +771,7 @@ StateSummary summarize(const System& s) {
   double v2 = 0.0;
   std::size_t flowing = 0;
   for (std::size_t i = 0; i < p.n; ++i) {
-    if (p.species[i] != 0) continue;
+    if (p.species[i] != species_flowing) continue;
     ++flowing;
     const double vp[3] = {p.v[3 * i] - s.cell.streaming_velocity(p.x[3 * i + 2]), p.v[3 * i + 1],
                           p.v[3 * i + 2]};
@@ -796,7 +796,7 @@ void remove_peculiar_momentum(System& s) {
   double mass = 0.0;
   for (double m : s.p.mass) mass += m;
   for (std::size_t i = 0; i < s.p.n; ++i)
-    if (s.p.species[i] == 0)
+    if (s.p.species[i] == species_flowing)
       for (int d = 0; d < 3; ++d) s.p.v[3 * i + d] -= sum.peculiar_momentum[d] / mass;
 }
 

@@ -8,6 +8,12 @@
 
 namespace granular {
 
+// Species of a particle (/particles/all/species of trajectory.h5): flowing, or part of the bottom
+// or top wall of the concave flow.
+inline constexpr std::int64_t species_flowing = 0;
+inline constexpr std::int64_t species_bottom_wall = 1;
+inline constexpr std::int64_t species_top_wall = 2;
+
 struct Particles {
   std::size_t n = 0;
   // 3n arrays, x0 y0 z0 x1 ...
@@ -19,10 +25,10 @@ struct Particles {
   std::vector<std::int64_t> image;  // 3n image counters (the x entry is unused)
   std::vector<double> nonaffine_dx;  // integral of v_x - u(z)
   std::vector<double> radius, mass, inertia, inv_mass, inv_inertia;
-  // 0 flowing; 1, 2 bottom and top wall: moved rigidly at a prescribed velocity, which the
-  // integrator keeps because their inverse mass and inertia are zero.
+  // species_flowing, or species_bottom_wall / species_top_wall: moved rigidly at a prescribed
+  // velocity, which the integrator keeps because their inverse mass and inertia are zero.
   std::vector<std::int64_t> species;
-  std::vector<std::uint32_t> walls;  // indices with species != 0, for the loops that need only them
+  std::vector<std::uint32_t> walls;  // indices of wall particles, for the loops that need only them
   std::vector<std::uint32_t> id;     // identity of the particle in each slot (a permutation of 0..n-1)
 
   void resize(std::size_t count);

@@ -6,7 +6,9 @@
 #include <cstdint>
 #include <filesystem>
 #include <stdexcept>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "granular/contact_law.hpp"
@@ -18,11 +20,16 @@ class SceneError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The two flows of the paper: flow.kind of a scene, "flow" of /parameters in trajectory.h5.
+enum class Flow { homogeneous_shear, concave };
+std::string_view flow_name(Flow flow);                      // "homogeneous_shear", "concave"
+std::optional<Flow> flow_from_name(std::string_view name);  // nullopt for any other name
+
 struct Scene {
   std::string file;
   std::string resolved_toml;  // the scene after overrides, as TOML text
 
-  std::string flow;  // "homogeneous_shear" or "concave"
+  Flow flow = Flow::homogeneous_shear;
   std::array<double, 3> cell_size{};
   double phi = 0.0;
   double phi_insert = 0.0;
