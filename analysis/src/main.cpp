@@ -223,7 +223,8 @@ void add_scaling(CLI::App& app, Cli& c) {
   c.scaling->add_option("--profiles-phi", c.scaling_options.profiles_phi,
                       "mean solid fraction of the concave runs drawn in Fig. 2")->capture_default_str();
   c.scaling->add_option("--restitution", c.scaling_options.kinetic_theory.restitution,
-                      "e in the kinetic-theory diffusivity")->capture_default_str();
+                      "e in the kinetic-theory diffusivity (default: contact.restitution of the "
+                      "homogeneous runs' scenes)");
   c.scaling->add_option("--phi-c", c.scaling_options.kinetic_theory.phi_c,
                       "solid fraction where the diverging g0 is infinite")->capture_default_str();
   c.scaling->add_option("--tier", c.scaling_options.tier, "tier name written into claims.json")

@@ -591,7 +591,30 @@ json scaling_json(const ScalingOptions& options, const HomogeneousPoints& hom,
 
 }  // namespace
 
-json run_scaling(const ScalingOptions& options) {
+// The restitution of the kinetic-theory comparison: the one given, or the one scene value of the
+// homogeneous runs (read once, from the scenes recorded in their diffusion.json: contact.restitution,
+// or the en of the params line of an imported LAMMPS run).
+double kinetic_theory_restitution(const ScalingOptions& options, const HomogeneousPoints& hom) {
+  if (std::isfinite(options.kinetic_theory.restitution)) return options.kinetic_theory.restitution;
+  double e = nan;
+  for (std::size_t k = 0; k < hom.docs.size(); ++k) {
+    double run_e = scene_number(hom.docs[k], "contact.restitution");
+    if (!std::isfinite(run_e)) run_e = scene_number(hom.docs[k], "lammps.en");  // an imported LAMMPS run
+    const std::string& run = hom.points[k].cluster;
+    if (!std::isfinite(run_e))
+      throw InputError(options.out_dir, fmt::format("homogeneous run {}: its scene states no contact.restitution "
+                                                    "(pass --restitution)", run));
+    if (std::isfinite(e) && run_e != e)
+      throw InputError(options.out_dir, fmt::format("homogeneous run {}: contact.restitution = {:g}, the runs before "
+                                                    "it {:g}: one kinetic theory needs one restitution (pass "
+                                                    "--restitution)", run, run_e, e));
+    e = run_e;
+  }
+  return e;
+}
+
+json run_scaling(const ScalingOptions& given) {
+  ScalingOptions options = given;
   if (options.homogeneous.empty())
     throw InputError(options.out_dir, "scaling needs at least one --homogeneous run folder");
   if (options.layers != "analysis" && options.layers != "fitted")
@@ -600,6 +623,7 @@ json run_scaling(const ScalingOptions& options) {
   const fs::path& out = options.out_dir;
 
   const HomogeneousPoints hom = collect_homogeneous_points(options.homogeneous);
+  options.kinetic_theory.restitution = kinetic_theory_restitution(options, hom);
   const std::vector<ConcaveCase> cases = read_concave_cases(options);
   const ConcavePoints concave = collect_concave_points(cases);
   write_scaling_tables(options, hom, cases);

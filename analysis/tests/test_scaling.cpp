@@ -1,10 +1,12 @@
 // The scaling collection (granular-analysis scaling) and the kinetic-theory diffusivity, against
 // values worked out by hand from their formulas.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <string>
@@ -49,7 +51,7 @@ namespace {
 
 json estimate(double v, double ci) { return {{"value", v}, {"ci95", ci}}; }
 
-json homogeneous(double phi, double Dyy, double Dxx, double T) {
+json homogeneous(double phi, double Dyy, double Dxx, double T, double restitution = 0.7) {
   const double gdot = 1e-3;
   auto component = [&](double D) {
     return json{{"value", D},
@@ -60,6 +62,7 @@ json homogeneous(double phi, double Dyy, double Dxx, double T) {
                 {"D_over_d_sqrtT", estimate(D / std::sqrt(T), 0.1 * D / std::sqrt(T))}};
   };
   return {{"flow", "homogeneous_shear"}, {"phi", phi}, {"T", T}, {"shear_rate", gdot},
+          {"scene", fmt::format("[contact]\nrestitution = {}\n", restitution)},
           {"D", {{"yy", component(Dyy)}, {"xx", component(Dxx)}}}};
 }
 
@@ -141,6 +144,34 @@ TEST(Scaling, CollectsRunsAndQuantifiesTheClaims) {
   EXPECT_TRUE(fs::exists(root / "out/claims.md"));
   // The split run is the only one at g = 1e-5: a split above the unsplit g = 2e-6.
   EXPECT_EQ(s["claims"]["split_above_some_g"]["verdict"], "reproduced");
+  fs::remove_all(root);
+}
+
+// The kinetic theory takes e_n from the runs' scenes: 0.7 in both runs gives the same table as
+// --restitution 0.7; runs of different restitutions are refused unless it is given.
+TEST(Scaling, KineticTheoryRestitutionComesFromTheScenes) {
+  const fs::path root = granular_analysis::testing::temporary_path("scaling_restitution");
+  fs::remove_all(root);
+  write(root / "h1/diffusion.json", homogeneous(0.50, 2e-3, 4e-3, 1e-4));
+  write(root / "h2/diffusion.json", homogeneous(0.55, 1e-3, 2e-3, 4e-5));
+  write(root / "h3/diffusion.json", homogeneous(0.57, 8e-4, 1.6e-3, 3e-5, 0.8));
+  ScalingOptions options;
+  options.homogeneous = {root / "h1", root / "h2"};
+  options.out_dir = root / "from_scenes";
+  run_scaling(options);
+  ScalingOptions given = options;
+  given.kinetic_theory.restitution = 0.7;
+  given.out_dir = root / "given";
+  run_scaling(given);
+  const auto text = [](const fs::path& f) {
+    std::ifstream in(f);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_EQ(text(root / "from_scenes/kinetic_theory.dat"), text(root / "given/kinetic_theory.dat"));
+  options.homogeneous.push_back(root / "h3");
+  EXPECT_THROW(run_scaling(options), InputError);
+  given.homogeneous = options.homogeneous;
+  EXPECT_NO_THROW(run_scaling(given));
   fs::remove_all(root);
 }
 

@@ -225,7 +225,8 @@ std::string params_line(const Scene& scene, const DeckNumbers& k, std::size_t n,
       {"gdot", real(k.gdot)},       {"dt", real(k.dt)},         {"nsample", whole(k.ns)},
       {"ncompress", whole(k.ncomp)}, {"nprepare", whole(k.nprep)}, {"nmeasure", whole(k.nmeas)},
       {"kn", real(scene.k_n)},      {"kt", real(scene.kt_over_kn * scene.k_n)}, {"gamman", real(k.gamma_n)},
-      {"gammat", real(k.gamma_t)},  {"xmu", real(scene.friction)}, {"skin", real(scene.skin)}};
+      {"gammat", real(k.gamma_t)},  {"xmu", real(scene.friction)}, {"skin", real(scene.skin)},
+      {"en", real(scene.restitution)}};
   if (concave)
     items.insert(items.end(), {{"g", real(scene.g)},
                                {"wall_velocity", real(k.V)},

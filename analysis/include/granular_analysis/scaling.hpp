@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -32,7 +33,9 @@ struct ScalingOptions {
   std::string layers = "analysis";
   // Mean solid fraction whose concave runs make the profiles of Fig. 2.
   double profiles_phi = 0.55;
-  KineticTheory kinetic_theory;
+  // restitution NaN (the default): contact.restitution of the homogeneous runs' scenes, which
+  // must agree; a number given here (--restitution) is used as it is.
+  KineticTheory kinetic_theory{.restitution = std::numeric_limits<double>::quiet_NaN()};
   // Runs that fail the stationarity rules of their profiles stay out of the scalings.
   bool require_stationary = true;
   // Recorded in claims.json (small, resolved, paper).
