@@ -1,5 +1,6 @@
 add_library(granular_sim STATIC
   src/checkpoint.cpp
+  src/concave.cpp
   src/contact_law.cpp
   src/neighbours.cpp
   src/packing.cpp

@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "granular/checkpoint.hpp"
+#include "granular/concave.hpp"
 #include "granular/h5md.hpp"
 #include <hdf5.h>
 #include "granular/packing.hpp"
@@ -30,10 +31,6 @@ namespace {
 // the walls and the body force are switched on for prepare and measure.
 bool is_concave(const Scene& scene) { return scene.flow == Flow::concave; }
 
-// Steps between samples of the layer contact stress: five per contact time t_c.
-std::int64_t layer_stress_every(const Scene& scene) {
-  return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::floor(0.2 / scene.dt_over_tc)));
-}
 
 std::size_t layer_count(const Scene& scene) {
   return is_concave(scene) ? static_cast<std::size_t>(std::llround(scene.cell_size[2] / scene.layer_thickness)) : 0;
@@ -109,13 +106,10 @@ void check_stability(const System& s, const StateSummary& sum, const Scene& scen
 }
 
 // The energy the budget accounts for: kinetic (lab frame), rotational, elastic and, with the body
-// force of the concave flow, its potential -m g |z - z0| for the flowing particles.
-double budget_energy(const System& s, const StateSummary& sum) {
-  double e = sum.kinetic_energy_lab + sum.rotational_energy + s.elastic_energy();
-  if (s.body_force.g != 0.0)
-    for (std::size_t i = 0; i < s.p.n; ++i)
-      if (s.p.species[i] == species_flowing) e -= s.p.mass[i] * s.body_force.g * std::abs(s.p.x[3 * i + 2] - s.body_force.z0);
-  return e;
+// force of the concave flow, its potential (body_force.g = 0: none).
+double budget_energy(const System& s, const StateSummary& sum, const BodyForce& body_force) {
+  const double e = sum.kinetic_energy_lab + sum.rotational_energy + s.elastic_energy();
+  return body_force.g != 0.0 ? body_force.add_potential(e, s.p) : e;
 }
 
 // Energy-budget residual since the first frame: change of energy + dissipation - work of the
@@ -126,12 +120,13 @@ double budget_energy(const System& s, const StateSummary& sum) {
 // while the contacts hold 1e-4, and the residual is the round-off of the sums (sim/README.md,
 // Hard cases). In a flowing state the dissipation exceeds the elastic energy by orders of
 // magnitude within the first frame, so the ratio is the one of the work and the dissipation.
-double budget_relative_residual(const System& s, const StateSummary& sum, double energy_reference) {
+double budget_relative_residual(const System& s, const StateSummary& sum, const BodyForce& body_force,
+                                double energy_reference) {
   const EnergyBudget& b = s.budget;
   const double work = b.work_shear + b.work_walls;
   const double dissipated = b.dissipated_normal + b.dissipated_tangential + b.dissipated_sliding;
   const double turned_over = std::max({std::abs(work), dissipated, s.elastic_energy()});
-  return (budget_energy(s, sum) - energy_reference + dissipated - work) / turned_over;
+  return (budget_energy(s, sum, body_force) - energy_reference + dissipated - work) / turned_over;
 }
 
 void check_energy_budget(double relative_residual, double window_strain, const System& s, const Scene& scene) {
@@ -189,30 +184,6 @@ void print_timing(const std::filesystem::path& file, const char* phase, std::int
   }
 }
 
-// Concave flow boundaries: particles in the bottom / top wall_thickness become rigid walls at
-// -V / +V (when assign_walls; a resumed run has its species already), z is no longer periodic,
-// the body force and the layer stresses are on.
-void switch_to_concave(System& s, const Scene& scene, bool assign_walls) {
-  const double V = scene.wall_velocity(), Lz = scene.cell_size[2];
-  for (std::size_t i = 0; i < s.p.n; ++i) {
-    std::int64_t species = s.p.species[i];
-    if (assign_walls) {
-      const double z = s.p.x[3 * i + 2];
-      species = z < scene.wall_thickness ? species_bottom_wall
-                : (z >= Lz - scene.wall_thickness ? species_top_wall : species_flowing);
-    }
-    if (species == species_bottom_wall) s.p.make_wall(i, species_bottom_wall, -V);
-    if (species == species_top_wall) s.p.make_wall(i, species_top_wall, V);
-    if (assign_walls)  // positions are counted from the switch on
-      for (int d = 0; d < 3; ++d) s.p.image[3 * i + d] = 0;
-  }
-  s.cell.shear_rate = 0.0;
-  s.cell.offset = 0.0;
-  s.cell.periodic_z = false;
-  s.body_force = {scene.g, 0.5 * Lz};
-  s.layer_thickness = scene.layer_thickness;
-  s.layer_stress_every = layer_stress_every(scene);
-}
 
 // Rejects an initial state with a pair overlapping by more than max_overlap of the smaller
 // diameter. Periodic in x and y; not through z, where the concave flow has its walls.
@@ -292,12 +263,6 @@ bool load_initial_state(System& s, const Scene& scene) {
   }
 }
 
-double central_solid_fraction(const System& s, double z0) {
-  double volume = 0.0;
-  for (std::size_t i = 0; i < s.p.n; ++i)
-    if (s.p.species[i] == species_flowing && std::abs(s.p.x[3 * i + 2] - z0) < 1.0) volume += 4.0 / 3.0 * std::numbers::pi * std::pow(s.p.radius[i], 3);
-  return volume / (2.0 * s.cell.L[0] * s.cell.L[1]);
-}
 
 }  // namespace
 
@@ -463,7 +428,7 @@ class SceneRun {
  public:
   SceneRun(const Scene& scene, const RunOptions& opt, bool staging)
       : scene_(scene), opt_(opt), files_(opt.out_dir, staging), concave_(is_concave(scene)),
-        target_(scene.cell_size), L_insert_(target_[0] * std::cbrt(scene.phi / scene.phi_insert)) {
+        body_force_(concave_ ? body_force_of(scene) : BodyForce{}), target_(scene.cell_size), L_insert_(target_[0] * std::cbrt(scene.phi / scene.phi_insert)) {
     s_.contact = make_contact_params(scene.k_n, scene.kt_over_kn, scene.friction, scene.restitution, scene.damping);
     s_.dt = scene_timestep(scene);
     s_.cell.shear_rate = scene.shear_rate;
@@ -579,7 +544,7 @@ class SceneRun {
     s_.budget = {};
     std::fill(s_.p.nonaffine_dx.begin(), s_.p.nonaffine_dx.end(), 0.0);
     const StateSummary sum = summarize(s_);
-    energy_reference_ = budget_energy(s_, sum);
+    energy_reference_ = budget_energy(s_, sum, body_force_);
     append_frame(*writer_, s_, sum, scene_, frame_buffers_);
     writer_->flush();
     s_.stress = {};
@@ -619,7 +584,7 @@ class SceneRun {
     largest_overlap_ = std::max(largest_overlap_, s_.max_relative_overlap());
     if (s_.step == sched_.measure_start()) return;  // the first frame is written by the next phase
     if (s_.step > sched_.measure_start()) {
-      budget_residual_ = budget_relative_residual(s_, sum, energy_reference_);
+      budget_residual_ = budget_relative_residual(s_, sum, body_force_, energy_reference_);
       check_energy_budget(budget_residual_,
                           scene_.shear_rate * s_.dt * static_cast<double>(s_.step - sched_.measure_start()), s_,
                           scene_);
@@ -668,6 +633,7 @@ class SceneRun {
   const RunOptions& opt_;
   RunFiles files_;
   const bool concave_;
+  const BodyForce body_force_;  // of the concave flow (g = 0: none), for the energy budget
   const std::array<double, 3> target_;
   const double L_insert_;
   System s_;

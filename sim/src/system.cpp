@@ -243,38 +243,6 @@ void System::account_dissipation(double wall_power_start) {
   budget.work_walls += 0.5 * (wall_power_start + wall_power()) * dt;
 }
 
-void System::apply_body_force() {
-  for (std::size_t i = 0; i < p.n; ++i)
-    if (p.species[i] == species_flowing) p.f[3 * i + 2] += p.mass[i] * body_force.g * (p.x[3 * i + 2] > body_force.z0 ? 1.0 : -1.0);
-}
-
-void System::accumulate_layer_stress() {
-  const double h = layer_thickness;
-  const auto layers = static_cast<std::size_t>(std::llround(cell.L[2] / h));
-  if (stress.layer_contact.size() != 9 * layers) stress.layer_contact.assign(9 * layers, 0.0);
-  const double inv_v = 1.0 / (cell.L[0] * cell.L[1] * h);
-  ++stress.layer_steps;
-  const auto layer_of = [&](double z) {
-    return static_cast<std::size_t>(std::clamp(std::floor(z / h), 0.0, static_cast<double>(layers - 1)));
-  };
-  for (const Partial& part : partials_)
-  for (const LayerPair& c : part.pairs) {
-    const double* b = c.b;  // x_i - x_j
-    const double z_i = p.x[3 * c.i + 2], z_j = z_i - b[2];
-    const double lo = std::min(z_i, z_j), hi = std::max(z_i, z_j);
-    const std::size_t l_lo = layer_of(lo), l_hi = layer_of(hi);
-    for (std::size_t l = l_lo; l <= l_hi; ++l) {
-      // Share of the branch vector inside layer l (all of it when the branch lies in one layer).
-      const double share = l_lo == l_hi ? 1.0
-                                        : (std::min(hi, (static_cast<double>(l) + 1.0) * h) -
-                                           std::max(lo, static_cast<double>(l) * h)) / (hi - lo);
-      double* out = &stress.layer_contact[9 * l];
-      for (int a = 0; a < 3; ++a)
-        for (int k = 0; k < 3; ++k) out[3 * a + k] += share * b[a] * c.f[k] * inv_v;
-    }
-  }
-}
-
 void System::sort_particles() {
   const std::vector<std::uint32_t> order = spatial_order(p, cell.L);
   std::vector<std::uint32_t> new_of_old(p.n);
@@ -686,8 +654,7 @@ void System::compute_forces() {
   partials_.resize(chunks);
 
   const double U = cell.image_velocity();
-  const bool record_pairs = accumulate_stress && layer_thickness > 0.0 &&
-                            stress.steps % std::max<std::int64_t>(1, layer_stress_every) == 0;
+  const bool record_pairs = accumulate_stress && record_pairs_every > 0 && stress.steps % record_pairs_every == 0;
   const std::size_t n3 = 3 * p.n;
   using Kernel = void (System::*)(std::size_t, std::size_t, double, Partial&);
   // [record][energy][virial]
@@ -757,11 +724,11 @@ void System::compute_forces() {
   contacts_ = touching;
   budget.work_shear += work;
   budget.dissipated_tangential += released;
-  if (body_force.g != 0.0) apply_body_force();
+  if (external_force) external_force(p);
   if (accumulate_stress) {
     const double inv_v = 1.0 / cell.volume();
     for (int k = 0; k < 9; ++k) stress.contact[k] += virial[k] * inv_v;
-    if (record_pairs) accumulate_layer_stress();
+    if (record_pairs && pair_observer) pair_observer(*this);
   }
 }
 

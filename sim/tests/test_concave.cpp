@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "granular/concave.hpp"
 #include "granular/run.hpp"
 #include "granular/scene.hpp"
 #include "granular/system.hpp"
@@ -27,7 +28,8 @@ TEST(Concave, BodyForcePushesTowardsTheWalls) {
   granular::System s;
   s.contact = granular::make_contact_params(1.0, 2.0 / 7.0, 0.5, 0.7, granular::DampingConvention::lammps);
   s.cell = {{10.0, 10.0, 20.0}, 0.0, 0.0, false};
-  s.body_force = {1e-3, 10.0};
+  const granular::BodyForce body_force{1e-3, 10.0};
+  s.external_force = [body_force](granular::Particles& p) { body_force.apply(p); };
   s.dt = 0.05;
   s.p.resize(2);
   s.p.set_radius(0, 0.5);
@@ -46,7 +48,8 @@ double carried_sphere_residual(double U, int steps) {
   granular::System s;
   s.contact = granular::make_contact_params(1.0, 2.0 / 7.0, 0.5, 0.7, granular::DampingConvention::lammps);
   s.cell = {{10.0, 10.0, 20.0}, 0.0, 0.0, false};
-  s.body_force = {1e-3, 15.0};
+  const granular::BodyForce body_force{1e-3, 15.0};
+  s.external_force = [body_force](granular::Particles& p) { body_force.apply(p); };
   s.dt = 0.02 * granular::contact_time(1.0, granular::reference_m_eff, s.contact.gamma_n_reference);
   s.p.resize(2);
   s.p.set_radius(0, 0.5);
@@ -57,7 +60,7 @@ double carried_sphere_residual(double U, int steps) {
   const auto energy = [&] {
     const granular::StateSummary sum = granular::summarize(s);
     return sum.kinetic_energy_lab + sum.rotational_energy + s.elastic_energy() -
-           s.p.mass[1] * s.body_force.g * std::abs(s.p.x[5] - s.body_force.z0);
+           s.p.mass[1] * body_force.g * std::abs(s.p.x[5] - body_force.z0);
   };
   s.compute_forces();
   const double e0 = energy();

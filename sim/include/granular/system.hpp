@@ -4,6 +4,7 @@
 // It also keeps the energy budget and the interval sums of the stress tensor, because both are
 // by-products of the force loop.
 #include <array>
+#include <functional>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -32,12 +33,6 @@ struct StressSums {
   std::int64_t layer_steps = 0;  // steps in layer_contact
 };
 
-// Body force m g sign(z - z0) e_z on every particle (walls do not respond: zero inverse mass).
-struct BodyForce {
-  double g = 0.0;
-  double z0 = 0.0;
-};
-
 class System {
  public:
   Particles p;
@@ -53,12 +48,15 @@ class System {
   // they never change the trajectory.
   bool accumulate_stress = true;
   bool track_energy = true;
-  BodyForce body_force;
-  // Layers of this thickness in z collect the contact stress (0: none), on every
-  // layer_stress_every-th step of an interval: a contact lasts t_c, so a few samples per t_c
+  // Forces a scene adds to the pair forces on every step (the concave flow's body force,
+  // granular/concave.hpp); empty: none.
+  std::function<void(Particles&)> external_force;
+  // Observer of the touching pairs: on every record_pairs_every-th step of a stress interval
+  // (0: never) the force loop records them (RecordedPair) and calls pair_observer after the
+  // forces (the concave flow's layer stress). A contact lasts t_c, so a few samples per t_c
   // carry the information of every step at a fraction of the cost.
-  double layer_thickness = 0.0;
-  std::int64_t layer_stress_every = 1;
+  std::int64_t record_pairs_every = 0;
+  std::function<void(System&)> pair_observer;
   // Worker threads of the step (OpenMP). Results are deterministic for a fixed count; a
   // different count changes the order of force sums, so trajectories agree only to rounding.
   int threads = 1;
@@ -76,6 +74,19 @@ class System {
   void sort_particles();
   // Affine isotropic rescaling of the cell and positions by factor s (compression).
   void rescale(double s);
+
+  // A touching pair as recorded: i, the branch vector x_i - x_j and the force on i.
+  struct RecordedPair {
+    std::uint32_t i;
+    double b[3];
+    double f[3];
+  };
+  // The pairs recorded on this step, by thread range and in order of i within each.
+  template <class F>
+  void for_each_recorded_pair(F&& f) const {
+    for (const Partial& part : partials_)
+      for (const RecordedPair& c : part.pairs) f(c);
+  }
 
   double elastic_energy() const { return elastic_energy_; }
   double max_relative_overlap() const { return max_overlap_; }
@@ -95,8 +106,6 @@ class System {
   // Power delivered by the walls to the flow: minus the force on each wall particle times its
   // velocity.
   double wall_power() const;
-  void apply_body_force();
-  void accumulate_layer_stress();
 
   // The dissipation of a step is the work of the dashpots and of the tangential forces with the
   // full-step velocities, known only after the second half kick: dt F_n . v_n, not the half-step
@@ -109,13 +118,6 @@ class System {
   //   [9n, 12n) sum of R_i n x F_t over the sliding contacts of i
   // The tangential terms of w_i over all contacts are minus the contact torque.
   static constexpr std::size_t energy_terms = 12;
-  // A touching pair as the layer stress needs it: i, the branch vector x_i - x_j and the force
-  // on i.
-  struct LayerPair {
-    std::uint32_t i;
-    double b[3];
-    double f[3];
-  };
   // Per-contact results of one block of the force loop (structure of arrays, so that the loop
   // computing them vectorises); the energy fields only when the energy is tracked.
   struct PairBlock {
@@ -139,7 +141,7 @@ class System {
     // Powers at the new velocities, from kick(): normal, tangential (all), sliding.
     std::array<double, 3> power{};
     std::int64_t touching = 0;
-    std::vector<LayerPair> pairs;
+    std::vector<RecordedPair> pairs;
     // Spill arrays: forces, torques and energy terms of the neighbours j beyond the range,
     // one slot per particle of spill_j.
     std::vector<std::uint32_t> spill_j;
