@@ -112,6 +112,17 @@ if(granular_have_importer)
     set_tests_properties(import_lammps.${bad} PROPERTIES
       PASS_REGULAR_EXPRESSION "${expect_${bad}}" LABELS "quick;import_lammps" TIMEOUT 60)
   endforeach()
+  # The folder form (the folder of an exported deck finds its own files; validation_export's
+  # concave import uses it): a folder without the exported dump, and a dump file without --stress.
+  add_test(NAME import_lammps.folder_without_dump
+           COMMAND ${granular_analysis_exe} import-lammps ${import_data} --out ${dir}/folder)
+  add_test(NAME import_lammps.file_without_stress
+           COMMAND ${granular_analysis_exe} import-lammps ${import_data}/tiny.dump --out ${dir}/no_stress)
+  set_tests_properties(import_lammps.folder_without_dump PROPERTIES
+    PASS_REGULAR_EXPRESSION "import_lammps: no dump.meas.lammpstrj: not the folder of a deck of granular-sim export-lammps"
+    LABELS "quick;import_lammps" TIMEOUT 60)
+  set_tests_properties(import_lammps.file_without_stress PROPERTIES
+    PASS_REGULAR_EXPRESSION "tiny.dump: --stress is needed" LABELS "quick;import_lammps" TIMEOUT 60)
 endif()
 
 # ---- LAMMPS deck ---------------------------------------------------------------------------
@@ -291,8 +302,7 @@ if(LAMMPS_EXECUTABLE AND GRANULAR_MPIRUN AND granular_have_importer)
     COMMAND ${lammps_mpi})
   granular_add_step(CHAIN validation_export STEP concave.lammps.import OUTPUT_DIR ${con_lmp}
                     REQUIRES concave.lammps.run TIMEOUT 300
-    COMMAND ${granular_analysis_exe} import-lammps dump.meas.lammpstrj --stress stress.txt
-            --deck in.lammps --layer-stress layer_stress.txt --out .)
+    COMMAND ${granular_analysis_exe} import-lammps . --out .)  # the folder finds its own files
   # diffusion runs after profiles: both write into the same folder.
   foreach(engine IN ITEMS granular-sim lammps)
     if(engine STREQUAL "lammps")

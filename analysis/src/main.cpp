@@ -249,9 +249,12 @@ void add_speed_error(CLI::App& app, Cli& c) {
 
 void add_import_lammps(CLI::App& app, Cli& c) {
   c.import = app.add_subcommand("import-lammps", "Convert LAMMPS dumps into DIR/trajectory.h5");
-  c.import->add_option("dumps", c.import_options.dumps, "text dumps, in time order")->required();
-  c.import->add_option("--stress", c.import_options.stress, "fix ave/time stress output")->required();
-  c.import->add_option("--deck", c.import_options.deck, "LAMMPS input deck")->required();
+  c.import->add_option("dumps", c.import_options.dumps,
+                       "text dumps, in time order; or the folder of an exported deck that has run "
+                       "(dump.meas.lammpstrj, stress.txt, in.lammps, layer_stress.txt there)")
+      ->required();
+  c.import->add_option("--stress", c.import_options.stress, "fix ave/time stress output (with dump files)");
+  c.import->add_option("--deck", c.import_options.deck, "LAMMPS input deck (with dump files)");
   c.import->add_option("--layer-stress", c.import_options.layer_stress,
                      "concave flow: fix ave/time per-layer stress output (layer_stress.txt)");
   c.import->add_option("--out", c.import_options.out_dir, "output directory")->required();

@@ -823,9 +823,33 @@ class FrameConverter {
 
 }  // namespace
 
-void import_lammps(const ImportLammpsOptions& options) {
-  if (options.dumps.empty()) throw std::runtime_error("import-lammps: no dump file given");
-  if (options.out_dir.empty()) throw std::runtime_error("import-lammps: no output folder given");
+namespace {
+
+// The files of the folder of an exported deck (the names its deck writes), where not given.
+ImportLammpsOptions with_folder_files(ImportLammpsOptions o) {
+  if (o.dumps.size() != 1 || !fs::is_directory(o.dumps.front())) {
+    if (o.stress.empty())
+      throw InputError(o.dumps.front(), "--stress is needed (or give the folder of an exported deck)");
+    if (o.deck.empty()) throw InputError(o.dumps.front(), "--deck is needed (or give the folder of an exported deck)");
+    return o;
+  }
+  const fs::path dir = o.dumps.front();
+  const fs::path dump = dir / "dump.meas.lammpstrj";
+  if (!fs::exists(dump))
+    throw InputError(dir, "no dump.meas.lammpstrj: not the folder of a deck of granular-sim export-lammps that has run");
+  o.dumps = {dump};
+  if (o.stress.empty()) o.stress = dir / "stress.txt";
+  if (o.deck.empty()) o.deck = dir / "in.lammps";
+  if (o.layer_stress.empty() && fs::exists(dir / "layer_stress.txt")) o.layer_stress = dir / "layer_stress.txt";
+  return o;
+}
+
+}  // namespace
+
+void import_lammps(const ImportLammpsOptions& given) {
+  if (given.dumps.empty()) throw std::runtime_error("import-lammps: no dump file given");
+  if (given.out_dir.empty()) throw std::runtime_error("import-lammps: no output folder given");
+  const ImportLammpsOptions options = with_folder_files(given);
   const ImportedRun run = read_run(options);
   const std::string deck_text = read_deck(options.deck);
 

@@ -17,6 +17,9 @@ struct ImportLammpsOptions {
 };
 
 // Throws std::runtime_error with a one-line message naming the file on malformed input.
+// A single dump that is a folder is the folder of an exported deck (granular-sim export-lammps,
+// run there): its dump.meas.lammpstrj, and stress.txt, in.lammps and layer_stress.txt (when
+// present) unless given.
 void import_lammps(const ImportLammpsOptions& options);
 
 }  // namespace granular_analysis
