@@ -17,8 +17,6 @@ namespace {
 using nlohmann::json;
 constexpr double z975 = 1.959963984540054;
 
-json finite(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
 bool usable(const ClaimEstimate& e) { return std::isfinite(e.value) && std::isfinite(e.ci95); }
 
 // The standard error behind a 95% half-width of B blocks (t = t_{B-1,0.975}).
@@ -47,8 +45,8 @@ struct Part {
 
 json part_json(const Part& p) {
   json j = {{"name", p.name},
-            {"value", finite(p.statistic.value)},
-            {"ci95", finite(p.statistic.ci95)},
+            {"value", finite_or_null(p.statistic.value)},
+            {"ci95", finite_or_null(p.statistic.ci95)},
             {"method", p.method},
             {"threshold", threshold_json(p.threshold)},
             {"verdict", verdict(p.statistic, p.threshold)}};
@@ -101,8 +99,8 @@ json claim_json(const ClaimText& text, const std::vector<Part>& parts, const std
   if (!parts.empty()) {
     const Part& p = parts[decide];
     j["statistic"] = {{"name", p.name},
-                      {"value", finite(p.statistic.value)},
-                      {"ci95", finite(p.statistic.ci95)},
+                      {"value", finite_or_null(p.statistic.value)},
+                      {"ci95", finite_or_null(p.statistic.ci95)},
                       {"method", p.method}};
     j["threshold"] = threshold_json(p.threshold);
   } else {
@@ -124,8 +122,8 @@ json claim_json(const ClaimText& text, const std::vector<Part>& parts, const std
     if (std::isfinite(factor) && factor > 0.0) {
       j["needed"] = {
           {"data_factor", factor},
-          {"measure_strain", finite(measure_strain * factor)},
-          {"current_measure_strain", finite(measure_strain)},
+          {"measure_strain", finite_or_null(measure_strain * factor)},
+          {"current_measure_strain", finite_or_null(measure_strain)},
           {"basis",
            "the 95% interval shrinks as 1/sqrt(independent data): a measuring window this many "
            "times longer (or a cross-section this many times larger) would decide the claim if "
@@ -481,8 +479,8 @@ json shear_scaling_fails_with_gradient(const ClaimInputs& in) {
                                  "homogeneous curve (own noise removed) over the {} strong-gradient "
                                  "layers minus that over the {} others; interval with runs as clusters",
                                  s.points, w.points)});
-  json details = {{"excess_strong", {{"value", finite(s.mean_excess.value)}, {"ci95", finite(s.mean_excess.ci95)}, {"points", s.points}}},
-                  {"excess_weak", {{"value", finite(w.mean_excess.value)}, {"ci95", finite(w.mean_excess.ci95)}, {"points", w.points}}}};
+  json details = {{"excess_strong", {{"value", finite_or_null(s.mean_excess.value)}, {"ci95", finite_or_null(s.mean_excess.ci95)}, {"points", s.points}}},
+                  {"excess_weak", {{"value", finite_or_null(w.mean_excess.value)}, {"ci95", finite_or_null(w.mean_excess.ci95)}, {"points", w.points}}}};
   return claim_json(text, parts, in.tier, in.concave_measure_strain, details);
 }
 
@@ -512,10 +510,10 @@ json temperature_scaling_better(const ClaimInputs& in, const std::string& compon
     return s.mean_excess.value > 0.0 ? std::sqrt(s.mean_excess.value) : 0.0;
   };
   json details = {
-      {"shear_rate_scaling", {{"mean_excess", finite(sg.mean_excess.value)}, {"ci95", finite(sg.mean_excess.ci95)},
+      {"shear_rate_scaling", {{"mean_excess", finite_or_null(sg.mean_excess.value)}, {"ci95", finite_or_null(sg.mean_excess.ci95)},
                               {"rms_log_deviation_beyond_noise", rms(sg)}, {"points", sg.points},
                               {"outside_homogeneous_range", sg.outside_range}}},
-      {"temperature_scaling", {{"mean_excess", finite(sT.mean_excess.value)}, {"ci95", finite(sT.mean_excess.ci95)},
+      {"temperature_scaling", {{"mean_excess", finite_or_null(sT.mean_excess.value)}, {"ci95", finite_or_null(sT.mean_excess.ci95)},
                                {"rms_log_deviation_beyond_noise", rms(sT)}, {"points", sT.points},
                                {"outside_homogeneous_range", sT.outside_range}}}};
   return claim_json(text, parts, in.tier, in.concave_measure_strain, details);
@@ -678,7 +676,7 @@ json alpha_xx_time_averaged_superdiffusive(const ClaimInputs& in) {
   const ClaimEstimate gm = cluster_mean(g, cg);
   return claim_json(text, parts, in.tier, in.concave_measure_strain,
                     {{"alpha_time_averaged_minus_instantaneous_strong_gradient",
-                      {{"value", finite(gm.value)}, {"ci95", finite(gm.ci95)}, {"points", g.size()}}}});
+                      {{"value", finite_or_null(gm.value)}, {"ci95", finite_or_null(gm.ci95)}, {"points", g.size()}}}});
 }
 
 json inertial_number_ranges(const ClaimInputs& in) {
@@ -810,7 +808,7 @@ json split_above_some_g(const ClaimInputs& in) {
     splitting += monotone_split;
     contradicting += unsplit_after_split;
     per_phi[fmt::format("{:.3f}", phi)] = {{"g_values", runs.size()},
-                                           {"smallest_split_g", finite(first_split)},
+                                           {"smallest_split_g", finite_or_null(first_split)},
                                            {"unsplit_above_a_split", unsplit_after_split}};
   }
   // A count decides only when some phi splits (reproduced) or a split is followed by an unsplit

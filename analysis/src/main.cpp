@@ -57,8 +57,7 @@ int run_diffusion(const fs::path& trajectory_path, const fs::path& out_dir,
       write_atomically(out_dir / "msd_layers.dat", [&](std::ostream& out) {
         write_layer_msd_table(out, result.msd, trajectory_path.string());
       });
-    write_atomically(out_dir / "diffusion.json",
-                     [&](std::ostream& out) { out << result.summary.dump(2) << '\n'; });
+    write_json(out_dir / "diffusion.json", result.summary);
     if (result.split_into_blocks)
       return fail(split_message(trajectory_path, result.centre_phi), exit_split);
     if (!result.stationary) warn_not_stationary(trajectory_path, result.stationarity_summary);
@@ -75,8 +74,7 @@ int run_diffusion(const fs::path& trajectory_path, const fs::path& out_dir,
     write_msd_table(out, result.msd, trajectory_path.string());
   });
   // Written last: its presence means the whole analysis succeeded.
-  write_atomically(out_dir / "diffusion.json",
-                   [&](std::ostream& out) { out << result.summary.dump(2) << '\n'; });
+  write_json(out_dir / "diffusion.json", result.summary);
   return 0;
 }
 
@@ -109,8 +107,7 @@ int run_profiles(const fs::path& trajectory_path, const fs::path& out_dir, doubl
   write_profiles_h5(out_dir / "profiles.h5", result.columns, result.summary);
   write_profiles_vtp(out_dir / "profiles.vtp", result.columns, samples.geometry);
   // Written last: its presence means every other output is complete.
-  write_atomically(out_dir / "profiles.json",
-                   [&](std::ostream& out) { out << result.summary.dump(2) << '\n'; });
+  write_json(out_dir / "profiles.json", result.summary);
   if (result.split_into_blocks)
     return fail(split_message(trajectory_path, result.centre_phi), exit_split);
   if (!result.stationary) warn_not_stationary(trajectory_path, result.stationarity_summary);
@@ -280,8 +277,7 @@ int run_parsed(Cli& c) {
     const Trajectory trajectory(c.trajectory_path);
     const nlohmann::json summary = analyse_layer_control(trajectory, c.control_options);
     create_output_directory(c.out_dir);
-    write_atomically(c.out_dir / "layer_control.json",
-                     [&](std::ostream& out) { out << summary.dump(2) << '\n'; });
+    write_json(c.out_dir / "layer_control.json", summary);
     return 0;
   }
   if (c.scaling->parsed()) {

@@ -72,6 +72,10 @@ nlohmann::json read_json(const fs::path& file) {
   }
 }
 
+void write_json(const fs::path& target, const nlohmann::json& doc) {
+  write_atomically(target, [&](std::ostream& out) { out << doc.dump(2) << '\n'; });
+}
+
 nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; }
 
 nlohmann::json estimate(double value, double ci95) {

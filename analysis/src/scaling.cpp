@@ -24,12 +24,6 @@ namespace granular_analysis {
 
 namespace {
 
-
-
-json to_json(const ClaimEstimate& e) {
-  return {{"value", finite_or_null(e.value)}, {"ci95", finite_or_null(e.ci95)}};
-}
-
 double number_or_nan(const json& node) { return node.is_number() ? node.get<double>() : nan; }
 
 // doc at a dotted path, NaN when absent or null.
@@ -97,14 +91,14 @@ ScaledPoint concave_point(const json& layer, const std::string& run, double stud
 
 json point_json(const ScaledPoint& p) {
   return {{"phi", finite_or_null(p.phi)},
-          {"D_yy", to_json(p.D_yy)},
-          {"D_xx", to_json(p.D_xx)},
-          {"D_yy_over_gdot_d2", to_json(p.yy_gdot)},
-          {"D_xx_over_gdot_d2", to_json(p.xx_gdot)},
-          {"D_yy_over_d_sqrtT", to_json(p.yy_sqrtT)},
-          {"D_xx_over_d_sqrtT", to_json(p.xx_sqrtT)},
-          {"alpha_yy", to_json(p.alpha_yy)},
-          {"alpha_xx", to_json(p.alpha_xx_instantaneous)}};
+          {"D_yy", estimate(p.D_yy.value, p.D_yy.ci95)},
+          {"D_xx", estimate(p.D_xx.value, p.D_xx.ci95)},
+          {"D_yy_over_gdot_d2", estimate(p.yy_gdot.value, p.yy_gdot.ci95)},
+          {"D_xx_over_gdot_d2", estimate(p.xx_gdot.value, p.xx_gdot.ci95)},
+          {"D_yy_over_d_sqrtT", estimate(p.yy_sqrtT.value, p.yy_sqrtT.ci95)},
+          {"D_xx_over_d_sqrtT", estimate(p.xx_sqrtT.value, p.xx_sqrtT.ci95)},
+          {"alpha_yy", estimate(p.alpha_yy.value, p.alpha_yy.ci95)},
+          {"alpha_xx", estimate(p.alpha_xx_instantaneous.value, p.alpha_xx_instantaneous.ci95)}};
 }
 
 // Keys without dots, so that granular-check's dotted paths reach them.
@@ -115,13 +109,18 @@ std::string g_key(double g) {
   return "g" + s;
 }
 
-// A number of the resolved scene (TOML text of /parameters scene), NaN if absent.
-double scene_number(const json& d, const char* path) {
+// The resolved scene of an analysis (TOML text of /parameters scene), empty if it does not parse.
+toml::table scene_of(const json& d) {
   try {
-    const toml::table scene = toml::parse(d.value("scene", std::string()));
-    if (const auto v = scene.at_path(path).value<double>()) return *v;
+    return toml::parse(d.value("scene", std::string()));
   } catch (const toml::parse_error&) {
+    return {};
   }
+}
+
+// A number of a scene, NaN if absent.
+double scene_number(const toml::table& scene, const char* path) {
+  if (const auto v = scene.at_path(path).value<double>()) return *v;
   return nan;
 }
 
@@ -158,9 +157,10 @@ ConcaveCase read_case(const fs::path& dir, const std::string& rule, bool require
   c.diffusion = read_json(dir / "diffusion.json");
   if (c.diffusion.value("flow", std::string()) != "concave")
     throw InputError(dir / "diffusion.json", "not a concave-flow analysis");
-  c.phi_mean = scene_number(c.diffusion, "particles.phi");
+  const toml::table scene = scene_of(c.diffusion);
+  c.phi_mean = scene_number(scene, "particles.phi");
   c.g = c.diffusion.contains("g") && c.diffusion["g"].is_number() ? c.diffusion["g"].get<double>()
-                                                                  : scene_number(c.diffusion, "flow.g");
+                                                                  : scene_number(scene, "flow.g");
   c.key = phi_key(c.phi_mean) + "_" + g_key(c.g);
   // The engine's verdict (granular-sim exits 4, and the pipeline leaves the split_into_blocks
   // marker) or the analysis's own.
@@ -589,8 +589,6 @@ json scaling_json(const ScalingOptions& options, const HomogeneousPoints& hom,
   return result;
 }
 
-}  // namespace
-
 // The restitution of the kinetic-theory comparison: the one given, or the one scene value of the
 // homogeneous runs (read once, from the scenes recorded in their diffusion.json: contact.restitution,
 // or the en of the params line of an imported LAMMPS run).
@@ -598,8 +596,9 @@ double kinetic_theory_restitution(const ScalingOptions& options, const Homogeneo
   if (std::isfinite(options.kinetic_theory.restitution)) return options.kinetic_theory.restitution;
   double e = nan;
   for (std::size_t k = 0; k < hom.docs.size(); ++k) {
-    double run_e = scene_number(hom.docs[k], "contact.restitution");
-    if (!std::isfinite(run_e)) run_e = scene_number(hom.docs[k], "lammps.en");  // an imported LAMMPS run
+    const toml::table scene = scene_of(hom.docs[k]);
+    double run_e = scene_number(scene, "contact.restitution");
+    if (!std::isfinite(run_e)) run_e = scene_number(scene, "lammps.en");  // an imported LAMMPS run
     const std::string& run = hom.points[k].cluster;
     if (!std::isfinite(run_e))
       throw InputError(options.out_dir, fmt::format("homogeneous run {}: its scene states no contact.restitution "
@@ -612,6 +611,8 @@ double kinetic_theory_restitution(const ScalingOptions& options, const Homogeneo
   }
   return e;
 }
+
+}  // namespace
 
 json run_scaling(const ScalingOptions& given) {
   ScalingOptions options = given;
@@ -631,9 +632,9 @@ json run_scaling(const ScalingOptions& given) {
   const json claims = evaluate_claims(claim_inputs(options, hom, concave, cases));
   json result = scaling_json(options, hom, concave, cases, claims);
   write_atomically(out / "claims.md", [&](std::ostream& o) { o << claims_table(claims); });
-  write_atomically(out / "claims.json", [&](std::ostream& o) { o << claims.dump(2) << '\n'; });
+  write_json(out / "claims.json", claims);
   // Written last: its presence means every table above is complete.
-  write_atomically(out / "scaling.json", [&](std::ostream& o) { o << result.dump(2) << '\n'; });
+  write_json(out / "scaling.json", result);
   return result;
 }
 

@@ -283,7 +283,7 @@ void run_speed_error(const SpeedErrorOptions& options) {
 
   create_output_directory(options.out_dir);
   write_atomically(options.out_dir / "speed_vs_error.dat", [&](std::ostream& o) { o << table; });
-  write_atomically(options.out_dir / "speed_vs_error.json", [&](std::ostream& o) { o << out.dump(2) << '\n'; });
+  write_json(options.out_dir / "speed_vs_error.json", out);
   print_speed_error_summary(table, out, cheapest, ref, options.tolerance);
 }
 

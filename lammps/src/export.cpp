@@ -18,6 +18,7 @@
 #include <system_error>
 #include <vector>
 
+#include "granular/concave.hpp"
 #include "granular/h5md.hpp"
 #include "granular_lammps/params.hpp"
 #include "granular/packing.hpp"
@@ -66,28 +67,23 @@ State initial_from_state(const Scene& scene) {
   try {
     const h5md::Reader f(file);
     if (f.parameter_int("complete") != 1) throw bad("the run that wrote it is incomplete");
-    if (f.parameter_string("flow") != "homogeneous_shear") throw bad("not a homogeneous-shear trajectory");
-    const auto edges = f.box();
-    for (int d = 0; d < 3; ++d)
-      if (std::abs(edges[d] - scene.cell_size[d]) > 1e-9)
-        throw bad(fmt::format("its cell [{:g}, {:g}, {:g}] differs from cell.size [{:g}, {:g}, {:g}]", edges[0],
-                              edges[1], edges[2], scene.cell_size[0], scene.cell_size[1], scene.cell_size[2]));
-    st.diameter = f.diameter();
-    const std::size_t frames = f.frames();
-    if (frames == 0 || st.diameter.empty()) throw bad("holds no frame or no particle");
-    st.x = f.particle_frame("position", frames - 1);
-    st.v = f.particle_frame("velocity", frames - 1);
-    st.w = f.particle_frame("angular_velocity", frames - 1);
+    if (flow_from_name(f.parameter_string("flow")) != Flow::homogeneous_shear)
+      throw bad("not a homogeneous-shear trajectory");
+    StoredFrame last = read_last_frame(f, scene);
+    st.diameter = std::move(last.diameter);
+    st.x = std::move(last.x);
+    st.v = std::move(last.v);
+    st.w = std::move(last.w);
   } catch (const std::runtime_error& e) {
     if (dynamic_cast<const SceneError*>(&e)) throw;
     throw bad(e.what());
   }
   st.box = scene.cell_size;
-  const double V = scene.wall_velocity(), Lz = scene.cell_size[2];
+  wrap_into_cell(st.x, st.box);
+  const double V = scene.wall_velocity();
   for (std::size_t i = 0; i < st.diameter.size(); ++i) {
-    for (int d = 0; d < 3; ++d) st.x[3 * i + d] -= st.box[d] * std::floor(st.x[3 * i + d] / st.box[d]);
-    const double z = st.x[3 * i + 2];
-    const int type = z < scene.wall_thickness ? 2 : (z >= Lz - scene.wall_thickness ? 3 : 1);
+    // LAMMPS atom types 1, 2, 3: the species (flowing, bottom, top wall) plus one.
+    const int type = static_cast<int>(species_at_height(st.x[3 * i + 2], scene)) + 1;
     st.type.push_back(type);
     if (type != 1) {
       st.v[3 * i] = type == 2 ? -V : V;
@@ -128,9 +124,6 @@ void write_file(const std::filesystem::path& path, const std::string& text) {
   std::filesystem::rename(tmp, path);
 }
 
-}  // namespace
-
-namespace {
 
 // The numbers a deck needs: contact constants, the timestep, and granular-sim's schedule in
 // steps (a concave scene is exported from initial.from: no compression).

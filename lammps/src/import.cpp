@@ -86,11 +86,7 @@ std::optional<std::int64_t> to_int(std::string_view s) {
   return v;
 }
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
-}
+using granular_lammps::trim;
 
 double wrap_into(double x, double length) {
   double w = x - length * std::floor(x / length);
@@ -102,12 +98,10 @@ double wrap_into(double x, double length) {
 // ---- stress file ----------------------------------------------------------------------------
 
 struct StressFile {
-  std::map<std::string, std::string> params;  // from the '#granular-lammps-params' line
-  std::vector<std::string> param_order;
+  granular_lammps::ParsedParams params;  // from the '#granular-lammps-params' line
   std::map<std::int64_t, std::array<double, 12>> rows;  // timestep -> pc(6), pk(6)
 };
 
-constexpr std::string_view kParamsTag = granular_lammps::params_tag;
 
 StressFile read_stress(const fs::path& path) {
   std::ifstream in(path);
@@ -121,14 +115,11 @@ StressFile read_stress(const fs::path& path) {
     if (l.empty()) continue;
     if (l.front() == '#') {
       std::string_view body = trim(l.substr(1));
-      if (body.starts_with(kParamsTag)) {
-        body.remove_prefix(kParamsTag.size());
-        granular_lammps::ParsedParams parsed{std::move(out.params), std::move(out.param_order)};
+      if (body.starts_with(granular_lammps::params_tag)) {
+        body.remove_prefix(granular_lammps::params_tag.size());
         std::string bad_item;
-        if (!granular_lammps::parse_params(body, parsed, bad_item))
+        if (!granular_lammps::parse_params(body, out.params, bad_item))
           throw InputError(path, fmt::format("line {}: parameter item '{}' is not key=value", lineno, bad_item));
-        out.params = std::move(parsed.values);
-        out.param_order = std::move(parsed.order);
       }
       continue;
     }
@@ -152,17 +143,17 @@ StressFile read_stress(const fs::path& path) {
     if (!out.rows.emplace(*step, values).second)
       throw InputError(path, fmt::format("line {}: duplicate timestep {}", lineno, *step));
   }
-  if (out.params.empty())
+  if (out.params.values.empty())
     throw InputError(path, fmt::format("no '#{}' header line: not written by "
                                        "lammps/decks/homogeneous_shear.lmp",
-                                       kParamsTag));
+                                       granular_lammps::params_tag));
   if (out.rows.empty()) throw InputError(path, "no data rows");
   return out;
 }
 
 double param_double(const StressFile& s, const fs::path& path, const std::string& key) {
-  auto it = s.params.find(key);
-  if (it == s.params.end())
+  auto it = s.params.values.find(key);
+  if (it == s.params.values.end())
     throw InputError(path, fmt::format("parameter line lacks '{}'", key));
   auto v = to_double(it->second);
   if (!v) throw InputError(path, fmt::format("parameter {}='{}' is not a number", key, it->second));
@@ -170,8 +161,8 @@ double param_double(const StressFile& s, const fs::path& path, const std::string
 }
 
 std::string param_text(const StressFile& s, const std::string& key, const std::string& fallback) {
-  auto it = s.params.find(key);
-  return it == s.params.end() ? fallback : it->second;
+  auto it = s.params.values.find(key);
+  return it == s.params.values.end() ? fallback : it->second;
 }
 
 std::int64_t param_int(const StressFile& s, const fs::path& path, const std::string& key) {
@@ -495,8 +486,8 @@ std::string make_scene(const ImportLammpsOptions& opt, const StressFile& stress,
   s += "# shear after compression, so strain = gdot*step*dt includes the preparation strain.\n";
   s += fmt::format("engine = \"lammps\"\nflow = \"{}\"\n\n[lammps]\n",
                    param_text(stress, "flow", "homogeneous_shear"));
-  for (const auto& key : stress.param_order) {
-    const auto& v = stress.params.at(key);
+  for (const auto& key : stress.params.order) {
+    const auto& v = stress.params.values.at(key);
     s += fmt::format("{} = {}\n", bare_key(key) ? key : toml_string(key), toml_value(v));
   }
   s += "\n[lammps.import]\n";
@@ -521,9 +512,6 @@ std::string make_scene(const ImportLammpsOptions& opt, const StressFile& stress,
   return s;
 }
 
-}  // namespace
-
-namespace {
 
 // What the stress file (and, for the concave flow, the layer stress file) says about the run.
 struct ImportedRun {
@@ -667,9 +655,9 @@ class FrameConverter {
     }
     info_.box = {box.lx(), box.ly(), box.lz()};
     info_.phi = solid / (box.lx() * box.ly() * box.lz());
-    if (run_.stress.params.contains("N") &&
+    if (run_.stress.params.values.contains("N") &&
         param_int(run_.stress, options_.stress, "N") != static_cast<std::int64_t>(n))
-      fail(fmt::format("{} atoms, the stress file's parameter line says N={}", n, run_.stress.params.at("N")));
+      fail(fmt::format("{} atoms, the stress file's parameter line says N={}", n, run_.stress.params.values.at("N")));
     if (run_.concave)
       writer_.emplace(out_path_, info_, id_out, diameter, mass, species);
     else
@@ -821,9 +809,6 @@ class FrameConverter {
   std::vector<double> position_, velocity_, omega_, nonaffine_;
 };
 
-}  // namespace
-
-namespace {
 
 // The files of the folder of an exported deck (the names its deck writes), where not given.
 ImportLammpsOptions with_folder_files(ImportLammpsOptions o) {
@@ -834,13 +819,15 @@ ImportLammpsOptions with_folder_files(ImportLammpsOptions o) {
     return o;
   }
   const fs::path dir = o.dumps.front();
-  const fs::path dump = dir / "dump.meas.lammpstrj";
+  // lexically_normal: "." / "stress.txt" is recorded as "stress.txt", as when the file is given.
+  const auto in_dir = [&](const char* name) { return (dir / name).lexically_normal(); };
+  const fs::path dump = in_dir("dump.meas.lammpstrj");
   if (!fs::exists(dump))
     throw InputError(dir, "no dump.meas.lammpstrj: not the folder of a deck of granular-sim export-lammps that has run");
   o.dumps = {dump};
-  if (o.stress.empty()) o.stress = dir / "stress.txt";
-  if (o.deck.empty()) o.deck = dir / "in.lammps";
-  if (o.layer_stress.empty() && fs::exists(dir / "layer_stress.txt")) o.layer_stress = dir / "layer_stress.txt";
+  if (o.stress.empty()) o.stress = in_dir("stress.txt");
+  if (o.deck.empty()) o.deck = in_dir("in.lammps");
+  if (o.layer_stress.empty() && fs::exists(in_dir("layer_stress.txt"))) o.layer_stress = in_dir("layer_stress.txt");
   return o;
 }
 

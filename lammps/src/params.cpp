@@ -2,15 +2,11 @@
 
 namespace granular_lammps {
 
-namespace {
-
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
   while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
   return s;
 }
-
-}  // namespace
 
 std::string format_params(const std::vector<std::pair<std::string, std::string>>& items) {
   std::string line = "#" + std::string(params_tag);

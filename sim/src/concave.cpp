@@ -17,12 +17,20 @@ double BodyForce::add_potential(double energy, const Particles& p) const {
   return energy;
 }
 
-BodyForce body_force_of(const Scene& scene) { return {scene.g, 0.5 * scene.cell_size[2]}; }
+void BodyForce::install(System& s) const {
+  const BodyForce force = *this;
+  s.external_force = [force](Particles& p) { force.apply(p); };
+}
 
+namespace {
+
+// Steps between samples of the layer contact stress: five per contact time t_c.
 std::int64_t layer_stress_every(const Scene& scene) {
   return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::floor(0.2 / scene.dt_over_tc)));
 }
 
+// Adds the contact stress of the pairs recorded on this step to s.stress.layer_contact, layer by
+// layer (layers of thickness h in z).
 void accumulate_layer_stress(System& s, double h) {
   StressSums& stress = s.stress;
   const auto layers = static_cast<std::size_t>(std::llround(s.cell.L[2] / h));
@@ -49,15 +57,21 @@ void accumulate_layer_stress(System& s, double h) {
   });
 }
 
+}  // namespace
+
+BodyForce body_force_of(const Scene& scene) { return {scene.g, 0.5 * scene.cell_size[2]}; }
+
+std::int64_t species_at_height(double z, const Scene& scene) {
+  const double Lz = scene.cell_size[2];
+  return z < scene.wall_thickness ? species_bottom_wall
+                                  : (z >= Lz - scene.wall_thickness ? species_top_wall : species_flowing);
+}
+
 void switch_to_concave(System& s, const Scene& scene, bool assign_walls) {
-  const double V = scene.wall_velocity(), Lz = scene.cell_size[2];
+  const double V = scene.wall_velocity();
   for (std::size_t i = 0; i < s.p.n; ++i) {
     std::int64_t species = s.p.species[i];
-    if (assign_walls) {
-      const double z = s.p.x[3 * i + 2];
-      species = z < scene.wall_thickness ? species_bottom_wall
-                : (z >= Lz - scene.wall_thickness ? species_top_wall : species_flowing);
-    }
+    if (assign_walls) species = species_at_height(s.p.x[3 * i + 2], scene);
     if (species == species_bottom_wall) s.p.make_wall(i, species_bottom_wall, -V);
     if (species == species_top_wall) s.p.make_wall(i, species_top_wall, V);
     if (assign_walls)  // positions are counted from the switch on
@@ -68,7 +82,7 @@ void switch_to_concave(System& s, const Scene& scene, bool assign_walls) {
   s.cell.periodic_z = false;
   const BodyForce body_force = body_force_of(scene);
   if (body_force.g != 0.0)
-    s.external_force = [body_force](Particles& p) { body_force.apply(p); };
+    body_force.install(s);
   else
     s.external_force = nullptr;
   const double h = scene.layer_thickness;

@@ -205,7 +205,6 @@ void check_initial_overlaps(const Particles& p, const std::array<double, 3>& L, 
     }
 }
 
-// The last frame of a homogeneous-shear trajectory as initial state.
 // The last frame of a homogeneous-shear trajectory, or of a concave-flow one of the same cell (a
 // continuation: the new g starts from the state of the previous one, with its walls). Returns
 // true when the walls come from the file.
@@ -224,27 +223,19 @@ bool load_initial_state(System& s, const Scene& scene) {
         throw bad(fmt::format("its walls are {:g} d thick, flow.wall_thickness is {:g}", wall,
                               scene.wall_thickness));
     }
-    const auto edges = f.box();
-    for (int d = 0; d < 3; ++d)
-      if (std::abs(edges[d] - scene.cell_size[d]) > 1e-9)
-        throw bad(fmt::format("its cell [{:g}, {:g}, {:g}] differs from cell.size [{:g}, {:g}, {:g}]", edges[0],
-                              edges[1], edges[2], scene.cell_size[0], scene.cell_size[1], scene.cell_size[2]));
-    const auto diameter = f.diameter();
-    const std::size_t n = diameter.size();
-    const std::size_t frames = f.frames();
-    if (frames == 0 || n == 0) throw bad("holds no frame or no particle");
+    StoredFrame last = read_last_frame(f, scene);
+    const std::size_t n = last.diameter.size();
     s.p.resize(n);
-    for (std::size_t i = 0; i < n; ++i) s.p.set_radius(i, 0.5 * diameter[i]);
-    s.p.x = f.particle_frame("position", frames - 1);
-    s.p.v = f.particle_frame("velocity", frames - 1);
-    s.p.w = f.particle_frame("angular_velocity", frames - 1);
+    for (std::size_t i = 0; i < n; ++i) s.p.set_radius(i, 0.5 * last.diameter[i]);
+    s.p.x = std::move(last.x);
+    s.p.v = std::move(last.v);
+    s.p.w = std::move(last.w);
     for (std::size_t i = 0; i < n; ++i)
       for (int d = 0; d < 3; ++d)
         if (!std::isfinite(s.p.x[3 * i + d]) || !std::isfinite(s.p.v[3 * i + d]) || !std::isfinite(s.p.w[3 * i + d]))
           throw bad(fmt::format("particle {} is not inside the cell: position ({:g}, {:g}, {:g}), velocity or "
                                 "angular velocity not finite", i, s.p.x[3 * i], s.p.x[3 * i + 1], s.p.x[3 * i + 2]));
-    for (std::size_t i = 0; i < n; ++i)
-      for (int d = 0; d < 3; ++d) s.p.x[3 * i + d] -= scene.cell_size[d] * std::floor(s.p.x[3 * i + d] / scene.cell_size[d]);
+    wrap_into_cell(s.p.x, scene.cell_size);
     check_initial_overlaps(s.p, scene.cell_size, bad);
     if (continuation) {
       const std::vector<std::int64_t> species = f.int64s("/particles/all/species");
@@ -263,6 +254,11 @@ bool load_initial_state(System& s, const Scene& scene) {
   }
 }
 
+// Steps between frames, before make_schedule's floor of one step (check_schedule refuses fewer
+// than min_sample_steps).
+std::int64_t sample_steps(const Scene& scene, double dt) {
+  return std::llround(scene.sample_every * (1.0 / (scene.shear_rate * dt)));
+}
 
 }  // namespace
 
@@ -270,6 +266,28 @@ double scene_timestep(const Scene& scene) {
   const ContactParams c =
       make_contact_params(scene.k_n, scene.kt_over_kn, scene.friction, scene.restitution, scene.damping);
   return scene.dt_over_tc * contact_time(scene.k_n, reference_m_eff, c.gamma_n_reference);
+}
+
+StoredFrame read_last_frame(const h5md::Reader& f, const Scene& scene) {
+  const auto edges = f.box();
+  for (int d = 0; d < 3; ++d)
+    if (std::abs(edges[d] - scene.cell_size[d]) > 1e-9)
+      throw std::runtime_error(fmt::format("its cell [{:g}, {:g}, {:g}] differs from cell.size [{:g}, {:g}, {:g}]",
+                                           edges[0], edges[1], edges[2], scene.cell_size[0], scene.cell_size[1],
+                                           scene.cell_size[2]));
+  StoredFrame out;
+  out.diameter = f.diameter();
+  const std::size_t frames = f.frames();
+  if (frames == 0 || out.diameter.empty()) throw std::runtime_error("holds no frame or no particle");
+  out.x = f.particle_frame("position", frames - 1);
+  out.v = f.particle_frame("velocity", frames - 1);
+  out.w = f.particle_frame("angular_velocity", frames - 1);
+  return out;
+}
+
+void wrap_into_cell(std::vector<double>& x, const std::array<double, 3>& L) {
+  for (std::size_t i = 0; i < x.size() / 3; ++i)
+    for (int d = 0; d < 3; ++d) x[3 * i + d] -= L[d] * std::floor(x[3 * i + d] / L[d]);
 }
 
 Schedule make_schedule(const Scene& scene, double dt) {
@@ -280,7 +298,7 @@ Schedule make_schedule(const Scene& scene, double dt) {
     sched.homogeneous = is_concave(scene) ? std::llround(scene.strain_homogeneous * steps_per_strain) : 0;
   }
   sched.prepare = std::llround(scene.strain_prepare * steps_per_strain);
-  sched.sample = std::max<std::int64_t>(1, std::llround(scene.sample_every * steps_per_strain));
+  sched.sample = std::max<std::int64_t>(1, sample_steps(scene, dt));
   sched.measure = sched.sample * std::max<std::int64_t>(1, std::llround(scene.strain_measure / scene.sample_every));
   return sched;
 }
@@ -288,13 +306,12 @@ Schedule make_schedule(const Scene& scene, double dt) {
 void check_schedule(const Scene& scene, const Schedule& sched, double dt,
                     const std::filesystem::path& out_dir) {
   const double strain_per_step = scene.shear_rate * dt;
-  // Written as make_schedule writes it, so that the two agree on every rounding.
-  const std::int64_t sample_steps = std::llround(scene.sample_every * (1.0 / strain_per_step));
-  if (sample_steps < min_sample_steps)
+  const std::int64_t steps = sample_steps(scene, dt);
+  if (steps < min_sample_steps)
     throw SceneError(fmt::format(
         "{}: run.sample_every = {:g} is {} timestep(s) of this scene (dt = {:.4g}, shear rate {:g}); "
         "it must be at least {} timesteps: run.sample_every >= {:.3g}",
-        scene.file, scene.sample_every, sample_steps, dt, scene.shear_rate, min_sample_steps,
+        scene.file, scene.sample_every, steps, dt, scene.shear_rate, min_sample_steps,
         static_cast<double>(min_sample_steps) * strain_per_step));
   const std::int64_t frames = sched.measure / sched.sample + 1;
   if (frames > max_frames)
@@ -381,9 +398,6 @@ void check_output_folder(const RunOptions& opt, const ExistingRun& existing) {
                                  dir, existing.what));
 }
 
-}  // namespace
-
-namespace {
 
 // The files of a run folder. With --overwrite over an existing run the new files take temporary
 // names until the first frame is written, so that a new run that fails before it leaves the old

@@ -193,7 +193,8 @@ void apply_override(toml::table& t, const std::string& assignment) {
 
 Scene load_scene(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
   const std::string fname = file.string();
-  auto err = [&](const std::string& what) { return SceneError(fname + ": " + what); };
+  const KeyReader reader{fname};
+  const auto err = [&](const std::string& what) { return reader.error(what); };
   toml::table t;
   try {
     t = toml::parse_file(fname);
@@ -235,7 +236,6 @@ Scene load_scene(const std::filesystem::path& file, const std::vector<std::strin
 
   Scene s;
   s.file = fname;
-  const KeyReader reader{fname};
   for (const auto& k : keys()) {
     if (!applies(k)) continue;
     const toml::node* n = find(t, k.path);

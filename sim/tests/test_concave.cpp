@@ -29,7 +29,7 @@ TEST(Concave, BodyForcePushesTowardsTheWalls) {
   s.contact = granular::make_contact_params(1.0, 2.0 / 7.0, 0.5, 0.7, granular::DampingConvention::lammps);
   s.cell = {{10.0, 10.0, 20.0}, 0.0, 0.0, false};
   const granular::BodyForce body_force{1e-3, 10.0};
-  s.external_force = [body_force](granular::Particles& p) { body_force.apply(p); };
+  body_force.install(s);
   s.dt = 0.05;
   s.p.resize(2);
   s.p.set_radius(0, 0.5);
@@ -49,7 +49,7 @@ double carried_sphere_residual(double U, int steps) {
   s.contact = granular::make_contact_params(1.0, 2.0 / 7.0, 0.5, 0.7, granular::DampingConvention::lammps);
   s.cell = {{10.0, 10.0, 20.0}, 0.0, 0.0, false};
   const granular::BodyForce body_force{1e-3, 15.0};
-  s.external_force = [body_force](granular::Particles& p) { body_force.apply(p); };
+  body_force.install(s);
   s.dt = 0.02 * granular::contact_time(1.0, granular::reference_m_eff, s.contact.gamma_n_reference);
   s.p.resize(2);
   s.p.set_radius(0, 0.5);

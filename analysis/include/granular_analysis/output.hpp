@@ -17,6 +17,9 @@ void write_atomically(const std::filesystem::path& target,
 void write_file_atomically(const std::filesystem::path& target,
                            const std::function<void(const std::filesystem::path&)>& write);
 
+// doc.dump(2) and a newline, written atomically to target.
+void write_json(const std::filesystem::path& target, const nlohmann::json& doc);
+
 // Creates dir (and parents); InputError if it cannot.
 void create_output_directory(const std::filesystem::path& dir);
 

@@ -340,10 +340,7 @@ int main(int argc, char** argv) {
   try {
     if (state->parsed()) return run_state(run_dir, out, template_path, hide_data);
     return run_check(image, min_data, min_low, min_high);
-  } catch (const InputError& e) {
-    std::cerr << "granular-paraview: " << e.what() << '\n';
-    return 2;
-  } catch (const std::exception& e) {
+  } catch (const std::exception& e) {  // InputError among them: every failure is unusable input
     std::cerr << "granular-paraview: " << e.what() << '\n';
     return 2;
   }

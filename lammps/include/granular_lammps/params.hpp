@@ -15,6 +15,10 @@ namespace granular_lammps {
 
 inline constexpr std::string_view params_tag = "granular-lammps-params";
 
+// s without its leading blanks (space, tab) and trailing blanks (space, tab, carriage return):
+// how the importer reads every line of LAMMPS output.
+std::string_view trim(std::string_view s);
+
 // "#granular-lammps-params;k1=v1;k2=v2..." from the items in order.
 std::string format_params(const std::vector<std::pair<std::string, std::string>>& items);
 

@@ -21,22 +21,22 @@ struct BodyForce {
   void apply(Particles& p) const;
   // energy minus the sum over the flowing particles of m g |z - z0|, subtracted in index order.
   double add_potential(double energy, const Particles& p) const;
+  // Makes the engine apply it on every step (System::external_force).
+  void install(System& s) const;
 };
 
 // The concave scene's body force: g of the scene, z0 the mid-plane.
 BodyForce body_force_of(const Scene& scene);
 
-// Steps between samples of the layer contact stress: five per contact time t_c.
-std::int64_t layer_stress_every(const Scene& scene);
-
-// Adds the contact stress of the pairs the force loop recorded on this step to
-// s.stress.layer_contact, layer by layer (layers of thickness h in z; a pair whose branch vector
-// crosses layers is shared by the length inside each).
-void accumulate_layer_stress(System& s, double h);
+// The species of a particle at height z when the walls are assigned: bottom wall below
+// wall_thickness, top wall from Lz - wall_thickness, flowing between.
+std::int64_t species_at_height(double z, const Scene& scene);
 
 // Concave flow boundaries: particles in the bottom / top wall_thickness become rigid walls at
 // -V / +V (when assign_walls; a resumed run has its species already), z is no longer periodic,
-// and the body force and the layer stresses are installed in the engine.
+// and the body force and the layer stresses are installed in the engine. The layer stress is
+// sampled five times per contact time t_c from the pairs the force loop records; a pair whose
+// branch vector crosses layers is shared by the length inside each.
 void switch_to_concave(System& s, const Scene& scene, bool assign_walls);
 
 // Solid fraction of the flowing particles within 1 d of the height z0 (the two-block detection).

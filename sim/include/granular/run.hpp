@@ -2,9 +2,11 @@
 // The run protocol of a scene: random loose insertion, compression to the target solid
 // fraction while shearing, a preparation strain at fixed volume, then the measuring window with
 // a frame every `run.sample_every` strain written to DIR/trajectory.h5.
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <stdexcept>
+#include <vector>
 
 #include "granular/scene.hpp"
 
@@ -33,6 +35,21 @@ class FlowSplit : public std::runtime_error {
 };
 
 void run_scene(const Scene& scene, const RunOptions& options);
+
+namespace h5md {
+class Reader;
+}
+
+// The last frame of a trajectory as a starting state (initial.from), after the checks every such
+// reader makes: the cell equals cell.size, the file holds a frame and a particle. Positions as
+// stored (wrap_into_cell puts them into the cell). Throws std::runtime_error; the callers name
+// the file and key.
+struct StoredFrame {
+  std::vector<double> diameter, x, v, w;  // w: angular velocities; x, v, w 3 per particle
+};
+StoredFrame read_last_frame(const h5md::Reader& file, const Scene& scene);
+// x <- x - L floor(x / L), component by component (3 values per particle).
+void wrap_into_cell(std::vector<double>& x, const std::array<double, 3>& L);
 
 // Step counts of the protocol, rounded from the scene's strains at its timestep; shared by the
 // run and by export-lammps, so that both take the same number of steps.
