@@ -445,6 +445,19 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, Parti
   // c_n = m_eff gamma_n: one gamma_n (lammps) or gamma_n proportional to 1/sqrt(m_eff) (exact).
   const double gamma_unit_mass = gamma_n_for(contact.restitution, k_n, 1.0);
   PairBlock& b = out.block;
+  // The normal and tangential energy terms of the current owner, summed over its entries.
+  std::size_t acc_owner = p.n;
+  double acc[6] = {0, 0, 0, 0, 0, 0};
+  const auto flush_owner_terms = [&] {
+    if (acc_owner == p.n) return;
+    double* ni = terms + 3 * acc_owner;
+    double* ti = terms + n3 + 3 * acc_owner;
+    for (int c = 0; c < 3; ++c) {
+      ni[c] += acc[c];
+      ti[c] += acc[3 + c];
+    }
+    std::fill(acc, acc + 6, 0.0);
+  };
   for (std::size_t cb = 0; cb < contacts; cb += PairBlock::size) {
     const std::size_t m = std::min(PairBlock::size, contacts - cb);
     const std::uint32_t* __restrict kk = contact_k + cb;
@@ -571,20 +584,24 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, Parti
       if constexpr (Record)
         out.pairs.push_back({static_cast<std::uint32_t>(i), {b.dx[q], b.dy[q], b.dz[q]}, {b.F0[q], b.F1[q], b.F2[q]}});
       if constexpr (Energy) {
-        // The four sub-arrays: normal, tangential, sliding, sliding spin terms.
-        double* ni = terms + 3 * i;
+        // The four sub-arrays: normal, tangential, sliding, sliding spin terms. The entries of
+        // one owner i are consecutive: its normal and tangential terms are summed in registers
+        // and stored when the owner changes, so that only the neighbour's go through memory.
+        if (i != acc_owner) {
+          flush_owner_terms();
+          acc_owner = i;
+        }
+        acc[0] += b.dn0[q];
+        acc[1] += b.dn1[q];
+        acc[2] += b.dn2[q];
+        acc[3] += b.ft0[q];
+        acc[4] += b.ft1[q];
+        acc[5] += b.ft2[q];
         double* nj = row_j(terms, spill_terms, j, k);
-        double* ti = terms + n3 + 3 * i;
         double* tj_ = row_j(terms + n3, spill_terms + spill3, j, k);
-        ni[0] += b.dn0[q];
-        ni[1] += b.dn1[q];
-        ni[2] += b.dn2[q];
         nj[0] -= b.dn0[q];
         nj[1] -= b.dn1[q];
         nj[2] -= b.dn2[q];
-        ti[0] += b.ft0[q];
-        ti[1] += b.ft1[q];
-        ti[2] += b.ft2[q];
         tj_[0] -= b.ft0[q];
         tj_[1] -= b.ft1[q];
         tj_[2] -= b.ft2[q];
@@ -617,6 +634,7 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, Parti
       qj[2] += radius[j] * b.c2[q];
     }
   }
+  if constexpr (Energy) flush_owner_terms();
   const double vir[9] = {v00, v01, v02, v10, v11, v12, v20, v21, v22};
   out.elastic = 0.5 * k_n * elastic_n + 0.5 * k_t * spring_sq;
   out.work = work * U * dt_step;
