@@ -25,12 +25,6 @@ if(TARGET granular-analysis)
 else()
   set(granular_analysis_exe ${CMAKE_BINARY_DIR}/bin/granular-analysis)
 endif()
-# The import-lammps subcommand (lammps/, granular_lammps_import).
-if(TARGET granular-analysis AND TARGET granular_lammps_import)
-  set(granular_have_importer TRUE)
-else()
-  set(granular_have_importer FALSE)
-endif()
 
 # ---- the checker itself (fast, label quick) ----------------------------------------------------
 add_test(NAME check.compare_pass
@@ -95,7 +89,7 @@ check_run(mutate.bad_mutation 0 "unusable input.*mutation 'triple' is not one of
           values ${check_data}/a.json --tolerances ${check_data}/mutate_bad.toml --mutate)
 
 # ---- importer on hand-written dumps (fast, label quick) -----------------------------------------
-if(granular_have_importer)
+if(TARGET granular-analysis)
   granular_chain(import_lammps LABELS quick import_lammps)
   granular_chain_dir(dir import_lammps)
   granular_add_step(CHAIN import_lammps STEP tiny OUTPUT_DIR ${dir}/tiny TIMEOUT 60
@@ -144,7 +138,7 @@ if(LAMMPS_EXECUTABLE)
                           -var strain_prepare 0.2 -var strain_measure 0.5 -var sample_every 0.05)
   granular_add_step(CHAIN lammps_smoke STEP run OUTPUT_DIR ${dir} LOG log.lammps TIMEOUT 300
                     COMMAND ${cmd})
-  if(granular_have_importer)
+  if(TARGET granular-analysis)
     granular_add_step(CHAIN lammps_smoke STEP import OUTPUT_DIR ${dir} REQUIRES run TIMEOUT 120
       COMMAND ${granular_analysis_exe} import-lammps dump.meas.lammpstrj --stress stress.txt
               --deck ${GRANULAR_LAMMPS_DECK} --out .)
@@ -242,7 +236,7 @@ endif()
 # the force loop). Tolerances: validation_export_*.toml beside this file.
 find_program(GRANULAR_MPIRUN NAMES mpirun mpiexec)
 granular_chain(validation_export LABELS validation lammps)
-if(LAMMPS_EXECUTABLE AND GRANULAR_MPIRUN AND granular_have_importer)
+if(LAMMPS_EXECUTABLE AND GRANULAR_MPIRUN AND TARGET granular-analysis)
   # OpenMPI refuses root without the two variables (CI containers); yield_when_idle keeps a rank
   # that waits for a message from spinning on a core the other rank needs.
   set(lammps_mpi env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ${GRANULAR_MPIRUN}

@@ -17,7 +17,9 @@
 #                     [TIMEOUT <s>]                  default 1800
 #                     [PROCESSORS <n>]               default 1
 #                     [RESOURCE_LOCK <name>...]
-#                     [WILL_FAIL] [PASS_REGULAR_EXPRESSION <re>] [FAIL_REGULAR_EXPRESSION <re>])
+#                     [COST <n>]                     CTest starts the costliest ready tests first
+#                     [WILL_FAIL] [PASS_REGULAR_EXPRESSION <re>] [FAIL_REGULAR_EXPRESSION <re>]
+#                     [SKIP_REGULAR_EXPRESSION <re>])
 #       The command runs through ctest/run_step.cmake: the output folder is created, the command
 #       runs in it, and a non-zero exit fails the test with the tail of LOG. Arguments are CMake
 #       list elements: none may contain a ';' (write a script for shell one-liners).
@@ -67,7 +69,7 @@ endfunction()
 
 function(granular_add_step)
   cmake_parse_arguments(PARSE_ARGV 0 arg "WILL_FAIL"
-                        "CHAIN;STEP;OUTPUT_DIR;LOG;TIMEOUT;PROCESSORS;COST;PASS_REGULAR_EXPRESSION;FAIL_REGULAR_EXPRESSION"
+                        "CHAIN;STEP;OUTPUT_DIR;LOG;TIMEOUT;PROCESSORS;COST;PASS_REGULAR_EXPRESSION;FAIL_REGULAR_EXPRESSION;SKIP_REGULAR_EXPRESSION"
                         "COMMAND;REQUIRES;LABELS;RESOURCE_LOCK")
   if("${arg_CHAIN}" STREQUAL "" OR "${arg_STEP}" STREQUAL "" OR "${arg_COMMAND}" STREQUAL "")
     message(FATAL_ERROR "granular_add_step: CHAIN, STEP and COMMAND are required")
@@ -114,12 +116,11 @@ function(granular_add_step)
   if(arg_WILL_FAIL)
     set_tests_properties(${name} PROPERTIES WILL_FAIL TRUE)
   endif()
-  if(arg_PASS_REGULAR_EXPRESSION)
-    set_tests_properties(${name} PROPERTIES PASS_REGULAR_EXPRESSION "${arg_PASS_REGULAR_EXPRESSION}")
-  endif()
-  if(arg_FAIL_REGULAR_EXPRESSION)
-    set_tests_properties(${name} PROPERTIES FAIL_REGULAR_EXPRESSION "${arg_FAIL_REGULAR_EXPRESSION}")
-  endif()
+  foreach(kind IN ITEMS PASS FAIL SKIP)
+    if(arg_${kind}_REGULAR_EXPRESSION)
+      set_tests_properties(${name} PROPERTIES ${kind}_REGULAR_EXPRESSION "${arg_${kind}_REGULAR_EXPRESSION}")
+    endif()
+  endforeach()
 endfunction()
 
 function(granular_add_check)

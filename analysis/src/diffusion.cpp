@@ -6,8 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
-#include <numbers>
 #include <ostream>
 
 #include "granular_analysis/error.hpp"
@@ -86,6 +84,8 @@ LagWindow choose_lag_window(const Trajectory& trajectory, double sqrt_T,
 }
 
 
+}  // namespace
+
 // msd = a + 2 D t over the fit lags, for the whole window and for each block.
 MsdFit fit_component(const DisplacementCorrelation& correlation,
                      const std::vector<std::size_t>& fit_rows,
@@ -100,8 +100,6 @@ MsdFit fit_component(const DisplacementCorrelation& correlation,
                                                         static_cast<Eigen::Index>(block)));
   return fit_msd(lag_times, msd, block_msd, diagonal);
 }
-
-}  // namespace
 
 std::vector<double> granular_temperature(const Trajectory& trajectory) {
   const double gdot = trajectory.parameters().shear_rate;

@@ -2,7 +2,6 @@
 #include "granular_analysis/common.hpp"
 
 #include <cmath>
-#include <limits>
 #include <numbers>
 
 namespace granular_analysis {

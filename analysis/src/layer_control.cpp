@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "granular_analysis/concave_diffusion.hpp"
 #include "granular_analysis/diffusion.hpp"
@@ -190,13 +191,10 @@ nlohmann::json fit_pooled_component(const std::vector<MsdSums>& pooled,
 nlohmann::json fit_whole_cell_component(const FrameSeries& series, const std::vector<std::size_t>& lags,
                                         const std::vector<double>& lag_times,
                                         const FrameBlocks& blocks) {
-  const std::size_t B = blocks.count();
   const DisplacementCorrelation c = displacement_correlation(series, series, lags, blocks);
-  std::vector<std::vector<double>> per_block(B);
-  for (std::size_t b = 0; b < B; ++b)
-    for (std::size_t j = 0; j < lags.size(); ++j)
-      per_block[b].push_back(c.block_mean(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(b)));
-  return component_json(fit_msd(lag_times, c.mean, per_block, true), B);
+  std::vector<std::size_t> rows(lags.size());
+  std::iota(rows.begin(), rows.end(), std::size_t{0});
+  return component_json(fit_component(c, rows, lag_times, true), blocks.count());
 }
 
 // Whole cell, with the instantaneous correction: the non-affine displacement minus the

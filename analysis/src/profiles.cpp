@@ -142,7 +142,7 @@ WindowPart window_part(const LayerSamples& samples, std::size_t begin, std::size
 
 nlohmann::json array_json(const std::vector<double>& values) {
   nlohmann::json a = nlohmann::json::array();
-  for (const double v : values) a.push_back(std::isfinite(v) ? nlohmann::json(v) : nullptr);
+  for (const double v : values) a.push_back(finite_or_null(v));
   return a;
 }
 

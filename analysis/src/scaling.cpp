@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <ostream>
 #include <sstream>
 #include <string>
@@ -90,15 +89,16 @@ ScaledPoint concave_point(const json& layer, const std::string& run, double stud
 }
 
 json point_json(const ScaledPoint& p) {
+  const auto est = [](const ClaimEstimate& e) { return estimate(e.value, e.ci95); };
   return {{"phi", finite_or_null(p.phi)},
-          {"D_yy", estimate(p.D_yy.value, p.D_yy.ci95)},
-          {"D_xx", estimate(p.D_xx.value, p.D_xx.ci95)},
-          {"D_yy_over_gdot_d2", estimate(p.yy_gdot.value, p.yy_gdot.ci95)},
-          {"D_xx_over_gdot_d2", estimate(p.xx_gdot.value, p.xx_gdot.ci95)},
-          {"D_yy_over_d_sqrtT", estimate(p.yy_sqrtT.value, p.yy_sqrtT.ci95)},
-          {"D_xx_over_d_sqrtT", estimate(p.xx_sqrtT.value, p.xx_sqrtT.ci95)},
-          {"alpha_yy", estimate(p.alpha_yy.value, p.alpha_yy.ci95)},
-          {"alpha_xx", estimate(p.alpha_xx_instantaneous.value, p.alpha_xx_instantaneous.ci95)}};
+          {"D_yy", est(p.D_yy)},
+          {"D_xx", est(p.D_xx)},
+          {"D_yy_over_gdot_d2", est(p.yy_gdot)},
+          {"D_xx_over_gdot_d2", est(p.xx_gdot)},
+          {"D_yy_over_d_sqrtT", est(p.yy_sqrtT)},
+          {"D_xx_over_d_sqrtT", est(p.xx_sqrtT)},
+          {"alpha_yy", est(p.alpha_yy)},
+          {"alpha_xx", est(p.alpha_xx_instantaneous)}};
 }
 
 // Keys without dots, so that granular-check's dotted paths reach them.

@@ -44,7 +44,7 @@ double number_at(const json& j, const json::json_pointer& ptr, const fs::path& f
   return j.at(ptr).get<double>();
 }
 
-double scene_number(const toml::table& scene, const char* path, const fs::path& file) {
+double required_scene_number(const toml::table& scene, const char* path, const fs::path& file) {
   const auto node = scene.at_path(path);
   if (const auto v = node.value<double>()) return *v;
   throw InputError(file, fmt::format("the recorded scene has no number {}", path));
@@ -64,11 +64,11 @@ Run read_run(const std::string& name, const fs::path& dir) {
   } catch (const std::exception& e) {
     throw InputError(jfile, std::string("the recorded scene does not parse: ") + e.what());
   }
-  r.shear_rate = scene_number(scene, "flow.shear_rate", jfile);
-  r.dt_over_tc = scene_number(scene, "run.dt_over_tc", jfile);
-  r.strain_prepare = scene_number(scene, "run.strain_prepare", jfile);
-  r.strain_measure = scene_number(scene, "run.strain_measure", jfile);
-  r.sample_every = scene_number(scene, "run.sample_every", jfile);
+  r.shear_rate = required_scene_number(scene, "flow.shear_rate", jfile);
+  r.dt_over_tc = required_scene_number(scene, "run.dt_over_tc", jfile);
+  r.strain_prepare = required_scene_number(scene, "run.strain_prepare", jfile);
+  r.strain_measure = required_scene_number(scene, "run.strain_measure", jfile);
+  r.sample_every = required_scene_number(scene, "run.sample_every", jfile);
   if (const auto* size = scene.at_path("cell.size").as_array(); size && !size->empty())
     r.cell = size->front().value<double>().value_or(0.0);
   r.N = j.value("N", std::int64_t{0});

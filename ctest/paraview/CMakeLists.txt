@@ -59,12 +59,10 @@ else()
     # RESOURCE_LOCK: xvfb-run -a picks a free display number, but two starting at the same moment
     # can pick the same one.
     granular_add_step(CHAIN paraview STEP ${step} OUTPUT_DIR ${paraview_dir} TIMEOUT 300
-                      RESOURCE_LOCK xvfb
+                      RESOURCE_LOCK xvfb SKIP_REGULAR_EXPRESSION "paraview test skipped: "
       COMMAND ${CMAKE_COMMAND} -DPARAVIEW=${GRANULAR_PARAVIEW_EXECUTABLE} -DXVFB_RUN=${GRANULAR_XVFB_RUN}
               -DTOOL=$<TARGET_FILE:granular-paraview> -DRUN_DIR=${paraview_run} ${step_args}
               -P ${CMAKE_CURRENT_SOURCE_DIR}/screenshot.cmake)
-    set_tests_properties(paraview.${step} PROPERTIES
-      FIXTURES_REQUIRED figdata.${GRANULAR_PARAVIEW_CASE}.profiles
-      SKIP_REGULAR_EXPRESSION "paraview test skipped: ")
+    set_tests_properties(paraview.${step} PROPERTIES FIXTURES_REQUIRED figdata.${GRANULAR_PARAVIEW_CASE}.profiles)
   endforeach()
 endif()

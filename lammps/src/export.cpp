@@ -59,14 +59,8 @@ State inserted_state(const Scene& scene) {
 }
 
 State initial_from_state(const Scene& scene) {
-  const std::string file = scene.initial_from;
-  auto bad = [&](const std::string& what) {
-    return SceneError(scene.file + ": initial.from = \"" + file + "\": " + what);
-  };
   State st;
-  try {
-    const h5md::Reader f(file);
-    if (f.parameter_int("complete") != 1) throw bad("the run that wrote it is incomplete");
+  read_initial_from(scene, [&](const h5md::Reader& f, const InitialFromError& bad) {
     if (flow_from_name(f.parameter_string("flow")) != Flow::homogeneous_shear)
       throw bad("not a homogeneous-shear trajectory");
     StoredFrame last = read_last_frame(f, scene);
@@ -74,10 +68,7 @@ State initial_from_state(const Scene& scene) {
     st.x = std::move(last.x);
     st.v = std::move(last.v);
     st.w = std::move(last.w);
-  } catch (const std::runtime_error& e) {
-    if (dynamic_cast<const SceneError*>(&e)) throw;
-    throw bad(e.what());
-  }
+  });
   st.box = scene.cell_size;
   wrap_into_cell(st.x, st.box);
   const double V = scene.wall_velocity();
@@ -133,7 +124,7 @@ struct DeckNumbers {
   long long layers = 0;
 };
 
-DeckNumbers deck_numbers(const Scene& scene, bool concave) {
+DeckNumbers deck_numbers(const Scene& scene) {
   DeckNumbers k;
   const ContactParams c =
       make_contact_params(scene.k_n, scene.kt_over_kn, scene.friction, scene.restitution, scene.damping);
@@ -151,7 +142,7 @@ DeckNumbers deck_numbers(const Scene& scene, bool concave) {
   k.nprep = std::max<std::int64_t>(k.ns, (k.nprep_sim + k.ns - 1) / k.ns * k.ns);
   k.V = scene.wall_velocity();
   k.z0 = 0.5 * scene.cell_size[2];
-  k.layers = concave ? std::llround(scene.cell_size[2] / scene.layer_thickness) : 0;
+  k.layers = static_cast<long long>(layer_count(scene));
   return k;
 }
 
@@ -324,7 +315,7 @@ LammpsDeck make_lammps_deck(const Scene& scene) {
   if (concave && scene.initial_from.empty())
     throw SceneError(scene.file + ": initial.from = \"\": export-lammps of a concave scene needs the homogeneous "
                                   "state as a trajectory.h5 (allowed: an existing homogeneous-shear trajectory.h5)");
-  const DeckNumbers k = deck_numbers(scene, concave);
+  const DeckNumbers k = deck_numbers(scene);
   if (!concave && k.ncomp < 1)
     throw SceneError(fmt::format("{}: run.strain_compress = {:g} is shorter than one step (allowed for "
                                  "export-lammps: at least gdot*dt = {:g})", scene.file, scene.strain_compress,

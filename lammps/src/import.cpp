@@ -474,7 +474,7 @@ std::string toml_value(const std::string& v) {
   return toml_string(v);
 }
 
-std::string make_scene(const ImportLammpsOptions& opt, const StressFile& stress,
+std::string make_scene(const ImportLammpsOptions& opt, const StressFile& stress, const std::string& flow,
                        const std::string& deck_text) {
   std::string s;
   s += "# LAMMPS run converted by `granular-analysis import-lammps`.\n";
@@ -484,8 +484,7 @@ std::string make_scene(const ImportLammpsOptions& opt, const StressFile& stress,
   s += "# unwrapped with the image flags; lab velocity shifted by -gdot*Lz/2 (LAMMPS streams at\n";
   s += "# gdot*(z - zlo), this package at gdot*(z - Lz/2)); step 0 = start of the fixed-volume\n";
   s += "# shear after compression, so strain = gdot*step*dt includes the preparation strain.\n";
-  s += fmt::format("engine = \"lammps\"\nflow = \"{}\"\n\n[lammps]\n",
-                   param_text(stress, "flow", "homogeneous_shear"));
+  s += fmt::format("engine = \"lammps\"\nflow = \"{}\"\n\n[lammps]\n", flow);
   for (const auto& key : stress.params.order) {
     const auto& v = stress.params.values.at(key);
     s += fmt::format("{} = {}\n", bare_key(key) ? key : toml_string(key), toml_value(v));
@@ -565,7 +564,7 @@ std::string read_deck(const fs::path& deck) {
 granular::h5md::RunInfo run_info(const ImportLammpsOptions& options, const ImportedRun& run,
                                   const std::string& deck_text) {
   granular::h5md::RunInfo info;
-  info.scene_toml = make_scene(options, run.stress, deck_text);
+  info.scene_toml = make_scene(options, run.stress, run.flow, deck_text);
   info.scene_file = options.deck.string();
   info.flow = run.flow;
   info.engine = "lammps";
@@ -601,9 +600,9 @@ class FrameConverter {
       : options_(options), run_(run), info_(std::move(info)), out_path_(out_path) {}
 
   // Converts one frame (a frame repeated at a file boundary is skipped).
-  void convert(const fs::path& dump_path, const DumpReader& reader, const DumpFrame& frame) {
+  void convert(const DumpReader& reader, const DumpFrame& frame) {
     const auto fail = [&](const std::string& what) -> void {
-      throw InputError(dump_path,
+      throw InputError(reader.path(),
                        fmt::format("frame at timestep {} (ending line {}): {}", frame.step, reader.line(), what));
     };
     const Box& box = frame.box;
@@ -616,7 +615,7 @@ class FrameConverter {
       check_continuation(frame, fail);
     }
     const FrameSums sums = particles_of(frame);
-    writer_->append(view_of(frame), sample_of(dump_path, frame, sums));
+    writer_->append(view_of(frame), sample_of(reader.path(), frame, sums));
     prev_step_ = frame.step;
   }
 
@@ -851,7 +850,7 @@ void import_lammps(const ImportLammpsOptions& given) {
       bool any = false;
       while (reader.next(frame)) {
         any = true;
-        converter.convert(dump_path, reader, frame);
+        converter.convert(reader, frame);
       }
       if (!any) throw InputError(dump_path, "no frame");
     }

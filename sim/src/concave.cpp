@@ -30,10 +30,9 @@ std::int64_t layer_stress_every(const Scene& scene) {
 }
 
 // Adds the contact stress of the pairs recorded on this step to s.stress.layer_contact, layer by
-// layer (layers of thickness h in z).
-void accumulate_layer_stress(System& s, double h) {
+// layer (`layers` layers of thickness h in z).
+void accumulate_layer_stress(System& s, double h, std::size_t layers) {
   StressSums& stress = s.stress;
-  const auto layers = static_cast<std::size_t>(std::llround(s.cell.L[2] / h));
   if (stress.layer_contact.size() != 9 * layers) stress.layer_contact.assign(9 * layers, 0.0);
   const double inv_v = 1.0 / (s.cell.L[0] * s.cell.L[1] * h);
   ++stress.layer_steps;
@@ -86,8 +85,15 @@ void switch_to_concave(System& s, const Scene& scene, bool assign_walls) {
   else
     s.external_force = nullptr;
   const double h = scene.layer_thickness;
-  s.record_pairs_every = h > 0.0 ? layer_stress_every(scene) : 0;
-  s.pair_observer = [h](System& system) { accumulate_layer_stress(system, h); };
+  const std::size_t layers = layer_count(scene);
+  s.record_pairs_every = layer_stress_every(scene);
+  s.pair_observer = [h, layers](System& system) { accumulate_layer_stress(system, h, layers); };
+}
+
+std::size_t layer_count(const Scene& scene) {
+  return scene.flow == Flow::concave
+             ? static_cast<std::size_t>(std::llround(scene.cell_size[2] / scene.layer_thickness))
+             : 0;
 }
 
 double central_solid_fraction(const System& s, double z0) {

@@ -32,10 +32,6 @@ namespace {
 bool is_concave(const Scene& scene) { return scene.flow == Flow::concave; }
 
 
-std::size_t layer_count(const Scene& scene) {
-  return is_concave(scene) ? static_cast<std::size_t>(std::llround(scene.cell_size[2] / scene.layer_thickness)) : 0;
-}
-
 h5md::ObservableSample observe(const System& s, const StateSummary& sum, double shear_rate, std::size_t layers) {
   h5md::ObservableSample o;
   o.strain = shear_rate * s.time;
@@ -209,14 +205,11 @@ void check_initial_overlaps(const Particles& p, const std::array<double, 3>& L, 
 // continuation: the new g starts from the state of the previous one, with its walls). Returns
 // true when the walls come from the file.
 bool load_initial_state(System& s, const Scene& scene) {
-  const std::string file = scene.initial_from;
-  auto bad = [&](const std::string& what) { return SceneError(scene.file + ": initial.from = \"" + file + "\": " + what); };
-  try {
-    const h5md::Reader f(file);
-    if (f.parameter_int("complete") != 1) throw bad("the run that wrote it is incomplete");
+  bool continuation = false;
+  read_initial_from(scene, [&](const h5md::Reader& f, const InitialFromError& bad) {
     const std::optional<Flow> flow = flow_from_name(f.parameter_string("flow"));
     if (!flow) throw bad("not a homogeneous-shear or concave-flow trajectory");
-    const bool continuation = *flow == Flow::concave;
+    continuation = *flow == Flow::concave;
     if (continuation) {
       const double wall = f.parameter_double("wall_thickness");
       if (std::abs(wall - scene.wall_thickness) > 1e-12)
@@ -247,11 +240,8 @@ bool load_initial_state(System& s, const Scene& scene) {
       }
     }
     s.cell.L = scene.cell_size;
-    return continuation;
-  } catch (const std::runtime_error& e) {
-    if (dynamic_cast<const SceneError*>(&e)) throw;
-    throw bad(e.what());
-  }
+  });
+  return continuation;
 }
 
 // Steps between frames, before make_schedule's floor of one step (check_schedule refuses fewer
@@ -266,6 +256,21 @@ double scene_timestep(const Scene& scene) {
   const ContactParams c =
       make_contact_params(scene.k_n, scene.kt_over_kn, scene.friction, scene.restitution, scene.damping);
   return scene.dt_over_tc * contact_time(scene.k_n, reference_m_eff, c.gamma_n_reference);
+}
+
+void read_initial_from(const Scene& scene,
+                       const std::function<void(const h5md::Reader& file, const InitialFromError& bad)>& read) {
+  const InitialFromError bad = [&](const std::string& what) {
+    return SceneError(scene.file + ": initial.from = \"" + scene.initial_from + "\": " + what);
+  };
+  try {
+    const h5md::Reader f(scene.initial_from);
+    if (f.parameter_int("complete") != 1) throw bad("the run that wrote it is incomplete");
+    read(f, bad);
+  } catch (const std::runtime_error& e) {
+    if (dynamic_cast<const SceneError*>(&e)) throw;
+    throw bad(e.what());
+  }
 }
 
 StoredFrame read_last_frame(const h5md::Reader& f, const Scene& scene) {
@@ -559,11 +564,22 @@ class SceneRun {
     std::fill(s_.p.nonaffine_dx.begin(), s_.p.nonaffine_dx.end(), 0.0);
     const StateSummary sum = summarize(s_);
     energy_reference_ = budget_energy(s_, sum, body_force_);
-    append_frame(*writer_, s_, sum, scene_, frame_buffers_);
-    writer_->flush();
-    s_.stress = {};
-    write_checkpoint(files_.checkpoint, s_, {scene_.resolved_toml, writer_->frames(), energy_reference_});
+    write_frame(sum);
+    checkpoint();
     files_.commit();
+  }
+
+  // A frame of the trajectory, flushed to disk.
+  h5md::ObservableSample write_frame(const StateSummary& sum) {
+    const h5md::ObservableSample o = append_frame(*writer_, s_, sum, scene_, frame_buffers_);
+    writer_->flush();
+    return o;
+  }
+
+  // The checkpoint after a sample point; the stress sums restart with the next interval.
+  void checkpoint() {
+    s_.stress = {};
+    write_checkpoint(files_.checkpoint, s_, {scene_.resolved_toml, writer_ ? writer_->frames() : 0, energy_reference_});
   }
 
   // One step of the protocol: the compression's rescaling, the step itself, and the switch to
@@ -603,11 +619,9 @@ class SceneRun {
                           scene_.shear_rate * s_.dt * static_cast<double>(s_.step - sched_.measure_start()), s_,
                           scene_);
       largest_budget_residual_ = std::max(largest_budget_residual_, std::abs(budget_residual_));
-      regime_.add(append_frame(*writer_, s_, sum, scene_, frame_buffers_), s_, scene_.k_n);
-      writer_->flush();
+      regime_.add(write_frame(sum), s_, scene_.k_n);
     }
-    s_.stress = {};
-    write_checkpoint(files_.checkpoint, s_, {scene_.resolved_toml, writer_ ? writer_->frames() : 0, energy_reference_});
+    checkpoint();
   }
 
   void run_phase(const char* name, std::int64_t begin, std::int64_t end) {

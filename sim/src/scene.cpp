@@ -75,7 +75,8 @@ void set_initial_from(Scene& s, const KeyReader&, const Key&, const toml::node* 
 
 const std::vector<Key>& keys() {
   static const std::vector<Key> k = {
-      {"flow.kind", Kind::string, 0, 0, false, false, "flow configuration", set_flow, {"homogeneous_shear", "concave"}},
+      {"flow.kind", Kind::string, 0, 0, false, false, "flow configuration", set_flow,
+       {std::string(flow_name(Flow::homogeneous_shear)), std::string(flow_name(Flow::concave))}},
       {"flow.shear_rate", Kind::number, 0, 0.1, true, false,
        "imposed shear rate gdot (1/tau_s); concave flow: the global 2V/H", set_number<&Scene::shear_rate>},
       {"flow.g", Kind::number, 0, 1e-2, false, false, "concave flow: body-force acceleration g", set_number<&Scene::g>, {}, "concave"},

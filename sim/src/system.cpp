@@ -672,7 +672,8 @@ void System::compute_forces() {
   partials_.resize(chunks);
 
   const double U = cell.image_velocity();
-  const bool record_pairs = accumulate_stress && record_pairs_every > 0 && stress.steps % record_pairs_every == 0;
+  const bool record_pairs = accumulate_stress && pair_observer && record_pairs_every > 0 &&
+                            stress.steps % record_pairs_every == 0;
   const std::size_t n3 = 3 * p.n;
   using Kernel = void (System::*)(std::size_t, std::size_t, double, Partial&);
   // [record][energy][virial]
@@ -746,7 +747,7 @@ void System::compute_forces() {
   if (accumulate_stress) {
     const double inv_v = 1.0 / cell.volume();
     for (int k = 0; k < 9; ++k) stress.contact[k] += virial[k] * inv_v;
-    if (record_pairs && pair_observer) pair_observer(*this);
+    if (record_pairs) pair_observer(*this);
   }
 }
 

@@ -198,11 +198,6 @@ Reader::~Reader() {
   if (file_ >= 0) H5Fclose(file_);
 }
 
-bool Reader::has_parameter(const std::string& name) const {
-  const hdf5::Handle par = hdf5::open_group(file_, "/parameters");
-  return H5Aexists(par.get(), name.c_str()) > 0;
-}
-
 std::string Reader::parameter_string(const std::string& name) const {
   const hdf5::Handle par = hdf5::open_group(file_, "/parameters");
   return hdf5::read_attr_string(par.get(), name);
@@ -217,8 +212,6 @@ std::int64_t Reader::parameter_int(const std::string& name) const {
   const hdf5::Handle par = hdf5::open_group(file_, "/parameters");
   return hdf5::read_attr_int(par.get(), name);
 }
-
-bool Reader::has(const std::string& dataset) const { return hdf5::exists(file_, dataset); }
 
 std::vector<double> Reader::doubles(const std::string& dataset) const { return hdf5::read_doubles(file_, dataset); }
 

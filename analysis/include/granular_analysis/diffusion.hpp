@@ -7,9 +7,16 @@
 #include <string>
 #include <vector>
 
+#include "granular_analysis/fit.hpp"
+#include "granular_analysis/msd.hpp"
 #include "granular_analysis/trajectory.hpp"
 
 namespace granular_analysis {
+
+// msd = a + 2 D t over the lags of `fit_rows` (rows of the correlation), for the whole window and
+// for each block of the correlation.
+MsdFit fit_component(const DisplacementCorrelation& correlation, const std::vector<std::size_t>& fit_rows,
+                     const std::vector<double>& lag_times, bool diagonal);
 
 struct DiffusionOptions {
   // Fit range in rescaled lag tau = lag sqrt(T) / d; the paper's 1 < tau < 15.

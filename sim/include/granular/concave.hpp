@@ -4,6 +4,7 @@
 // -V and +V), the body force m g sign(z - z0) e_z on the flowing particles with its potential,
 // and the contact stress per layer from the touching pairs the force loop records. Homogeneous
 // shear uses none of it; the force loop itself does not branch on the scene.
+#include <cstddef>
 #include <cstdint>
 
 #include "granular/particles.hpp"
@@ -31,6 +32,10 @@ BodyForce body_force_of(const Scene& scene);
 // The species of a particle at height z when the walls are assigned: bottom wall below
 // wall_thickness, top wall from Lz - wall_thickness, flowing between.
 std::int64_t species_at_height(double z, const Scene& scene);
+
+// Layers of thickness flow.layer_thickness across the cell height of a concave scene; 0 for
+// homogeneous shear.
+std::size_t layer_count(const Scene& scene);
 
 // Concave flow boundaries: particles in the bottom / top wall_thickness become rigid walls at
 // -V / +V (when assign_walls; a resumed run has its species already), z is no longer periodic,

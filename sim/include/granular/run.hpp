@@ -5,7 +5,9 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "granular/scene.hpp"
@@ -48,6 +50,12 @@ struct StoredFrame {
   std::vector<double> diameter, x, v, w;  // w: angular velocities; x, v, w 3 per particle
 };
 StoredFrame read_last_frame(const h5md::Reader& file, const Scene& scene);
+// Opens the trajectory of initial.from, refuses an incomplete one and hands it to `read` with
+// the error factory `bad` (a SceneError naming the scene file and key); any other
+// std::runtime_error of `read` is reported through `bad` too.
+using InitialFromError = std::function<SceneError(const std::string& what)>;
+void read_initial_from(const Scene& scene,
+                       const std::function<void(const h5md::Reader& file, const InitialFromError& bad)>& read);
 // x <- x - L floor(x / L), component by component (3 values per particle).
 void wrap_into_cell(std::vector<double>& x, const std::array<double, 3>& L);
 

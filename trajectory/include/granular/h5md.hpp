@@ -104,12 +104,10 @@ class Reader {
   Reader& operator=(const Reader&) = delete;
 
   // Attributes of /parameters.
-  bool has_parameter(const std::string& name) const;
   std::string parameter_string(const std::string& name) const;
   double parameter_double(const std::string& name) const;
   std::int64_t parameter_int(const std::string& name) const;
 
-  bool has(const std::string& dataset) const;
   std::vector<double> doubles(const std::string& dataset) const;
   std::vector<std::int64_t> int64s(const std::string& dataset) const;
   // Frame `frame` of /particles/all/<element>/value (position, velocity, angular_velocity, ...).
