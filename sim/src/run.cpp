@@ -8,6 +8,7 @@
 #include <numbers>
 #include <numeric>
 #include <optional>
+#include <random>
 
 #include "granular/checkpoint.hpp"
 #include "granular/concave.hpp"
@@ -231,12 +232,15 @@ bool load_initial_state(System& s, const Scene& scene) {
     wrap_into_cell(s.p.x, scene.cell_size);
     check_initial_overlaps(s.p, scene.cell_size, bad);
     if (continuation) {
+      // Species of the file's particles, the same for every copy of initial.tile.
       const std::vector<std::int64_t> species = f.int64s("/particles/all/species");
-      if (species.size() != n) throw bad("/particles/all/species does not hold one value per particle");
+      const std::size_t copies = static_cast<std::size_t>(last.copies);
+      if (species.size() * copies != n) throw bad("/particles/all/species does not hold one value per particle");
       for (std::size_t i = 0; i < n; ++i) {
-        if (species[i] < species_flowing || species[i] > species_top_wall)
-          throw bad(fmt::format("particle {} has species {}, not 0, 1 or 2", i, species[i]));
-        s.p.species[i] = species[i];
+        const std::int64_t sp = species[i % species.size()];
+        if (sp < species_flowing || sp > species_top_wall)
+          throw bad(fmt::format("particle {} has species {}, not 0, 1 or 2", i, sp));
+        s.p.species[i] = sp;
       }
     }
     s.cell.L = scene.cell_size;
@@ -275,11 +279,18 @@ void read_initial_from(const Scene& scene,
 
 StoredFrame read_last_frame(const h5md::Reader& f, const Scene& scene) {
   const auto edges = f.box();
+  const std::array<double, 3> tile = {static_cast<double>(scene.initial_tile[0]),
+                                      static_cast<double>(scene.initial_tile[1]), 1.0};
   for (int d = 0; d < 3; ++d)
-    if (std::abs(edges[d] - scene.cell_size[d]) > 1e-9)
-      throw std::runtime_error(fmt::format("its cell [{:g}, {:g}, {:g}] differs from cell.size [{:g}, {:g}, {:g}]",
-                                           edges[0], edges[1], edges[2], scene.cell_size[0], scene.cell_size[1],
-                                           scene.cell_size[2]));
+    if (std::abs(edges[d] * tile[d] - scene.cell_size[d]) > 1e-9)
+      throw std::runtime_error(
+          tile[0] * tile[1] > 1.0
+              ? fmt::format("its cell [{:g}, {:g}, {:g}] copied initial.tile = [{:g}, {:g}] times is not cell.size "
+                            "[{:g}, {:g}, {:g}]",
+                            edges[0], edges[1], edges[2], tile[0], tile[1], scene.cell_size[0], scene.cell_size[1],
+                            scene.cell_size[2])
+              : fmt::format("its cell [{:g}, {:g}, {:g}] differs from cell.size [{:g}, {:g}, {:g}]", edges[0],
+                            edges[1], edges[2], scene.cell_size[0], scene.cell_size[1], scene.cell_size[2]));
   StoredFrame out;
   out.diameter = f.diameter();
   const std::size_t frames = f.frames();
@@ -287,7 +298,39 @@ StoredFrame read_last_frame(const h5md::Reader& f, const Scene& scene) {
   out.x = f.particle_frame("position", frames - 1);
   out.v = f.particle_frame("velocity", frames - 1);
   out.w = f.particle_frame("angular_velocity", frames - 1);
+  out.copies = scene.initial_tile[0] * scene.initial_tile[1];
+  if (out.copies > 1) tile_laterally(out, {edges[0], edges[1], edges[2]}, scene.initial_tile, scene.seed);
   return out;
+}
+
+void tile_laterally(StoredFrame& frame, const std::array<double, 3>& box, const std::array<int, 2>& tile,
+                    std::int64_t seed) {
+  const std::size_t n = frame.diameter.size();
+  wrap_into_cell(frame.x, box);
+  double v2 = 0.0;
+  for (const double c : frame.v) v2 += c * c;
+  const double sigma = 1e-6 * std::sqrt(v2 / static_cast<double>(std::max<std::size_t>(frame.v.size(), 1)));
+  std::mt19937_64 rng(static_cast<std::uint64_t>(seed) ^ 0x7469'6c65'0000'0000ULL);  // "tile"
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const StoredFrame source = frame;
+  const std::size_t copies = static_cast<std::size_t>(tile[0]) * static_cast<std::size_t>(tile[1]);
+  frame.diameter.resize(n * copies);
+  frame.x.resize(3 * n * copies);
+  frame.v.resize(3 * n * copies);
+  frame.w.resize(3 * n * copies);
+  for (std::size_t c = 1; c < copies; ++c) {
+    const double shift[2] = {box[0] * static_cast<double>(c % static_cast<std::size_t>(tile[0])),
+                             box[1] * static_cast<double>(c / static_cast<std::size_t>(tile[0]))};
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t j = c * n + i;
+      frame.diameter[j] = source.diameter[i];
+      for (int d = 0; d < 3; ++d) {
+        frame.x[3 * j + d] = source.x[3 * i + d] + (d < 2 ? shift[d] : 0.0);
+        frame.v[3 * j + d] = source.v[3 * i + d] + sigma * normal(rng);
+        frame.w[3 * j + d] = source.w[3 * i + d];
+      }
+    }
+  }
 }
 
 void wrap_into_cell(std::vector<double>& x, const std::array<double, 3>& L) {

@@ -62,6 +62,7 @@ void set_cell_size(Scene& s, const KeyReader& r, const Key& k, const toml::node*
   for (int d = 0; d < 3; ++d) s.cell_size[d] = r.number(k, n->as_array()->get(d));
 }
 
+std::string range_text(const Key& k);
 void set_seed(Scene& s, const KeyReader& r, const Key& k, const toml::node* n);
 void set_diameter_range(Scene& s, const KeyReader& r, const Key& k, const toml::node* n);
 
@@ -71,6 +72,14 @@ void set_damping(Scene& s, const KeyReader&, const Key&, const toml::node* n) {
 
 void set_initial_from(Scene& s, const KeyReader&, const Key&, const toml::node* n) {
   s.initial_from = *n->value<std::string>();
+}
+
+void set_initial_tile(Scene& s, const KeyReader& r, const Key& k, const toml::node* n) {
+  for (int d = 0; d < 2; ++d) {
+    const double v = r.number(k, n->as_array()->get(d));
+    if (v != std::floor(v)) throw r.error(fmt::format("{} must hold two whole numbers in {}", k.path, range_text(k)));
+    s.initial_tile[d] = static_cast<int>(v);
+  }
 }
 
 const std::vector<Key>& keys() {
@@ -88,6 +97,10 @@ const std::vector<Key>& keys() {
        "concave flow: trajectory.h5 whose last frame is the initial state: a homogeneous shear of the same cell "
        "(walls assigned by height), or a concave flow (a continuation, walls kept) (\"\" = prepare it here)", set_initial_from,
        {}, "concave"},
+      {"initial.tile", Kind::vec2, 1, 10, false, false,
+       "concave flow: copies of the initial.from state along x and y ([1, 1]: the state as it is; cell.size x and y "
+       "must be the file's times these; copies after the first get velocity perturbations of 1e-6 of the rms "
+       "velocity, seeded by particles.seed, so that they part)", set_initial_tile, {}, "concave"},
       {"run.strain_homogeneous", Kind::number, 0, 1e5, false, false,
        "concave flow: homogeneous shear before the walls and the body force are switched on (when initial.from = \"\")", set_number<&Scene::strain_homogeneous>,
        {}, "concave"},
@@ -277,6 +290,9 @@ Scene load_scene(const std::filesystem::path& file, const std::vector<std::strin
                             s.cell_size[2]));
     if (!s.initial_from.empty() && !std::filesystem::exists(s.initial_from))
       throw err(fmt::format("initial.from = \"{}\": no such file", s.initial_from));
+    if (s.initial_from.empty() && (s.initial_tile[0] != 1 || s.initial_tile[1] != 1))
+      throw err(fmt::format("initial.tile = [{}, {}] needs a state to copy: initial.from is \"\"",
+                            s.initial_tile[0], s.initial_tile[1]));
   }
   if (s.phi_insert >= s.phi)
     throw err(fmt::format("particles.phi_insert = {:g} must be below particles.phi = {:g}", s.phi_insert, s.phi));

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <limits>
 
+#include "granular/h5md.hpp"
 #include "granular/hdf5_util.hpp"
 #include "granular/run.hpp"
 #include "granular/scene.hpp"
@@ -85,3 +86,43 @@ TEST(InitialState, ParticleOutsideTheCellIsRejected) {
 }
 
 }  // namespace
+
+// initial.tile = [2, 3]: the state copied along x and y, copy c of particle i at index c N0 + i,
+// shifted by whole cells; copies after the first part by their small velocity perturbation.
+TEST(InitialState, TiledCopiesAreShiftedAndPerturbed) {
+  const granular::h5md::Reader f(homogeneous_state());
+  std::vector<std::string> set = {"cell.size=[12,18,12]", "initial.tile=[2,3]",
+                                  "initial.from=\"" + homogeneous_state().string() + "\""};
+  const granular::Scene scene = granular::load_scene(GRANULAR_SCENES "/concave_flow.toml", set);
+  const granular::StoredFrame frame = granular::read_last_frame(f, scene);
+  const std::size_t n0 = f.diameter().size();
+  ASSERT_EQ(frame.copies, 6);
+  ASSERT_EQ(frame.diameter.size(), 6 * n0);
+  std::vector<double> x0 = f.particle_frame("position", f.frames() - 1);
+  const std::vector<double> v0 = f.particle_frame("velocity", f.frames() - 1);
+  granular::wrap_into_cell(x0, {6.0, 6.0, 12.0});
+  double largest_kick = 0.0, rms = 0.0;
+  for (const double v : v0) rms += v * v;
+  rms = std::sqrt(rms / static_cast<double>(v0.size()));
+  for (std::size_t c = 0; c < 6; ++c)
+    for (std::size_t i = 0; i < n0; ++i) {
+      const std::size_t j = c * n0 + i;
+      EXPECT_EQ(frame.diameter[j], f.diameter()[i]);
+      EXPECT_NEAR(frame.x[3 * j], x0[3 * i] + 6.0 * static_cast<double>(c % 2), 1e-12);
+      EXPECT_NEAR(frame.x[3 * j + 1], x0[3 * i + 1] + 6.0 * static_cast<double>(c / 2), 1e-12);
+      EXPECT_EQ(frame.x[3 * j + 2], x0[3 * i + 2]);
+      for (int d = 0; d < 3; ++d) {
+        const double kick = std::abs(frame.v[3 * j + d] - v0[3 * i + d]);
+        if (c == 0) {
+          EXPECT_EQ(kick, 0.0);
+        }
+        largest_kick = std::max(largest_kick, kick);
+      }
+    }
+  EXPECT_GT(largest_kick, 0.0);
+  EXPECT_LT(largest_kick, 1e-5 * rms);
+  // A cell that is not the file's times the tile is refused.
+  set[0] = "cell.size=[12,12,12]";
+  const granular::Scene wrong = granular::load_scene(GRANULAR_SCENES "/concave_flow.toml", set);
+  EXPECT_THROW(granular::read_last_frame(f, wrong), std::runtime_error);
+}

@@ -48,6 +48,7 @@ struct Scene {
   double wall_thickness = 0.0;
   double layer_thickness = 0.0;
   std::string initial_from;
+  std::array<int, 2> initial_tile{1, 1};  // copies of the initial.from state along x and y
   double strain_homogeneous = 0.0;
   double flow_height() const { return cell_size[2] - 2.0 * wall_thickness; }
   double wall_velocity() const { return 0.5 * shear_rate * flow_height(); }
