@@ -2,7 +2,9 @@
 # (scripts/install-deps), configures and builds first.
 #   make figures   regenerate every figure of the paper (small tier; TIER=resolved for the
 #                  resolved tier, TIER=resolved FROM=archive to redraw it from data-resolved/,
-#                  TIER=paper for the paper tier)
+#                  TIER=paper for the paper tier; TIER=resolved STORE=archive stores every case
+#                  in data-resolved/ as soon as it ends and keeps the cases finished by an
+#                  earlier, killed call; CASES=<regex> limits the steps, e.g. CASES='hs_L20')
 #   make test      the whole CTest suite on 2 cores
 #   make paper     the literate reproduction document (build/paper/)
 #   make bench     granular-sim against LAMMPS on the same decks
@@ -13,6 +15,10 @@ RESOLVED := resolved$(if $(filter archive,$(FROM)),-archive,)
 PRESET := $(if $(filter paper,$(TIER)),paper,$(if $(filter resolved,$(TIER)),$(RESOLVED),release))
 BUILD := $(if $(filter paper,$(TIER)),build-paper,$(if $(filter resolved,$(TIER)),build-$(RESOLVED),build))
 JOBS ?= 2
+# STORE=archive (resolved tier): store the finished cases in data-resolved/ (GRANULAR_STORE_ARCHIVE).
+STORE ?=
+CASES ?=
+STORING := $(if $(filter archive,$(STORE)),$(if $(filter resolved,$(TIER)),yes,),)
 
 .PHONY: all deps build test quick figures paper bench lammps-reference speed-error clean
 
@@ -34,7 +40,13 @@ quick: build
 	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure -L quick
 
 figures: build
-	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure -L figure
+ifeq ($(STORING),yes)
+	cmake --preset $(PRESET) -DGRANULAR_STORE_ARCHIVE=ON > /dev/null; \
+	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure -L figure $(if $(CASES),-R '$(CASES)'); status=$$?; \
+	cmake --preset $(PRESET) -DGRANULAR_STORE_ARCHIVE=OFF > /dev/null; exit $$status
+else
+	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure -L figure $(if $(CASES),-R '$(CASES)')
+endif
 
 # The literate document build/paper/reproduction.md (HTML/PDF where pandoc/LaTeX exist); runs
 # whatever figures are not yet made.

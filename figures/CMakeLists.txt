@@ -17,6 +17,12 @@ endif()
 set(fig_analysis $<TARGET_FILE:granular-analysis>)
 set(fig_scenes ${PROJECT_SOURCE_DIR}/sim/scenes)
 set(fig_allow_split ${CMAKE_CURRENT_SOURCE_DIR}/allow_split.cmake)
+# The resolved tier's cases refreshed into its archive (`make figures TIER=resolved STORE=archive`):
+# every case is stored in data-resolved/ as soon as its analyses end (figures/store_case.cmake),
+# and a finished case is not run again (figures/run_case.cmake, RESUME), so that the same command
+# continues a killed refresh.
+option(GRANULAR_STORE_ARCHIVE "resolved tier: store every finished case in data-resolved/ and keep finished runs" OFF)
+set(fig_store_dir ${PROJECT_SOURCE_DIR}/data-resolved)
 set(fig_data_small ${PROJECT_SOURCE_DIR}/data-small)
 
 # ---- tiers ------------------------------------------------------------------------------------
@@ -46,6 +52,9 @@ if(GRANULAR_TIER STREQUAL "small")
   # MSD point) needs longer windows than this tier's; 200 doubles the interval instead.
   set(fig_min_segments 200)
   set(fig_concave_sample 0.05)
+  # A concave run that fails the stationarity rules is kept as it is (the small tier's budget;
+  # the claim `stationarity` lists it): no extension of its preparation.
+  set(fig_concave_extend 0)
   # Wall-clock limits per step (one core), about three times the measured time, so that a run
   # far beyond its budget fails instead of holding the suite.
   set(fig_hom_timeout 300)
@@ -86,6 +95,9 @@ elseif(GRANULAR_TIER STREQUAL "resolved")
   set(fig_layers analysis)
   set(fig_min_segments 800)
   set(fig_concave_sample 0.05)
+  # A run whose window fails the stationarity rules is prepared longer: the window becomes
+  # preparation and a new one is measured, up to 3 times (figures/run_case.cmake).
+  set(fig_concave_extend 3)
   set(fig_hom_timeout 1800)
   set(fig_init_timeout 600)
   set(fig_concave_timeout 3600)
@@ -110,6 +122,7 @@ elseif(GRANULAR_TIER STREQUAL "paper")
   set(fig_concave_prepare 150)
   set(fig_concave_measure 100)
   set(fig_concave_sample 0.05)
+  set(fig_concave_extend 3)
   set(fig_hom_timeout 43200)
   set(fig_init_timeout 43200)
   set(fig_concave_timeout 86400)
@@ -117,6 +130,33 @@ elseif(GRANULAR_TIER STREQUAL "paper")
 else()
   message(FATAL_ERROR "GRANULAR_TIER must be small, resolved or paper (is '${GRANULAR_TIER}')")
 endif()
+
+# The run step of a concave case (figures/run_case.cmake): exit 4 (split) recorded, a window that
+# is not stationary turned into preparation up to fig_concave_extend times, and with
+# GRANULAR_STORE_ARCHIVE a finished run kept.
+if(GRANULAR_STORE_ARCHIVE AND NOT GRANULAR_TIER STREQUAL "resolved")
+  message(FATAL_ERROR "GRANULAR_STORE_ARCHIVE stores the resolved tier (data-resolved/): configure with the resolved preset")
+endif()
+set(fig_run_case_script ${CMAKE_CURRENT_SOURCE_DIR}/run_case.cmake)
+set(fig_resume -DRESUME=$<BOOL:${GRANULAR_STORE_ARCHIVE}>)
+set(fig_run_case ${CMAKE_COMMAND} -DALLOW_SPLIT=1 -DEXTEND=${fig_concave_extend} -DANALYSIS=${fig_analysis}
+                 ${fig_resume} -P ${fig_run_case_script})
+# A concave run that is not measured (a state to start from): no stationarity test.
+set(fig_run_case_once ${CMAKE_COMMAND} -DALLOW_SPLIT=1 ${fig_resume} -P ${fig_run_case_script})
+# A homogeneous run.
+set(fig_run_plain ${CMAKE_COMMAND} ${fig_resume} -P ${fig_run_case_script})
+
+# fig_store_case(<case> <run folder> <step>...): with GRANULAR_STORE_ARCHIVE, the step
+# figdata.<case>.store copies the case's analysed outputs into data-resolved/figdata/<case>/
+# once the given steps have passed.
+function(fig_store_case case dir)
+  if(NOT GRANULAR_STORE_ARCHIVE OR fig_archive_mode)
+    return()
+  endif()
+  granular_add_step(CHAIN figdata STEP ${case}.store OUTPUT_DIR ${dir} REQUIRES ${ARGN} TIMEOUT 120
+    COMMAND ${CMAKE_COMMAND} -DFROM=${dir} -DTO=${fig_store_dir}/figdata/${case} -DSOURCE=${PROJECT_SOURCE_DIR}
+            -P ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/store_case.cmake)
+endfunction()
 
 # Case keys as in scaling.json: phi550, phi550_g1e-06.
 function(fig_phi_key var phi)
@@ -166,7 +206,7 @@ foreach(phi IN LISTS fig_hom_phis)
   fig_phi_key(key ${phi})
   granular_chain_dir(dir figdata hs_${key})
   fig_run_command(cmd hs_${key}
-    ${fig_sim} run ${fig_scenes}/homogeneous_shear.toml --out . --quiet --overwrite
+    ${fig_run_plain} -- ${fig_sim} run ${fig_scenes}/homogeneous_shear.toml --out . --quiet --overwrite
             --set "cell.size=[${fig_hom_cell},${fig_hom_cell},${fig_hom_cell}]"
             --set particles.phi=${phi} --set run.dt_over_tc=${fig_dt_over_tc}
             --set run.strain_prepare=${fig_hom_prepare}
@@ -182,6 +222,16 @@ foreach(phi IN LISTS fig_hom_phis)
                     REQUIRES hs_${key}.run TIMEOUT ${fig_analysis_timeout}
     COMMAND ${fig_analysis} diffusion trajectory.h5 --out .)
   list(APPEND fig_hom_steps hs_${key}.diffusion)
+  # Resolved tier: the layer code on every homogeneous run (the like-for-like reference of the
+  # concave layers; phi 0.55 is the control below).
+  if(GRANULAR_TIER STREQUAL "resolved" AND NOT key STREQUAL "phi550")
+    granular_add_step(CHAIN figdata STEP hs_${key}.layer_control OUTPUT_DIR ${dir}
+                      REQUIRES hs_${key}.run TIMEOUT ${fig_analysis_timeout}
+      COMMAND ${fig_analysis} layer-control trajectory.h5 --out .)
+    fig_store_case(hs_${key} ${dir} hs_${key}.diffusion hs_${key}.layer_control)
+  elseif(GRANULAR_TIER STREQUAL "resolved")
+    fig_store_case(hs_${key} ${dir} hs_${key}.diffusion hs_${key}.layer_control)
+  endif()
 endforeach()
 
 # The archive of the resolved tier against this code (small tier, label validation): the resolved
@@ -232,7 +282,7 @@ foreach(phi IN LISTS fig_init_phis)
   fig_phi_key(key ${phi})
   granular_chain_dir(dir figdata init_${key})
   fig_run_command(cmd init_${key}
-    ${fig_sim} run ${fig_scenes}/homogeneous_shear.toml --out . --quiet --overwrite
+    ${fig_run_plain} -- ${fig_sim} run ${fig_scenes}/homogeneous_shear.toml --out . --quiet --overwrite
             --set "cell.size=[${fig_concave_cell}]"
             --set particles.phi=${phi} --set run.dt_over_tc=${fig_dt_over_tc}
             --set run.strain_prepare=${fig_init_prepare}
@@ -257,7 +307,7 @@ function(fig_concave_case key phi g prepare initial_key initial_step)
   else()
     set(profiles_step concave_${key}.profiles)
   fig_run_command(cmd concave_${key}
-    ${CMAKE_COMMAND} -P ${fig_allow_split} --
+    ${fig_run_case} --
             ${fig_sim} run ${fig_scenes}/concave_flow.toml --out . --quiet --overwrite
             --set "cell.size=[${fig_concave_cell}]"
             --set "initial.from=${init_dir}/trajectory.h5"
@@ -278,6 +328,7 @@ function(fig_concave_case key phi g prepare initial_key initial_step)
                     REQUIRES concave_${key}.profiles TIMEOUT ${fig_analysis_timeout}
     COMMAND ${CMAKE_COMMAND} -P ${fig_allow_split} -- ${fig_analysis} diffusion trajectory.h5 --out .
             --min-segments ${fig_min_segments})
+  fig_store_case(concave_${key} ${dir} concave_${key}.diffusion)
   endif()
   # Mechanics of the measured profiles: z-momentum balance d(sigma_zz)/dz = phi rho g sign(z - z0)
   # and uniform sigma_xz (momentum_balance.toml). At g = 1e-7 the body force is below the noise of
@@ -348,6 +399,14 @@ if(fig_concave_scratch)
                      TOLERANCES ${CMAKE_CURRENT_SOURCE_DIR}/continuation.toml)
 endif()
 
+# Resolved tier: the runs that say what the verdicts of Figs. 3 and 4 rest on (the paper's 20 d
+# cells, the size study, the like-for-like reference, g -> 0; resolved_basis.cmake).
+set(fig_basis_args)
+set(basis_steps)
+if(GRANULAR_TIER STREQUAL "resolved")
+  include(${CMAKE_CURRENT_SOURCE_DIR}/resolved_basis.cmake)
+endif()
+
 # Fig. 1 snapshots: the homogeneous initial state at phi 0.55 (a 20 d tall cell, like the
 # concave one) and the most inhomogeneous concave run at phi 0.55 that the tier has.
 fig_phi_key(fig1_key 0.55)
@@ -360,14 +419,30 @@ if(fig_archive_mode)
   set(fig_scaling_inputs restore)
   set(fig_snapshots)
 else()
-  set(fig_scaling_inputs ${fig_hom_steps} ${fig_concave_steps})
+  set(fig_scaling_inputs ${fig_hom_steps} ${fig_concave_steps} ${basis_steps})
   set(fig_snapshots --snapshot-homogeneous ${fig1_homogeneous}/trajectory.h5
                     --snapshot-concave ${fig1_concave}/trajectory.h5)
 endif()
 granular_add_step(CHAIN figdata STEP scaling OUTPUT_DIR ${fig_scaling_dir}
                   REQUIRES ${fig_scaling_inputs} TIMEOUT 600
   COMMAND ${fig_analysis} scaling --out . --layers ${fig_layers} --tier ${GRANULAR_TIER}
-          --homogeneous ${fig_hom_dirs} --concave ${fig_concave_dirs} ${fig_snapshots})
+          --homogeneous ${fig_hom_dirs} --concave ${fig_concave_dirs} ${fig_basis_args} ${fig_snapshots})
+
+# The archive refresh (GRANULAR_STORE_ARCHIVE): the scaling's outputs stored with the cases, and
+# the resolved tier's regression references written from them (make_references.cmake).
+if(GRANULAR_STORE_ARCHIVE AND NOT fig_archive_mode)
+  set(fig_scaling_files claims.json claims.md scaling.json basis.md snapshot_homogeneous.dat
+      snapshot_concave.dat reference_curves.dat reference_curves.gp cross_section.dat cross_section.gp)
+  string(REPLACE ";" "," fig_scaling_files_arg "${fig_scaling_files}")
+  granular_add_step(CHAIN figdata STEP scaling.store OUTPUT_DIR ${fig_scaling_dir} REQUIRES scaling TIMEOUT 120
+    COMMAND ${CMAKE_COMMAND} -DFROM=${fig_scaling_dir} -DTO=${fig_store_dir}/figdata/scaling
+            -DSOURCE=${PROJECT_SOURCE_DIR} -DFILES=${fig_scaling_files_arg}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/store_case.cmake)
+  granular_add_step(CHAIN figdata STEP references.store OUTPUT_DIR ${fig_scaling_dir} REQUIRES scaling.store
+                    TIMEOUT 120
+    COMMAND ${CMAKE_COMMAND} -DSCALING=${fig_store_dir}/figdata/scaling/scaling.json
+            -DOUT=${fig_store_dir}/references -P ${CMAKE_CURRENT_SOURCE_DIR}/make_references.cmake)
+endif()
 
 # A figure step needs the shared scaling: CTest fixtures across chains.
 function(fig_requires_scaling test)

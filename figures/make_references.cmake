@@ -120,7 +120,7 @@ endfunction()
 
 set(header "# Regression references, written by figures/make_references.cmake from\n# ${SCALING}\n# (regenerate: see data-small/README.md). Verdicts exactly; values within ${RELATIVE} relative.\n")
 
-set(claims_fig2 s_shaped_profiles strong_temperature_gradients inertial_number_ranges
+set(claims_fig2 s_shaped_profiles strong_temperature_gradients inertial_number_ranges local_inertial_numbers
     time_scale_separation stationarity split_above_some_g)
 set(claims_fig3 k_homogeneous anisotropy_xx_gt_yy dilute_growth shear_scaling_fails_with_gradient)
 set(claims_fig4 temperature_scaling_better_yy temperature_scaling_better_xx kinetic_theory_ratio
