@@ -2,6 +2,7 @@
 # granular-analysis command line front end.
 
 set(granular_analysis_sources
+  src/basis.cpp
   src/claims.cpp
   src/concave_diffusion.cpp
   src/diffusion.cpp
@@ -13,6 +14,7 @@ set(granular_analysis_sources
   src/profiles.cpp
   src/profiles_output.cpp
   src/scaling.cpp
+  src/scaling_claims.cpp
   src/speed_error.cpp
   src/statistics.cpp
   src/trajectory.cpp)

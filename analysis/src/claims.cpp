@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 
+#include "granular_analysis/scaling_claims.hpp"
 #include "granular_analysis/statistics.hpp"
 
 namespace granular_analysis {
@@ -18,10 +19,14 @@ constexpr double z975 = 1.959963984540054;
 
 bool usable(const ClaimEstimate& e) { return std::isfinite(e.value) && std::isfinite(e.ci95); }
 
+}  // namespace
+
 // The standard error behind a 95% half-width of B blocks (t = t_{B-1,0.975}).
 double standard_error(const ClaimEstimate& e, double t) {
   return e.ci95 / (std::isfinite(t) && t > 0.0 ? t : z975);
 }
+
+namespace {
 
 // Signed distance of the value from the nearest threshold, positive on the paper's side.
 double margin(double value, const Threshold& t) {
@@ -33,42 +38,35 @@ double margin(double value, const Threshold& t) {
   return nan;
 }
 
-// One part of a claim: a statistic against its threshold.
-struct Part {
-  std::string name;
-  ClaimEstimate statistic;
-  Threshold threshold;
-  std::string method;
-  json details = json::object();
-};
-
-json part_json(const Part& p) {
+json part_json(const ClaimPart& p) {
   json j = {{"name", p.name},
             {"value", finite_or_null(p.statistic.value)},
             {"ci95", finite_or_null(p.statistic.ci95)},
             {"method", p.method},
             {"threshold", threshold_json(p.threshold)},
-            {"verdict", verdict(p.statistic, p.threshold)}};
+            {"verdict", part_verdict(p)}};
+  if (p.formula_only) j["formula_only"] = true;
   if (!p.details.empty()) j["details"] = p.details;
   return j;
 }
 
-// Everything a claim needs besides its parts.
-struct ClaimText {
-  std::string id;
-  std::string claim;
-  std::string paper;
-};
+}  // namespace
+
+std::string part_verdict(const ClaimPart& p) {
+  const std::string v = verdict(p.statistic, p.threshold);
+  return p.formula_only && v == "not reproduced" ? "inconsistent" : v;
+}
 
 // The claim object: the verdict of its parts (all reproduced / any not reproduced / else
 // unresolved), the part that decides it as `statistic`, and `needed` for an unresolved claim.
-json claim_json(const ClaimText& text, const std::vector<Part>& parts, const std::string& tier,
-                double measure_strain, json details = json::object()) {
+json claim_json(const ClaimText& text, const std::vector<ClaimPart>& parts, const std::string& tier,
+                double measure_strain, json details) {
   std::vector<std::string> verdicts;
-  for (const Part& p : parts) verdicts.push_back(verdict(p.statistic, p.threshold));
+  for (const ClaimPart& p : parts) verdicts.push_back(part_verdict(p));
   std::string overall = "reproduced";
   if (parts.empty() || std::ranges::find(verdicts, "unresolved") != verdicts.end())
     overall = "unresolved";
+  if (std::ranges::find(verdicts, "inconsistent") != verdicts.end()) overall = "inconsistent";
   if (std::ranges::find(verdicts, "not reproduced") != verdicts.end()) overall = "not reproduced";
 
   // The deciding part: the first not reproduced; the unresolved one that needs the most data;
@@ -78,7 +76,7 @@ json claim_json(const ClaimText& text, const std::vector<Part>& parts, const std
   for (std::size_t k = 0; k < parts.size(); ++k) {
     if (verdicts[k] != overall) continue;
     double score = 0.0;
-    if (overall == "not reproduced") {
+    if (overall == "not reproduced" || overall == "inconsistent") {
       decide = k;
       break;
     }
@@ -96,7 +94,7 @@ json claim_json(const ClaimText& text, const std::vector<Part>& parts, const std
   }
   json j = {{"id", text.id}, {"claim", text.claim}, {"paper", text.paper}};
   if (!parts.empty()) {
-    const Part& p = parts[decide];
+    const ClaimPart& p = parts[decide];
     j["statistic"] = {{"name", p.name},
                       {"value", finite_or_null(p.statistic.value)},
                       {"ci95", finite_or_null(p.statistic.ci95)},
@@ -111,7 +109,7 @@ json claim_json(const ClaimText& text, const std::vector<Part>& parts, const std
   j["tier"] = tier;
   if (parts.size() > 1) {
     j["parts"] = json::array();
-    for (const Part& p : parts) j["parts"].push_back(part_json(p));
+    for (const ClaimPart& p : parts) j["parts"].push_back(part_json(p));
   }
   if (overall == "unresolved" && !parts.empty()) {
     double factor = 0.0;
@@ -138,6 +136,8 @@ json claim_json(const ClaimText& text, const std::vector<Part>& parts, const std
   if (!details.empty()) j["details"] = details;
   return j;
 }
+
+namespace {
 
 // Weighted least-squares slope of y against x with known standard errors of y; the interval
 // is z_0.975 times the standard error of the slope.
@@ -263,6 +263,8 @@ std::vector<bool> by_gradient(const std::vector<ScaledPoint>& points, bool stron
   return out;
 }
 
+}  // namespace
+
 // Mean over group A minus mean over group B, cluster-robust (influence of each point).
 ClaimEstimate cluster_difference(const std::vector<double>& a, const std::vector<std::string>& ca,
                                  const std::vector<double>& b, const std::vector<std::string>& cb) {
@@ -280,6 +282,8 @@ ClaimEstimate cluster_difference(const std::vector<double>& a, const std::vector
   var *= G / (G - 1.0);
   return {ma - mb, student_t_975(influence.size() - 1) * std::sqrt(var)};
 }
+
+namespace {
 
 // ---- the claims, one function each ----------------------------------------------------------
 
@@ -332,7 +336,7 @@ json s_shaped_profiles(const ClaimInputs& in) {
       "more dilute centre",
       "Fig. 2 and its discussion (phi ~ 0.55, g = 1e-7 to 3e-6)"};
   const auto runs = profile_runs(in);
-  std::vector<Part> parts;
+  std::vector<ClaimPart> parts;
   if (runs.size() >= 2) {
     const ConcaveRun& big = *runs.back();
     const ConcaveRun& small = *runs.front();
@@ -373,7 +377,7 @@ json strong_temperature_gradients(const ClaimInputs& in) {
         where = &r;
       }
   }
-  std::vector<Part> parts;
+  std::vector<ClaimPart> parts;
   if (best)
     parts.push_back({"max_dgradT_over_T", best->dgradT_over_T, Threshold::between(0.5, 2.0),
                      fmt::format("largest d grad(T)/T over the layers of the scalings of the "
@@ -388,7 +392,7 @@ json k_homogeneous(const ClaimInputs& in) {
                        "In dense homogeneous shear D_yy = k d^2 gdot with k of order 0.05 (taken as "
                        "within a factor 2: 0.025 to 0.1), here at phi = 0.55",
                        "Introduction and Fig. 3: D ~ k d^2 gdot, k ~ 0.05 (the paper's references)"};
-  std::vector<Part> parts;
+  std::vector<ClaimPart> parts;
   if (const ScaledPoint* p = homogeneous_at(in.homogeneous, 0.55))
     parts.push_back({"D_yy_over_gdot_d2", p->yy_gdot, Threshold::between(0.025, 0.1),
                      fmt::format("whole-cell D_yy/(gdot d^2) of the homogeneous run at phi = {:.3f}",
@@ -404,7 +408,7 @@ json anisotropy_xx_gt_yy(const ClaimInputs& in) {
   const auto log_ratio = [](const ScaledPoint& p) {
     return p.D_xx.value > 0.0 && p.D_yy.value > 0.0 ? std::log(p.D_xx.value / p.D_yy.value) : nan;
   };
-  std::vector<Part> parts;
+  std::vector<ClaimPart> parts;
   for (const auto& [name, points] : {std::pair{"homogeneous", &in.homogeneous},
                                      std::pair{"concave", &in.concave}}) {
     std::vector<double> v;
@@ -442,7 +446,7 @@ json dilute_growth(const ClaimInputs& in) {
     gap_se.push_back(std::hypot(standard_error(p.xx_gdot, p.student_t),
                                 standard_error(p.yy_gdot, p.student_t)));
   }
-  std::vector<Part> parts;
+  std::vector<ClaimPart> parts;
   const std::string method = fmt::format(
       "weighted least-squares slope against phi over the {} homogeneous runs with phi < 0.54 "
       "(weights 1/se^2 of each run; interval 1.96 standard errors of the slope)",
@@ -459,66 +463,7 @@ json dilute_growth(const ClaimInputs& in) {
   return claim_json(text, parts, in.tier, in.homogeneous_measure_strain, details);
 }
 
-json shear_scaling_fails_with_gradient(const ClaimInputs& in) {
-  const ClaimText text{
-      "shear_scaling_fails_with_gradient",
-      "The shear-rate scaling D_yy/(gdot d^2) departs from the homogeneous curve more in the "
-      "concave layers with strong temperature gradients (d grad(T)/T > 0.5) than in the others",
-      "Fig. 3 discussion: the shear-rate scaling fails to predict the effect of temperature "
-      "gradients; valid only for nearly homogeneous flows"};
-  const auto strong = by_gradient(in.concave, true);
-  const auto weak = by_gradient(in.concave, false);
-  const CollapseStatistic s = collapse_statistic(in.homogeneous, in.concave, &ScaledPoint::yy_gdot, strong);
-  const CollapseStatistic w = collapse_statistic(in.homogeneous, in.concave, &ScaledPoint::yy_gdot, weak);
-  std::vector<Part> parts;
-  if (s.points > 0 && w.points > 0)
-    parts.push_back({"excess_strong_minus_weak", cluster_difference(s.excess, s.clusters, w.excess, w.clusters),
-                     Threshold::greater_than(0.0),
-                     fmt::format("mean excess squared log deviation e_i of D_yy/(gdot d^2) from the "
-                                 "homogeneous curve (own noise removed) over the {} strong-gradient "
-                                 "layers minus that over the {} others; interval with runs as clusters",
-                                 s.points, w.points)});
-  json details = {{"excess_strong", {{"value", finite_or_null(s.mean_excess.value)}, {"ci95", finite_or_null(s.mean_excess.ci95)}, {"points", s.points}}},
-                  {"excess_weak", {{"value", finite_or_null(w.mean_excess.value)}, {"ci95", finite_or_null(w.mean_excess.ci95)}, {"points", w.points}}}};
-  return claim_json(text, parts, in.tier, in.concave_measure_strain, details);
-}
-
-json temperature_scaling_better(const ClaimInputs& in, const std::string& component) {
-  const bool yy = component == "yy";
-  const ClaimText text{
-      "temperature_scaling_better_" + component,
-      fmt::format("The temperature scaling D_{0}/(d sqrt T) collapses the concave layers on the "
-                  "homogeneous curve better than the shear-rate scaling D_{0}/(gdot d^2)",
-                  component),
-      "Figs. 3 and 4 and the conclusions: the concave data superpose better with D/(d sqrt T), "
-      "for both the transverse and the streamwise components"};
-  const ScaledComponent g = yy ? &ScaledPoint::yy_gdot : &ScaledPoint::xx_gdot;
-  const ScaledComponent T = yy ? &ScaledPoint::yy_sqrtT : &ScaledPoint::xx_sqrtT;
-  const CollapseStatistic sg = collapse_statistic(in.homogeneous, in.concave, g);
-  const CollapseStatistic sT = collapse_statistic(in.homogeneous, in.concave, T);
-  std::vector<Part> parts;
-  if (sg.points > 0 && sT.points > 0)
-    parts.push_back({"excess_shear_minus_temperature", collapse_difference(in.homogeneous, in.concave, g, T),
-                     Threshold::greater_than(0.0),
-                     fmt::format("mean over the {} concave layers inside the homogeneous phi range of "
-                                 "e_i(gdot) - e_i(T), e_i = ln(D_i/D_hom(phi_i))^2 minus its own "
-                                 "noise variance; interval: runs as clusters plus both homogeneous "
-                                 "curves' noise (delta method)",
-                                 sg.points)});
-  const auto rms = [](const CollapseStatistic& s) {
-    return s.mean_excess.value > 0.0 ? std::sqrt(s.mean_excess.value) : 0.0;
-  };
-  json details = {
-      {"shear_rate_scaling", {{"mean_excess", finite_or_null(sg.mean_excess.value)}, {"ci95", finite_or_null(sg.mean_excess.ci95)},
-                              {"rms_log_deviation_beyond_noise", rms(sg)}, {"points", sg.points},
-                              {"outside_homogeneous_range", sg.outside_range}}},
-      {"temperature_scaling", {{"mean_excess", finite_or_null(sT.mean_excess.value)}, {"ci95", finite_or_null(sT.mean_excess.ci95)},
-                               {"rms_log_deviation_beyond_noise", rms(sT)}, {"points", sT.points},
-                               {"outside_homogeneous_range", sT.outside_range}}}};
-  return claim_json(text, parts, in.tier, in.concave_measure_strain, details);
-}
-
-std::vector<Part> kinetic_theory_parts(const ClaimInputs& in, ContactRdf rdf) {
+std::vector<ClaimPart> kinetic_theory_parts(const ClaimInputs& in, ContactRdf rdf) {
   std::vector<double> x, y, se;
   for (const ScaledPoint& p : in.homogeneous) {
     const double kt = kinetic_theory_D_over_d_sqrtT(rdf, p.phi, in.kinetic_theory);
@@ -527,7 +472,7 @@ std::vector<Part> kinetic_theory_parts(const ClaimInputs& in, ContactRdf rdf) {
     y.push_back(p.yy_sqrtT.value / kt);
     se.push_back(standard_error(p.yy_sqrtT, p.student_t) / kt);
   }
-  std::vector<Part> parts;
+  std::vector<ClaimPart> parts;
   const std::string name(rdf_name(rdf));
   if (x.size() >= 3)
     parts.push_back({"slope_ratio_vs_phi_" + name, weighted_slope(x, y, se), Threshold::greater_than(0.0),
@@ -579,7 +524,7 @@ json kinetic_theory_ratio(const ClaimInputs& in) {
 }
 
 // A mean over the concave points with runs as clusters.
-Part concave_mean_part(const ClaimInputs& in, const std::string& name,
+ClaimPart concave_mean_part(const ClaimInputs& in, const std::string& name,
                        double (*value)(const ScaledPoint&), const std::vector<bool>& selected,
                        const Threshold& threshold, const std::string& what) {
   std::vector<double> v;
@@ -602,7 +547,7 @@ json alpha_yy_diffusive(const ClaimInputs& in) {
                        "The transverse layer MSD is diffusive: alpha_yy close to 1 (taken as 0.9 to 1.1)",
                        "Self-diffusivity computation: the (yy) component is clearly diffusive, alpha ~ 1"};
   const auto alpha = [](const ScaledPoint& p) { return p.alpha_yy.value; };
-  std::vector<Part> parts;
+  std::vector<ClaimPart> parts;
   parts.push_back(concave_mean_part(in, "mean_alpha_yy", alpha, {}, Threshold::between(0.9, 1.1),
                                     "the log-log slope of the yy MSD over the fitted lags"));
   return claim_json(text, parts, in.tier, in.concave_measure_strain,
@@ -616,7 +561,7 @@ json Dxy_zero(const ClaimInputs& in) {
   const auto r = [](const ScaledPoint& p) {
     return p.D_yy.value > 0.0 ? p.D_xy.value / p.D_yy.value : nan;
   };
-  std::vector<Part> parts;
+  std::vector<ClaimPart> parts;
   parts.push_back(concave_mean_part(in, "mean_Dxy_over_Dyy", r, {}, Threshold::between(-0.1, 0.1),
                                     "D_xy/D_yy (xy from the instantaneous-corrected x displacement)"));
   return claim_json(text, parts, in.tier, in.concave_measure_strain);
@@ -630,7 +575,7 @@ json alpha_xx_instantaneous_diffusive(const ClaimInputs& in) {
       "Self-diffusivity computation and supplementary material: the instantaneous average "
       "profile yields a diffusive behaviour"};
   const auto alpha = [](const ScaledPoint& p) { return p.alpha_xx_instantaneous.value; };
-  std::vector<Part> parts;
+  std::vector<ClaimPart> parts;
   parts.push_back(concave_mean_part(in, "mean_alpha_xx_instantaneous", alpha, {},
                                     Threshold::between(0.9, 1.1),
                                     "the log-log slope of the xx MSD, instantaneous correction"));
@@ -651,8 +596,8 @@ json alpha_xx_time_averaged_superdiffusive(const ClaimInputs& in) {
   const auto alpha = [](const ScaledPoint& p) { return p.alpha_xx_time_averaged.value; };
   const auto strong = by_gradient(in.concave, true);
   const auto weak = by_gradient(in.concave, false);
-  std::vector<Part> parts;
-  Part s = concave_mean_part(in, "mean_alpha_xx_time_averaged_strong_gradient", alpha, strong,
+  std::vector<ClaimPart> parts;
+  ClaimPart s = concave_mean_part(in, "mean_alpha_xx_time_averaged_strong_gradient", alpha, strong,
                              Threshold::greater_than(1.0),
                              "alpha_xx (time-averaged correction) in the layers with d grad(T)/T > 0.5");
   if (std::isfinite(s.statistic.value)) parts.push_back(s);
@@ -681,24 +626,35 @@ json alpha_xx_time_averaged_superdiffusive(const ClaimInputs& in) {
 json inertial_number_ranges(const ClaimInputs& in) {
   const ClaimText text{
       "inertial_number_ranges",
-      "The concave flows span I_glob = V d / (H sqrt(g H)) = 0.14 to 1.4 and local inertial "
-      "numbers 4e-2 to 5 (each end taken as matched within a factor 2)",
-      "Numerical methods: I_glob = 0.14-1.4 for g = 1e-7 to 1e-5, I_loc = 4e-2 to 5"};
-  std::vector<Part> parts;
+      "The concave flows span I_glob = V d / (H sqrt(g H)) = 0.14 to 1.4 (each end taken as matched "
+      "within a factor 2): the paper's formula with the paper's own V, H and g",
+      "Numerical methods: I_glob = 0.14-1.4 for g = 1e-7 to 1e-5"};
+  std::vector<ClaimPart> parts;
   const ConcaveRun* smallest = nullptr;
   for (const ConcaveRun& r : in.runs)
-    if (!smallest || r.g < smallest->g) smallest = &r;
-  if (smallest && smallest->g > 0.0) {
+    if (r.g > 0.0 && (!smallest || r.g < smallest->g)) smallest = &r;
+  if (smallest) {
     const double formula = smallest->wall_velocity / (smallest->flow_height *
                                                       std::sqrt(smallest->g * smallest->flow_height));
     const double stated = 1.4 * std::sqrt(1e-7 / smallest->g);
-    parts.push_back({"I_glob_formula_over_stated", {formula / stated, 0.0}, Threshold::between(0.5, 2.0),
-                     fmt::format("V d / (H sqrt(g H)) with this protocol's V = {:g}, H = {:g} at "
-                                 "g = {:g}: {:.3g}, against the stated {:.3g} (the formula's "
-                                 "ratio is the same at every g)",
-                                 smallest->wall_velocity, smallest->flow_height, smallest->g,
-                                 formula, stated)});
+    ClaimPart p{"I_glob_formula_over_stated", {formula / stated, 0.0}, Threshold::between(0.5, 2.0),
+                fmt::format("V d / (H sqrt(g H)) with the paper's protocol, V = {:g} (2V/H = 1e-3), H = {:g}, "
+                            "at g = {:g}: {:.3g}, against the stated {:.3g} (the formula's ratio is the same "
+                            "at every g); a number of the paper's own statements, not a measurement",
+                            smallest->wall_velocity, smallest->flow_height, smallest->g, formula, stated)};
+    p.formula_only = true;
+    parts.push_back(p);
   }
+  return claim_json(text, parts, in.tier, in.concave_measure_strain);
+}
+
+json local_inertial_numbers(const ClaimInputs& in) {
+  const ClaimText text{
+      "local_inertial_numbers",
+      "The local inertial numbers of the concave flows span 4e-2 to 5 (each end taken as matched within "
+      "a factor 2)",
+      "Numerical methods: I_loc = 4e-2 to 5"};
+  std::vector<ClaimPart> parts;
   const ProfileLayer* lo = nullptr;
   const ProfileLayer* hi = nullptr;
   for (const ConcaveRun& r : in.runs) {
@@ -740,7 +696,7 @@ json time_scale_separation(const ClaimInputs& in) {
         softest = &l;
     }
   }
-  std::vector<Part> parts;
+  std::vector<ClaimPart> parts;
   if (fastest) {
     const double g = std::abs(fastest->shear_rate.value);
     parts.push_back({"min_tau_gamma_over_tau_s", {1.0 / g, fastest->shear_rate.ci95 / (g * g)},
@@ -774,7 +730,7 @@ json stationarity(const ClaimInputs& in) {
       failing.push_back({{"run", r.key}, {"worst", r.stationarity}});
     }
   }
-  std::vector<Part> parts;
+  std::vector<ClaimPart> parts;
   if (unsplit > 0)
     parts.push_back({"runs_not_stationary", {static_cast<double>(not_stationary), 0.0},
                      Threshold::less_than(0.5),
@@ -812,7 +768,7 @@ json split_above_some_g(const ClaimInputs& in) {
   }
   // A count decides only when some phi splits (reproduced) or a split is followed by an unsplit
   // run at larger g (not reproduced); no split at all leaves the claim open.
-  std::vector<Part> parts;
+  std::vector<ClaimPart> parts;
   json j;
   if (splitting > 0 || contradicting > 0) {
     parts.push_back({"phi_with_a_split_above_a_g", {static_cast<double>(contradicting > 0 ? 0 : splitting), 0.0},
@@ -956,15 +912,16 @@ nlohmann::json evaluate_claims(const ClaimInputs& in) {
   list.push_back(k_homogeneous(in));
   list.push_back(anisotropy_xx_gt_yy(in));
   list.push_back(dilute_growth(in));
-  list.push_back(shear_scaling_fails_with_gradient(in));
-  list.push_back(temperature_scaling_better(in, "yy"));
-  list.push_back(temperature_scaling_better(in, "xx"));
+  list.push_back(shear_scaling_fails_with_gradient_claim(in));
+  list.push_back(temperature_scaling_better_claim(in, "yy"));
+  list.push_back(temperature_scaling_better_claim(in, "xx"));
   list.push_back(kinetic_theory_ratio(in));
   list.push_back(alpha_yy_diffusive(in));
   list.push_back(Dxy_zero(in));
   list.push_back(alpha_xx_instantaneous_diffusive(in));
   list.push_back(alpha_xx_time_averaged_superdiffusive(in));
   list.push_back(inertial_number_ranges(in));
+  list.push_back(local_inertial_numbers(in));
   list.push_back(time_scale_separation(in));
   list.push_back(stationarity(in));
   list.push_back(split_above_some_g(in));

@@ -12,6 +12,7 @@
 #include "granular_analysis/error.hpp"
 #include "granular_analysis/fit.hpp"
 #include "granular_analysis/msd.hpp"
+#include "granular_analysis/output.hpp"
 #include "granular_analysis/profiles.hpp"
 #include "granular_analysis/statistics.hpp"
 
@@ -248,6 +249,32 @@ void add_control_fits(nlohmann::json& s, const FrameSeries& nonaffine,
   s["difference"] = difference;
 }
 
+// The pooled layer-piece MSD at every fitted lag, window and blocks: layer_control_msd.dat,
+// from which the like-for-like reference of the concave layers is refitted over any window of
+// rescaled lags (granular-analysis scaling; its columns in analysis/README.md).
+void write_lag_table(const std::filesystem::path& file, const std::vector<MsdSums>& pooled,
+                     const std::vector<std::size_t>& lags, const std::vector<double>& lag_times,
+                     std::size_t B, double T, double gdot) {
+  write_atomically(file, [&](std::ostream& o) {
+    o << fmt::format("# granular-analysis layer-control: pooled layer-piece MSD per lag (B = {} blocks), "
+                     "T = {:.10g}, shear_rate = {:.10g}\n",
+                     B, T, gdot);
+    o << "# lag_frames lag_time tau pairs  xx_instantaneous: window block_1..block_B  "
+         "xx_time_averaged: window blocks  yy: window blocks\n";
+    for (std::size_t j = 0; j < lags.size(); ++j) {
+      const MsdSums& all = pooled[j * (B + 1)];
+      o << fmt::format("{} {:.10g} {:.10g} {:.0f}", lags[j], lag_times[j], lag_times[j] * std::sqrt(T) / d,
+                       all.count);
+      for (double MsdSums::*member : {&MsdSums::xx_instantaneous, &MsdSums::xx_time_averaged, &MsdSums::yy})
+        for (std::size_t slot = 0; slot <= B; ++slot) {
+          const MsdSums& sums = pooled[j * (B + 1) + slot];
+          o << fmt::format(" {:.10g}", sums.*member / sums.count);
+        }
+      o << '\n';
+    }
+  });
+}
+
 constexpr const char* layer_control_definition =
     "whole_cell: every particle and time origin, x from nonaffine_displacement (the engine's "
     "integral of v_x - gdot (z - Lz/2) at every step: the time-averaged profile, known "
@@ -315,6 +342,10 @@ nlohmann::json analyse_layer_control(const Trajectory& trajectory,
   nlohmann::json s = provenance(trajectory);
   s["T"] = T;
   add_control_fits(s, nonaffine, nonaffine_instantaneous, y, pooled, lags, lag_times, blocks);
+  if (!options.lag_table.empty()) {
+    write_lag_table(options.lag_table, pooled, lags, lag_times, B, T, gdot);
+    s["lag_table"] = options.lag_table.filename().string();
+  }
   std::size_t n_pieces = 0;
   for (const std::size_t p : msd.pieces) n_pieces += p;
   s["fit"] = {

@@ -186,7 +186,7 @@ void add_layer_control(CLI::App& app, Cli& c) {
   c.control = app.add_subcommand(
       "layer-control",
       "Homogeneous shear: the concave flow's layer-piece diffusivities against the whole-cell "
-      "ones on the same lags -> DIR/layer_control.json");
+      "ones on the same lags -> DIR/layer_control.json, DIR/layer_control_msd.dat (per-lag MSD)");
   c.control->add_option("trajectory", c.trajectory_path, "trajectory.h5 of a homogeneous shear")
       ->required();
   c.control->add_option("--out", c.out_dir, "output directory")->required();
@@ -209,6 +209,14 @@ void add_scaling(CLI::App& app, Cli& c) {
                       "homogeneous-shear run folders (diffusion.json)")->required();
   c.scaling->add_option("--concave", c.scaling_options.concave,
                       "concave-flow run folders (diffusion.json, profiles.json)");
+  c.scaling->add_option("--homogeneous-L20", c.scaling_options.homogeneous_L20,
+                      "homogeneous-shear runs in the paper's 20 d cube (the 20 d and like-for-like references)");
+  c.scaling->add_option("--size-study", c.scaling_options.size_study,
+                      "homogeneous-shear runs of several cube sizes at a few phi (the size study)");
+  c.scaling->add_option("--g0", c.scaling_options.g0,
+                      "concave-geometry runs at g = 0 (where the concave flow meets homogeneous shear)");
+  c.scaling->add_option("--concave-L20", c.scaling_options.concave_L20,
+                      "concave-flow runs in the paper's 20 x 20 x 20 d cell");
   c.scaling->add_option("--out", c.scaling_options.out_dir, "output directory")->required();
   c.scaling->add_option("--snapshot-homogeneous", c.scaling_options.snapshot_homogeneous,
                       "trajectory.h5 whose last frame is written as snapshot_homogeneous.dat");
@@ -275,8 +283,9 @@ int run_parsed(Cli& c) {
   }
   if (c.control->parsed()) {
     const Trajectory trajectory(c.trajectory_path);
-    const nlohmann::json summary = analyse_layer_control(trajectory, c.control_options);
     create_output_directory(c.out_dir);
+    c.control_options.lag_table = c.out_dir / "layer_control_msd.dat";
+    const nlohmann::json summary = analyse_layer_control(trajectory, c.control_options);
     write_json(c.out_dir / "layer_control.json", summary);
     return 0;
   }

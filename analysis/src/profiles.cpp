@@ -2,6 +2,7 @@
 #include "granular_analysis/common.hpp"
 
 #include <fmt/format.h>
+#include <toml++/toml.h>
 
 #include <algorithm>
 #include <cmath>
@@ -918,6 +919,76 @@ void add_global_inertial_numbers(nlohmann::json& s, const RunParameters& run, co
       "gives 0.04 to 0.4 for g = 1e-5 .. 1e-7, about 3.5 below the paper's stated 0.14 to 1.4.";
 }
 
+// A run started from initial.tile = [nx, ny] copies of a smaller state (particle c N0 + i is copy
+// c of particle i): how far the copies have parted, at the first and the last frame of the
+// window. Correlation of the transverse and vertical velocities of each flowing particle with
+// those of its copies (0 for independent copies, 1 for copies moving in step), and the rms
+// distance between a particle and its copy beyond the copy's cell shift (nearest periodic
+// image). Null for a run that did not start from copies.
+nlohmann::json tiling_decorrelation(const Trajectory& trajectory) {
+  toml::table scene;
+  try {
+    scene = toml::parse(trajectory.parameters().scene);
+  } catch (const toml::parse_error&) {
+    return nullptr;
+  }
+  const toml::array* tile = scene.at_path("initial.tile").as_array();
+  if (!tile || tile->size() != 2) return nullptr;
+  const auto nx = static_cast<std::size_t>(tile->get(0)->value<double>().value_or(1.0));
+  const auto ny = static_cast<std::size_t>(tile->get(1)->value<double>().value_or(1.0));
+  const std::size_t copies = nx * ny;
+  const std::size_t N = trajectory.particles();
+  if (copies < 2 || N % copies != 0) return nullptr;
+  const std::size_t n0 = N / copies;
+  const Eigen::Vector3d& box = trajectory.box();
+  const std::vector<std::int64_t> species = trajectory.particle_integers("species");
+  const auto at_frame = [&](std::size_t f) {
+    const ParticleVectors x = trajectory.frame_vectors("position", f);
+    const ParticleVectors v = trajectory.frame_vectors("velocity", f);
+    double s[2][5] = {};  // per axis y, z: sum a, sum b, sum a^2, sum b^2, sum ab
+    double d2 = 0.0, pairs = 0.0;
+    for (std::size_t c = 1; c < copies; ++c) {
+      const double shift[2] = {box.x() / static_cast<double>(nx) * static_cast<double>(c % nx),
+                               box.y() / static_cast<double>(ny) * static_cast<double>(c / nx)};
+      for (std::size_t i = 0; i < n0; ++i) {
+        if (species[i] != 0) continue;
+        const auto a = static_cast<Eigen::Index>(i);
+        const auto b = static_cast<Eigen::Index>(c * n0 + i);
+        for (int k = 0; k < 2; ++k) {
+          const double va = v(a, k + 1), vb = v(b, k + 1);
+          s[k][0] += va;
+          s[k][1] += vb;
+          s[k][2] += va * va;
+          s[k][3] += vb * vb;
+          s[k][4] += va * vb;
+        }
+        for (int k = 0; k < 3; ++k) {
+          double dx = x(b, k) - x(a, k) - (k < 2 ? shift[k] : 0.0);
+          if (k < 2) dx = std::remainder(dx, box[k]);
+          d2 += dx * dx;
+        }
+        pairs += 1.0;
+      }
+    }
+    const auto corr = [&](const double* t) {
+      const double ma = t[0] / pairs, mb = t[1] / pairs;
+      const double va = t[2] / pairs - ma * ma, vb = t[3] / pairs - mb * mb;
+      return (t[4] / pairs - ma * mb) / std::sqrt(va * vb);
+    };
+    return nlohmann::json{{"velocity_correlation_y", finite_or_null(corr(s[0]))},
+                          {"velocity_correlation_z", finite_or_null(corr(s[1]))},
+                          {"rms_distance_to_copy", finite_or_null(std::sqrt(d2 / pairs))}};
+  };
+  const std::size_t F = trajectory.frames();
+  return {{"copies", copies},
+          {"particles_per_copy", n0},
+          {"first_frame", at_frame(0)},
+          {"last_frame", at_frame(F - 1)},
+          {"definition", "pairs of a flowing particle of the first copy and its image in every other copy: "
+                         "correlation coefficient of v_y and of v_z over the pairs, rms distance between "
+                         "the two beyond the copy's cell shift (nearest periodic image in x and y)"}};
+}
+
 }  // namespace
 
 ProfilesResult analyse_profiles(const Trajectory& trajectory, const LayerSamples& samples,
@@ -949,6 +1020,7 @@ ProfilesResult analyse_profiles(const Trajectory& trajectory, const LayerSamples
   const FlowingLayers flowing = flowing_layers(geometry);
   s["momentum_balance"] = momentum_balance(geometry, p, flowing);
   add_global_inertial_numbers(s, trajectory.parameters(), p, flowing);
+  if (const nlohmann::json tiling = tiling_decorrelation(trajectory); !tiling.is_null()) s["tiling"] = tiling;
   return result;
 }
 

@@ -5,12 +5,16 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <map>
+#include <memory>
 #include <cmath>
 #include <ostream>
 #include <sstream>
 #include <string>
 
+#include "granular_analysis/basis.hpp"
 #include "granular_analysis/claims.hpp"
+#include "granular_analysis/scaling_claims.hpp"
 #include "granular_analysis/error.hpp"
 #include "granular_analysis/output.hpp"
 #include "granular_analysis/statistics.hpp"
@@ -64,10 +68,21 @@ ScaledPoint homogeneous_point(const json& d, const std::string& run) {
   // removed), in both slots.
   p.alpha_xx_instantaneous = {at_path(d, "D.xx.alpha"), at_path(d, "D.xx.alpha_ci95")};
   p.alpha_xx_time_averaged = p.alpha_xx_instantaneous;
+  p.D_yy_intercept = estimate_at(d, "D.yy.intercept_form");
+  p.D_xx_intercept = estimate_at(d, "D.xx.intercept_form");
+  p.sqrtT_ratio_window = 1.0;
   return p;
 }
 
-ScaledPoint concave_point(const json& layer, const std::string& run, double student_t) {
+// What a concave layer's point needs from its run: g, the mid-plane and d grad(T)/T of the
+// window-mean temperature per layer.
+struct RunContext {
+  double g = nan, z0 = nan;
+  std::map<int, double> dgradT_window;
+};
+
+ScaledPoint concave_point(const json& layer, const std::string& run, double student_t,
+                          const RunContext& context = {}) {
   ScaledPoint p;
   p.cluster = run;
   p.phi = number_or_nan(layer["phi"]);
@@ -85,7 +100,43 @@ ScaledPoint concave_point(const json& layer, const std::string& run, double stud
   p.alpha_xx_instantaneous = {at_path(layer, xx + ".alpha"), at_path(layer, xx + ".alpha_ci95")};
   p.alpha_xx_time_averaged = {at_path(layer, "D.xx_time_averaged.alpha"),
                               at_path(layer, "D.xx_time_averaged.alpha_ci95")};
+  p.g = context.g;
+  p.z0 = context.z0;
+  p.z = number_or_nan(layer.value("z", json()));
+  p.tau_lo = at_path(layer, "fit_window.lag_min.rescaled");
+  p.tau_hi = at_path(layer, "fit_window.lag_max.rescaled");
+  const double T = number_or_nan(layer.value("T", json()));
+  const double T_window = number_or_nan(layer.value("T_window_mean", json()));
+  p.sqrtT_ratio_window = T > 0.0 && T_window > 0.0 ? std::sqrt(T / T_window) : nan;
+  const auto it = context.dgradT_window.find(layer.value("layer", -1));
+  p.dgradT_over_T_window = it != context.dgradT_window.end() ? it->second : nan;
+  p.D_yy_intercept = estimate_at(layer, "D.yy.intercept_form");
+  p.D_xx_intercept = estimate_at(layer, xx + ".intercept_form");
   return p;
+}
+
+// d |dT/dz| / T of the window-mean temperature over the flowing layers: central differences,
+// one-sided at the ends of the flowing layers (as the frame temperature's gradient,
+// analysis/src/profiles.cpp).
+std::map<int, double> window_temperature_gradients(const json& layers) {
+  std::vector<int> index;
+  std::vector<double> z, T;
+  for (const json& l : layers) {
+    if (l.value("wall", false)) continue;
+    const double t = number_or_nan(l.value("T_window_mean", json()));
+    if (!std::isfinite(t)) continue;
+    index.push_back(l.value("layer", -1));
+    z.push_back(number_or_nan(l["z"]));
+    T.push_back(t);
+  }
+  std::map<int, double> out;
+  const std::size_t n = T.size();
+  for (std::size_t i = 0; n >= 2 && i < n; ++i) {
+    const std::size_t a = i == 0 ? 0 : i - 1, b = i + 1 == n ? n - 1 : i + 1;
+    const double dTdz = (T[b] - T[a]) / (z[b] - z[a]);
+    out[index[i]] = T[i] > 0.0 ? d * std::abs(dTdz) / T[i] : nan;
+  }
+  return out;
 }
 
 json point_json(const ScaledPoint& p) {
@@ -136,6 +187,9 @@ struct ConcaveCase {
   json diffusion;
   json profiles;  // profiles.json when present
   std::vector<json> used_layers;
+  RunContext context;
+  json prepared_longer = nullptr;  // run_case.json of a run whose windows were extended
+  double cell_x = nan, cell_z = nan;
 };
 
 // A layer of the scalings: `analysis` takes used_for_scalings of diffusion.json; `fitted` every
@@ -174,6 +228,15 @@ ConcaveCase read_case(const fs::path& dir, const std::string& rule, bool require
   if (!c.split && (c.stationary || !require_stationary))
     for (const json& layer : c.diffusion["layers"])
       if (selected(layer, rule)) c.used_layers.push_back(layer);
+  c.context.g = c.g;
+  c.cell_x = scene_number(scene, "cell.size[0]");
+  c.cell_z = scene_number(scene, "cell.size[2]");
+  c.context.z0 = std::isfinite(c.cell_z) ? c.cell_z / 2.0 : nan;
+  if (c.diffusion.contains("layers")) c.context.dgradT_window = window_temperature_gradients(c.diffusion["layers"]);
+  if (fs::exists(dir / "run_case.json")) {
+    const json rc = read_json(dir / "run_case.json");
+    if (rc.value("extensions", 0) > 0) c.prepared_longer = rc;
+  }
   return c;
 }
 
@@ -493,7 +556,7 @@ ConcavePoints collect_concave_points(const std::vector<ConcaveCase>& cases) {
     json layers = json::object();
     const double t = at_path(c.diffusion, "statistics.student_t");
     for (const json& layer : c.used_layers) {
-      const ScaledPoint p = concave_point(layer, c.key, t);
+      const ScaledPoint p = concave_point(layer, c.key, t, c.context);
       concave.points.push_back(p);
       json lj = point_json(p);
       lj["z"] = layer["z"];
@@ -542,9 +605,497 @@ ClaimInputs claim_inputs(const ScalingOptions& options, const HomogeneousPoints&
   return inputs;
 }
 
+// ---- what the verdicts of Figs. 3 and 4 rest on (basis.hpp) ----------------------------------
+
+std::shared_ptr<Reference> make_reference(Reference::Kind kind, const std::string& id, const std::string& description,
+                                          std::vector<ReferenceNode> nodes) {
+  auto r = std::make_shared<Reference>();
+  r->kind = kind;
+  r->id = id;
+  r->description = description;
+  r->nodes = std::move(nodes);
+  return r;
+}
+
+// The median of the layers' largest fitted rescaled lag: the window of the like-for-like curves
+// drawn in Figs. 3 and 4 and of the size study's layer-piece values.
+double median_tau_hi(const std::vector<ScaledPoint>& points) {
+  std::vector<double> t;
+  for (const ScaledPoint& p : points)
+    if (std::isfinite(p.tau_hi)) t.push_back(p.tau_hi);
+  if (t.empty()) return nan;
+  std::ranges::sort(t);
+  const std::size_t n = t.size();
+  return n % 2 ? t[n / 2] : 0.5 * (t[n / 2 - 1] + t[n / 2]);
+}
+
+json reference_at_json(const ReferenceAt& at) {
+  if (!at.ok) return {{"value", nullptr}, {"ci95", nullptr}};
+  return {{"value", at.H}, {"ci95", 1.959963984540054 * std::sqrt(at.var_lnH) * at.H}};
+}
+
+// A reference's values at its own nodes (a level reference: at its base's nodes).
+json reference_curve_json(const Reference& r, double tau_lo, double tau_hi) {
+  const Reference& shape = r.kind == Reference::Kind::level ? *r.base : r;
+  json points = json::array();
+  for (const ReferenceNode& n : shape.nodes) {
+    json p = {{"phi", n.phi}, {"run", n.run}};
+    for (const Quantity q : all_quantities)
+      p[quantity_name(q)] = reference_at_json(r.at_phi(n.phi, tau_lo, tau_hi, q, FitForm::origin));
+    points.push_back(p);
+  }
+  return points;
+}
+
+void write_reference_curves(const fs::path& out, const ScalingBasis& basis, double tau_lo, double tau_hi) {
+  std::vector<const Reference*> drawn;
+  for (const auto& r : basis.references)
+    if (r->usable()) drawn.push_back(r.get());
+  write_atomically(out / "reference_curves.dat", [&](std::ostream& o) {
+    o << fmt::format("# granular-analysis scaling: the homogeneous references of Figs. 3 and 4 at their runs' phi "
+                     "(layer pieces over {:.3g} <= tau <= {:.3g}), one block per reference "
+                     "(reference_curves.gp names them)\n",
+                     tau_lo, tau_hi);
+    o << "# phi  Dyy/(gdot d^2) ci95  Dxx/(gdot d^2) ci95  Dyy/(d sqrtT) ci95  Dxx/(d sqrtT) ci95\n";
+    for (std::size_t k = 0; k < drawn.size(); ++k) {
+      if (k > 0) o << "\n\n";
+      o << "# reference " << drawn[k]->id << ": " << drawn[k]->description << '\n';
+      const Reference& shape = drawn[k]->kind == Reference::Kind::level ? *drawn[k]->base : *drawn[k];
+      for (const ReferenceNode& n : shape.nodes) {
+        o << fmt::format("{:.6g}", n.phi);
+        for (const Quantity q : all_quantities) {
+          const ReferenceAt at = drawn[k]->at_phi(n.phi, tau_lo, tau_hi, q, FitForm::origin);
+          o << fmt::format(" {:.6g} {:.6g}", at.ok ? at.H : nan,
+                           at.ok ? 1.959963984540054 * std::sqrt(at.var_lnH) * at.H : nan);
+        }
+        o << '\n';
+      }
+    }
+  });
+  write_atomically(out / "reference_curves.gp", [&](std::ostream& o) {
+    o << "# granular-analysis scaling: the blocks of reference_curves.dat (gnuplot index k-1 = reference k)\n";
+    o << "n_references = " << drawn.size() << "\narray reference_id[" << std::max<std::size_t>(drawn.size(), 1)
+      << "]\n";
+    for (std::size_t k = 0; k < drawn.size(); ++k)
+      o << fmt::format("reference_id[{}] = \"{}\"\n", k + 1, drawn[k]->id);
+  });
+}
+
+// ---- the size study ----
+struct SizeRun {
+  double L = nan;
+  json doc;
+  ReferenceNode node;
+};
+
+// v(L) = v_inf + a / L by weighted least squares: v_inf and a with 95% intervals (normal).
+json extrapolate_in_size(const std::vector<double>& L, const std::vector<ClaimEstimate>& v) {
+  double S = 0, Sx = 0, Sxx = 0, Sy = 0, Sxy = 0, n = 0;
+  for (std::size_t i = 0; i < L.size(); ++i) {
+    if (!std::isfinite(v[i].value) || !(v[i].ci95 > 0.0)) continue;
+    const double x = 1.0 / L[i], se = v[i].ci95 / 1.959963984540054, w = 1.0 / (se * se);
+    S += w;
+    Sx += w * x;
+    Sxx += w * x * x;
+    Sy += w * v[i].value;
+    Sxy += w * x * v[i].value;
+    ++n;
+  }
+  const double det = S * Sxx - Sx * Sx;
+  if (n < 2 || !(det > 0.0)) return nullptr;
+  const double a = (S * Sxy - Sx * Sy) / det, v_inf = (Sxx * Sy - Sx * Sxy) / det;
+  return {{"infinite_cell", estimate(v_inf, 1.959963984540054 * std::sqrt(Sxx / det))},
+          {"slope_in_inverse_L", estimate(a, 1.959963984540054 * std::sqrt(S / det))},
+          {"sizes", n}};
+}
+
+json size_study(const ScalingOptions& options, double tau_hi, std::string& markdown) {
+  std::map<std::string, std::vector<SizeRun>> by_phi;
+  for (const fs::path& dir : options.size_study) {
+    SizeRun r;
+    r.doc = read_json(dir / "diffusion.json");
+    r.L = scene_number(scene_of(r.doc), "cell.size[0]");
+    r.node = read_reference_nodes({dir}).front();
+    by_phi[phi_key(number_or_nan(r.doc["phi"]))].push_back(std::move(r));
+  }
+  json out = json::object();
+  if (by_phi.empty()) return out;
+  markdown += fmt::format(
+      "| phi | quantity | {} | 20 d against 10 d | extrapolated to an infinite cell |\n|---|---|{}---|---|\n",
+      "L = 10, 14, 20 d", "");
+  for (auto& [key, runs] : by_phi) {
+    std::ranges::sort(runs, [](const SizeRun& a, const SizeRun& b) { return a.L < b.L; });
+    json entry = {{"phi", number_or_nan(runs.front().doc["phi"])}, {"sizes", json::array()}};
+    std::map<std::string, std::vector<ClaimEstimate>> values;
+    std::vector<double> Ls;
+    for (const SizeRun& r : runs) {
+      Ls.push_back(r.L);
+      const auto wc = [&](const char* path) { return estimate_at(r.doc, path); };
+      std::map<std::string, ClaimEstimate> v = {
+          {"T", {number_or_nan(r.doc["T"]), number_or_nan(r.doc["T_ci95"])}},
+          {"pressure", {number_or_nan(r.doc["pressure"]), number_or_nan(r.doc["pressure_ci95"])}},
+          {"mu", {number_or_nan(r.doc["mu"]), number_or_nan(r.doc["mu_ci95"])}},
+          {"D_xx", wc("D.xx")},
+          {"D_yy", wc("D.yy")},
+          {"D_zz", wc("D.zz")}};
+      for (int c = 0; c < 2; ++c) {
+        const NodeFit f = layer_piece_fit(r.node, c, 1.0, tau_hi, FitForm::origin);
+        const double t = r.node.table.blocks >= 2 ? student_t_975(r.node.table.blocks - 1) : nan;
+        v[c == 0 ? "D_xx_layer_pieces" : "D_yy_layer_pieces"] = {f.D, t * f.se};
+      }
+      json size = {{"L", r.L}, {"N", r.doc.value("N", 0)}, {"window_strain", r.doc.value("window_strain", json())}};
+      for (const auto& [name, e] : v) {
+        size[name] = estimate(e.value, e.ci95);
+        values[name].push_back(e);
+      }
+      entry["sizes"].push_back(size);
+    }
+    json shift = json::object(), extrapolated = json::object();
+    const std::size_t i10 = 0, i20 = Ls.size() - 1;
+    for (const auto& [name, v] : values) {
+      const ClaimEstimate& a = v[i10];
+      const ClaimEstimate& b = v[i20];
+      const double ratio = b.value / a.value;
+      const ClaimEstimate rel{ratio - 1.0, std::abs(ratio) * std::hypot(a.ci95 / a.value, b.ci95 / b.value)};
+      shift[name] = estimate(rel.value, rel.ci95);
+      extrapolated[name] = extrapolate_in_size(Ls, v);
+      std::string cells;
+      for (const ClaimEstimate& e : v) cells += fmt::format("{}{:.4g} +- {:.2g}", cells.empty() ? "" : "; ", e.value, e.ci95);
+      const json& ex = extrapolated[name];
+      markdown += fmt::format("| {:.3f} | {} | {} | {:+.3f} +- {:.3f} | {} |\n", entry["phi"].get<double>(), name, cells,
+                              rel.value, rel.ci95,
+                              ex.is_object() ? fmt::format("{:.4g} +- {:.2g}", ex["infinite_cell"]["value"].get<double>(),
+                                                           ex["infinite_cell"]["ci95"].get<double>())
+                                             : "n/a");
+    }
+    entry["relative_shift_largest_against_smallest"] = shift;
+    entry["extrapolated"] = extrapolated;
+    entry["shift_note"] = fmt::format("{} d against {} d: value(L = {}) / value(L = {}) - 1, intervals combined "
+                                      "in quadrature (independent runs)",
+                                      Ls[i20], Ls[i10], Ls[i20], Ls[i10]);
+    out[key] = entry;
+  }
+  markdown += fmt::format("\nLayer-piece values over 1 <= tau <= {:.3g}; extrapolation: v(L) = v_inf + a / L, "
+                          "weighted least squares over the sizes.\n\n",
+                          tau_hi);
+  return out;
+}
+
+// Points of concave-geometry runs (g = 0), every layer the tier's rule selects; `centre` keeps
+// the layers within 4 d of the mid-plane.
+struct G0Run {
+  ConcaveCase c;
+  std::vector<ScaledPoint> centre;
+};
+
+std::vector<G0Run> read_g0_runs(const ScalingOptions& options) {
+  std::vector<G0Run> runs;
+  for (const fs::path& dir : options.g0) {
+    G0Run r;
+    r.c = read_case(dir, options.layers, options.require_stationary);
+    r.c.key = dir.filename().string();
+    const double t = at_path(r.c.diffusion, "statistics.student_t");
+    for (const json& layer : r.c.used_layers) {
+      const ScaledPoint p = concave_point(layer, r.c.key, t, r.c.context);
+      if (std::abs(p.z - p.z0) <= 4.0) r.centre.push_back(p);
+    }
+    runs.push_back(std::move(r));
+  }
+  return runs;
+}
+
+// The g -> 0 meeting point: the centre layers of each g = 0 run against every reference.
+json g0_study(const std::vector<G0Run>& runs, const ScalingBasis& basis, std::string& markdown) {
+  json out = json::object();
+  if (runs.empty()) return out;
+  markdown += "| run | cell | centre phi | centre gdot | reference | D_yy/(gdot d^2) | D_xx/(gdot d^2) | "
+              "D_yy/(d sqrt T) | D_xx/(d sqrt T) |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const G0Run& r : runs) {
+    double phi = 0.0, gdot = 0.0;
+    for (const ScaledPoint& p : r.centre) {
+      phi += p.phi / static_cast<double>(r.centre.size());
+      gdot += p.D_yy.value / p.yy_gdot.value / static_cast<double>(r.centre.size());
+    }
+    json entry = {{"cell", {r.c.cell_x, r.c.cell_x, r.c.cell_z}},
+                  {"centre_layers", r.centre.size()},
+                  {"centre_phi", finite_or_null(phi)},
+                  {"centre_shear_rate", finite_or_null(gdot)},
+                  {"stationary", r.c.stationary},
+                  {"offsets", json::object()}};
+    for (const std::string id : {"wc10", "wc20", "lfl10", "lfl20"}) {
+      const Reference* ref = basis.find(id);
+      if (!ref) continue;
+      json o = json::object();
+      std::string row = fmt::format("| {} | {:g} x {:g} x {:g} | {:.3f} | {:.3g} | {} |", r.c.key, r.c.cell_x, r.c.cell_x,
+                                    r.c.cell_z, phi, gdot, id);
+      for (const Quantity q : all_quantities) {
+        const Offset off = mean_offset(*ref, r.centre, q, FitForm::origin);
+        o[quantity_name(q)] = {{"mean_ln_ratio", finite_or_null(off.estimate.value)},
+                               {"ci95", finite_or_null(off.estimate.ci95)},
+                               {"points", off.points}};
+        row += fmt::format(" {:+.3f} +- {:.3f} |", off.estimate.value, off.estimate.ci95);
+      }
+      entry["offsets"][id] = o;
+      markdown += row + "\n";
+    }
+    out[r.c.key] = entry;
+  }
+  markdown += "\nOffsets: mean over the centre layers (|z - z0| <= 4 d) of ln(D / D_ref(phi)), each layer at its "
+              "own phi and shear rate; 0 where the concave geometry meets homogeneous shear.\n\n";
+  return out;
+}
+
+// The g = 0 level of a reference: one factor per quantity and fit form from the centre layers of
+// the g = 0 runs of one cross-section.
+std::shared_ptr<Reference> level_reference(const std::string& id, const std::shared_ptr<const Reference>& base,
+                                           const std::vector<const G0Run*>& runs) {
+  auto r = std::make_shared<Reference>();
+  r->kind = Reference::Kind::level;
+  r->id = id;
+  r->base = base;
+  std::vector<ScaledPoint> centre;
+  json from = json::array();
+  for (const G0Run* g : runs) {
+    centre.insert(centre.end(), g->centre.begin(), g->centre.end());
+    from.push_back(g->c.key);
+  }
+  r->level_from = from;
+  r->description = fmt::format("{} at the level of the centre layers of the g = 0 concave geometry ({} run(s))",
+                               base->id, runs.size());
+  for (const Quantity q : all_quantities)
+    for (const FitForm f : {FitForm::origin, FitForm::intercept}) {
+      const Offset o = mean_offset(*base, centre, q, f);
+      r->ln_factor[static_cast<int>(q)][f == FitForm::origin ? 0 : 1] = o.estimate.value;
+      r->ln_factor_se[static_cast<int>(q)][f == FitForm::origin ? 0 : 1] = o.estimate.ci95 / 1.959963984540054;
+    }
+  if (runs.empty()) r->base = nullptr;
+  return r;
+}
+
+// ---- the 20 d concave cells against their 10 d twins ----
+json layer_estimate(const json& l, const char* key) {
+  return estimate(number_or_nan(l.value(key, json())), number_or_nan(l.value(std::string(key) + "_ci95", json())));
+}
+
+json cross_section(const std::vector<ConcaveCase>& wide, const std::vector<ConcaveCase>& twins, const fs::path& out,
+                   std::string& markdown) {
+  json result = json::object();
+  if (wide.empty()) return result;
+  markdown += "| case | stationary (20 d) | copies parted: v_y correlation at the window's start | mean ln(D_yy 20 d / 10 d) | "
+              "mean ln(D_xx 20 d / 10 d) | mean ln(T 20 d / 10 d) | mean phi 20 d - 10 d |\n|---|---|---|---|---|---|---|\n";
+  std::vector<std::pair<std::string, std::string>> blocks;
+  std::ostringstream table;
+  for (const ConcaveCase& w : wide) {
+    const ConcaveCase* twin = nullptr;
+    for (const ConcaveCase& t : twins)
+      if (t.key == w.key) twin = &t;
+    json entry = {{"stationary", w.stationary}, {"split_into_blocks", w.split}, {"twin", twin ? twin->key : ""}};
+    if (w.profiles.is_object() && w.profiles.contains("tiling")) entry["tiling"] = w.profiles["tiling"];
+    if (!twin || w.split || twin->split) {
+      result[w.key] = entry;
+      continue;
+    }
+    std::map<int, const json*> twin_layers;
+    for (const json& l : twin->diffusion["layers"]) twin_layers[l.value("layer", -1)] = &l;
+    json layers = json::array();
+    std::map<std::string, std::vector<std::pair<double, double>>> logs;  // value, se
+    if (!blocks.empty()) table << "\n\n";
+    table << "# case " << w.key << "\n";
+    const json& wl = w.diffusion["layers"];
+    for (std::size_t i = 0; i < wl.size(); ++i) {
+      const json& a = wl[i];
+      const auto it = twin_layers.find(a.value("layer", -1));
+      if (it == twin_layers.end() || a.value("wall", false)) continue;
+      const json& b = *it->second;
+      const bool next_to_wall = (i > 0 && wl[i - 1].value("wall", false)) || (i + 1 < wl.size() && wl[i + 1].value("wall", false));
+      json layer = {{"z", a["z"]}, {"next_to_wall", next_to_wall}};
+      for (const char* key : {"u", "T", "phi"}) layer[key] = {{"L20", layer_estimate(a, key)}, {"L10", layer_estimate(b, key)}};
+      table << fmt::format("{:.4g}", number_or_nan(a["z"]));
+      for (const char* key : {"u", "T", "phi"})
+        table << fmt::format(" {:.6g} {:.6g} {:.6g} {:.6g}", number_or_nan(b.value(key, json())),
+                             number_or_nan(b.value(std::string(key) + "_ci95", json())), number_or_nan(a.value(key, json())),
+                             number_or_nan(a.value(std::string(key) + "_ci95", json())));
+      for (const auto& [name, path] : {std::pair{"D_yy", "D.yy"}, std::pair{"D_xx", "D.xx_instantaneous"}}) {
+        const ClaimEstimate ea = estimate_at(a, path), eb = estimate_at(b, path);
+        layer[name] = {{"L20", estimate(ea.value, ea.ci95)}, {"L10", estimate(eb.value, eb.ci95)}};
+        table << fmt::format(" {:.6g} {:.6g} {:.6g} {:.6g}", eb.value, eb.ci95, ea.value, ea.ci95);
+        const bool both = ea.value > 0.0 && eb.value > 0.0 && std::isfinite(ea.ci95) && std::isfinite(eb.ci95);
+        if (both && !next_to_wall) {
+          const double se = std::hypot(ea.ci95 / ea.value, eb.ci95 / eb.value) / 1.959963984540054;
+          logs[name].emplace_back(std::log(ea.value / eb.value), se);
+        }
+      }
+      for (const char* key : {"T", "phi"}) {
+        const double va = number_or_nan(a.value(key, json())), vb = number_or_nan(b.value(key, json()));
+        const double ca = number_or_nan(a.value(std::string(key) + "_ci95", json()));
+        const double cb = number_or_nan(b.value(std::string(key) + "_ci95", json()));
+        if (next_to_wall || !std::isfinite(va) || !std::isfinite(vb)) continue;
+        if (std::string(key) == "T" && va > 0.0 && vb > 0.0)
+          logs["T"].emplace_back(std::log(va / vb), std::hypot(ca / va, cb / vb) / 1.959963984540054);
+        if (std::string(key) == "phi") logs["phi"].emplace_back(va - vb, std::hypot(ca, cb) / 1.959963984540054);
+      }
+      for (const char* comp : {"yy", "xx_instantaneous"})
+        layer[std::string("alpha_") + comp] = {
+            {"L20", estimate(at_path(a, std::string("D.") + comp + ".alpha"), at_path(a, std::string("D.") + comp + ".alpha_ci95"))},
+            {"L10", estimate(at_path(b, std::string("D.") + comp + ".alpha"), at_path(b, std::string("D.") + comp + ".alpha_ci95"))}};
+      table << '\n';
+      layers.push_back(layer);
+    }
+    blocks.emplace_back(w.key, "");
+    entry["layers"] = layers;
+    json summary = json::object();
+    std::string cells;
+    for (const char* name : {"D_yy", "D_xx", "T", "phi"}) {
+      const auto& v = logs[name];
+      if (v.empty()) {
+        summary[name] = nullptr;
+        cells += " n/a |";
+        continue;
+      }
+      const double n = static_cast<double>(v.size());
+      double m = 0.0, own = 0.0, scatter = 0.0;
+      for (const auto& [x, se] : v) {
+        m += x / n;
+        own += se * se / (n * n);
+      }
+      for (const auto& [x, se] : v) scatter += (x - m) * (x - m) / ((n - 1.0) * n);
+      const double ci = 1.959963984540054 * std::sqrt(std::max(own, v.size() > 1 ? scatter : 0.0));
+      summary[name] = {{"mean", m}, {"ci95", ci}, {"layers", v.size()}};
+      cells += fmt::format(" {:+.3f} +- {:.3f} |", m, ci);
+    }
+    entry["summary"] = summary;
+    entry["summary_note"] =
+        "mean over the flowing layers not next to a wall of ln(20 d / 10 d) (D_yy, D_xx instantaneous, T) or of the "
+        "difference (phi); interval: the larger of the layers' intervals combined as independent and their scatter";
+    std::string corr = "n/a";
+    if (entry.contains("tiling"))
+      corr = fmt::format("{:.3f}", entry["tiling"]["first_frame"].value("velocity_correlation_y", nan));
+    markdown += fmt::format("| {} | {} | {} |{}\n", w.key, w.stationary ? "yes" : "no", corr, cells);
+    result[w.key] = entry;
+  }
+  markdown += "\n";
+  write_atomically(out / "cross_section.dat", [&](std::ostream& o) {
+    o << "# granular-analysis scaling: concave layers of the 20 x 20 x 20 d runs against their 10 x 10 x 20 d twins, "
+         "one block per case\n# z  u_10 ci u_20 ci  T_10 ci T_20 ci  phi_10 ci phi_20 ci  Dyy_10 ci Dyy_20 ci  "
+         "Dxx_10 ci Dxx_20 ci (instantaneous)\n"
+      << table.str();
+  });
+  write_atomically(out / "cross_section.gp", [&](std::ostream& o) {
+    o << "# granular-analysis scaling: the blocks of cross_section.dat\nn_cross = " << blocks.size()
+      << "\narray cross_case[" << std::max<std::size_t>(blocks.size(), 1) << "]\n";
+    for (std::size_t k = 0; k < blocks.size(); ++k) o << fmt::format("cross_case[{}] = \"{}\"\n", k + 1, blocks[k].first);
+  });
+  return result;
+}
+
+struct BasisResult {
+  ScalingBasis basis;
+  json report = json::object();
+  std::string markdown;
+};
+
+BasisResult build_basis(const ScalingOptions& options, const HomogeneousPoints& hom,
+                        const std::vector<ConcaveCase>& cases, const ConcavePoints& concave) {
+  BasisResult b;
+  using Kind = Reference::Kind;
+  const std::vector<ReferenceNode> nodes10 = read_reference_nodes(options.homogeneous);
+  const std::vector<ReferenceNode> nodes20 = read_reference_nodes(options.homogeneous_L20);
+  auto wc10 = make_reference(Kind::whole_cell, "wc10", "whole cell, the tier's 10 d cubes", nodes10);
+  auto wc20 = make_reference(Kind::whole_cell, "wc20", "whole cell, the paper's 20 d cubes", nodes20);
+  auto lfl10 = make_reference(Kind::layer_pieces, "lfl10",
+                              "layer pieces of the 10 d cubes, refitted over each layer's own window of rescaled lags",
+                              nodes10);
+  auto lfl20 = make_reference(Kind::layer_pieces, "lfl20",
+                              "layer pieces of the 20 d cubes, refitted over each layer's own window of rescaled lags",
+                              nodes20);
+  b.basis.references = {wc10, wc20, lfl10, lfl20};
+  // The 20 d concave runs.
+  std::vector<ConcaveCase> wide;
+  for (const fs::path& dir : options.concave_L20) wide.push_back(read_case(dir, options.layers, options.require_stationary));
+  std::vector<json> wide_docs;
+  for (const ConcaveCase& c : wide) {
+    wide_docs.push_back(c.diffusion);
+    b.basis.runs_L20.push_back(claim_run(c));
+    const double t = at_path(c.diffusion, "statistics.student_t");
+    for (const json& layer : c.used_layers) b.basis.concave_L20.push_back(concave_point(layer, c.key, t, c.context));
+  }
+  b.basis.concave_L20_measure_strain = mean_window_strain(wide_docs);
+  // The g = 0 runs and the level references.
+  const std::vector<G0Run> g0 = read_g0_runs(options);
+  std::vector<const G0Run*> g0_L10, g0_L20;
+  for (const G0Run& r : g0) {
+    if (std::abs(r.c.cell_z - 20.0) > 1e-9) continue;  // the wall-distance run is a study, not a level
+    (std::abs(r.c.cell_x - 20.0) < 1e-9 ? g0_L20 : g0_L10).push_back(&r);
+  }
+  const std::shared_ptr<const Reference> level_base = wc20->usable() ? wc20 : wc10;
+  if (!g0_L10.empty()) b.basis.references.push_back(level_reference("g0_L10", level_base, g0_L10));
+  if (!g0_L20.empty()) b.basis.references.push_back(level_reference("g0_L20", level_base, g0_L20));
+
+  const double tau_hi = median_tau_hi(concave.points);
+  json refs = json::array();
+  for (const auto& r : b.basis.references) {
+    if (!r->usable()) continue;
+    json e = {{"id", r->id}, {"description", r->description}};
+    if (r->kind == Kind::level) {
+      e["level_from"] = r->level_from;
+      json f = json::object();
+      for (const Quantity q : all_quantities)
+        f[quantity_name(q)] = {{"ln_factor", finite_or_null(r->ln_factor[static_cast<int>(q)][0])},
+                               {"ci95", finite_or_null(1.959963984540054 * r->ln_factor_se[static_cast<int>(q)][0])}};
+      e["level"] = f;
+    }
+    e["curve"] = reference_curve_json(*r, 1.0, tau_hi);
+    refs.push_back(e);
+  }
+  b.report["references"] = refs;
+  b.report["curve_window"] = {{"tau_lo", 1.0},
+                              {"tau_hi", finite_or_null(tau_hi)},
+                              {"rule", "the layer-piece curves are drawn over 1 <= tau <= the median of the largest "
+                                       "fitted rescaled lag of the tier's concave layers; the claims refit every "
+                                       "layer's reference over that layer's own window"}};
+  write_reference_curves(options.out_dir, b.basis, 1.0, tau_hi);
+  std::string size_md, g0_md, cross_md;
+  b.report["size_study"] = size_study(options, std::isfinite(tau_hi) ? tau_hi : 3.0, size_md);
+  b.report["g0"] = g0_study(g0, b.basis, g0_md);
+  b.report["cross_section"] = cross_section(wide, cases, options.out_dir, cross_md);
+  if (!size_md.empty()) b.markdown += "### The size of the homogeneous cell\n\n" + size_md;
+  if (!g0_md.empty()) b.markdown += "### Where the concave geometry meets homogeneous shear (g = 0)\n\n" + g0_md;
+  if (!cross_md.empty()) b.markdown += "### The paper's 20 x 20 x 20 d cell against the 10 x 10 x 20 d one\n\n" + cross_md;
+  (void)hom;
+  return b;
+}
+
+// The robustness table of the claims of Figs. 3 and 4 (basis.md).
+std::string robustness_markdown(const json& claims) {
+  std::string md = "### What each verdict of Figs. 3 and 4 rests on\n\n"
+                   "| claim | headline choice | statistic | verdict | under the alternatives |\n|---|---|---|---|---|\n";
+  std::string detail;
+  for (const json& c : claims) {
+    if (!c.contains("robustness")) continue;
+    const json& h = c["details"]["headline_choice"];
+    const json& s = c["statistic"];
+    md += fmt::format("| `{}` | reference {}, cell {}, grouping {}, T {}, fit {} | {} | {} | {} |\n", c["id"].get<std::string>(),
+                      h["reference"].get<std::string>(), h["cell"].get<std::string>(), h["grouping"].get<std::string>(),
+                      h["T"].get<std::string>(), h["fit"].get<std::string>(),
+                      s["value"].is_number() ? fmt::format("{:.4g} +- {:.2g}", s["value"].get<double>(), s["ci95"].is_number() ? s["ci95"].get<double>() : nan) : "n/a",
+                      c["verdict"].get<std::string>(), c["robustness_summary"]["summary"].get<std::string>());
+    detail += fmt::format("\n`{}`:\n\n| changed | to | statistic | value | verdict | layers (other group) | runs |\n|---|---|---|---|---|---|---|\n",
+                          c["id"].get<std::string>());
+    for (const json& v : c["robustness"]) {
+      const std::string dim = v["dimension"];
+      const std::string to = dim == "statistic" ? v["statistic"].get<std::string>() : v["choice"][dim].get<std::string>();
+      detail += fmt::format("| {} | {} | {} | {} | {} | {} ({}) | {} |\n", dim, to, v["statistic"].get<std::string>(),
+                            v["value"].is_number() ? fmt::format("{:.4g} +- {:.2g}", v["value"].get<double>(), v["ci95"].is_number() ? v["ci95"].get<double>() : nan) : "n/a",
+                            v["verdict"].get<std::string>(), v["points"].get<std::size_t>(), v["points_other_group"].get<std::size_t>(),
+                            v["runs"].get<std::size_t>());
+    }
+  }
+  return md + detail + "\n";
+}
+
 // How many claims have each verdict.
 json verdict_counts(const json& claims) {
-  json verdicts = {{"reproduced", 0}, {"not reproduced", 0}, {"unresolved", 0}};
+  json verdicts = {{"reproduced", 0}, {"not reproduced", 0}, {"unresolved", 0}, {"inconsistent", 0}};
   for (const json& c : claims) verdicts[c["verdict"].get<std::string>()] = verdicts[c["verdict"].get<std::string>()].get<int>() + 1;
   return verdicts;
 }
@@ -629,9 +1180,18 @@ json run_scaling(const ScalingOptions& given) {
   const ConcavePoints concave = collect_concave_points(cases);
   write_scaling_tables(options, hom, cases);
 
-  const json claims = evaluate_claims(claim_inputs(options, hom, concave, cases));
+  const BasisResult basis = build_basis(options, hom, cases, concave);
+  ClaimInputs inputs = claim_inputs(options, hom, concave, cases);
+  inputs.basis = &basis.basis;
+  const json claims = evaluate_claims(inputs);
   json result = scaling_json(options, hom, concave, cases, claims);
+  result["basis"] = basis.report;
+  for (const auto& dir : options.homogeneous_L20) result["inputs"]["homogeneous_L20"].push_back(dir.string());
+  for (const auto& dir : options.size_study) result["inputs"]["size_study"].push_back(dir.string());
+  for (const auto& dir : options.g0) result["inputs"]["g0"].push_back(dir.string());
+  for (const auto& dir : options.concave_L20) result["inputs"]["concave_L20"].push_back(dir.string());
   write_atomically(out / "claims.md", [&](std::ostream& o) { o << claims_table(claims); });
+  write_atomically(out / "basis.md", [&](std::ostream& o) { o << basis.markdown << robustness_markdown(claims); });
   write_json(out / "claims.json", claims);
   // Written last: its presence means every table above is complete.
   write_json(out / "scaling.json", result);

@@ -55,6 +55,47 @@ nlohmann::json threshold_json(const Threshold& threshold);
 ClaimEstimate cluster_mean(const std::vector<double>& values,
                            const std::vector<std::string>& clusters);
 
+// ---- the building blocks of a claim (claims.cpp, scaling_claims.cpp) ------------------------
+
+// One part of a claim: a statistic against its threshold. A formula_only part is a number the
+// paper's own statements imply (its formula with its stated parameters), not a measurement: when
+// it lies on the wrong side of the threshold the paper's statements contradict each other, and
+// its verdict is "inconsistent" instead of "not reproduced" (paper/methods.md, section 9).
+struct ClaimPart {
+  std::string name;
+  ClaimEstimate statistic;
+  Threshold threshold;
+  std::string method;
+  nlohmann::json details = nlohmann::json::object();
+  bool formula_only = false;
+};
+
+// "reproduced", "not reproduced", "unresolved", or "inconsistent" for a formula_only part.
+std::string part_verdict(const ClaimPart& part);
+
+// Everything a claim needs besides its parts.
+struct ClaimText {
+  std::string id;
+  std::string claim;
+  std::string paper;
+};
+
+// The claim object of claims.json: the verdict of its parts (any not reproduced: not reproduced;
+// else any inconsistent: inconsistent; else any unresolved: unresolved; else reproduced), the part
+// that decides it as `statistic`, `needed` for an unresolved claim, and `details`.
+nlohmann::json claim_json(const ClaimText& text, const std::vector<ClaimPart>& parts,
+                          const std::string& tier, double measure_strain,
+                          nlohmann::json details = nlohmann::json::object());
+
+// The standard error behind a 95% half-width of B blocks (t = t_{B-1,0.975}; the normal
+// quantile when t is not known).
+double standard_error(const ClaimEstimate& e, double t);
+
+// Mean over group A minus mean over group B, with a cluster-robust interval (the influence of
+// each cluster on the difference; t_{G-1}).
+ClaimEstimate cluster_difference(const std::vector<double>& a, const std::vector<std::string>& ca,
+                                 const std::vector<double>& b, const std::vector<std::string>& cb);
+
 // One point of the scalings (a homogeneous run or a concave layer): the scaled diffusivities
 // with their 95% intervals and the Student quantile of their blocks, t_{B-1, 0.975}.
 struct ScaledPoint {
@@ -65,6 +106,13 @@ struct ScaledPoint {
   ClaimEstimate yy_gdot, xx_gdot, yy_sqrtT, xx_sqrtT;
   ClaimEstimate D_yy, D_xx, D_xy;
   ClaimEstimate alpha_yy, alpha_xx_instantaneous, alpha_xx_time_averaged;
+  // Concave layers: the run's g and mid-plane, the layer's height, the rescaled lags of its fit
+  // window, sqrt(T / T_window_mean) and d grad(T_window_mean) / T_window_mean (the window-mean
+  // temperature, paper/methods.md section 3), and the intercept forms of D_yy and D_xx.
+  double g = claim_nan, z = claim_nan, z0 = claim_nan;
+  double tau_lo = claim_nan, tau_hi = claim_nan;
+  double sqrtT_ratio_window = claim_nan, dgradT_over_T_window = claim_nan;
+  ClaimEstimate D_yy_intercept, D_xx_intercept;
 };
 
 // Which scaled diffusivity of a point.
@@ -122,8 +170,13 @@ struct ConcaveRun {
   bool measured() const { return !split && stationary; }
 };
 
+struct ScalingBasis;  // basis.hpp: the references and the 20 d runs (scaling_claims.hpp)
+
 struct ClaimInputs {
   std::string tier;
+  // The references, the concave runs of the paper's 20 d cell and the g = 0 runs; null: the
+  // scaling claims compare with the tier's own homogeneous runs only.
+  const ScalingBasis* basis = nullptr;
   std::vector<ScaledPoint> homogeneous;  // sorted by phi
   std::vector<ScaledPoint> concave;      // the layers of the scalings
   std::vector<ConcaveRun> runs;          // every concave run, split ones included

@@ -1,4 +1,5 @@
 #pragma once
+#include <filesystem>
 // The control of the layer diffusivities: the layer-piece measurement of the concave flow
 // (concave_diffusion.hpp: pieces of trajectories inside 1 d layers, the mean-flow advection at
 // each particle's height removed along its path) run on a homogeneous-shear trajectory, where
@@ -20,6 +21,8 @@ struct LayerControlOptions {
   std::size_t min_segments = 800;
   std::size_t max_blocks = 8;
   std::size_t max_lags = 100;
+  // Where to write the per-lag table of the pooled layer pieces (none when empty).
+  std::filesystem::path lag_table;
 };
 
 // layer_control.json (keys in analysis/README.md). InputError for a flow other than homogeneous

@@ -22,6 +22,14 @@ struct ScalingOptions {
   // its stationarity verdict). A run split into two solid blocks is listed and left out of the
   // scalings.
   std::vector<std::filesystem::path> concave;
+  // What the verdicts of Figs. 3 and 4 rest on (basis.hpp, scaling_claims.hpp): homogeneous runs
+  // in the paper's 20 d cube (diffusion.json, layer_control.json, layer_control_msd.dat), the
+  // runs of the size study (homogeneous cubes of several sizes at a few phi), the concave geometry
+  // at g = 0 and the concave runs in the paper's 20 x 20 x 20 d cell. All optional.
+  std::vector<std::filesystem::path> homogeneous_L20;
+  std::vector<std::filesystem::path> size_study;
+  std::vector<std::filesystem::path> g0;
+  std::vector<std::filesystem::path> concave_L20;
   std::filesystem::path out_dir;
   // Optional trajectory.h5 files whose last frame becomes the particle table of Fig. 1.
   std::filesystem::path snapshot_homogeneous;

@@ -1,0 +1,49 @@
+#pragma once
+// The claims of Figs. 3 and 4 (which scaling collapses the concave layers on homogeneous shear)
+// decided with what they rest on (paper/methods.md, sections 9 and 10):
+//   shear_scaling_fails_with_gradient   D_yy/(gdot d^2) departs from the reference more in the
+//                                       strong-gradient group than in the weak one;
+//   temperature_scaling_better_yy, _xx  D/(d sqrt T) collapses the layers on the reference better
+//                                       than D/(gdot d^2).
+// Each is evaluated under every choice the paper leaves open, one at a time from the headline
+// choice (the one closest to the paper's: its 20 d cell for both flows, its grouping by run g,
+// the whole-cell reference, the frame-local temperature, the fit through the origin):
+//   reference  wc10, wc20 (whole cell, 10 d / 20 d cube), lfl10, lfl20 (the layer code on the
+//              homogeneous runs, each layer's own fit window), g0 (the whole-cell curve at the
+//              level of the concave geometry at g = 0)
+//   cell       L10 (the tier's 10 x 10 x 20 d concave runs), L20 (20 x 20 x 20 d)
+//   grouping   layer_gradient (d grad(T)/T > 0.5 against <= 0.5), run_g (runs with g >= 3e-6
+//              against g <= 1e-6: the paper's large-g symbols)
+//   T          frame (the frame's gradient-expanded layer mean), window (the window's mean)
+//   fit        origin, intercept
+// and by the within-flow statistic, which involves no homogeneous curve. `robustness` lists each
+// variant's value, interval and verdict; `robustness_summary` says whether the headline verdict
+// holds under all of them.
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "granular_analysis/basis.hpp"
+#include "granular_analysis/claims.hpp"
+
+namespace granular_analysis {
+
+struct ScalingBasis {
+  std::vector<std::shared_ptr<const Reference>> references;
+  std::vector<ScaledPoint> concave_L20;  // layers of the 20 d concave runs (the tier's selection rule)
+  std::vector<ConcaveRun> runs_L20;
+  double concave_L20_measure_strain = claim_nan;
+  const Reference* find(std::string_view id) const;  // nullptr when absent or not usable
+};
+
+// A reference built from the tier's homogeneous points alone (whole cell), for claim inputs
+// without a basis.
+std::shared_ptr<const Reference> whole_cell_reference(const std::vector<ScaledPoint>& homogeneous,
+                                                      const std::string& id);
+
+nlohmann::json shear_scaling_fails_with_gradient_claim(const ClaimInputs& in);
+nlohmann::json temperature_scaling_better_claim(const ClaimInputs& in, const std::string& component);
+
+}  // namespace granular_analysis
