@@ -248,6 +248,17 @@ if(GRANULAR_TIER STREQUAL "small" AND EXISTS ${fig_archived_hs} AND NOT fig_arch
                      JSON ${fig_archived_hs} ${archive_dir}/diffusion.json
                      TOLERANCES ${PROJECT_SOURCE_DIR}/data-resolved/archive_check.toml)
 endif()
+# The same for the size study's 10 d cube at phi 0.55 (50 strain measured; the small tier's run
+# is its first 25 strain bit for bit): the runs that say what the verdicts rest on are what this
+# code computes.
+set(fig_archived_L10 ${PROJECT_SOURCE_DIR}/data-resolved/figdata/hs_L10_phi550/diffusion.json)
+if(GRANULAR_TIER STREQUAL "small" AND EXISTS ${fig_archived_L10} AND NOT fig_archive_mode)
+  granular_chain_dir(archive_dir figdata hs_phi550)
+  granular_add_check(CHAIN figdata STEP archive.size_study.check OUTPUT_DIR ${archive_dir}
+                     REQUIRES hs_phi550.diffusion LABELS validation MODE compare
+                     JSON ${fig_archived_L10} ${archive_dir}/diffusion.json
+                     TOLERANCES ${PROJECT_SOURCE_DIR}/data-resolved/archive_check.toml)
+endif()
 
 # The control of the layer diffusivities (label validation): the concave flow's layer-piece
 # measurement on the homogeneous run at phi 0.55, against the whole-cell one on the same lags
@@ -509,9 +520,15 @@ add_subdirectory(fig2)
 add_subdirectory(fig3)
 add_subdirectory(fig4)
 add_subdirectory(figS)
+# Fig. B (the reproduction's own): what the verdicts of Figs. 3 and 4 rest on; its runs are the
+# resolved tier's (resolved_basis.cmake).
+if(GRANULAR_TIER STREQUAL "resolved")
+  add_subdirectory(figB)
+endif()
 # The speed-against-error study: the small tier's set that tier's timestep; the resolved tier's
 # is the longer one of figures/speed_vs_error/README.md (stored in data-resolved/speed_vs_error/).
 if(GRANULAR_TIER STREQUAL "small" OR GRANULAR_TIER STREQUAL "resolved")
   add_subdirectory(speed_vs_error)
 endif()
+add_subdirectory(tests)
 add_subdirectory(${PROJECT_SOURCE_DIR}/paper ${CMAKE_BINARY_DIR}/paper-build)

@@ -721,8 +721,13 @@ json stationarity(const ClaimInputs& in) {
       "trend rules of the profiles pass for every unsplit run)",
       "Numerical methods: a preparation of ~1e4 strain (locally > 1e3) gives a stationary state"};
   std::size_t unsplit = 0, not_stationary = 0;
-  json failing = json::array();
+  json failing = json::array(), extended = json::array();
   for (const ConcaveRun& r : in.runs) {
+    if (r.extensions > 0)
+      extended.push_back({{"run", r.key},
+                          {"windows_turned_into_preparation", r.extensions},
+                          {"preparation_added_strain", finite_or_null(r.extensions * r.extension_strain)},
+                          {"stationary_now", r.stationary}});
     if (r.split) continue;
     ++unsplit;
     if (!r.stationary) {
@@ -738,7 +743,12 @@ json stationarity(const ClaimInputs& in) {
                                  "of {}",
                                  unsplit)});
   return claim_json(text, parts, in.tier, in.concave_measure_strain,
-                    {{"not_stationary", failing}, {"unsplit_runs", unsplit}});
+                    {{"not_stationary", failing},
+                     {"unsplit_runs", unsplit},
+                     {"prepared_longer", extended},
+                     {"rule", "a run whose window fails the rules is prepared longer: the window becomes "
+                              "preparation and a new one is measured (figures/run_case.cmake; up to 3 times in "
+                              "the resolved tier, none in the small tier, whose budget is the test time)"}});
 }
 
 json split_above_some_g(const ClaimInputs& in) {

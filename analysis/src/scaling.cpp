@@ -249,6 +249,10 @@ ConcaveRun claim_run(const ConcaveCase& c) {
   r.split = c.split;
   r.stationary = c.stationary;
   r.measure_strain = at_path(c.diffusion, "window.window_strain");
+  if (c.prepared_longer.is_object()) {
+    r.extensions = c.prepared_longer.value("extensions", 0);
+    r.extension_strain = number_or_nan(c.prepared_longer.value("extension_strain_each", json()));
+  }
   r.wall_velocity = number_or_nan(c.diffusion.value("wall_velocity", json()));
   r.flow_height = number_or_nan(c.diffusion.value("flow_height", json()));
   const json& st = c.profiles.is_object() ? c.profiles : c.diffusion;
@@ -709,6 +713,39 @@ json extrapolate_in_size(const std::vector<double>& L, const std::vector<ClaimEs
           {"sizes", n}};
 }
 
+// size_study.dat: one block per phi, one row per cube size, D/(gdot d^2) and T/gdot^2.
+void write_size_table(const fs::path& out, const json& study) {
+  write_atomically(out / "size_study.dat", [&](std::ostream& o) {
+    o << "# granular-analysis scaling: the size study, one block per phi (size_study.gp names them), one row per "
+         "cube\n# L 1/L  T/gdot^2 ci  Dyy/(gdot d^2) ci  Dxx/(gdot d^2) ci  Dzz/(gdot d^2) ci  layer pieces: "
+         "Dyy/(gdot d^2) ci  Dxx/(gdot d^2) ci (instantaneous)\n";
+    bool first = true;
+    for (const auto& [key, entry] : study.items()) {
+      if (!first) o << "\n\n";
+      first = false;
+      o << "# phi " << entry["phi"].get<double>() << '\n';
+      for (const json& sz : entry["sizes"]) {
+        const double gdot = sz.value("shear_rate", nan);
+        const auto col = [&](const char* name, double scale) {
+          const json& e = sz[name];
+          o << fmt::format(" {:.6g} {:.6g}", e["value"].is_number() ? e["value"].get<double>() * scale : nan,
+                           e["ci95"].is_number() ? e["ci95"].get<double>() * scale : nan);
+        };
+        o << fmt::format("{:g} {:.6g}", sz["L"].get<double>(), 1.0 / sz["L"].get<double>());
+        col("T", 1.0 / (gdot * gdot));
+        for (const char* name : {"D_yy", "D_xx", "D_zz", "D_yy_layer_pieces", "D_xx_layer_pieces"}) col(name, 1.0 / gdot);
+        o << '\n';
+      }
+    }
+  });
+  write_atomically(out / "size_study.gp", [&](std::ostream& o) {
+    o << "# granular-analysis scaling: the blocks of size_study.dat\nn_size = " << study.size() << "\narray size_phi["
+      << std::max<std::size_t>(study.size(), 1) << "]\n";
+    std::size_t k = 0;
+    for (const auto& [key, entry] : study.items()) o << fmt::format("size_phi[{}] = {}\n", ++k, entry["phi"].get<double>());
+  });
+}
+
 json size_study(const ScalingOptions& options, double tau_hi, std::string& markdown) {
   std::map<std::string, std::vector<SizeRun>> by_phi;
   for (const fs::path& dir : options.size_study) {
@@ -743,7 +780,10 @@ json size_study(const ScalingOptions& options, double tau_hi, std::string& markd
         const double t = r.node.table.blocks >= 2 ? student_t_975(r.node.table.blocks - 1) : nan;
         v[c == 0 ? "D_xx_layer_pieces" : "D_yy_layer_pieces"] = {f.D, t * f.se};
       }
-      json size = {{"L", r.L}, {"N", r.doc.value("N", 0)}, {"window_strain", r.doc.value("window_strain", json())}};
+      json size = {{"L", r.L},
+                   {"N", r.doc.value("N", 0)},
+                   {"shear_rate", number_or_nan(r.doc["shear_rate"])},
+                   {"window_strain", r.doc.value("window_strain", json())}};
       for (const auto& [name, e] : v) {
         size[name] = estimate(e.value, e.ci95);
         values[name].push_back(e);
@@ -805,7 +845,8 @@ std::vector<G0Run> read_g0_runs(const ScalingOptions& options) {
 }
 
 // The g -> 0 meeting point: the centre layers of each g = 0 run against every reference.
-json g0_study(const std::vector<G0Run>& runs, const ScalingBasis& basis, std::string& markdown) {
+json g0_study(const std::vector<G0Run>& runs, const ScalingBasis& basis, const fs::path& out_dir,
+              std::string& markdown) {
   json out = json::object();
   if (runs.empty()) return out;
   markdown += "| run | cell | centre phi | centre gdot | reference | D_yy/(gdot d^2) | D_xx/(gdot d^2) | "
@@ -840,6 +881,35 @@ json g0_study(const std::vector<G0Run>& runs, const ScalingBasis& basis, std::st
     }
     out[r.c.key] = entry;
   }
+  write_atomically(out_dir / "g0_offsets.dat", [&](std::ostream& o) {
+    o << "# granular-analysis scaling: centre layers (|z - z0| <= 4 d) of the g = 0 runs against the references, "
+         "one block per run (g0_offsets.gp names them), one row per reference (1 wc10, 2 wc20, 3 lfl10, 4 lfl20)\n"
+         "# reference  ln(D/D_ref): Dyy/(gdot d^2) ci  Dxx/(gdot d^2) ci  Dyy/(d sqrtT) ci  Dxx/(d sqrtT) ci\n";
+    bool first = true;
+    for (const auto& [key, entry] : out.items()) {
+      if (!first) o << "\n\n";
+      first = false;
+      o << "# run " << key << '\n';
+      int k = 0;
+      for (const std::string id : {"wc10", "wc20", "lfl10", "lfl20"}) {
+        ++k;
+        if (!entry["offsets"].contains(id)) continue;
+        o << k;
+        for (const Quantity q : all_quantities) {
+          const json& e = entry["offsets"][id][quantity_name(q)];
+          o << fmt::format(" {:.6g} {:.6g}", e["mean_ln_ratio"].is_number() ? e["mean_ln_ratio"].get<double>() : nan,
+                           e["ci95"].is_number() ? e["ci95"].get<double>() : nan);
+        }
+        o << '\n';
+      }
+    }
+  });
+  write_atomically(out_dir / "g0_offsets.gp", [&](std::ostream& o) {
+    o << "# granular-analysis scaling: the blocks of g0_offsets.dat\nn_g0 = " << out.size() << "\narray g0_run["
+      << std::max<std::size_t>(out.size(), 1) << "]\n";
+    std::size_t k = 0;
+    for (const auto& [key, entry] : out.items()) o << fmt::format("g0_run[{}] = \"{}\"\n", ++k, key);
+  });
   markdown += "\nOffsets: mean over the centre layers (|z - z0| <= 4 d) of ln(D / D_ref(phi)), each layer at its "
               "own phi and shear rate; 0 where the concave geometry meets homogeneous shear.\n\n";
   return out;
@@ -1056,7 +1126,8 @@ BasisResult build_basis(const ScalingOptions& options, const HomogeneousPoints& 
   write_reference_curves(options.out_dir, b.basis, 1.0, tau_hi);
   std::string size_md, g0_md, cross_md;
   b.report["size_study"] = size_study(options, std::isfinite(tau_hi) ? tau_hi : 3.0, size_md);
-  b.report["g0"] = g0_study(g0, b.basis, g0_md);
+  if (!b.report["size_study"].empty()) write_size_table(options.out_dir, b.report["size_study"]);
+  b.report["g0"] = g0_study(g0, b.basis, options.out_dir, g0_md);
   b.report["cross_section"] = cross_section(wide, cases, options.out_dir, cross_md);
   if (!size_md.empty()) b.markdown += "### The size of the homogeneous cell\n\n" + size_md;
   if (!g0_md.empty()) b.markdown += "### Where the concave geometry meets homogeneous shear (g = 0)\n\n" + g0_md;

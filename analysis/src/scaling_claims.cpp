@@ -404,9 +404,23 @@ json temperature_scaling_better_claim(const ClaimInputs& in, const std::string& 
   json statistics = {{"departure",
                       {{"level_offset_of_g1e-07_runs_shear_rate_scaling", level_offsets(in, h, qg)},
                        {"level_offset_of_g1e-07_runs_temperature_scaling", level_offsets(in, h, qT)}}}};
-  return decide(in, text, h, Threshold::greater_than(0.0), "excess_shear_minus_temperature", method, evaluate,
-                {"all", "run_g", "layer_gradient"}, within, "within_flow_shift_shear_minus_temperature",
-                statistics);
+  json j = decide(in, text, h, Threshold::greater_than(0.0), "excess_shear_minus_temperature", method, evaluate,
+                  {"all", "run_g", "layer_gradient"}, within, "within_flow_shift_shear_minus_temperature",
+                  statistics);
+  // The headline's two scalings on their own: mean excess e_i of each.
+  if (const ReferenceHolder r = reference_of(in, h.reference); r.ref) {
+    const std::vector<ScaledPoint> pts = points_of(in, h);
+    for (const auto& [name, q] : {std::pair{"shear_rate_scaling", qg}, std::pair{"temperature_scaling", qT}}) {
+      const PointTerms t = excess_terms(*r.ref, pts, q, h.fit, {});
+      const ClaimEstimate m = mean_of_terms(t);
+      j["details"][name] = {{"mean_excess", finite_or_null(m.value)},
+                            {"ci95", finite_or_null(m.ci95)},
+                            {"rms_log_deviation_beyond_noise", m.value > 0.0 ? std::sqrt(m.value) : 0.0},
+                            {"points", t.value.size()},
+                            {"outside_reference_range", t.outside_range}};
+    }
+  }
+  return j;
 }
 
 }  // namespace granular_analysis

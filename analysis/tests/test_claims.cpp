@@ -181,3 +181,238 @@ TEST(CollapseStatistic, NoOffsetIsRarelyCalledAnEffect) {
   EXPECT_LE(reproduced, seeds / 15);
   EXPECT_LE(not_reproduced, seeds / 15);
 }
+
+// ---- formula-only parts: "inconsistent" ------------------------------------------------------
+
+#include <fmt/format.h>
+
+#include <cstdint>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "granular_analysis/scaling_claims.hpp"
+
+namespace {
+
+ClaimPart claims_part(const std::string& name, ClaimEstimate statistic, Threshold threshold, bool formula_only) {
+  ClaimPart p;
+  p.name = name;
+  p.statistic = statistic;
+  p.threshold = threshold;
+  p.method = "synthetic";
+  p.formula_only = formula_only;
+  return p;
+}
+
+const ClaimText claims_text{"synthetic_claim", "a synthetic claim", "nowhere"};
+
+}  // namespace
+
+TEST(ClaimVerdictFormulaOnly, WrongSideOfItsThresholdIsInconsistent) {
+  // A formula's number (no noise) outside its range: the paper's statements contradict each other.
+  const ClaimPart outside = claims_part("formula", {0.28, 0.0}, Threshold::between(0.5, 2.0), true);
+  const ClaimPart inside = claims_part("formula", {1.0, 0.0}, Threshold::between(0.5, 2.0), true);
+  EXPECT_EQ(part_verdict(outside), "inconsistent");
+  EXPECT_EQ(part_verdict(inside), "reproduced");
+  // The same numbers measured: the ordinary verdicts.
+  EXPECT_EQ(part_verdict(claims_part("measured", {0.28, 0.0}, Threshold::between(0.5, 2.0), false)),
+            "not reproduced");
+  // A formula_only part whose interval holds the threshold stays unresolved.
+  EXPECT_EQ(part_verdict(claims_part("formula", {0.5, 0.1}, Threshold::greater_than(0.45), true)), "unresolved");
+
+  const nlohmann::json bad = claim_json(claims_text, {outside}, "small", 10.0);
+  EXPECT_EQ(bad["verdict"], "inconsistent");
+  EXPECT_EQ(bad["statistic"]["name"], "formula");
+  EXPECT_TRUE(bad["needed"].is_null());
+  EXPECT_EQ(claim_json(claims_text, {inside}, "small", 10.0)["verdict"], "reproduced");
+}
+
+TEST(ClaimVerdictFormulaOnly, NotReproducedBeforeInconsistentBeforeUnresolved) {
+  const ClaimPart inconsistent = claims_part("formula", {3.0, 0.0}, Threshold::less_than(1.0), true);
+  const ClaimPart not_reproduced = claims_part("measured_no", {-0.3, 0.1}, Threshold::greater_than(0.0), false);
+  const ClaimPart unresolved = claims_part("measured_open", {0.05, 0.1}, Threshold::greater_than(0.0), false);
+  const ClaimPart reproduced = claims_part("measured_yes", {0.3, 0.1}, Threshold::greater_than(0.0), false);
+
+  nlohmann::json j = claim_json(claims_text, {inconsistent, not_reproduced}, "small", 10.0);
+  EXPECT_EQ(j["verdict"], "not reproduced");
+  EXPECT_EQ(j["statistic"]["name"], "measured_no");  // the deciding part
+  ASSERT_EQ(j["parts"].size(), 2u);
+  EXPECT_EQ(j["parts"][0]["verdict"], "inconsistent");
+  EXPECT_EQ(j["parts"][0]["formula_only"], true);
+  EXPECT_EQ(j["parts"][1]["verdict"], "not reproduced");
+  EXPECT_FALSE(j["parts"][1].contains("formula_only"));
+
+  j = claim_json(claims_text, {unresolved, inconsistent, reproduced}, "small", 10.0);
+  EXPECT_EQ(j["verdict"], "inconsistent");
+  EXPECT_EQ(j["statistic"]["name"], "formula");
+  EXPECT_TRUE(j["needed"].is_null());
+
+  j = claim_json(claims_text, {reproduced, unresolved}, "small", 10.0);
+  EXPECT_EQ(j["verdict"], "unresolved");
+  EXPECT_EQ(claim_json(claims_text, {reproduced}, "small", 10.0)["verdict"], "reproduced");
+}
+
+// ---- the scaling claims (scaling_claims.hpp) without a basis ----------------------------------
+
+namespace {
+
+// Homogeneous runs at phi 0.50 .. 0.60 (gdot = 0.1, T and D falling with phi, D_xx = 1.5 D_yy,
+// 1% relative ci95 of D) and 12 concave runs of 8 layers, 3 at each g of 1e-7, 1e-6, 3e-6, 5e-6.
+// Layers 0..3 and 4..7 of a run sit at the same four phi. In the strong runs (g >= 3e-6) layers
+// 0..3 have d grad(T)/T = 0.8 and their shear-rate scalings D/(gdot d^2) (yy and xx) are off the
+// homogeneous curve by the log offset `departure`; every other layer has d grad(T)/T = 0.2 and
+// sits on the curve. The temperature scalings are on the curve everywhere. Relative noise 3%
+// on every concave value, estimated from 4 blocks.
+ClaimInputs claims_scaling_inputs(double departure, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const double t3 = student_t_975(3);
+  ClaimInputs in;
+  in.tier = "small";
+  in.basis = nullptr;
+  in.concave_measure_strain = 10.0;
+  in.homogeneous_measure_strain = 10.0;
+  in.shear_rate_homogeneous = 0.1;
+  for (int k = 0; k <= 5; ++k) {
+    const double phi = 0.50 + 0.02 * k;
+    const double gdot = 0.1, T = 0.01 * std::exp(-30.0 * (phi - 0.55));
+    const double Dyy = 0.003 * std::exp(-25.0 * (phi - 0.55)), Dxx = 1.5 * Dyy;
+    ScaledPoint p;
+    p.cluster = "hom" + std::to_string(k);
+    p.phi = phi;
+    p.student_t = t3;
+    const auto with_ci = [&](double v) { return ClaimEstimate{v, 0.01 * t3 * v}; };
+    p.D_yy = p.D_yy_intercept = with_ci(Dyy);
+    p.D_xx = p.D_xx_intercept = with_ci(Dxx);
+    p.yy_gdot = with_ci(Dyy / gdot);
+    p.xx_gdot = with_ci(Dxx / gdot);
+    p.yy_sqrtT = with_ci(Dyy / std::sqrt(T));
+    p.xx_sqrtT = with_ci(Dxx / std::sqrt(T));
+    in.homogeneous.push_back(p);
+  }
+  const auto ref = whole_cell_reference(in.homogeneous, "wc10");
+  const auto H = [&](double phi, Quantity q) {
+    return ref->at_phi(phi, claim_nan, claim_nan, q, FitForm::origin).H;
+  };
+  const double sd = 0.03;
+  const auto noisy_value = [&](double truth) {
+    return ClaimEstimate{truth * (1.0 + sd * normal(rng)), t3 * sd * truth};
+  };
+  for (const double g : {1e-7, 1e-6, 3e-6, 5e-6})
+    for (int r = 0; r < 3; ++r)
+      for (int l = 0; l < 8; ++l) {
+        const bool strong = g >= 3e-6 && l < 4;
+        ScaledPoint p;
+        p.cluster = fmt::format("g{:g}_r{}", g, r);
+        p.g = g;
+        p.phi = 0.52 + 0.015 * (l % 4);
+        p.student_t = t3;
+        p.dgradT_over_T = p.dgradT_over_T_window = strong ? 0.8 : 0.2;
+        p.sqrtT_ratio_window = 1.0;
+        p.tau_lo = 0.5;
+        p.tau_hi = 5.0;
+        const double b = strong ? departure : 0.0;
+        p.yy_gdot = noisy_value(H(p.phi, Quantity::yy_gdot) * std::exp(b));
+        p.xx_gdot = noisy_value(H(p.phi, Quantity::xx_gdot) * std::exp(b));
+        p.yy_sqrtT = noisy_value(H(p.phi, Quantity::yy_sqrtT));
+        p.xx_sqrtT = noisy_value(H(p.phi, Quantity::xx_sqrtT));
+        // Intercept forms equal to the origin fits, with the same relative interval.
+        p.D_yy = p.D_yy_intercept = {1.0, t3 * sd};
+        p.D_xx = p.D_xx_intercept = {1.0, t3 * sd};
+        in.concave.push_back(p);
+      }
+  return in;
+}
+
+}  // namespace
+
+TEST(ScalingClaims, WholeCellReferenceFromTheHomogeneousPoints) {
+  const ClaimInputs in = claims_scaling_inputs(0.0, 1);
+  const auto ref = whole_cell_reference(in.homogeneous, "wc10");
+  ASSERT_TRUE(ref->usable());
+  ASSERT_EQ(ref->nodes.size(), 6u);
+  // gdot and T recovered from D and the scaled values: the node values are the points' own.
+  EXPECT_NEAR(ref->nodes[2].shear_rate, 0.1, 1e-12);
+  EXPECT_NEAR(ref->nodes[2].T, 0.01 * std::exp(-30.0 * (0.54 - 0.55)), 1e-12);
+  const ReferenceAt at = ref->at_phi(0.53, claim_nan, claim_nan, Quantity::xx_sqrtT, FitForm::origin);
+  ASSERT_TRUE(at.ok);
+  EXPECT_NEAR(at.H, 0.5 * (in.homogeneous[1].xx_sqrtT.value + in.homogeneous[2].xx_sqrtT.value), 1e-12);
+}
+
+TEST(ScalingClaims, ShearScalingFailsWhenTheStrongGradientRunsDepart) {
+  const ClaimInputs in = claims_scaling_inputs(0.4, 7);
+  const nlohmann::json j = shear_scaling_fails_with_gradient_claim(in);
+  ASSERT_EQ(j["id"], "shear_scaling_fails_with_gradient");
+  EXPECT_EQ(j["verdict"], "reproduced") << j.dump(2);
+  // Half the layers of the strong runs off by 0.4: mean excess 0.4^2 / 2 = 0.08 over the weak runs.
+  EXPECT_EQ(j["statistic"]["name"], "excess_strong_minus_weak");
+  EXPECT_NEAR(j["statistic"]["value"].get<double>(), 0.08, 0.02);
+  const nlohmann::json& details = j["details"];
+  EXPECT_EQ(details["headline_choice"]["reference"], "wc10");
+  EXPECT_EQ(details["headline_choice"]["cell"], "L10");
+  EXPECT_EQ(details["headline_choice"]["grouping"], "run_g");
+  EXPECT_EQ(details["points"], 48);
+  EXPECT_EQ(details["points_other_group"], 48);
+  EXPECT_EQ(details["runs"], 12);
+
+  // Without a basis: the other grouping, the window temperature, the intercept form and the
+  // within-flow statistic; every one departs too.
+  ASSERT_TRUE(j["robustness"].is_array());
+  ASSERT_EQ(j["robustness"].size(), 4u) << j["robustness"].dump(2);
+  std::vector<std::string> dimensions;
+  for (const nlohmann::json& v : j["robustness"]) {
+    dimensions.push_back(v["dimension"]);
+    EXPECT_EQ(v["verdict"], "reproduced") << v.dump(2);
+  }
+  EXPECT_EQ(dimensions, (std::vector<std::string>{"grouping", "T", "fit", "statistic"}));
+  // layer_gradient grouping: the departing layers against all the others, 0.4^2.
+  EXPECT_EQ(j["robustness"][0]["choice"]["grouping"], "layer_gradient");
+  EXPECT_NEAR(j["robustness"][0]["value"].get<double>(), 0.16, 0.03);
+  // Within flow: ln S of the strong layers minus the weak ones of the same (strong) run, 0.4.
+  EXPECT_EQ(j["robustness"][3]["statistic"], "within_flow_abs_strong_minus_weak_L10");
+  EXPECT_NEAR(j["robustness"][3]["value"].get<double>(), 0.4, 0.03);
+  EXPECT_EQ(j["robustness"][3]["runs"], 6);
+  ASSERT_TRUE(j["robustness_summary"]["summary"].is_string());
+  EXPECT_EQ(j["robustness_summary"]["summary"], "holds under every alternative");
+}
+
+TEST(ScalingClaims, ShearScalingNotReproducedWithoutADeparture) {
+  const ClaimInputs in = claims_scaling_inputs(0.0, 7);
+  const nlohmann::json j = shear_scaling_fails_with_gradient_claim(in);
+  EXPECT_NE(j["verdict"], "reproduced") << j.dump(2);
+  const double v = j["statistic"]["value"].get<double>(), ci = j["statistic"]["ci95"].get<double>();
+  EXPECT_LE(std::abs(v), ci) << v << " +- " << ci;
+  ASSERT_TRUE(j["robustness"].is_array());
+  EXPECT_EQ(j["robustness"].size(), 4u);
+  ASSERT_TRUE(j["robustness_summary"]["summary"].is_string());
+}
+
+TEST(ScalingClaims, TemperatureScalingBetterWhenOnlyTheShearRateScalingDeparts) {
+  const ClaimInputs in = claims_scaling_inputs(0.4, 11);
+  for (const std::string component : {"yy", "xx"}) {
+    const nlohmann::json j = temperature_scaling_better_claim(in, component);
+    EXPECT_EQ(j["id"], "temperature_scaling_better_" + component);
+    EXPECT_EQ(j["verdict"], "reproduced") << j.dump(2);
+    // 24 of the 96 layers off by 0.4 in the shear-rate scaling: 0.16 / 4.
+    EXPECT_NEAR(j["statistic"]["value"].get<double>(), 0.04, 0.015) << component;
+    EXPECT_EQ(j["details"]["headline_choice"]["grouping"], "all");
+    EXPECT_EQ(j["details"]["points"], 96);
+    // grouping run_g and layer_gradient, T, fit, and the within-flow statistic.
+    ASSERT_EQ(j["robustness"].size(), 5u) << j["robustness"].dump(2);
+    EXPECT_EQ(j["robustness_summary"]["summary"], "holds under every alternative") << j["robustness"].dump(2);
+  }
+  const ClaimInputs none = claims_scaling_inputs(0.0, 11);
+  EXPECT_NE(temperature_scaling_better_claim(none, "yy")["verdict"], "reproduced");
+  EXPECT_NE(temperature_scaling_better_claim(none, "xx")["verdict"], "reproduced");
+}
+
+TEST(ScalingClaims, EvaluateClaimsListsTheScalingClaims) {
+  const ClaimInputs in = claims_scaling_inputs(0.4, 7);
+  const nlohmann::json list = evaluate_claims(in);
+  ASSERT_TRUE(list.is_array());
+  std::map<std::string, std::string> verdicts;
+  for (const nlohmann::json& c : list) verdicts[c["id"]] = c["verdict"];
+  EXPECT_EQ(verdicts["shear_scaling_fails_with_gradient"], "reproduced");
+  EXPECT_EQ(verdicts["temperature_scaling_better_yy"], "reproduced");
+  EXPECT_EQ(verdicts["temperature_scaling_better_xx"], "reproduced");
+}

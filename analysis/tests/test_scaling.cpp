@@ -134,10 +134,10 @@ TEST(Scaling, CollectsRunsAndQuantifiesTheClaims) {
               std::log(2.0) * std::log(2.0) - var_point - var_curve, 1e-9);
   EXPECT_EQ(yy["temperature_scaling"]["points"].get<int>(), 1);
   EXPECT_EQ(s["claims"]["anisotropy_xx_gt_yy"]["id"], "anisotropy_xx_gt_yy");
-  EXPECT_EQ(s["claims"].size(), 17u);
+  EXPECT_EQ(s["claims"].size(), 18u);
   for (const auto& [id, claim] : s["claims"].items()) {
     const std::string v = claim["verdict"];
-    EXPECT_TRUE(v == "reproduced" || v == "not reproduced" || v == "unresolved") << id;
+    EXPECT_TRUE(v == "reproduced" || v == "not reproduced" || v == "unresolved" || v == "inconsistent") << id;
     EXPECT_EQ(claim["tier"], "test");
   }
   EXPECT_TRUE(fs::exists(root / "out/claims.json"));

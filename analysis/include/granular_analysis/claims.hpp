@@ -160,6 +160,10 @@ struct ConcaveRun {
   bool split = false;
   bool stationary = true;
   std::string stationarity;  // the worst quantity, when not stationary
+  // Measuring windows that failed the stationarity rules and became preparation before this one
+  // (figures/run_case.cmake), and the strain each added.
+  int extensions = 0;
+  double extension_strain = claim_nan;
   double measure_strain = claim_nan;
   double wall_velocity = claim_nan;
   double flow_height = claim_nan;

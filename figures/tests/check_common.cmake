@@ -1,0 +1,58 @@
+# Helpers of the checker scripts of figures/tests: failures are collected and reported together
+# by check_done(), so that one run shows every broken expectation.
+set_property(GLOBAL PROPERTY check_failures "")
+
+function(check_fail text)
+  message(STATUS "FAIL: ${text}")
+  set_property(GLOBAL APPEND PROPERTY check_failures "${text}")
+endfunction()
+
+function(check_done)
+  get_property(failures GLOBAL PROPERTY check_failures)
+  if(failures)
+    list(LENGTH failures n)
+    list(JOIN failures "\n  " text)
+    message(FATAL_ERROR "${n} expectation(s) failed:\n  ${text}")
+  endif()
+endfunction()
+
+# check_file_matches(<file> <regex> <what>): the file exists and its text matches the regex.
+function(check_file_matches file regex what)
+  if(NOT EXISTS ${file})
+    check_fail("${what}: ${file} does not exist")
+    return()
+  endif()
+  file(READ ${file} text)
+  if(NOT text MATCHES "${regex}")
+    check_fail("${what}: ${file} does not match '${regex}':\n${text}")
+  endif()
+endfunction()
+
+# check_file_lacks(<file> <literal> <what>): the file's text does not contain the literal string.
+function(check_file_lacks file literal what)
+  if(NOT EXISTS ${file})
+    check_fail("${what}: ${file} does not exist")
+    return()
+  endif()
+  file(READ ${file} text)
+  string(FIND "${text}" "${literal}" at)
+  if(NOT at EQUAL -1)
+    check_fail("${what}: ${file} contains '${literal}':\n${text}")
+  endif()
+endfunction()
+
+# check_json_equal(<file> <expected> <what> <key>...): the JSON value at the keys, as string(JSON)
+# gives it (true reads ON), equals the expected one.
+function(check_json_equal file expected what)
+  if(NOT EXISTS ${file})
+    check_fail("${what}: ${file} does not exist")
+    return()
+  endif()
+  file(READ ${file} text)
+  string(JSON value ERROR_VARIABLE err GET "${text}" ${ARGN})
+  if(err)
+    check_fail("${what}: ${file}: ${err}")
+  elseif(NOT value STREQUAL "${expected}")
+    check_fail("${what}: ${file}: ${ARGN} is '${value}', expected '${expected}'")
+  endif()
+endfunction()
