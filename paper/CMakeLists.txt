@@ -13,6 +13,9 @@ granular_add_step(CHAIN paper STEP build OUTPUT_DIR ${paper_out} TIMEOUT 300
 set_property(TEST paper.build APPEND PROPERTY FIXTURES_REQUIRED
              figdata.scaling figdata.hs_phi550.layer_control fig1.plot fig2.plot fig3.plot fig4.plot figS.plot
              speed_vs_error.summary speed_vs_error.plot)
+if(TEST figB.plot)
+  set_property(TEST paper.build APPEND PROPERTY FIXTURES_REQUIRED figB.plot)
+endif()
 # `make paper` (top-level Makefile): ctest --test-dir $(BUILD) -j $(JOBS) -R '^paper\.build$$'
 add_custom_target(paper
   COMMAND ${CMAKE_CTEST_COMMAND} --test-dir ${CMAKE_BINARY_DIR} -R "^paper[.]build$" --output-on-failure

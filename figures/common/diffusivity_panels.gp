@@ -7,6 +7,21 @@
 # the eye cannot read a trend from them). Bars: the 95% interval drawn symmetric in log,
 # y/(1 + r) to y (1 + r) with r = ci95/y, so that none runs off the axis.
 load data . "/concave_cases.gp"
+# The homogeneous references (reference_curves.dat, written by granular-analysis scaling): the
+# whole cell of the 10 d cubes is drawn from homogeneous.dat (squares); the 20 d cubes (the
+# paper's cell) as filled circles; the like-for-like curves (the layer code on the homogeneous
+# runs, over the concave layers' median window of rescaled lags) as lines; the 20 d curve at the
+# level of the g = 0 concave geometry dotted. ref_yy / ref_xx: their value columns.
+n_references = 0
+if (strlen(system("ls " . data . "/reference_curves.gp 2>/dev/null")) > 0) { load data . "/reference_curves.gp" }
+ref_colour(id) = id eq "wc20" ? "#000066" : id eq "lfl10" ? "#3366FF" : id eq "lfl20" ? "#000066" : "#777777"
+ref_dash(id) = id eq "lfl10" ? 2 : id eq "lfl20" ? 1 : id eq "wc20" ? 1 : 3
+ref_width(id) = id eq "wc20" ? 1.0 : 1.8
+ref_title(id) = id eq "wc20" ? "homogeneous shear, 20 d cube (the paper's cell)" : \
+                id eq "lfl10" ? "like for like: layer code, 10 d cube" : \
+                id eq "lfl20" ? "like for like: layer code, 20 d cube" : \
+                id eq "g0_L10" ? "20 d curve at the g = 0 level, 10 d cell" : \
+                id eq "g0_L20" ? "20 d curve at the g = 0 level, 20 d cell" : id
 lo(y, ci) = y / (1.0 + ci / y)
 hi(y, ci) = y * (1.0 + ci / y)
 precise(y, ci) = ci / y < 0.3
@@ -20,14 +35,20 @@ set grid ytics mytics lc rgb "#EEEEEE"
 # The legend lives in the right-hand margin of the page, outside both panels.
 set key at screen 0.995, 0.93 right top vertical font ",9" spacing 1.05 samplen 2
 set multiplot layout 1, 2 margins 0.07, 0.79, 0.13, 0.90 spacing 0.07
-hom_points = 'data . "/homogeneous.dat" using 1:hom:(lo(column(hom), column(hom + 1))):(hi(column(hom), column(hom + 1))) with yerrorbars lc rgb homogeneous_colour pt homogeneous_symbol ps 1.1 title "homogeneous shear"'
+hom_points = 'data . "/homogeneous.dat" using 1:hom:(lo(column(hom), column(hom + 1))):(hi(column(hom), column(hom + 1))) with yerrorbars lc rgb homogeneous_colour pt homogeneous_symbol ps 1.1 title "homogeneous shear, whole cell"'
 con_precise = 'for [k = 1:n_cases] data . "/concave.dat" index (k - 1) using 2:(precise(column(con), column(con + 1)) ? column(con) : NaN):(lo(column(con), column(con + 1))):(hi(column(con), column(con + 1))) with yerrorbars lc rgb phi_colour(case_phi[k]) pt g_symbol(case_g[k]) ps 0.9 lw 1 title sprintf("{/Symbol f} %.2f, g = %s", case_phi[k], g_label(case_g[k]))'
 con_faded = 'for [k = 1:n_cases] data . "/concave.dat" index (k - 1) using 2:(precise(column(con), column(con + 1)) ? NaN : column(con)) with points lc rgb faded pt g_symbol(case_g[k]) ps 0.7 notitle'
+ref_lines = 'for [k = 1:n_references] data . "/reference_curves.dat" index (k - 1) using 1:(reference_id[k] eq "wc10" ? NaN : column(ref)) with lines lw ref_width(reference_id[k]) dt ref_dash(reference_id[k]) lc rgb ref_colour(reference_id[k]) title (reference_id[k] eq "wc10" || reference_id[k] eq "wc20" ? "" : ref_title(reference_id[k]))'
+ref_points = 'for [k = 1:n_references] data . "/reference_curves.dat" index (k - 1) using 1:(reference_id[k] eq "wc20" ? column(ref) : NaN):(lo(column(ref), column(ref + 1))):(hi(column(ref), column(ref + 1))) with yerrorbars pt 7 ps 0.9 lc rgb ref_colour(reference_id[k]) title (reference_id[k] eq "wc20" ? ref_title(reference_id[k]) : "")'
 theory = 'data . "/kinetic_theory.dat" using 1:4 with lines dt 1 lw 1.5 lc rgb "black" title "kinetic theory, Torquato g_0", data . "/kinetic_theory.dat" using 1:2 with lines dt 2 lw 1.5 lc rgb "black" title "kinetic theory, Carnahan-Starling g_0", data . "/kinetic_theory.dat" using 1:3 with lines dt 3 lw 1.5 lc rgb "black" title "kinetic theory, g_0 divergent at 0.587"'
 do for [panel = 1:2] {
-  if (panel == 1) { hom = hom_yy; con = con_yy; set ylabel "D_{yy} / " . scaling_label; set title "(a)" }
-  if (panel == 2) { hom = hom_xx; con = con_xx; set ylabel "D_{xx} / " . scaling_label; set title "(b)"; unset key }
-  if (kinetic_theory) { plot @con_faded, @con_precise, @hom_points, @theory } else { plot @con_faded, @con_precise, @hom_points }
+  if (panel == 1) { hom = hom_yy; con = con_yy; ref = ref_yy; set ylabel "D_{yy} / " . scaling_label; set title "(a)" }
+  if (panel == 2) { hom = hom_xx; con = con_xx; ref = ref_xx; set ylabel "D_{xx} / " . scaling_label; set title "(b)"; unset key }
+  if (n_references > 0) {
+    if (kinetic_theory) { plot @con_faded, @con_precise, @hom_points, @ref_points, @ref_lines, @theory } else { plot @con_faded, @con_precise, @hom_points, @ref_points, @ref_lines }
+  } else {
+    if (kinetic_theory) { plot @con_faded, @con_precise, @hom_points, @theory } else { plot @con_faded, @con_precise, @hom_points }
+  }
 }
 unset multiplot
 set key default

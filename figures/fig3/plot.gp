@@ -4,7 +4,7 @@ data = ARG1
 here = ARG0[1:strstrt(ARG0, "plot.gp") - 1]
 load here . "../common/style.gp"
 scaling_label = "(@^{/Symbol \267}{/Symbol g} d^2)"
-hom_yy = 4; hom_xx = 6; con_yy = 6; con_xx = 8
+hom_yy = 4; hom_xx = 6; con_yy = 6; con_xx = 8; ref_yy = 2; ref_xx = 4
 y_range = "[0.01:0.2]"
 kinetic_theory = 0
 set terminal pdfcairo size 11in, 4.5in font "Helvetica,11"

@@ -5,7 +5,7 @@ data = ARG1
 here = ARG0[1:strstrt(ARG0, "plot.gp") - 1]
 load here . "../common/style.gp"
 scaling_label = "(d T^{1/2})"
-hom_yy = 8; hom_xx = 10; con_yy = 10; con_xx = 12
+hom_yy = 8; hom_xx = 10; con_yy = 10; con_xx = 12; ref_yy = 6; ref_xx = 8
 y_range = "[0.01:0.4]"
 kinetic_theory = 1
 set terminal pdfcairo size 11in, 4.5in font "Helvetica,11"
