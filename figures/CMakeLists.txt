@@ -73,7 +73,9 @@ elseif(GRANULAR_TIER STREQUAL "resolved")
   # measurement, bit for bit, which the archive check uses (data-resolved/README.md).
   set(fig_hom_prepare 5)
   set(fig_hom_measure 200)
-  set(fig_hom_sample 0.1)
+  # A frame every 0.05 strain, as the concave runs: the layer code on these runs (the like-for-like
+  # reference of the concave layers) then sees the pieces of trajectories the concave layers see.
+  set(fig_hom_sample 0.05)
   set(fig_concave_cell 10,10,20)
   set(fig_init_prepare 5)
   # Continuation: at each phi the g are run in increasing order, each from the last frame of the

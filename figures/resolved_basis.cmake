@@ -22,7 +22,7 @@
 # cube of the size study has the same 50 strain, so that its fit window (window/4 = 12.5 strain)
 # is the same at every size.
 set(basis_hom_measure 50)
-set(basis_hom_sample 0.1)
+set(basis_hom_sample ${fig_hom_sample})
 set(basis_size_phis 0.55 0.57)
 set(basis_size_cells 10 14)
 set(basis_g0_phis 0.53 0.55 0.57)

@@ -64,6 +64,10 @@ NodeValue node_value(const Reference& ref, const ReferenceNode& n, Quantity q, F
                                                  : (is_xx(q) ? n.D_xx_intercept : n.D_yy_intercept);
     D = e.value;
     se = standard_error(e, n.student_t);
+    // The whole cell's D/(d sqrt T) as diffusion.json gives it (its interval from the blocks' ratios).
+    const ClaimEstimate& scaled = is_xx(q) ? n.xx_sqrtT : n.yy_sqrtT;
+    if (f == FitForm::origin && is_temperature(q) && scaled.value > 0.0 && std::isfinite(scaled.ci95))
+      return {scaled.value, standard_error(scaled, n.student_t) / scaled.value};
   }
   if (!(D > 0.0) || !std::isfinite(se)) return {};
   const double scale = is_temperature(q) ? 1.0 / (d * std::sqrt(n.T)) : 1.0 / (n.shear_rate * d * d);
@@ -139,6 +143,10 @@ LagTable read_lag_table(const fs::path& file) {
 NodeFit layer_piece_fit(const ReferenceNode& node, int component, double tau_lo, double tau_hi, FitForm f) {
   const LagTable& t = node.table;
   if (t.empty() || !std::isfinite(tau_lo) || !std::isfinite(tau_hi)) return {};
+  // The table must cover the window: the first lag at most one lag step above tau_lo, the last at
+  // most one below tau_hi (a table that stops short would fit a shorter window silently).
+  const double step = t.tau.size() > 1 ? t.tau[1] - t.tau[0] : 0.0;
+  if (t.tau.front() > tau_lo + step + 1e-9 || t.tau.back() < tau_hi - step - 1e-9) return {};
   std::vector<double> times, msd;
   std::vector<std::vector<double>> blocks(t.blocks);
   for (std::size_t j = 0; j < t.tau.size(); ++j) {
@@ -160,7 +168,8 @@ std::size_t Reference::sources() const {
 }
 
 bool Reference::usable() const {
-  if (kind == Kind::level) return base && base->usable();
+  if (kind == Kind::level)
+    return base && base->usable() && std::isfinite(ln_factor[0][0]) && std::isfinite(ln_factor_se[0][0]);
   if (nodes.size() < 2) return false;
   if (kind == Kind::layer_pieces)
     return std::count_if(nodes.begin(), nodes.end(), [](const ReferenceNode& n) { return !n.table.empty(); }) >= 2;
@@ -174,14 +183,36 @@ ReferenceAt Reference::at(const ScaledPoint& p, Quantity q, FitForm f) const {
 ReferenceAt Reference::at_phi(double phi, double tau_lo, double tau_hi, Quantity q, FitForm f) const {
   ReferenceAt r;
   if (kind == Kind::level) {
-    r = base->at_phi(phi, tau_lo, tau_hi, q, f);
-    if (!r.ok) return r;
+    const ReferenceAt b = base->at_phi(phi, tau_lo, tau_hi, q, f);
+    if (!b.ok) return b;
     const double lnc = ln_factor[quantity_index(q)][fit_index(f)];
     const double se = ln_factor_se[quantity_index(q)][fit_index(f)];
+    const std::vector<double>& lw = ln_factor_weight[quantity_index(q)][fit_index(f)];
+    const std::vector<double>& lse = ln_factor_source_se[quantity_index(q)][fit_index(f)];
     if (!std::isfinite(lnc) || !std::isfinite(se)) return {};
-    r.H *= std::exp(lnc);
-    r.var_lnH += se * se;
-    r.source.push_back(base->sources());
+    // ln H = ln H_base(phi) + ln(factor): per base source, its weight in ln H_base(phi) plus its
+    // weight in ln(factor) (negative: the factor is measured against the same curve).
+    const std::size_t S = base->sources();
+    std::vector<double> w(S, 0.0), se_rel(S, 0.0);
+    for (std::size_t k = 0; k < b.source.size(); ++k) {
+      w[b.source[k]] += b.weight[k];
+      se_rel[b.source[k]] = b.se_rel[k];
+    }
+    for (std::size_t s2 = 0; s2 < S && s2 < lw.size(); ++s2) {
+      w[s2] += lw[s2];
+      if (lw[s2] != 0.0 && se_rel[s2] == 0.0 && s2 < lse.size()) se_rel[s2] = lse[s2];
+    }
+    r.ok = true;
+    r.H = b.H * std::exp(lnc);
+    r.var_lnH = se * se;
+    for (std::size_t s2 = 0; s2 < S; ++s2) {
+      if (w[s2] == 0.0) continue;
+      r.var_lnH += w[s2] * w[s2] * se_rel[s2] * se_rel[s2];
+      r.source.push_back(s2);
+      r.weight.push_back(w[s2]);
+      r.se_rel.push_back(se_rel[s2]);
+    }
+    r.source.push_back(S);
     r.weight.push_back(1.0);
     r.se_rel.push_back(se);
     return r;
@@ -229,6 +260,8 @@ std::vector<ReferenceNode> read_reference_nodes(const std::vector<fs::path>& dir
     n.D_xx = json_estimate(doc, {"D", "xx"});
     n.D_yy_intercept = json_estimate(doc, {"D", "yy", "intercept_form"});
     n.D_xx_intercept = json_estimate(doc, {"D", "xx", "intercept_form"});
+    n.yy_sqrtT = json_estimate(doc, {"D", "yy", "D_over_d_sqrtT"});
+    n.xx_sqrtT = json_estimate(doc, {"D", "xx", "D_over_d_sqrtT"});
     if (fs::exists(dir / "layer_control_msd.dat")) n.table = read_lag_table(dir / "layer_control_msd.dat");
     nodes.push_back(std::move(n));
   }
@@ -239,7 +272,10 @@ std::vector<ReferenceNode> read_reference_nodes(const std::vector<fs::path>& dir
 Offset mean_offset(const Reference& ref, const std::vector<ScaledPoint>& points, Quantity q, FitForm f) {
   Offset out;
   std::map<std::string, std::vector<std::pair<double, double>>> by_run;  // r_i, se_i
-  std::vector<double> shared(ref.sources(), 0.0);
+  // Per run, the summed d r_i / d ln(source) and the sources' relative errors.
+  const std::size_t S = ref.sources();
+  std::map<std::string, std::vector<double>> run_weight;
+  std::vector<double> source_se(S, 0.0);
   for (const ScaledPoint& p : points) {
     const ClaimEstimate e = scaled_value(p, q, f);
     if (!(e.value > 0.0) || !std::isfinite(e.ci95)) continue;
@@ -250,10 +286,23 @@ Offset mean_offset(const Reference& ref, const std::vector<ScaledPoint>& points,
     }
     const double se = standard_error(e, p.student_t) / e.value;
     by_run[p.cluster].emplace_back(std::log(e.value / at.H), se);
-    for (std::size_t s = 0; s < at.source.size(); ++s) shared[at.source[s]] -= at.weight[s] * at.se_rel[s];
+    std::vector<double>& w = run_weight[p.cluster];
+    w.resize(S, 0.0);
+    for (std::size_t s = 0; s < at.source.size(); ++s) {
+      w[at.source[s]] -= at.weight[s];
+      source_se[at.source[s]] = std::max(source_se[at.source[s]], at.se_rel[s]);
+    }
     ++out.points;
   }
   if (out.points == 0) return out;
+  // The statistic is the mean over runs of the mean over a run's layers: so are its weights.
+  out.source_weight.assign(S, 0.0);
+  for (const auto& [run, w] : run_weight)
+    for (std::size_t s = 0; s < S; ++s)
+      out.source_weight[s] += w[s] / static_cast<double>(by_run[run].size()) / static_cast<double>(run_weight.size());
+  out.source_se_rel = source_se;
+  std::vector<double> shared(S, 0.0);
+  for (std::size_t s = 0; s < S; ++s) shared[s] = out.source_weight[s] * source_se[s];
   double sum = 0.0, var = 0.0;
   for (const auto& [run, rs] : by_run) {
     const double n = static_cast<double>(rs.size());
@@ -272,11 +321,9 @@ Offset mean_offset(const Reference& ref, const std::vector<ScaledPoint>& points,
   }
   const double R = static_cast<double>(by_run.size());
   double shared_var = 0.0;
-  for (double& g : shared) {
-    g /= static_cast<double>(out.points);
-    shared_var += g * g;
-  }
+  for (const double g : shared) shared_var += g * g;
   out.runs = by_run.size();
+  out.own_se = std::sqrt(var / (R * R));
   out.estimate = {sum / R, basis_z975 * std::sqrt(var / (R * R) + shared_var)};
   return out;
 }

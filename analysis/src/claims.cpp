@@ -722,7 +722,14 @@ json stationarity(const ClaimInputs& in) {
       "Numerical methods: a preparation of ~1e4 strain (locally > 1e3) gives a stationary state"};
   std::size_t unsplit = 0, not_stationary = 0;
   json failing = json::array(), extended = json::array();
-  for (const ConcaveRun& r : in.runs) {
+  // The tier's runs and those in the paper's 20 d cell (keys L20_...).
+  std::vector<ConcaveRun> runs = in.runs;
+  if (in.basis)
+    for (ConcaveRun r : in.basis->runs_L20) {
+      r.key = "L20_" + r.key;
+      runs.push_back(r);
+    }
+  for (const ConcaveRun& r : runs) {
     if (r.extensions > 0)
       extended.push_back({{"run", r.key},
                           {"windows_turned_into_preparation", r.extensions},

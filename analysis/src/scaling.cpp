@@ -116,8 +116,7 @@ ScaledPoint concave_point(const json& layer, const std::string& run, double stud
 }
 
 // d |dT/dz| / T of the window-mean temperature over the flowing layers: central differences,
-// one-sided at the ends of the flowing layers (as the frame temperature's gradient,
-// analysis/src/profiles.cpp).
+// one-sided at the ends of the flowing layers and at a layer without a value.
 std::map<int, double> window_temperature_gradients(const json& layers) {
   std::vector<int> index;
   std::vector<double> z, T;
@@ -131,8 +130,16 @@ std::map<int, double> window_temperature_gradients(const json& layers) {
   }
   std::map<int, double> out;
   const std::size_t n = T.size();
-  for (std::size_t i = 0; n >= 2 && i < n; ++i) {
-    const std::size_t a = i == 0 ? 0 : i - 1, b = i + 1 == n ? n - 1 : i + 1;
+  for (std::size_t i = 0; i < n; ++i) {
+    // Neighbours are the adjacent layers that have a value: one-sided at a gap or an end, none
+    // for an isolated layer.
+    const bool has_lo = i > 0 && index[i - 1] == index[i] - 1;
+    const bool has_hi = i + 1 < n && index[i + 1] == index[i] + 1;
+    if (!has_lo && !has_hi) {
+      out[index[i]] = nan;
+      continue;
+    }
+    const std::size_t a = has_lo ? i - 1 : i, b = has_hi ? i + 1 : i;
     const double dTdz = (T[b] - T[a]) / (z[b] - z[a]);
     out[index[i]] = T[i] > 0.0 ? d * std::abs(dTdz) / T[i] : nan;
   }
@@ -852,7 +859,7 @@ json g0_study(const std::vector<G0Run>& runs, const ScalingBasis& basis, const f
   markdown += "| run | cell | centre phi | centre gdot | reference | D_yy/(gdot d^2) | D_xx/(gdot d^2) | "
               "D_yy/(d sqrt T) | D_xx/(d sqrt T) |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const G0Run& r : runs) {
-    double phi = 0.0, gdot = 0.0;
+    double phi = r.centre.empty() ? nan : 0.0, gdot = r.centre.empty() ? nan : 0.0;
     for (const ScaledPoint& p : r.centre) {
       phi += p.phi / static_cast<double>(r.centre.size());
       gdot += p.D_yy.value / p.yy_gdot.value / static_cast<double>(r.centre.size());
@@ -935,8 +942,13 @@ std::shared_ptr<Reference> level_reference(const std::string& id, const std::sha
   for (const Quantity q : all_quantities)
     for (const FitForm f : {FitForm::origin, FitForm::intercept}) {
       const Offset o = mean_offset(*base, centre, q, f);
-      r->ln_factor[static_cast<int>(q)][f == FitForm::origin ? 0 : 1] = o.estimate.value;
-      r->ln_factor_se[static_cast<int>(q)][f == FitForm::origin ? 0 : 1] = o.estimate.ci95 / 1.959963984540054;
+      const int fi = f == FitForm::origin ? 0 : 1;
+      r->ln_factor[static_cast<int>(q)][fi] = o.estimate.value;
+      // The factor's own noise; the base curve's enters through its sources' weights (it was
+      // measured against the same curve, so that noise partly cancels in base x factor).
+      r->ln_factor_se[static_cast<int>(q)][fi] = o.own_se;
+      r->ln_factor_weight[static_cast<int>(q)][fi] = o.source_weight;
+      r->ln_factor_source_se[static_cast<int>(q)][fi] = o.source_se_rel;
     }
   if (runs.empty()) r->base = nullptr;
   return r;

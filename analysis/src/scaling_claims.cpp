@@ -160,20 +160,21 @@ json variant_json(const std::string& dimension, const ScalingChoice& c, const Ev
           {"note", e.note}};
 }
 
-// "holds", or the variants whose decided verdict is the opposite of the headline's ("flips
-// under ...") and those that leave it undecided.
+// What the alternatives do to the headline verdict. A decided headline "holds under every
+// alternative", or "flips under" those with the opposite decided verdict, and "is not decided
+// under" those left unresolved. An unresolved headline lists the alternatives that decide it.
 json robustness_summary(const std::string& headline, const json& variants) {
-  std::vector<std::string> flips, undecided;
+  std::vector<std::string> flips, undecided, decided;
   for (const json& v : variants) {
     const std::string verdict_v = v["verdict"];
     if (verdict_v == headline) continue;
-    const json& c = v["choice"];
-    std::string what = v["dimension"].get<std::string>() == "statistic"
-                           ? v["statistic"].get<std::string>()
-                           : fmt::format("{} {}", v["dimension"].get<std::string>(),
-                                         c[v["dimension"].get<std::string>() == "T" ? "T" : v["dimension"].get<std::string>()].get<std::string>());
+    const std::string dimension = v["dimension"];
+    const std::string what = dimension == "statistic" ? v["statistic"].get<std::string>()
+                                                      : dimension + " " + v["choice"][dimension].get<std::string>();
     const std::string item = fmt::format("{} ({})", what, verdict_v);
-    if (verdict_v == "unresolved" || headline == "unresolved")
+    if (headline == "unresolved")
+      decided.push_back(item);
+    else if (verdict_v == "unresolved")
       undecided.push_back(item);
     else
       flips.push_back(item);
@@ -183,12 +184,16 @@ json robustness_summary(const std::string& headline, const json& variants) {
     for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
     return s;
   };
-  std::string summary = "holds";
-  if (!flips.empty()) summary = "flips under " + join(flips);
-  if (!undecided.empty())
-    summary += (flips.empty() ? std::string(" where decided; ") : std::string("; ")) + "differs under " + join(undecided);
-  if (flips.empty() && undecided.empty()) summary = "holds under every alternative";
-  return {{"summary", summary}, {"flips", flips}, {"undecided", undecided}};
+  std::string summary;
+  if (headline == "unresolved")
+    summary = decided.empty() ? "undecided under every alternative" : "undecided at the headline; decided under " + join(decided);
+  else if (flips.empty() && undecided.empty())
+    summary = "holds under every alternative";
+  else {
+    if (!flips.empty()) summary = "flips under " + join(flips);
+    if (!undecided.empty()) summary += (summary.empty() ? "holds where decided; " : "; ") + std::string("not decided under ") + join(undecided);
+  }
+  return {{"summary", summary}, {"flips", flips}, {"undecided", undecided}, {"decided_where_headline_is_not", decided}};
 }
 
 // Offsets of the near-homogeneous runs (g = 1e-7) from every reference: the level the
@@ -377,11 +382,14 @@ json temperature_scaling_better_claim(const ClaimInputs& in, const std::string& 
     const auto weak = grouping_mask(pts, "layer_gradient", false);
     const WithinFlow wg = within_flow(pts, qg, c.fit, strong, weak);
     const WithinFlow wT = within_flow(pts, qT, c.fit, strong, weak);
-    const double s = wg.estimate.value >= 0.0 ? 1.0 : -1.0;
+    // |mean shift of D/(gdot d^2)| - |mean shift of D/(d sqrt T)|, per run with each sign fixed
+    // by its own mean.
+    const double sg = wg.estimate.value >= 0.0 ? 1.0 : -1.0;
+    const double sT = wT.estimate.value >= 0.0 ? 1.0 : -1.0;
     std::vector<double> diff;
     for (std::size_t i = 0; i < wg.runs.size(); ++i)
       for (std::size_t k = 0; k < wT.runs.size(); ++k)
-        if (wg.runs[i] == wT.runs[k]) diff.push_back(s * (wg.per_run[i] - wT.per_run[k]));
+        if (wg.runs[i] == wT.runs[k]) diff.push_back(sg * wg.per_run[i] - sT * wT.per_run[k]);
     e.runs = diff.size();
     if (diff.size() >= 2) {
       const double m = mean(diff);

@@ -249,8 +249,11 @@ TEST(BasisLayerPieceFit, RecoversDOverAWindowOfRescaledLags) {
   f = layer_piece_fit(node, 0, 0.3, 0.7, FitForm::origin);
   EXPECT_NEAR(f.D, 0.3, 1e-12);
   EXPECT_NEAR(f.se, basis_block_se(0.3, basis_eps_xx), 1e-12);
-  // Every lag.
-  EXPECT_NEAR(layer_piece_fit(node, 1, 0.0, 10.0, FitForm::origin).D, 0.2, 1e-12);
+  // Every lag (the table's own range); a window the table does not cover (it stops at tau 1.0,
+  // the window asks for 10) is refused rather than fitted over a shorter one.
+  EXPECT_NEAR(layer_piece_fit(node, 1, 0.1, 1.0, FitForm::origin).D, 0.2, 1e-12);
+  EXPECT_TRUE(std::isnan(layer_piece_fit(node, 1, 0.0, 10.0, FitForm::origin).D));
+  EXPECT_TRUE(std::isnan(layer_piece_fit(node, 1, 0.8, 1.3, FitForm::origin).D));
   // Exactly 3 lags (tau 0.8, 0.9, 1.0) is enough; 2 (tau 0.3, 0.4) and none are not.
   EXPECT_NEAR(layer_piece_fit(node, 1, 0.8, 1.0, FitForm::origin).D, 0.2, 1e-12);
   NodeFit few = layer_piece_fit(node, 1, 0.3, 0.4, FitForm::origin);
@@ -561,4 +564,40 @@ TEST(BasisScaledValue, InterceptFormScalesByTheRatioOfTheFits) {
   EXPECT_TRUE(std::isnan(scaled_value(p, Quantity::xx_sqrtT, FitForm::intercept).value));
   EXPECT_STREQ(quantity_name(Quantity::xx_sqrtT), "D_xx_over_d_sqrtT");
   EXPECT_EQ(member_of(Quantity::yy_sqrtT), &ScaledPoint::yy_sqrtT);
+}
+
+// A level reference measured against its own base curve: at the phi where the factor was
+// measured the base curve's noise cancels (ln H = ln H_base + ln c, and ln c = mean ln S - ln H_base
+// there), so var(ln H) is the factor's own noise alone; elsewhere the base's noise returns in part.
+TEST(BasisLevelReference, BaseNoiseCancelsWhereTheFactorWasMeasured) {
+  const auto base = basis_three_nodes(0.1);
+  std::vector<ScaledPoint> centre;
+  for (const char* run : {"g0a", "g0b", "g0c"})
+    for (int k = 0; k < 4; ++k) centre.push_back(basis_point(run, 0.55, 0.03 * std::exp(0.25), 0.05));
+  const Offset o = mean_offset(*base, centre, Quantity::yy_gdot, FitForm::origin);
+  EXPECT_NEAR(o.estimate.value, 0.25, 1e-12);
+  ASSERT_EQ(o.source_weight.size(), 3u);
+  EXPECT_NEAR(o.source_weight[1], -1.0, 1e-12);  // every point sits on node h55
+  Reference level;
+  level.kind = Reference::Kind::level;
+  level.id = "g0_test";
+  level.base = base;
+  for (int q = 0; q < 4; ++q) {
+    level.ln_factor[q][0] = o.estimate.value;
+    level.ln_factor_se[q][0] = o.own_se;
+    level.ln_factor_weight[q][0] = o.source_weight;
+    level.ln_factor_source_se[q][0] = o.source_se_rel;
+  }
+  ASSERT_TRUE(level.usable());
+  const ReferenceAt at = level.at_phi(0.55, claim_nan, claim_nan, Quantity::yy_gdot, FitForm::origin);
+  ASSERT_TRUE(at.ok);
+  EXPECT_NEAR(at.H, 0.03 * std::exp(0.25), 1e-12);
+  EXPECT_NEAR(at.var_lnH, o.own_se * o.own_se, 1e-15);
+  // Half-way to h60: ln H_base has weight 1/2 on h55 and h60 (by value), the factor -1 on h55.
+  const ReferenceAt mid = level.at_phi(0.575, claim_nan, claim_nan, Quantity::yy_gdot, FitForm::origin);
+  const ReferenceAt base_mid = base->at_phi(0.575, claim_nan, claim_nan, Quantity::yy_gdot, FitForm::origin);
+  ASSERT_TRUE(mid.ok && base_mid.ok);
+  const double se = 0.1 / student_t_975(3);
+  const double a = base_mid.weight[0], b = base_mid.weight[1];
+  EXPECT_NEAR(mid.var_lnH, o.own_se * o.own_se + (a - 1.0) * (a - 1.0) * se * se + b * b * se * se, 1e-12);
 }

@@ -61,6 +61,9 @@ struct ReferenceNode {
   double phi = claim_nan, T = claim_nan, shear_rate = claim_nan, student_t = claim_nan;
   // Whole cell: D_yy, D_xx and their intercept forms (value, ci95).
   ClaimEstimate D_yy, D_xx, D_yy_intercept, D_xx_intercept;
+  // The whole-cell D/(d sqrt T) of diffusion.json: its interval comes from per-block ratios, so it
+  // holds T's noise and its covariance with D.
+  ClaimEstimate yy_sqrtT, xx_sqrtT;
   LagTable table;  // empty without a layer control
 };
 
@@ -91,7 +94,11 @@ struct Reference {
   // form ([quantity][fit form]).
   std::shared_ptr<const Reference> base;
   double ln_factor[4][2] = {};
-  double ln_factor_se[4][2] = {};
+  double ln_factor_se[4][2] = {};  // the factor's own noise (the g = 0 layers'), without the base's
+  // d ln(factor) / d ln(base source s) ([quantity][fit form][s]): the factor is measured against
+  // the base curve, so the base's noise partly cancels in base x factor.
+  std::vector<double> ln_factor_weight[4][2];
+  std::vector<double> ln_factor_source_se[4][2];  // the base sources' relative standard errors
   nlohmann::json level_from = nullptr;  // what the factor was measured on
   std::size_t sources() const;
   // The value for point p; layer_pieces takes the window [p.tau_lo, p.tau_hi].
@@ -112,6 +119,9 @@ std::vector<ReferenceNode> read_reference_nodes(const std::vector<std::filesyste
 struct Offset {
   ClaimEstimate estimate;
   std::size_t points = 0, runs = 0, outside_range = 0;
+  double own_se = claim_nan;           // the layers' part of the standard error
+  std::vector<double> source_weight;   // d value / d ln(reference source s)
+  std::vector<double> source_se_rel;   // the sources' relative standard errors
 };
 Offset mean_offset(const Reference& ref, const std::vector<ScaledPoint>& points, Quantity q, FitForm f);
 
