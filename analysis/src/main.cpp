@@ -10,6 +10,9 @@
 #include <optional>
 #include <string>
 
+#include <hdf5.h>
+
+#include "granular/disk.hpp"
 #include "granular_analysis/concave_diffusion.hpp"
 #include "granular_analysis/diffusion.hpp"
 #include "granular_analysis/error.hpp"
@@ -318,6 +321,10 @@ int run_parsed(Cli& c) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // As granular-sim: no HDF5 clean-up at exit (a file whose close failed on a full disk would
+  // crash it), and writes past the file-size limit fail with EFBIG instead of killing the process.
+  H5dont_atexit();
+  granular::ignore_file_size_signal();
   CLI::App app{"Analysis of granular shear trajectories (trajectory.h5, see trajectory/TRAJECTORY.md)"};
   app.set_version_flag("--version", std::string(GRANULAR_VERSION));
   app.require_subcommand(1);

@@ -10,6 +10,8 @@
 // particles (type 1) feel fix addforce m g sign(z - z0) and are the only ones integrated.
 #include "granular_lammps/export.hpp"
 
+#include "granular/disk.hpp"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -104,15 +106,27 @@ std::string data_file(const Scene& scene, const State& st, bool concave) {
   return s;
 }
 
+// Written under a temporary name, checked, flushed to the disk and renamed: a deck is either
+// complete or absent (WriteError on a full disk, the temporary file removed).
 void write_file(const std::filesystem::path& path, const std::string& text) {
   const auto tmp = std::filesystem::path(path.string() + ".writing");
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    out.close();
-    if (!out) throw std::runtime_error(fmt::format("{}: cannot be written", tmp.string()));
+  const std::string what = path.filename().string();
+  try {
+    require_space(tmp, text.size(), what);
+    {
+      std::ofstream out(tmp, std::ios::binary);
+      out << text;
+      out.close();
+      if (!out) throw WriteError(tmp, what, "the write failed (is the disk full?)");
+    }
+    sync_file(tmp, what);
+    std::filesystem::rename(tmp, path);
+    sync_directory(path.parent_path(), what);
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw;
   }
-  std::filesystem::rename(tmp, path);
 }
 
 
@@ -343,7 +357,14 @@ LammpsDeck make_lammps_deck(const Scene& scene) {
 void write_lammps_deck(const LammpsDeck& deck, const std::filesystem::path& out_dir) {
   std::filesystem::create_directories(out_dir);
   write_file(out_dir / "data.lammps", deck.data);
-  write_file(out_dir / "in.lammps", deck.deck);
+  try {
+    write_file(out_dir / "in.lammps", deck.deck);
+  } catch (...) {
+    // No half deck: the data file goes too.
+    std::error_code ec;
+    std::filesystem::remove(out_dir / "data.lammps", ec);
+    throw;
+  }
 }
 
 }  // namespace granular

@@ -5,11 +5,19 @@
 #include <cstdio>
 #include <exception>
 
+#include <hdf5.h>
+
 #include "granular_lammps/export.hpp"
+#include "granular/disk.hpp"
 #include "granular/run.hpp"
 #include "granular/scene.hpp"
 
 int main(int argc, char** argv) {
+  // HDF5 does not close files at exit: a file whose close failed on a full disk would crash its
+  // clean-up there. Every file is closed by its owner; a write past the file-size limit fails
+  // with EFBIG instead of killing the process.
+  H5dont_atexit();
+  granular::ignore_file_size_signal();
   CLI::App app{"granular-sim: DEM simulation of sheared granular flows (homogeneous shear, concave flow)"};
   app.require_subcommand(1);
 
@@ -25,6 +33,10 @@ int main(int argc, char** argv) {
   run->add_flag("--overwrite", opt.overwrite,
                 "replace the run OUT holds (its files stay until the new run writes its first frame)");
   run->add_flag("--quiet", opt.quiet, "no progress output");
+  run->add_option("--checkpoint-every", opt.checkpoint_seconds,
+                  "wall-clock seconds between checkpoints, the most a resumed run repeats (0: at every frame)")
+      ->check(CLI::Range(0.0, 86400.0))
+      ->capture_default_str();
   run->add_option("--threads", opt.threads, "OpenMP threads of the step (1 to 64); results are deterministic for a "
                                             "fixed count and agree to rounding between counts")
       ->check(CLI::Range(1, 64));
@@ -63,6 +75,11 @@ int main(int argc, char** argv) {
   } catch (const granular::FlowSplit& e) {
     fmt::print(stderr, "granular-sim: {}\n", e.what());
     return 4;
+  } catch (const granular::WriteError& e) {
+    // A full disk or the file-size limit: the folder keeps the last complete checkpoint and the
+    // trajectory up to its last flushed frame (sim/README.md, "Exit status").
+    fmt::print(stderr, "granular-sim: {}\n", e.what());
+    return 5;
   } catch (const granular::UnstableRun& e) {
     // Frames written before the stop stay readable; the file is marked incomplete (or absent
     // when the measuring window had not started).

@@ -3,6 +3,9 @@
 #include <array>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
+#include "granular/disk.hpp"
 #include "granular/hdf5_util.hpp"
 
 namespace granular {
@@ -27,39 +30,85 @@ std::array<double, 21> scalars(const System& s) {
 }
 }  // namespace
 
+namespace {
+
+// About the bytes of a checkpoint: the datasets below and HDF5's records.
+std::uintmax_t checkpoint_bytes(const System& s, const CheckpointInfo& info) {
+  const auto nl = s.neighbours.state();
+  const std::size_t n = s.p.n;
+  const std::size_t bytes = 8 * (21 + 9 + n * (1 + 15 + 3 + 1 + 1) + 3) + 4 * n + 4 * (nl.start.size() + nl.j.size()) +
+                            8 * (nl.xi.size() + nl.disp.size()) + info.scene_toml.size();
+  return static_cast<std::uintmax_t>(1.1 * static_cast<double>(bytes)) + 32 * 1024;
+}
+
+void write_checkpoint_file(hid_t id, const System& s, const CheckpointInfo& info) {
+  const auto n = static_cast<hsize_t>(s.p.n);
+  auto root = hdf5::open_group(id, "/");
+  hdf5::write_attr(root.get(), "scene", info.scene_toml);
+  hdf5::write_attr(root.get(), "frames", info.frames);
+  hdf5::write_attr(root.get(), "energy_reference", info.energy_reference);
+  hdf5::write_attr(root.get(), "step", s.step);
+  hdf5::write_attr(root.get(), "stress_steps", s.stress.steps);
+  const auto sc = scalars(s);
+  hdf5::write_dataset(id, "scalars", std::span<const double>(sc), {sc.size()});
+  hdf5::write_dataset(id, "stress_kinetic", std::span<const double>(s.stress.kinetic), {9});
+  hdf5::write_dataset(id, "radius", std::span<const double>(s.p.radius), {n});
+  for (auto [name, v] : {std::pair{"x", &s.p.x}, {"v", &s.p.v}, {"w", &s.p.w}, {"f", &s.p.f}, {"torque", &s.p.torque}})
+    hdf5::write_dataset(id, name, std::span<const double>(*v), {n, 3});
+  hdf5::write_dataset(id, "image", std::span<const std::int64_t>(s.p.image), {n, 3});
+  hdf5::write_dataset(id, "nonaffine_dx", std::span<const double>(s.p.nonaffine_dx), {n});
+  hdf5::write_dataset(id, "species", std::span<const std::int64_t>(s.p.species), {n});
+  hdf5::write_dataset(id, "id", std::span<const std::uint32_t>(s.p.id), {n});
+  const auto nl = s.neighbours.state();
+  hdf5::write_dataset(id, "neighbours/start", std::span<const std::uint32_t>(nl.start), {nl.start.size()});
+  hdf5::write_dataset(id, "neighbours/j", std::span<const std::uint32_t>(nl.j), {nl.j.size()});
+  hdf5::write_dataset(id, "neighbours/spring", std::span<const double>(nl.xi), {nl.xi.size()});
+  hdf5::write_dataset(id, "neighbours/displacement", std::span<const double>(nl.disp), {nl.disp.size()});
+  const std::array<double, 3> nls{nl.affine_strain, nl.max_cutoff, static_cast<double>(nl.builds)};
+  hdf5::write_dataset(id, "neighbours/scalars", std::span<const double>(nls), {3});
+  if (H5Fflush(id, H5F_SCOPE_GLOBAL) < 0) throw std::runtime_error("HDF5 could not flush it (is the disk full?)");
+}
+
+}  // namespace
+
+// The checkpoint replaces the last one only once it is complete and on the disk: written into
+// FILE.tmp (refused before it starts when it cannot fit), every HDF5 status checked, closed,
+// fsync'ed, renamed over FILE and the folder fsync'ed. On any failure FILE.tmp is removed and
+// FILE, the last good checkpoint, stays.
 void write_checkpoint(const std::filesystem::path& file, const System& s, const CheckpointInfo& info) {
   const std::filesystem::path tmp = file.string() + ".tmp";
-  {
+  const std::string what = fmt::format("the checkpoint at step {} ({} frames)", s.step, info.frames);
+  try {
+    require_space(tmp, checkpoint_bytes(s, info), what);
     Handle f{H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose};
-    if (f.get() < 0) throw std::runtime_error(tmp.string() + ": cannot create checkpoint");
-    const hid_t id = f.get();
-    const auto n = static_cast<hsize_t>(s.p.n);
-    auto root = hdf5::open_group(id, "/");
-    hdf5::write_attr(root.get(), "scene", info.scene_toml);
-    hdf5::write_attr(root.get(), "frames", info.frames);
-    hdf5::write_attr(root.get(), "energy_reference", info.energy_reference);
-    hdf5::write_attr(root.get(), "step", s.step);
-    hdf5::write_attr(root.get(), "stress_steps", s.stress.steps);
-    const auto sc = scalars(s);
-    hdf5::write_dataset(id, "scalars", std::span<const double>(sc), {sc.size()});
-    hdf5::write_dataset(id, "stress_kinetic", std::span<const double>(s.stress.kinetic), {9});
-    hdf5::write_dataset(id, "radius", std::span<const double>(s.p.radius), {n});
-    for (auto [name, v] : {std::pair{"x", &s.p.x}, {"v", &s.p.v}, {"w", &s.p.w}, {"f", &s.p.f}, {"torque", &s.p.torque}})
-      hdf5::write_dataset(id, name, std::span<const double>(*v), {n, 3});
-    hdf5::write_dataset(id, "image", std::span<const std::int64_t>(s.p.image), {n, 3});
-    hdf5::write_dataset(id, "nonaffine_dx", std::span<const double>(s.p.nonaffine_dx), {n});
-    hdf5::write_dataset(id, "species", std::span<const std::int64_t>(s.p.species), {n});
-    hdf5::write_dataset(id, "id", std::span<const std::uint32_t>(s.p.id), {n});
-    const auto nl = s.neighbours.state();
-    hdf5::write_dataset(id, "neighbours/start", std::span<const std::uint32_t>(nl.start), {nl.start.size()});
-    hdf5::write_dataset(id, "neighbours/j", std::span<const std::uint32_t>(nl.j), {nl.j.size()});
-    hdf5::write_dataset(id, "neighbours/spring", std::span<const double>(nl.xi), {nl.xi.size()});
-    hdf5::write_dataset(id, "neighbours/displacement", std::span<const double>(nl.disp), {nl.disp.size()});
-    const std::array<double, 3> nls{nl.affine_strain, nl.max_cutoff, static_cast<double>(nl.builds)};
-    hdf5::write_dataset(id, "neighbours/scalars", std::span<const double>(nls), {3});
-    H5Fflush(id, H5F_SCOPE_GLOBAL);
+    if (f.get() < 0) throw WriteError(tmp, what, "cannot create the file");
+    try {
+      write_checkpoint_file(f.get(), s, info);
+    } catch (const WriteError&) {
+      throw;
+    } catch (const std::runtime_error& e) {
+      throw WriteError(tmp, what, e.what());
+    }
+    if (H5Fclose(f.release()) < 0) throw WriteError(tmp, what, "HDF5 could not close it (is the disk full?)");
+    sync_file(tmp, what);
+    std::filesystem::rename(tmp, file);
+    sync_directory(file.parent_path(), what);
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw;
   }
-  std::filesystem::rename(tmp, file);
+}
+
+std::int64_t checkpoint_frames(const std::filesystem::path& file) {
+  try {
+    Handle f{H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
+    if (f.get() < 0) return 0;
+    auto root = hdf5::open_group(f.get(), "/");
+    return hdf5::read_attr_int(root.get(), "frames");
+  } catch (const std::runtime_error&) {
+    return 0;
+  }
 }
 
 CheckpointInfo read_checkpoint(const std::filesystem::path& file, System& s) {

@@ -12,6 +12,7 @@
 
 #include "granular/checkpoint.hpp"
 #include "granular/concave.hpp"
+#include "granular/disk.hpp"
 #include "granular/h5md.hpp"
 #include <hdf5.h>
 #include "granular/packing.hpp"
@@ -175,10 +176,12 @@ void print_timing(const std::filesystem::path& file, const char* phase, std::int
                   steps, n, wall, static_cast<double>(steps) * static_cast<double>(n) / std::max(wall, 1e-9), threads);
   fmt::print("{}", line);
   std::fflush(stdout);
-  if (std::FILE* f = std::fopen(file.c_str(), "a")) {
-    std::fputs(line.c_str(), f);
-    std::fclose(f);
-  }
+  const std::string what = fmt::format("the timing of phase {}", phase);
+  require_space(file, line.size(), what);
+  std::FILE* f = std::fopen(file.c_str(), "a");
+  if (!f) throw WriteError(file, what, "cannot open it");
+  const bool written = std::fputs(line.c_str(), f) >= 0 && std::fflush(f) == 0;
+  if (std::fclose(f) != 0 || !written) throw WriteError(file, what, "the write failed (is the disk full?)");
 }
 
 
@@ -352,7 +355,7 @@ Schedule make_schedule(const Scene& scene, double dt) {
 }
 
 void check_schedule(const Scene& scene, const Schedule& sched, double dt,
-                    const std::filesystem::path& out_dir) {
+                    const std::filesystem::path& out_dir, std::int64_t frames_done) {
   const double strain_per_step = scene.shear_rate * dt;
   const std::int64_t steps = sample_steps(scene, dt);
   if (steps < min_sample_steps)
@@ -374,7 +377,9 @@ void check_schedule(const Scene& scene, const Schedule& sched, double dt,
   const double mean_d3 = b > a ? (b * b * b * b - a * a * a * a) / (4.0 * (b - a)) : a * a * a;
   const double volume = scene.cell_size[0] * scene.cell_size[1] * scene.cell_size[2];
   const double particles = scene.phi * volume / (std::numbers::pi / 6.0 * mean_d3);
-  const double bytes = static_cast<double>(frames) * particles * 10.0 * 8.0;
+  // A resumed run writes only the frames its trajectory does not hold yet.
+  const std::int64_t frames_left = std::max<std::int64_t>(0, frames - frames_done);
+  const double bytes = static_cast<double>(frames_left) * particles * 10.0 * 8.0;
   // The folder may not exist yet: its nearest existing parent holds the space.
   std::filesystem::path where = std::filesystem::absolute(out_dir);
   while (!where.empty() && !std::filesystem::exists(where) && where != where.parent_path())
@@ -383,9 +388,9 @@ void check_schedule(const Scene& scene, const Schedule& sched, double dt,
   const auto space = std::filesystem::space(where, ec);
   if (!ec && bytes > 0.95 * static_cast<double>(space.available))
     throw SceneError(fmt::format(
-        "{}: the trajectory of {} frames of about {:.0f} particles needs about {:.3g} GB, {} has "
-        "{:.3g} GB free: lower run.strain_measure or raise run.sample_every",
-        scene.file, frames, particles, bytes / 1e9, out_dir.string(),
+        "{}: the trajectory's {} {}frames of about {:.0f} particles need about {:.3g} GB, {} has "
+        "{:.3g} GB free: free space, lower run.strain_measure or raise run.sample_every",
+        scene.file, frames_left, frames_done > 0 ? "remaining " : "", particles, bytes / 1e9, out_dir.string(),
         static_cast<double>(space.available) / 1e9));
 }
 
@@ -497,11 +502,33 @@ class SceneRun {
     s_.neighbours.skin = scene.skin;
     s_.threads = opt.threads;
     sched_ = make_schedule(scene, s_.dt);
-    check_schedule(scene, sched_, s_.dt, opt.out_dir);
+    check_schedule(scene, sched_, s_.dt, opt.out_dir,
+                   opt.resume ? checkpoint_frames(files_.checkpoint) : 0);
     std::filesystem::create_directories(opt.out_dir);
   }
 
+  // A write that fails (a full disk, the file-size limit) stops the run with the last complete
+  // checkpoint and the trajectory up to its last flushed frame in place: the note says what the
+  // rest of the run needs.
   void execute() {
+    try {
+      execute_phases();
+    } catch (const WriteError& e) {
+      const std::int64_t frames_total = sched_.measure / sched_.sample + 1;
+      const std::int64_t frames_written = writer_ ? writer_->frames() : 0;
+      const double frame = writer_ ? static_cast<double>(writer_->frame_bytes())
+                                   : 1.25 * 80.0 * static_cast<double>(s_.p.n);
+      const double rest = static_cast<double>(std::max<std::int64_t>(0, frames_total - frames_written)) * frame +
+                          2.0 * (200.0 * static_cast<double>(s_.p.n) + 64e3);
+      throw e.with_note(fmt::format("the rest of the run ({} of {} frames) needs about {} in {}; free it and "
+                                    "continue with --resume",
+                                    frames_total - frames_written, frames_total, byte_text(rest),
+                                    opt_.out_dir.string()));
+    }
+  }
+
+ private:
+  void execute_phases() {
     if (opt_.resume && std::filesystem::exists(files_.checkpoint))
       resume();
     else
@@ -521,7 +548,6 @@ class SceneRun {
     finish();
   }
 
- private:
   // The state of a killed run, from its checkpoint, and its trajectory reopened for appending.
   void resume() {
     CheckpointInfo info;
@@ -608,8 +634,9 @@ class SceneRun {
     const StateSummary sum = summarize(s_);
     energy_reference_ = budget_energy(s_, sum, body_force_);
     write_frame(sum);
-    checkpoint();
+    checkpoint(true);
     files_.commit();
+    writer_->moved_to(files_.trajectory);
   }
 
   // A frame of the trajectory, flushed to disk.
@@ -619,10 +646,17 @@ class SceneRun {
     return o;
   }
 
-  // The checkpoint after a sample point; the stress sums restart with the next interval.
-  void checkpoint() {
+  // After a sample point the stress sums restart with the next interval, and a checkpoint is
+  // written when the last one is --checkpoint-every seconds old (or `now`): each costs two fsyncs, the
+  // trajectory's first, so that the checkpoint never counts a frame the disk does not hold. A
+  // resumed run repeats at most that much work and ends bit for bit as an uninterrupted one.
+  void checkpoint(bool now = false) {
     s_.stress = {};
+    const auto t = std::chrono::steady_clock::now();
+    if (!now && std::chrono::duration<double>(t - last_checkpoint_).count() < opt_.checkpoint_seconds) return;
+    if (writer_) writer_->sync();
     write_checkpoint(files_.checkpoint, s_, {scene_.resolved_toml, writer_ ? writer_->frames() : 0, energy_reference_});
+    last_checkpoint_ = t;
   }
 
   // One step of the protocol: the compression's rescaling, the step itself, and the switch to
@@ -710,6 +744,7 @@ class SceneRun {
   System s_;
   Schedule sched_;
   std::unique_ptr<h5md::Writer> writer_;
+  std::chrono::steady_clock::time_point last_checkpoint_{};
   double energy_reference_ = 0.0;  // budget energy at the first frame
   FrameBuffers frame_buffers_;
   double largest_overlap_ = 0.0, budget_residual_ = 0.0, largest_budget_residual_ = 0.0;

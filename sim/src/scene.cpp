@@ -294,6 +294,13 @@ Scene load_scene(const std::filesystem::path& file, const std::vector<std::strin
       throw err(fmt::format("initial.tile = [{}, {}] needs a state to copy: initial.from is \"\"",
                             s.initial_tile[0], s.initial_tile[1]));
   }
+  // Above random close packing the compression jams before the target: the run would stop on
+  // an overlap blamed on the timestep.
+  constexpr double phi_rcp = 0.64;
+  if (s.phi > phi_rcp)
+    throw err(fmt::format("particles.phi = {:g} is above random close packing, about {:g} for diameters uniform in "
+                          "[{:g}, {:g}] d: the compression cannot reach it (allowed: particles.phi <= {:g})",
+                          s.phi, phi_rcp, s.diameter_range[0], s.diameter_range[1], phi_rcp));
   if (s.phi_insert >= s.phi)
     throw err(fmt::format("particles.phi_insert = {:g} must be below particles.phi = {:g}", s.phi_insert, s.phi));
 

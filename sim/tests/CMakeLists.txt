@@ -47,7 +47,7 @@ granular_bad_input(sample_below_timesteps
                    run ${scene} --out ${bad_out} --set run.sample_every=1e-9)
 granular_bad_input(too_many_frames "gives 2000001 frames, more than 1000000: run.sample_every >= 0.001"
                    run ${scene} --out ${bad_out} --set run.strain_measure=1000 --set run.sample_every=0.0005)
-granular_bad_input(disk_space "the trajectory of 980001 frames of about 28081 particles needs about 2.2e\\+03 GB, .* has .* GB free"
+granular_bad_input(disk_space "the trajectory's 980001 frames of about 28081 particles need about 2.2e\\+03 GB, .* has .* GB free"
                    run ${scene} --out ${bad_out} --set cell.size=[30,30,30] --set run.strain_measure=49000
                    --set run.sample_every=0.05)
 
@@ -149,6 +149,23 @@ add_test(NAME sim.stability.split_flow_budget
          COMMAND ${stability_dir}/split_flow_budget.sh $<TARGET_FILE:granular-sim> ${concave_scene}
                  ${stability_out}/split_flow_budget 1e-6)
 set_tests_properties(sim.stability.split_flow_budget PROPERTIES LABELS stability TIMEOUT 120)
+
+# A solid fraction the compression cannot reach (above random close packing) is refused before
+# the run, naming the limit, instead of stopping later on an overlap blamed on the timestep.
+granular_bad_contact(phi_above_random_close_packing
+                     "homogeneous_shear.toml: particles.phi = 0.7 is above random close packing, about 0.64 .*allowed: particles.phi <= 0.64"
+                     run ${scene} --out ${bad_out} --set particles.phi=0.70)
+
+# A full disk or a file-size limit in the middle of a run (stability/full_disk.sh): exit 5 with one
+# line, the last complete checkpoint and the trajectory up to its last frame kept, and --resume
+# ends bit for bit as an uninterrupted run; the analysis, import-lammps and export-lammps leave
+# nothing half written. `checkpoint` mounts a tmpfs (root, as CI runs; skipped otherwise).
+foreach(case IN ITEMS frame last_frame checkpoint analysis import export)
+  add_test(NAME sim.stability.full_disk_${case}
+           COMMAND ${stability_dir}/full_disk.sh ${case} $<TARGET_FILE:granular-sim> $<TARGET_FILE:granular-analysis>
+                   ${scene} ${stability_out}/full_disk_${case} ${PROJECT_SOURCE_DIR}/ctest/data/import_lammps)
+  set_tests_properties(sim.stability.full_disk_${case} PROPERTIES LABELS stability TIMEOUT 300 SKIP_RETURN_CODE 77)
+endforeach()
 
 # Dense homogeneous shear around phi_c = 0.587: labels as measured (sim/README.md, Hard cases).
 foreach(case IN ITEMS "0.58;inertial;5e-4" "0.59;quasi-static or jammed;" "0.60;quasi-static or jammed;5e-4")

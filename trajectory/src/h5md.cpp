@@ -1,5 +1,7 @@
 #include "granular/h5md.hpp"
 
+#include "granular/disk.hpp"
+
 #include <array>
 #include <cmath>
 #include <stdexcept>
@@ -53,10 +55,28 @@ hid_t as_file(std::int64_t id) { return static_cast<hid_t>(id); }
 Writer::Writer(const std::filesystem::path& path, const RunInfo& info, std::span<const std::int64_t> id,
                std::span<const double> diameter, std::span<const double> mass,
                std::span<const std::int64_t> species)
-    : n_(id.size()), layers_(static_cast<std::size_t>(info.layers)) {
+    : path_(path), n_(id.size()), layers_(static_cast<std::size_t>(info.layers)) {
+  require_space(path, 8 * 4 * n_ + info.scene_toml.size() + 64 * 1024, "the run description");
   const hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (f < 0) throw std::runtime_error(path.string() + ": cannot create file");
+  if (f < 0) throw WriteError(path, "the run description", "cannot create the file");
   file_ = f;
+  try {
+    write_header(info, id, diameter, mass, species);
+  } catch (const std::runtime_error& e) {
+    abandon();
+    if (dynamic_cast<const WriteError*>(&e)) throw;
+    throw WriteError(path, "the run description", e.what());
+  }
+}
+
+void Writer::abandon() {
+  if (file_ >= 0) H5Fclose(as_file(file_));
+  file_ = -1;
+}
+
+void Writer::write_header(const RunInfo& info, std::span<const std::int64_t> id, std::span<const double> diameter,
+                          std::span<const double> mass, std::span<const std::int64_t> species) {
+  const hid_t f = as_file(file_);
 
   {
     auto h5md = hdf5::create_group(f, "/h5md");
@@ -112,10 +132,20 @@ Writer::Writer(const std::filesystem::path& path, const RunInfo& info, std::span
   flush();
 }
 
-Writer::Writer(const std::filesystem::path& path, std::int64_t frames_to_keep) {
+Writer::Writer(const std::filesystem::path& path, std::int64_t frames_to_keep) : path_(path) {
   const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
   if (f < 0) throw std::runtime_error(path.string() + ": cannot open for resuming");
   file_ = f;
+  try {
+    reopen(frames_to_keep);
+  } catch (...) {
+    abandon();
+    throw;
+  }
+}
+
+void Writer::reopen(std::int64_t frames_to_keep) {
+  const hid_t f = as_file(file_);
   auto par = hdf5::open_group(f, "/parameters");
   n_ = static_cast<std::size_t>(hdf5::read_attr_int(par.get(), "N"));
   hdf5::write_attr(par.get(), "complete", std::int64_t{0});
@@ -135,10 +165,18 @@ Writer::~Writer() {
   if (file_ >= 0) H5Fclose(as_file(file_));
 }
 
+std::uintmax_t Writer::frame_bytes() const {
+  // Ten doubles per particle (position, velocity, angular velocity, non-affine x), the
+  // observables, a step and a time per element; a quarter more for HDF5's chunk records.
+  const std::size_t doubles = 10 * n_ + 40 + 9 * layers_ + 2 * elements(n_, layers_).size();
+  return static_cast<std::uintmax_t>(1.25 * 8.0 * static_cast<double>(doubles)) + 4096;
+}
+
 void Writer::append(const FrameView& frame, const ObservableSample& s) {
   const hid_t f = as_file(file_);
-  const auto check = [&](std::span<const double> a, std::size_t per, const char* what) {
-    if (a.size() != per * n_) throw std::runtime_error(std::string("h5md: wrong size of ") + what);
+  const std::string what = "frame " + std::to_string(frames_ + 1);
+  const auto check = [&](std::span<const double> a, std::size_t per, const char* element) {
+    if (a.size() != per * n_) throw std::runtime_error(std::string("h5md: wrong size of ") + element);
   };
   check(frame.position, 3, "position");
   check(frame.nonaffine_displacement, 1, "nonaffine_displacement");
@@ -166,12 +204,19 @@ void Writer::append(const FrameView& frame, const ObservableSample& s) {
     data.push_back(s.layer_stress_contact.data());
     data.push_back(&s.work_walls);
   }
+  // Refused before it starts when it cannot fit: a frame half written could leave the file's
+  // records pointing beyond its end.
+  require_space(path_, frame_bytes(), what);
   const auto list = elements(n_, layers_);
-  for (std::size_t e = 0; e < list.size(); ++e) {
-    const std::string p = list[e].path;
-    hdf5::append_frame(f, p + "/step", H5T_NATIVE_INT64, &frame.step, frames_);
-    hdf5::append_frame(f, p + "/time", H5T_NATIVE_DOUBLE, &frame.time, frames_);
-    hdf5::append_frame(f, p + "/value", H5T_NATIVE_DOUBLE, data[e], frames_);
+  try {
+    for (std::size_t e = 0; e < list.size(); ++e) {
+      const std::string p = list[e].path;
+      hdf5::append_frame(f, p + "/step", H5T_NATIVE_INT64, &frame.step, frames_);
+      hdf5::append_frame(f, p + "/time", H5T_NATIVE_DOUBLE, &frame.time, frames_);
+      hdf5::append_frame(f, p + "/value", H5T_NATIVE_DOUBLE, data[e], frames_);
+    }
+  } catch (const std::runtime_error& e) {
+    throw WriteError(path_, what, e.what());
   }
   ++frames_;
 }
@@ -181,12 +226,24 @@ void Writer::set_attribute(const std::string& name, std::int64_t value) {
   hdf5::write_attr(par.get(), name, value);
 }
 
-void Writer::flush() { H5Fflush(as_file(file_), H5F_SCOPE_GLOBAL); }
+void Writer::flush() {
+  if (H5Fflush(as_file(file_), H5F_SCOPE_GLOBAL) < 0)
+    throw WriteError(path_, "frame " + std::to_string(frames_), "HDF5 could not flush the file (is the disk full?)");
+}
+
+void Writer::sync() {
+  flush();
+  sync_file(path_, "frame " + std::to_string(frames_));
+}
 
 void Writer::mark_complete() {
-  auto par = hdf5::open_group(as_file(file_), "/parameters");
-  hdf5::write_attr(par.get(), "complete", std::int64_t{1});
-  flush();
+  try {
+    auto par = hdf5::open_group(as_file(file_), "/parameters");
+    hdf5::write_attr(par.get(), "complete", std::int64_t{1});
+  } catch (const std::runtime_error& e) {
+    throw WriteError(path_, "the mark of a complete run", e.what());
+  }
+  sync();
 }
 
 Reader::Reader(const std::filesystem::path& path) {

@@ -18,5 +18,7 @@ struct CheckpointInfo {
 void write_checkpoint(const std::filesystem::path& file, const System& s, const CheckpointInfo& info);
 // Restores s (whose particle count is taken from the file) and returns the info.
 CheckpointInfo read_checkpoint(const std::filesystem::path& file, System& s);
+// The frames a checkpoint says its trajectory holds (0 when it cannot be read).
+std::int64_t checkpoint_frames(const std::filesystem::path& file);
 
 }  // namespace granular

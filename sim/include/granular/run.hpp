@@ -22,6 +22,9 @@ struct RunOptions {
   bool overwrite = false;
   bool quiet = false;
   int threads = 1;  // OpenMP threads of the step (results deterministic for a fixed count)
+  // Wall-clock seconds between checkpoints (at sample points; each costs two fsyncs): what a
+  // killed or stopped run repeats at most when resumed. 0: at every sample point.
+  double checkpoint_seconds = 5.0;
 };
 
 // A run that stopped because the dynamics became unphysical (e.g. timestep too large).
@@ -87,10 +90,11 @@ Schedule make_schedule(const Scene& scene, double dt);
 // Refuses a schedule that cannot be run as meant, with one line naming the scene file, the key
 // and the allowed value: a frame interval below min_sample_steps timesteps (the run would write
 // a checkpoint nearly every step), more frames than max_frames, or a trajectory larger than the
-// free space of out_dir (estimated from the scene's particle count).
+// free space of out_dir (estimated from the scene's particle count; a resumed run whose
+// trajectory holds frames_done frames already counts only the rest).
 inline constexpr std::int64_t min_sample_steps = 10;
 inline constexpr std::int64_t max_frames = 1000000;
 void check_schedule(const Scene& scene, const Schedule& schedule, double dt,
-                    const std::filesystem::path& out_dir);
+                    const std::filesystem::path& out_dir, std::int64_t frames_done = 0);
 
 }  // namespace granular

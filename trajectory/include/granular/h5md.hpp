@@ -74,10 +74,18 @@ class Writer {
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
+  // Appends a frame; refused (WriteError) when the disk or the file-size limit cannot take it.
   void append(const FrameView& frame, const ObservableSample& sample);
   std::int64_t frames() const { return frames_; }
-  // Flushes to disk; after this the file on disk is consistent up to the last appended frame.
+  // Hands the appended frames to the operating system (HDF5's flush): after this the file is
+  // consistent up to the last appended frame. WriteError when it fails.
   void flush();
+  // flush and fsync: the frames are on the disk (before a checkpoint counts them).
+  void sync();
+  // About the bytes a frame adds to the file.
+  std::uintmax_t frame_bytes() const;
+  // The open file was renamed (a staged run put in place): later checks and flushes use `path`.
+  void moved_to(const std::filesystem::path& path) { path_ = path; }
   // Sets /parameters complete = 1 and flushes.
   void mark_complete();
   // Raw HDF5 file id, for writers of extra groups (e.g. /checkpoint).
@@ -86,6 +94,11 @@ class Writer {
   void set_attribute(const std::string& name, std::int64_t value);
 
  private:
+  void write_header(const RunInfo& info, std::span<const std::int64_t> id, std::span<const double> diameter,
+                    std::span<const double> mass, std::span<const std::int64_t> species);
+  void reopen(std::int64_t frames_to_keep);
+  void abandon();
+  std::filesystem::path path_;
   std::int64_t file_ = -1;
   std::size_t n_ = 0;
   std::size_t layers_ = 0;
