@@ -764,11 +764,21 @@ json size_study(const ScalingOptions& options, double tau_hi, std::string& markd
   }
   json out = json::object();
   if (by_phi.empty()) return out;
-  markdown += fmt::format(
-      "| phi | quantity | {} | 20 d against 10 d | extrapolated to an infinite cell |\n|---|---|{}---|---|\n",
-      "L = 10, 14, 20 d", "");
+  // The header names the sizes the runs have (the same at every phi of the study).
+  std::vector<double> all_L;
   for (auto& [key, runs] : by_phi) {
     std::ranges::sort(runs, [](const SizeRun& a, const SizeRun& b) { return a.L < b.L; });
+    for (const SizeRun& r : runs)
+      if (std::ranges::find(all_L, r.L) == all_L.end()) all_L.push_back(r.L);
+  }
+  std::ranges::sort(all_L);
+  std::string sizes_text;
+  for (double L : all_L) sizes_text += fmt::format("{}{:g}", sizes_text.empty() ? "" : ", ", L);
+  markdown += fmt::format(
+      "| phi | quantity | L = {} d | {:g} d against {:g} d | extrapolated to an infinite cell |\n"
+      "|---|---|---|---|---|\n",
+      sizes_text, all_L.back(), all_L.front());
+  for (auto& [key, runs] : by_phi) {
     json entry = {{"phi", number_or_nan(runs.front().doc["phi"])}, {"sizes", json::array()}};
     std::map<std::string, std::vector<ClaimEstimate>> values;
     std::vector<double> Ls;

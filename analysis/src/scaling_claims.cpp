@@ -102,10 +102,18 @@ bool has_cell(const ClaimInputs& in, const std::string& cell) {
   return cell == "L10" ? !in.concave.empty() : in.basis && !in.basis->concave_L20.empty();
 }
 
-// The headline: the paper's cell (20 d) and its reference where the tier has them.
+// The headline: the paper's cell (20 d) where the tier has it, and the reference measured as the
+// concave layers are (like for like: the layer code on homogeneous shear, each layer's own lag
+// window), at 20 d where the tier has it; the whole-cell references where the tier has no layer
+// control (the small tier).
 ScalingChoice headline_choice(const ClaimInputs& in, const std::string& grouping) {
   ScalingChoice c;
-  c.reference = reference_of(in, "wc20").ref ? "wc20" : "wc10";
+  c.reference = "wc10";
+  for (const char* id : {"lfl20", "lfl10", "wc20"})
+    if (reference_of(in, id).ref) {
+      c.reference = id;
+      break;
+    }
   c.cell = has_cell(in, "L20") ? "L20" : "L10";
   c.grouping = grouping;
   return c;
@@ -232,9 +240,11 @@ json decide(const ClaimInputs& in, const ClaimText& text, const ScalingChoice& h
     parts.push_back({statistic_name, head.statistic, threshold, method + "; " + head.note});
   json details = {{"headline_choice", choice_json(h)},
                   {"headline_basis",
-                   "the choices closest to the paper's: its 20 d cell for both flows where the tier has it "
-                   "(else the tier's 10 d cell), the whole-cell homogeneous reference, the frame-local "
-                   "temperature and the fit through the origin (paper/methods.md, section 10)"},
+                   "the paper's 20 d cell for both flows where the tier has it (else the tier's 10 d cell), "
+                   "the homogeneous reference measured as the layers are (lfl: the paper's layer "
+                   "definition of D on homogeneous shear, each layer's own lag window; whole cell where the "
+                   "tier has no layer control), the frame-local temperature and the fit through the origin "
+                   "(paper/methods.md, section 10)"},
                   {"points", head.points},
                   {"points_other_group", head.points_other},
                   {"runs", head.runs}};

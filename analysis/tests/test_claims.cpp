@@ -406,6 +406,26 @@ TEST(ScalingClaims, TemperatureScalingBetterWhenOnlyTheShearRateScalingDeparts) 
   EXPECT_NE(temperature_scaling_better_claim(none, "xx")["verdict"], "reproduced");
 }
 
+// With a basis, the headline compares like with like: the layer-piece reference of the largest
+// cell the basis has, the whole-cell ones become alternatives.
+TEST(ScalingClaims, HeadlineTakesTheLikeForLikeReferenceOfTheLargestCell) {
+  ClaimInputs in = claims_scaling_inputs(0.4, 7);
+  ScalingBasis basis;
+  for (const char* id : {"wc10", "wc20", "lfl10"}) basis.references.push_back(whole_cell_reference(in.homogeneous, id));
+  in.basis = &basis;
+  nlohmann::json j = shear_scaling_fails_with_gradient_claim(in);
+  EXPECT_EQ(j["details"]["headline_choice"]["reference"], "lfl10") << j["details"].dump(2);
+  std::vector<std::string> alternatives;
+  for (const nlohmann::json& v : j["robustness"])
+    if (v["dimension"] == "reference") alternatives.push_back(v["choice"]["reference"]);
+  EXPECT_EQ(alternatives, (std::vector<std::string>{"wc10", "wc20"}));
+  basis.references.push_back(whole_cell_reference(in.homogeneous, "lfl20"));
+  j = temperature_scaling_better_claim(in, "xx");
+  EXPECT_EQ(j["details"]["headline_choice"]["reference"], "lfl20");
+  // The same curve under every name: the verdict holds under every reference.
+  EXPECT_EQ(j["verdict"], "reproduced");
+}
+
 TEST(ScalingClaims, EvaluateClaimsListsTheScalingClaims) {
   const ClaimInputs in = claims_scaling_inputs(0.4, 7);
   const nlohmann::json list = evaluate_claims(in);

@@ -21,7 +21,8 @@ do for [out = 1:2] {
   # (a) and (b): against 1/L
   set xlabel "1 / L (d^{-1})"
   set xrange [0.0:0.11]
-  set key top right font ",9"
+  set autoscale y
+  set key vertical maxrows auto top right font ",9"
   do for [panel = 1:2] {
     if (panel == 1) { wc = 5; lp = 11; set ylabel "D_{yy} / ({@^{/Symbol \267}{/Symbol g}} d^2)"; set title "(a) size of the homogeneous cube: D_{yy}" }
     if (panel == 2) { wc = 7; lp = 13; set ylabel "D_{xx} / ({@^{/Symbol \267}{/Symbol g}} d^2)"; set title "(b) size of the homogeneous cube: D_{xx}" }
@@ -35,19 +36,21 @@ do for [out = 1:2] {
   set xrange [0.5:4.5]
   set xtics ("wc10" 1, "wc20" 2, "lfl10" 3, "lfl20" 4)
   set autoscale y
-  set key top left font ",9"
+  set key vertical maxrows auto bottom left font ",9" title "circles D_{yy}, squares D_{xx}"
   plot 0 with lines lc rgb "#999999" notitle, \
-       for [k = 1:n_g0] data . "/g0_offsets.dat" index (k - 1) using ($1 - 0.25 + 0.5 * k / (n_g0 + 1)):2:3 with yerrorbars pt 7 ps 1.0 lc rgb run_colour(k) title g0_run[k] . " D_{yy}", \
-       for [k = 1:n_g0] data . "/g0_offsets.dat" index (k - 1) using ($1 - 0.25 + 0.5 * k / (n_g0 + 1) + 0.03):4:5 with yerrorbars pt 5 ps 0.8 lc rgb run_colour(k) title g0_run[k] . " D_{xx}"
+       for [k = 1:n_g0] data . "/g0_offsets.dat" index (k - 1) using ($1 - 0.25 + 0.5 * k / (n_g0 + 1)):2:3 with yerrorbars pt 7 ps 1.0 lc rgb run_colour(k) title g0_run[k] noenhanced, \
+       for [k = 1:n_g0] data . "/g0_offsets.dat" index (k - 1) using ($1 - 0.25 + 0.5 * k / (n_g0 + 1) + 0.03):4:5 with yerrorbars pt 5 ps 0.8 lc rgb run_colour(k) notitle
   unset xtics
+  set key notitle
   set xtics
   # (d): 20 d against 10 d, layer by layer
   set title "(d) concave layers, 20 x 20 x 20 d cell against 10 x 10 x 20 d"
   set xlabel "z (d)"
   set ylabel "ln(D_{yy}(20 d) / D_{yy}(10 d))"
   set xrange [0:20]
-  set key top right font ",9"
+  set yrange [-0.8:1.1]
+  set key top center horizontal maxrows 2 font ",9"
   plot 0 with lines lc rgb "#999999" notitle, \
-       for [k = 1:n_cross] data . "/cross_section.dat" index (k - 1) using ($1 + 0.06 * (k - 4)):(log($16 / $14)):(ratio_ci($16, $17, $14, $15)) with yerrorbars pt 7 ps 0.8 lc rgb run_colour(k) title cross_case[k]
+       for [k = 1:n_cross] data . "/cross_section.dat" index (k - 1) using ($1 + 0.06 * (k - 4)):(log($16 / $14)):(ratio_ci($16, $17, $14, $15)) with yerrorbars pt 7 ps 0.8 lc rgb run_colour(k) title cross_case[k] noenhanced
   unset multiplot
 }
