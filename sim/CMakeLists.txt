@@ -2,6 +2,7 @@ add_library(granular_sim STATIC
   src/checkpoint.cpp
   src/concave.cpp
   src/contact_law.cpp
+  src/gap_kernels.cpp
   src/neighbours.cpp
   src/packing.cpp
   src/particles.cpp

@@ -9,6 +9,7 @@
 
 #include "granular_lammps/export.hpp"
 #include "granular/disk.hpp"
+#include "granular/gap_kernels.hpp"
 #include "granular/run.hpp"
 #include "granular/scene.hpp"
 
@@ -19,6 +20,8 @@ int main(int argc, char** argv) {
   H5dont_atexit();
   granular::ignore_file_size_signal();
   CLI::App app{"granular-sim: DEM simulation of sheared granular flows (homogeneous shear, concave flow)"};
+  // A bad option is one line, like a bad scene key (the usage is in --help).
+  app.failure_message([](const CLI::App*, const CLI::Error& e) { return fmt::format("granular-sim: {}\n", e.what()); });
   app.require_subcommand(1);
 
   std::string scene_file;
@@ -40,6 +43,12 @@ int main(int argc, char** argv) {
   run->add_option("--threads", opt.threads, "OpenMP threads of the step (1 to 64); results are deterministic for a "
                                             "fixed count and agree to rounding between counts")
       ->check(CLI::Range(1, 64));
+  run->add_option("--kernel", opt.kernel,
+                  "gap test of the force loop: auto (the fastest on this CPU, measured at the start), generic, "
+                  "fma128, avx2 or avx2lut; all but generic give the same trajectory to the bit")
+      ->check(CLI::IsMember({"auto", "generic", "fma128", "avx2", "avx2lut"}))
+      ->envname("GRANULAR_KERNEL")
+      ->capture_default_str();
 
   auto* keys = app.add_subcommand("keys", "list the scene keys with their allowed ranges");
 
@@ -68,6 +77,18 @@ int main(int argc, char** argv) {
       return 0;
     }
     opt.out_dir = out;
+    if (opt.kernel != "auto") {
+      const granular::CpuInfo cpu = granular::cpu_info();
+      if (!granular::kernel_supported(*granular::parse_kernel(opt.kernel), cpu)) {
+        std::string allowed = "auto";
+        for (granular::GapKernel k : {granular::GapKernel::generic, granular::GapKernel::fma128,
+                                      granular::GapKernel::avx2, granular::GapKernel::avx2lut})
+          if (granular::kernel_supported(k, cpu)) allowed += fmt::format(", {}", granular::kernel_name(k));
+        fmt::print(stderr, "granular-sim: --kernel {}: this CPU ({} family {} model {}) cannot run it; allowed here: {}\n",
+                   opt.kernel, cpu.vendor, cpu.family, cpu.model, allowed);
+        return 2;
+      }
+    }
     granular::run_scene(scene, opt);
   } catch (const granular::SceneError& e) {
     fmt::print(stderr, "granular-sim: {}\n", e.what());

@@ -169,11 +169,12 @@ void print_regime(const RegimeSums& r, const Scene& scene) {
 // One line per phase on stdout and appended to OUT/timing.txt (a resumed run appends its own
 // phases, so the file sums to the cost of the whole run).
 void print_timing(const std::filesystem::path& file, const char* phase, std::int64_t steps, std::size_t n,
-                  double wall, int threads) {
+                  double wall, int threads, GapKernel kernel) {
   if (steps <= 0) return;
-  const std::string line =
-      fmt::format("timing phase={} steps={} particles={} wall_s={:.3f} particle_steps_per_s={:.4g} threads={}\n", phase,
-                  steps, n, wall, static_cast<double>(steps) * static_cast<double>(n) / std::max(wall, 1e-9), threads);
+  const std::string line = fmt::format(
+      "timing phase={} steps={} particles={} wall_s={:.3f} particle_steps_per_s={:.4g} threads={} kernel={}\n", phase,
+      steps, n, wall, static_cast<double>(steps) * static_cast<double>(n) / std::max(wall, 1e-9), threads,
+      kernel_name(kernel));
   fmt::print("{}", line);
   std::fflush(stdout);
   const std::string what = fmt::format("the timing of phase {}", phase);
@@ -548,6 +549,28 @@ class SceneRun {
     finish();
   }
 
+  // The gap-test kernel of a phase: measured among the candidates on the phase's first state
+  // (auto; the candidates give the same trajectory, so a change between phases changes only
+  // the speed) or the one asked for.
+  void select_kernel(const char* phase) {
+    const CpuInfo cpu = cpu_info();
+    std::string how;
+    if (opt_.kernel == "auto") {
+      const std::vector<GapKernel> candidates = auto_candidates(cpu);
+      const System::KernelChoice c = s_.choose_gap_kernel(candidates, 15);
+      for (std::size_t k = 0; k < c.candidates.size(); ++k)
+        if (std::isfinite(c.seconds[k]))
+          how += fmt::format("{}{} {:.3g} ms", how.empty() ? "" : ", ", kernel_name(c.candidates[k]), 1e3 * c.seconds[k]);
+      how = how.empty() ? "auto: not measured on this state, the previous choice kept" : "auto: " + how;
+    } else {
+      s_.gap_kernel = *parse_kernel(opt_.kernel);  // checked with the options
+      how = "forced";
+    }
+    if (!opt_.quiet)
+      fmt::print(stderr, "{}: kernel {} ({}; cpu {} family {} model {})\n", phase, kernel_name(s_.gap_kernel), how,
+                 cpu.vendor, cpu.family, cpu.model);
+  }
+
   // The state of a killed run, from its checkpoint, and its trajectory reopened for appending.
   void resume() {
     CheckpointInfo info;
@@ -602,6 +625,7 @@ class SceneRun {
     info.flow = std::string(flow_name(scene_.flow));
     info.seed = scene_.seed;
     info.threads = opt_.threads;
+    info.kernel = std::string(kernel_name(s_.gap_kernel));
     info.shear_rate = scene_.shear_rate;
     info.dt = s_.dt;
     info.phi = solid_fraction(s_);
@@ -702,6 +726,7 @@ class SceneRun {
   }
 
   void run_phase(const char* name, std::int64_t begin, std::int64_t end) {
+    select_kernel(name);
     Progress progress(name, end - begin, opt_.quiet);
     const auto t0 = std::chrono::steady_clock::now();
     const std::int64_t first = s_.step;
@@ -712,7 +737,8 @@ class SceneRun {
     }
     progress.finish();
     print_timing(files_.timing, name, s_.step - first, s_.p.n,
-                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), opt_.threads);
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), opt_.threads,
+                 s_.gap_kernel);
   }
 
   // The end-of-run lines, the two-block detection of the concave flow, and complete = 1.

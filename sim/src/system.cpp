@@ -4,13 +4,11 @@
 #include "granular/units.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <limits>
 #include <cmath>
 #include <cstring>
 
-#if defined(__AVX2__) && defined(__FMA__) && defined(__BMI2__)
-#include <immintrin.h>
-#define GRANULAR_AVX2_PASS1 1
-#endif
 
 namespace granular {
 
@@ -28,17 +26,6 @@ inline void half_kick(std::size_t i, double h, double* __restrict v, double* __r
   w[3 * i + 1] += b * t[3 * i + 1];
   w[3 * i + 2] += b * t[3 * i + 2];
 }
-#ifdef GRANULAR_AVX2_PASS1
-// Rows a, b, c, d of four doubles to columns: X = (a0, b0, c0, d0), and so on.
-inline void transpose4(__m256d a, __m256d b, __m256d c, __m256d d, __m256d& X, __m256d& Y, __m256d& Z, __m256d& W) {
-  const __m256d t0 = _mm256_unpacklo_pd(a, b), t1 = _mm256_unpackhi_pd(a, b);
-  const __m256d t2 = _mm256_unpacklo_pd(c, d), t3 = _mm256_unpackhi_pd(c, d);
-  X = _mm256_permute2f128_pd(t0, t2, 0x20);
-  Y = _mm256_permute2f128_pd(t1, t3, 0x20);
-  Z = _mm256_permute2f128_pd(t0, t2, 0x31);
-  W = _mm256_permute2f128_pd(t1, t3, 0x31);
-}
-#endif
 }  // namespace
 
 void System::kick() {
@@ -364,63 +351,16 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, Parti
     if (touch[k] > t) release(k);  // one rarely taken branch
     touch[k] = t;
   };
+  // The variant of the CPU (gap_kernels.hpp: all but generic agree to the bit), then the rest of
+  // the entries one by one.
   std::size_t ke = k_begin;
-#ifdef GRANULAR_AVX2_PASS1
-  // Four entries at a time from the packed (x, y, z, R) rows: two loads and a transpose per
-  // particle set instead of eight gathers; the touching flags of the four move as one word.
   {
-    const double* __restrict P = packed_.data();
-    const __m256d vLx = _mm256_set1_pd(Lx), vLy = _mm256_set1_pd(Ly), vLz = _mm256_set1_pd(Lz);
-    const __m256d v_inv_Lx = _mm256_set1_pd(inv_Lx), v_inv_Ly = _mm256_set1_pd(inv_Ly);
-    const __m256d v_half_Lz = _mm256_set1_pd(half_Lz), v_minus_half_Lz = _mm256_set1_pd(-half_Lz);
-    const __m256d v_offset = _mm256_set1_pd(offset), v_z_images = _mm256_set1_pd(z_images);
-    const __m256d one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
-    constexpr int nearest = _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC;
-    for (; ke + 4 <= k_end; ke += 4) {
-      const std::uint32_t* o = owner + ke;
-      const std::uint32_t* n = jl + ke;
-      __m256d xi, yi, zi, Ri, xj, yj, zj, Rj;
-      transpose4(_mm256_loadu_pd(P + 4 * o[0]), _mm256_loadu_pd(P + 4 * o[1]), _mm256_loadu_pd(P + 4 * o[2]),
-                 _mm256_loadu_pd(P + 4 * o[3]), xi, yi, zi, Ri);
-      transpose4(_mm256_loadu_pd(P + 4 * n[0]), _mm256_loadu_pd(P + 4 * n[1]), _mm256_loadu_pd(P + 4 * n[2]),
-                 _mm256_loadu_pd(P + 4 * n[3]), xj, yj, zj, Rj);
-      __m256d dz = _mm256_sub_pd(zi, zj);
-      const __m256d above = _mm256_and_pd(_mm256_cmp_pd(dz, v_half_Lz, _CMP_GT_OQ), one);
-      const __m256d below = _mm256_and_pd(_mm256_cmp_pd(dz, v_minus_half_Lz, _CMP_LT_OQ), one);
-      const __m256d shift = _mm256_mul_pd(v_z_images, _mm256_sub_pd(above, below));
-      dz = _mm256_fnmadd_pd(shift, vLz, dz);
-      __m256d dx = _mm256_fnmadd_pd(shift, v_offset, _mm256_sub_pd(xi, xj));
-      dx = _mm256_fnmadd_pd(vLx, _mm256_round_pd(_mm256_mul_pd(dx, v_inv_Lx), nearest), dx);
-      __m256d dy = _mm256_sub_pd(yi, yj);
-      dy = _mm256_fnmadd_pd(vLy, _mm256_round_pd(_mm256_mul_pd(dy, v_inv_Ly), nearest), dy);
-      const __m256d R_sum = _mm256_add_pd(Ri, Rj);
-      const __m256d gap =
-          _mm256_fmadd_pd(dx, dx, _mm256_fmadd_pd(dy, dy, _mm256_fmsub_pd(dz, dz, _mm256_mul_pd(R_sum, R_sum))));
-      const auto now = static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(gap, zero, _CMP_LT_OQ)));
-      std::uint32_t before;
-      std::memcpy(&before, touch + ke, 4);
-      const unsigned separated = _pext_u32(before, 0x01010101u) & ~now;
-      if (separated) [[unlikely]] {
-        for (unsigned bits = separated; bits; bits &= bits - 1) release(ke + static_cast<unsigned>(__builtin_ctz(bits)));
-      }
-      const std::uint32_t flags = _pdep_u32(now, 0x01010101u);
-      std::memcpy(touch + ke, &flags, 4);
-      for (unsigned l = 0; l < 4; ++l) {
-        contact_k[contacts] = static_cast<std::uint32_t>(ke + l);
-        contacts += (now >> l) & 1u;
-      }
-    }
+    const GapInput in{packed_.data(), owner, jl, Lx, Ly, Lz, inv_Lx, inv_Ly, half_Lz, offset, z_images};
+    GapState st{touch, springs, contact_k, 0, 0.0};
+    ke = gap_pass(gap_kernel, in, k_begin, k_end, st);
+    contacts = st.contacts;
+    released_sq = st.released_sq;
   }
-#else
-  // Blocks that stay in L1: the gaps in a loop the compiler vectorises, then the flags.
-  constexpr std::size_t block = 256;
-  double gap[block];
-  for (; ke + block <= k_end; ke += block) {
-#pragma omp simd
-    for (std::size_t q = 0; q < block; ++q) gap[q] = gap_of(ke + q);
-    for (std::size_t q = 0; q < block; ++q) set_touching(ke + q, gap[q] < 0.0);
-  }
-#endif
   for (; ke < k_end; ++ke) set_touching(ke, gap_of(ke) < 0.0);
 
   // Pass 2: the contact law for the touching pairs, a block of contacts at a time: a loop the
@@ -649,15 +589,8 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, Parti
   out.gain_sliding = gain_s;
 }
 
-void System::compute_forces() {
-  neighbours.threads = threads;
-  if (neighbours.needs_rebuild()) {
-    if (sort_every > 0 && neighbours.builds() > 0 && neighbours.builds() % sort_every == 0) sort_particles();
-    neighbours.build(p, cell);
-  }
-  update_ranges();
-#ifdef GRANULAR_AVX2_PASS1
-  // Position and radius of every particle in one row of four, for the gap test of the force loop.
+// Position and radius of every particle in one row of four, for the gap test of the force loop.
+void System::refresh_packed() {
   packed_.resize(4 * p.n);
   for_chunk_ranges(p.n, threads, [&](int, std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
@@ -667,7 +600,43 @@ void System::compute_forces() {
       packed_[4 * i + 3] = p.radius[i];
     }
   });
-#endif
+}
+
+System::KernelChoice System::choose_gap_kernel(std::span<const GapKernel> candidates, int rounds) {
+  KernelChoice out;
+  out.candidates.assign(candidates.begin(), candidates.end());
+  out.seconds.assign(candidates.size(), std::numeric_limits<double>::infinity());
+  const std::size_t entries = p.n > 0 ? neighbours.begin(p.n) : 0;
+  if (candidates.empty() || entries == 0 || neighbours.needs_rebuild()) return out;
+  refresh_packed();
+  const GapInput in{packed_.data(), neighbours.owners(), neighbours.neighbour_data(), cell.L[0], cell.L[1], cell.L[2],
+                    1.0 / cell.L[0], 1.0 / cell.L[1], 0.5 * cell.L[2], cell.offset, cell.periodic_z ? 1.0 : 0.0};
+  std::vector<std::uint8_t> touch(entries);
+  std::vector<double> springs(3 * entries);
+  std::vector<std::uint32_t> contact_k(entries);
+  for (int r = 0; r < rounds; ++r)
+    for (std::size_t c = 0; c < candidates.size(); ++c) {
+      std::copy(neighbours.touching(), neighbours.touching() + entries, touch.begin());
+      std::copy(neighbours.springs(), neighbours.springs() + 3 * entries, springs.begin());
+      GapState st{touch.data(), springs.data(), contact_k.data(), 0, 0.0};
+      const auto t0 = std::chrono::steady_clock::now();
+      gap_pass(candidates[c], in, 0, entries, st);
+      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      out.seconds[c] = std::min(out.seconds[c], t);
+    }
+  gap_kernel = fastest(out.candidates, out.seconds);
+  return out;
+}
+
+void System::compute_forces() {
+  neighbours.threads = threads;
+  if (neighbours.needs_rebuild()) {
+    if (sort_every > 0 && neighbours.builds() > 0 && neighbours.builds() % sort_every == 0) sort_particles();
+    neighbours.build(p, cell);
+  }
+  update_ranges();
+  refresh_packed();
+
   const auto chunks = static_cast<std::size_t>(threads);
   partials_.resize(chunks);
 

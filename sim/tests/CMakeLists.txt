@@ -19,6 +19,13 @@ function(granular_bad_input name regex)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_error.cmake)
   set_tests_properties(sim.bad_input.${name} PROPERTIES LABELS quick)
 endfunction()
+granular_bad_input(unknown_kernel "--kernel: avx512 not in \\{auto,generic,fma128,avx2,avx2lut\\}"
+                   run ${scene} --out ${bad_out}/unknown_kernel --kernel avx512)
+# The same from the environment variable that stands for --kernel.
+add_test(NAME sim.bad_input.unknown_kernel_from_environment
+         COMMAND ${CMAKE_COMMAND} "-DCMD=${CMAKE_COMMAND};-E;env;GRANULAR_KERNEL=bogus;$<TARGET_FILE:granular-sim>;run;${scene};--out;${bad_out}/unknown_kernel_env"
+                 -DCODE=2 "-DREGEX=--kernel: bogus not in" -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_error.cmake)
+set_tests_properties(sim.bad_input.unknown_kernel_from_environment PROPERTIES LABELS quick)
 granular_bad_input(unknown_key "homogeneous_shear.toml: unknown key contact.stiffness"
                    run ${scene} --out ${bad_out} --set contact.stiffness=1)
 granular_bad_input(wrong_type "particles.phi must be a number in \\(0, 0.7\\]"

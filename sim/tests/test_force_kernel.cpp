@@ -8,10 +8,12 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "dense_system.hpp"
 #include "granular/contact_law.hpp"
+#include "granular/gap_kernels.hpp"
 #include "granular/packing.hpp"
 #include "granular/system.hpp"
 #include "granular/units.hpp"
@@ -99,8 +101,21 @@ void random_springs(granular::System& s) {
   s.neighbours.restore(s.neighbours.state());
 }
 
+// Every gap-test variant this CPU can run (gap_kernels.hpp).
+std::vector<granular::GapKernel> kernels_here() {
+  std::vector<granular::GapKernel> out;
+  const granular::CpuInfo cpu = granular::cpu_info();
+  for (granular::GapKernel k : {granular::GapKernel::generic, granular::GapKernel::fma128, granular::GapKernel::avx2,
+                                granular::GapKernel::avx2lut})
+    if (granular::kernel_supported(k, cpu)) out.push_back(k);
+  return out;
+}
+
 void expect_matches_reference(granular::DampingConvention damping, bool periodic_z) {
+  for (granular::GapKernel kernel : kernels_here()) {
+  SCOPED_TRACE(std::string(granular::kernel_name(kernel)));
   granular::System s = dense_system(damping, periodic_z);
+  s.gap_kernel = kernel;
   random_springs(s);
   const Reference ref = reference_forces(s);
   const double budget_before = s.budget.dissipated_tangential;
@@ -114,6 +129,7 @@ void expect_matches_reference(granular::DampingConvention damping, bool periodic
     for (int d = 0; d < 3; ++d) springs[3 * k + d] = s.neighbours.spring(k)[d];
   EXPECT_LT(max_diff(springs, ref.springs), 1e-12 * scale_s);
   EXPECT_NEAR(s.budget.dissipated_tangential - budget_before, ref.released, 1e-12 * ref.released);
+  }
 }
 
 TEST(ForceKernel, MatchesContactLawLammpsDamping) {
@@ -126,6 +142,153 @@ TEST(ForceKernel, MatchesContactLawExactDamping) {
 
 TEST(ForceKernel, MatchesContactLawWithoutZImages) {
   expect_matches_reference(granular::DampingConvention::lammps, false);
+}
+
+// The FMA variants do the same operations on every entry: forces, torques, springs, touching
+// flags and the released energy agree to the bit, over steps with rebuilds and separations.
+TEST(GapKernels, FmaVariantsAgreeToTheBit) {
+  const std::vector<granular::GapKernel> here = kernels_here();
+  std::vector<granular::GapKernel> fma;
+  for (granular::GapKernel k : here)
+    if (k != granular::GapKernel::generic) fma.push_back(k);
+  if (fma.size() < 2) GTEST_SKIP() << "this CPU runs fewer than two FMA variants";
+  granular::System first = dense_system(granular::DampingConvention::lammps);
+  random_springs(first);
+  std::vector<granular::System> runs(fma.size(), first);
+  for (std::size_t v = 0; v < fma.size(); ++v) {
+    runs[v].gap_kernel = fma[v];
+    runs[v].track_energy = true;
+    runs[v].compute_forces();
+    for (int step = 0; step < 300; ++step) runs[v].advance();
+  }
+  ASSERT_GT(runs[0].neighbours.builds(), 2);
+  for (std::size_t v = 1; v < fma.size(); ++v) {
+    SCOPED_TRACE(std::string(granular::kernel_name(fma[v])));
+    EXPECT_EQ(runs[v].p.x, runs[0].p.x);
+    EXPECT_EQ(runs[v].p.f, runs[0].p.f);
+    EXPECT_EQ(runs[v].p.torque, runs[0].p.torque);
+    EXPECT_EQ(runs[v].contacts(), runs[0].contacts());
+    EXPECT_EQ(runs[v].budget.dissipated_tangential, runs[0].budget.dissipated_tangential);
+    EXPECT_EQ(runs[v].budget.dissipated_sliding, runs[0].budget.dissipated_sliding);
+    const std::size_t e = runs[0].neighbours.entries();
+    ASSERT_EQ(runs[v].neighbours.entries(), e);
+    EXPECT_TRUE(std::equal(runs[v].neighbours.touching(), runs[v].neighbours.touching() + e,
+                           runs[0].neighbours.touching()));
+  }
+}
+
+// Pairs placed at the edge of contact (the distance within a few ulps of R_i + R_j, across
+// the periodic and Lees-Edwards images), where the sign of the gap is decided by the rounding
+// of its last operations: the FMA variants must list the same contacts and flags, and release
+// the same springs; generic is only required to agree with the exact sign to within that edge.
+TEST(GapKernels, FmaVariantsAgreeAtTheEdgeOfContact) {
+  std::vector<granular::GapKernel> fma;
+  for (granular::GapKernel k : kernels_here())
+    if (k != granular::GapKernel::generic) fma.push_back(k);
+  if (fma.size() < 2) GTEST_SKIP() << "this CPU runs fewer than two FMA variants";
+  const std::size_t pairs = 40000;
+  const double L = 10.0, Lz = 12.0, offset = 3.3;
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<double> packed(8 * pairs);
+  std::vector<std::uint32_t> owner(pairs), neighbour(pairs);
+  for (std::size_t q = 0; q < pairs; ++q) {
+    const double Ri = 0.4 + 0.2 * u(rng), Rj = 0.4 + 0.2 * u(rng);
+    const double theta = std::acos(2.0 * u(rng) - 1.0), phi = 6.283185307179586 * u(rng);
+    // A few ulps either side of contact.
+    const double r = (Ri + Rj) * (1.0 + (u(rng) - 0.5) * 8e-16);
+    double* a = &packed[8 * q];
+    double* b = a + 4;
+    a[0] = L * u(rng), a[1] = L * u(rng), a[2] = Lz * u(rng), a[3] = Ri;
+    b[0] = a[0] - r * std::sin(theta) * std::cos(phi);
+    b[1] = a[1] - r * std::sin(theta) * std::sin(phi);
+    b[2] = a[2] - r * std::cos(theta);
+    b[3] = Rj;
+    // j through the boundaries: x and y by a period, z by the Lees-Edwards image (shifted by offset).
+    if (q % 3 == 1) b[0] += L, b[1] -= L;
+    if (q % 5 == 2) b[2] += Lz, b[0] += offset;
+    owner[q] = static_cast<std::uint32_t>(2 * q);
+    neighbour[q] = static_cast<std::uint32_t>(2 * q + 1);
+  }
+  const granular::GapInput in{packed.data(), owner.data(), neighbour.data(), L, L, Lz, 1.0 / L, 1.0 / L,
+                              0.5 * Lz, offset, 1.0};
+  struct Out {
+    std::vector<std::uint8_t> touch;
+    std::vector<double> springs;
+    std::vector<std::uint32_t> contacts;
+    double released = 0.0;
+  };
+  const auto run = [&](granular::GapKernel k) {
+    Out o;
+    o.touch.assign(pairs, 0);
+    for (std::size_t q = 0; q < pairs; q += 2) o.touch[q] = 1;  // half were touching
+    o.springs.assign(3 * pairs, 0.01);
+    o.contacts.assign(pairs, 0);
+    granular::GapState st{o.touch.data(), o.springs.data(), o.contacts.data(), 0, 0.0};
+    const std::size_t stop = granular::gap_pass(k, in, 0, pairs, st);
+    EXPECT_EQ(stop, pairs);
+    o.contacts.resize(st.contacts);
+    o.released = st.released_sq;
+    return o;
+  };
+  const Out ref = run(fma[0]);
+  // The edge is really probed: both signs occur.
+  EXPECT_GT(ref.contacts.size(), pairs / 5);
+  EXPECT_LT(ref.contacts.size(), 4 * pairs / 5);
+  for (std::size_t v = 1; v < fma.size(); ++v) {
+    SCOPED_TRACE(std::string(granular::kernel_name(fma[v])));
+    const Out o = run(fma[v]);
+    EXPECT_EQ(o.contacts, ref.contacts);
+    EXPECT_EQ(o.touch, ref.touch);
+    EXPECT_EQ(o.springs, ref.springs);
+    EXPECT_EQ(o.released, ref.released);
+  }
+}
+
+// The rule of the automatic choice, on CPUs described by hand.
+TEST(GapKernels, DispatchRule) {
+  using granular::GapKernel;
+  EXPECT_EQ(granular::parse_kernel("fma128"), GapKernel::fma128);
+  EXPECT_EQ(granular::parse_kernel("avx2lut"), GapKernel::avx2lut);
+  EXPECT_FALSE(granular::parse_kernel("auto").has_value());
+  EXPECT_FALSE(granular::parse_kernel("avx512").has_value());
+  for (GapKernel k : {GapKernel::generic, GapKernel::fma128, GapKernel::avx2, GapKernel::avx2lut})
+    EXPECT_EQ(granular::parse_kernel(granular::kernel_name(k)), k);
+  granular::CpuInfo old_cpu;  // no FMA: generic alone
+  EXPECT_EQ(granular::auto_candidates(old_cpu), std::vector<GapKernel>{GapKernel::generic});
+  EXPECT_FALSE(granular::kernel_supported(GapKernel::fma128, old_cpu));
+  EXPECT_TRUE(granular::kernel_supported(GapKernel::generic, old_cpu));
+  granular::CpuInfo fma_only;  // FMA without AVX2
+  fma_only.fma = true;
+  EXPECT_EQ(granular::auto_candidates(fma_only), std::vector<GapKernel>{GapKernel::fma128});
+  granular::CpuInfo no_bmi2;  // AVX2 and FMA, no BMI2: no pext/pdep
+  no_bmi2.avx2 = no_bmi2.fma = true;
+  EXPECT_EQ(granular::auto_candidates(no_bmi2), (std::vector<GapKernel>{GapKernel::avx2lut, GapKernel::fma128}));
+  granular::CpuInfo zen;  // family 23 (Zen 1) and later, Haswell and later: all three FMA variants
+  zen.avx2 = zen.fma = zen.bmi2 = true;
+  const std::vector<GapKernel> all = granular::auto_candidates(zen);
+  EXPECT_EQ(all, (std::vector<GapKernel>{GapKernel::avx2, GapKernel::avx2lut, GapKernel::fma128}));
+  // The fastest wins; the first on a tie.
+  EXPECT_EQ(granular::fastest(all, std::vector<double>{3.0, 2.0, 1.0}), GapKernel::fma128);
+  EXPECT_EQ(granular::fastest(all, std::vector<double>{1.0, 2.0, 1.0}), GapKernel::avx2);
+  EXPECT_EQ(granular::fastest(all, std::vector<double>{2.0, 1.5, 3.0}), GapKernel::avx2lut);
+}
+
+// The measured choice leaves the state alone and takes one of the candidates it timed.
+TEST(GapKernels, ChoiceMeasuresWithoutChangingTheState) {
+  granular::System s = dense_system(granular::DampingConvention::lammps);
+  random_springs(s);
+  s.compute_forces();
+  granular::System before = s;
+  const std::vector<granular::GapKernel> candidates = granular::auto_candidates(granular::cpu_info());
+  const granular::System::KernelChoice c = s.choose_gap_kernel(candidates, 3);
+  ASSERT_EQ(c.seconds.size(), candidates.size());
+  for (double t : c.seconds) EXPECT_TRUE(std::isfinite(t) && t > 0.0) << t;
+  EXPECT_NE(std::find(candidates.begin(), candidates.end(), s.gap_kernel), candidates.end());
+  const std::size_t e = s.neighbours.entries();
+  EXPECT_TRUE(std::equal(s.neighbours.touching(), s.neighbours.touching() + e, before.neighbours.touching()));
+  EXPECT_TRUE(std::equal(s.neighbours.springs(), s.neighbours.springs() + 3 * e, before.neighbours.springs()));
+  EXPECT_EQ(s.p.f, before.p.f);
 }
 
 // The dissipation of a step, split into normal, sticking and sliding, against the same sums

@@ -25,6 +25,10 @@ struct RunOptions {
   // Wall-clock seconds between checkpoints (at sample points; each costs two fsyncs): what a
   // killed or stopped run repeats at most when resumed. 0: at every sample point.
   double checkpoint_seconds = 5.0;
+  // The force loop's gap-test variant (gap_kernels.hpp): "auto" (the fastest of the candidates
+  // measured on the run's own neighbour list at its start) or one by name. The variants other
+  // than generic give the same trajectory to the bit.
+  std::string kernel = "auto";
 };
 
 // A run that stopped because the dynamics became unphysical (e.g. timestep too large).

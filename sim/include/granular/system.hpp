@@ -5,9 +5,12 @@
 // by-products of the force loop.
 #include <array>
 #include <functional>
+#include <span>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
+
+#include "granular/gap_kernels.hpp"
 
 #include "granular/cell.hpp"
 #include "granular/contact_law.hpp"
@@ -65,6 +68,18 @@ class System {
   // renumbering keeps the force loop local. Outputs are in id order, so it changes no result
   // beyond the order of force sums.
   int sort_every = 20;
+  // The variant of the force loop's gap test (gap_kernels.hpp): the fastest one this CPU has by
+  // default; choose_gap_kernel() measures the candidates on the system's own neighbour list.
+  GapKernel gap_kernel = default_gap_kernel();
+
+  // Times the gap test of every candidate kernel on the current neighbour list (after
+  // compute_forces; on copies of its flags and springs, so that nothing of the state changes),
+  // `rounds` times each in turn, and sets gap_kernel to the fastest (the least time of its rounds).
+  struct KernelChoice {
+    std::vector<GapKernel> candidates;
+    std::vector<double> seconds;  // least time of a pass over the list, per candidate
+  };
+  KernelChoice choose_gap_kernel(std::span<const GapKernel> candidates, int rounds = 7);
 
   // Forces for the current state (call once before the first step).
   void compute_forces();
@@ -155,6 +170,7 @@ class System {
   void update_ranges();
   std::vector<Partial> partials_;
   std::vector<double> packed_;  // x, y, z, R per particle (compute_forces)
+  void refresh_packed();
   std::vector<double> energy_;  // the energy terms of every particle (layout above)
   bool energy_terms_clear_ = false;  // energy_ is zero (kick() clears it as it reads)
   std::vector<std::uint32_t> spill_slot_;    // per list entry whose j lies beyond its range: the slot

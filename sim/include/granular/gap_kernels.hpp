@@ -1,0 +1,68 @@
+#pragma once
+// The gap test of the force loop (pass 1 of System::pair_forces) in variants for different
+// CPUs, compiled into the one binary and chosen at run time.
+//
+//   generic  the loop the compiler vectorises for the build's -march (no intrinsics)
+//   fma128   two entries at a time in 128-bit registers, FMA; flags through a table
+//   avx2     four entries at a time in 256-bit registers from two 4x4 transposes, FMA; flags
+//            with BMI2 pext/pdep
+//   avx2lut  as avx2, the flags through the table of fma128 (pext/pdep are microcoded on AMD
+//            family 23)
+//
+// fma128, avx2 and avx2lut do the same operations in the same order on every entry, so they
+// give the same gaps, flags and contacts to the bit: the choice among them changes the speed,
+// never the trajectory (sim/tests/test_force_kernel.cpp). generic is the compiler's own rounding
+// of the same formula and may differ in the last bit of a gap.
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace granular {
+
+enum class GapKernel { generic, fma128, avx2, avx2lut };
+
+std::string_view kernel_name(GapKernel k);
+// "generic", "fma128", "avx2", "avx2lut"; nullopt for anything else ("auto" is the caller's).
+std::optional<GapKernel> parse_kernel(std::string_view name);
+
+// What the CPU can run (cpuid through the compiler's builtins).
+struct CpuInfo {
+  std::string vendor;  // "amd", "intel", or "other"
+  int family = 0, model = 0;
+  bool avx2 = false, fma = false, bmi2 = false;
+};
+CpuInfo cpu_info();
+bool kernel_supported(GapKernel k, const CpuInfo& cpu);
+// The kernels the automatic choice measures: the FMA ones the CPU supports (they agree to the
+// bit), or generic alone on a CPU without FMA.
+std::vector<GapKernel> auto_candidates(const CpuInfo& cpu);
+// Without a measurement: avx2 where the CPU has it, else fma128, else generic.
+GapKernel default_gap_kernel();
+// The rule of the automatic choice: the candidate with the shortest time (the first on a tie).
+GapKernel fastest(std::span<const GapKernel> candidates, std::span<const double> seconds);
+
+// The data of the gap test: packed rows (x, y, z, R) per particle and the list's entries.
+struct GapInput {
+  const double* packed = nullptr;
+  const std::uint32_t* owner = nullptr;
+  const std::uint32_t* neighbour = nullptr;
+  double Lx = 0, Ly = 0, Lz = 0, inv_Lx = 0, inv_Ly = 0, half_Lz = 0, offset = 0, z_images = 0;
+};
+// What it changes: the touching flags, the springs of pairs that separated (cleared, their
+// squared length summed in released_sq), and the list of touching entries.
+struct GapState {
+  std::uint8_t* touch = nullptr;
+  double* springs = nullptr;
+  std::uint32_t* contact_k = nullptr;
+  std::size_t contacts = 0;
+  double released_sq = 0.0;
+};
+// Tests entries [k_begin, k) and returns k: the vector kernels stop at the last whole group of
+// four entries, generic at the last whole block of 256; the caller tests the rest one by one.
+std::size_t gap_pass(GapKernel kernel, const GapInput& in, std::size_t k_begin, std::size_t k_end, GapState& st);
+
+}  // namespace granular
