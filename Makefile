@@ -72,7 +72,7 @@ speed-error: build
 	$(call refresh_stored,GRANULAR_SPEED_ERROR_LIVE,^speed_vs_error[.])
 
 bench: build
-	BUILD_DIR=$(CURDIR)/$(BUILD) scripts/bench
+	BUILD_DIR=$(CURDIR)/$(BUILD) scripts/bench --real-use
 
 clean:
 	rm -rf build build-resolved build-resolved-archive build-paper build-debug
