@@ -320,9 +320,11 @@ void write_homogeneous_table(const fs::path& out, const std::vector<ScaledPoint>
 }
 
 // One gnuplot `index` block per case with at least one used layer; concave_cases.gp says which
-// case each block is, so plot.gp can pick the colour (mean phi) and symbol (g).
-void write_concave_tables(const fs::path& out, const std::vector<const ConcaveCase*>& plotted) {
-  write_atomically(out / "concave.dat", [&](std::ostream& o) {
+// case each block is, so plot.gp can pick the colour (mean phi) and symbol (g). The 20 d cells
+// of the basis go to concave_L20.dat and concave_L20_cases.gp (variables n_cases_L20, ...).
+void write_concave_tables(const fs::path& out, const std::vector<const ConcaveCase*>& plotted,
+                          const std::string& name = "concave", const std::string& suffix = "") {
+  write_atomically(out / (name + ".dat"), [&](std::ostream& o) {
     o << "# granular-analysis scaling: concave flow, layers selected for the scalings "
          "(layer_selection in scaling.json); one block per case (phi_mean, g), blocks separated "
          "by two blank lines\n"
@@ -343,14 +345,14 @@ void write_concave_tables(const fs::path& out, const std::vector<const ConcaveCa
       }
     }
   });
-  write_atomically(out / "concave_cases.gp", [&](std::ostream& o) {
-    o << "# granular-analysis scaling: the blocks of concave.dat (gnuplot index k-1 = case k)\n";
-    o << "n_cases = " << plotted.size() << "\n";
+  write_atomically(out / (name + "_cases.gp"), [&](std::ostream& o) {
+    o << "# granular-analysis scaling: the blocks of " << name << ".dat (gnuplot index k-1 = case k)\n";
+    o << "n_cases" << suffix << " = " << plotted.size() << "\n";
     const std::size_t n = std::max<std::size_t>(plotted.size(), 1);
-    o << "array case_phi[" << n << "]\narray case_g[" << n << "]\n";
+    o << "array case_phi" << suffix << "[" << n << "]\narray case_g" << suffix << "[" << n << "]\n";
     for (std::size_t k = 0; k < plotted.size(); ++k)
-      o << fmt::format("case_phi[{}] = {}; case_g[{}] = {:g}\n", k + 1, plotted[k]->phi_mean, k + 1,
-                       plotted[k]->g);
+      o << fmt::format("case_phi{}[{}] = {}; case_g{}[{}] = {:g}\n", suffix, k + 1, plotted[k]->phi_mean, suffix,
+                       k + 1, plotted[k]->g);
   });
 }
 
@@ -1112,6 +1114,12 @@ BasisResult build_basis(const ScalingOptions& options, const HomogeneousPoints& 
     for (const json& layer : c.used_layers) b.basis.concave_L20.push_back(concave_point(layer, c.key, t, c.context));
   }
   b.basis.concave_L20_measure_strain = mean_window_strain(wide_docs);
+  if (!wide.empty()) {
+    std::vector<const ConcaveCase*> plotted;
+    for (const ConcaveCase& c : wide)
+      if (!c.used_layers.empty()) plotted.push_back(&c);
+    write_concave_tables(options.out_dir, plotted, "concave_L20", "_L20");
+  }
   // The g = 0 runs and the level references.
   const std::vector<G0Run> g0 = read_g0_runs(options);
   std::vector<const G0Run*> g0_L10, g0_L20;

@@ -14,10 +14,14 @@ load data . "/concave_cases.gp"
 # level of the g = 0 concave geometry dotted. ref_yy / ref_xx: their value columns.
 n_references = 0
 if (strlen(system("ls " . data . "/reference_curves.gp 2>/dev/null")) > 0) { load data . "/reference_curves.gp" }
+# The layers of the concave runs in the paper's 20 x 20 x 20 d cell (resolved tier), the ones the
+# verdicts of Figs. 3 and 4 are decided on: black open circles, the precise ones with their bars.
+n_cases_L20 = 0
+if (strlen(system("ls " . data . "/concave_L20_cases.gp 2>/dev/null")) > 0) { load data . "/concave_L20_cases.gp" }
 ref_colour(id) = id eq "wc20" ? "#000066" : id eq "lfl10" ? "#3366FF" : id eq "lfl20" ? "#000066" : "#777777"
 ref_dash(id) = id eq "lfl10" ? 2 : id eq "lfl20" ? 1 : id eq "wc20" ? 1 : 3
 ref_width(id) = id eq "wc20" ? 1.0 : 1.8
-ref_title(id) = id eq "wc20" ? "homogeneous shear, 20 d cube (the paper's cell)" : \
+ref_title(id) = id eq "wc20" ? "homogeneous, whole 20 d cube" : \
                 id eq "lfl10" ? "like for like: layer code, 10 d cube" : \
                 id eq "lfl20" ? "like for like: layer code, 20 d cube" : \
                 id eq "g0_L10" ? "20 d curve at the g = 0 level, 10 d cell" : \
@@ -40,15 +44,18 @@ con_precise = 'for [k = 1:n_cases] data . "/concave.dat" index (k - 1) using 2:(
 con_faded = 'for [k = 1:n_cases] data . "/concave.dat" index (k - 1) using 2:(precise(column(con), column(con + 1)) ? NaN : column(con)) with points lc rgb faded pt g_symbol(case_g[k]) ps 0.7 notitle'
 ref_lines = 'for [k = 1:n_references] data . "/reference_curves.dat" index (k - 1) using 1:(reference_id[k] eq "wc10" ? NaN : column(ref)) with lines lw ref_width(reference_id[k]) dt ref_dash(reference_id[k]) lc rgb ref_colour(reference_id[k]) title (reference_id[k] eq "wc10" || reference_id[k] eq "wc20" ? "" : ref_title(reference_id[k]))'
 ref_points = 'for [k = 1:n_references] data . "/reference_curves.dat" index (k - 1) using 1:(reference_id[k] eq "wc20" ? column(ref) : NaN):(lo(column(ref), column(ref + 1))):(hi(column(ref), column(ref + 1))) with yerrorbars pt 7 ps 0.9 lc rgb ref_colour(reference_id[k]) title (reference_id[k] eq "wc20" ? ref_title(reference_id[k]) : "")'
+con_L20 = 'for [k = 1:n_cases_L20] data . "/concave_L20.dat" index (k - 1) using 2:(precise(column(con), column(con + 1)) ? column(con) : NaN):(lo(column(con), column(con + 1))):(hi(column(con), column(con + 1))) with yerrorbars lc rgb "black" pt 6 ps 0.8 lw 0.8 title (k == 1 ? sprintf("concave, 20 x 20 x 20 d cell (%d cases)", n_cases_L20) : "")'
 theory = 'data . "/kinetic_theory.dat" using 1:4 with lines dt 1 lw 1.5 lc rgb "black" title "kinetic theory, Torquato g_0", data . "/kinetic_theory.dat" using 1:2 with lines dt 2 lw 1.5 lc rgb "black" title "kinetic theory, Carnahan-Starling g_0", data . "/kinetic_theory.dat" using 1:3 with lines dt 3 lw 1.5 lc rgb "black" title "kinetic theory, g_0 divergent at 0.587"'
 do for [panel = 1:2] {
   if (panel == 1) { hom = hom_yy; con = con_yy; ref = ref_yy; set ylabel "D_{yy} / " . scaling_label; set title "(a)" }
   if (panel == 2) { hom = hom_xx; con = con_xx; ref = ref_xx; set ylabel "D_{xx} / " . scaling_label; set title "(b)"; unset key }
-  if (n_references > 0) {
+  if (n_references > 0 && n_cases_L20 > 0) {
+    if (kinetic_theory) { plot @con_faded, @con_precise, @con_L20, @hom_points, @ref_points, @ref_lines, @theory } else { plot @con_faded, @con_precise, @con_L20, @hom_points, @ref_points, @ref_lines }
+  } else { if (n_references > 0) {
     if (kinetic_theory) { plot @con_faded, @con_precise, @hom_points, @ref_points, @ref_lines, @theory } else { plot @con_faded, @con_precise, @hom_points, @ref_points, @ref_lines }
   } else {
     if (kinetic_theory) { plot @con_faded, @con_precise, @hom_points, @theory } else { plot @con_faded, @con_precise, @hom_points }
-  }
+  } }
 }
 unset multiplot
 set key default
