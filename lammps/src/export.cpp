@@ -119,9 +119,7 @@ void write_file(const std::filesystem::path& path, const std::string& text) {
       out.close();
       if (!out) throw WriteError(tmp, what, "the write failed (is the disk full?)");
     }
-    sync_file(tmp, what);
-    std::filesystem::rename(tmp, path);
-    sync_directory(path.parent_path(), what);
+    commit_file(tmp, path, what);
   } catch (...) {
     std::error_code ec;
     std::filesystem::remove(tmp, ec);

@@ -4,6 +4,8 @@
 
 #include <cstdio>
 #include <exception>
+#include <string>
+#include <vector>
 
 #include <hdf5.h>
 
@@ -12,6 +14,15 @@
 #include "granular/gap_kernels.hpp"
 #include "granular/run.hpp"
 #include "granular/scene.hpp"
+
+namespace {
+// The values of --kernel: auto and every variant's name.
+std::vector<std::string> kernel_choices() {
+  std::vector<std::string> out{"auto"};
+  for (granular::GapKernel k : granular::all_gap_kernels) out.emplace_back(granular::kernel_name(k));
+  return out;
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   // HDF5 does not close files at exit: a file whose close failed on a full disk would crash its
@@ -46,7 +57,7 @@ int main(int argc, char** argv) {
   run->add_option("--kernel", opt.kernel,
                   "gap test of the force loop: auto (the fastest on this CPU, measured at the start), generic, "
                   "fma128, avx2 or avx2lut; all but generic give the same trajectory to the bit")
-      ->check(CLI::IsMember({"auto", "generic", "fma128", "avx2", "avx2lut"}))
+      ->check(CLI::IsMember(kernel_choices()))
       ->envname("GRANULAR_KERNEL")
       ->capture_default_str();
 
@@ -81,8 +92,7 @@ int main(int argc, char** argv) {
       const granular::CpuInfo cpu = granular::cpu_info();
       if (!granular::kernel_supported(*granular::parse_kernel(opt.kernel), cpu)) {
         std::string allowed = "auto";
-        for (granular::GapKernel k : {granular::GapKernel::generic, granular::GapKernel::fma128,
-                                      granular::GapKernel::avx2, granular::GapKernel::avx2lut})
+        for (granular::GapKernel k : granular::all_gap_kernels)
           if (granular::kernel_supported(k, cpu)) allowed += fmt::format(", {}", granular::kernel_name(k));
         fmt::print(stderr, "granular-sim: --kernel {}: this CPU ({} family {} model {}) cannot run it; allowed here: {}\n",
                    opt.kernel, cpu.vendor, cpu.family, cpu.model, allowed);

@@ -90,9 +90,7 @@ void write_checkpoint(const std::filesystem::path& file, const System& s, const 
       throw WriteError(tmp, what, e.what());
     }
     if (H5Fclose(f.release()) < 0) throw WriteError(tmp, what, "HDF5 could not close it (is the disk full?)");
-    sync_file(tmp, what);
-    std::filesystem::rename(tmp, file);
-    sync_directory(file.parent_path(), what);
+    commit_file(tmp, file, what);
   } catch (...) {
     std::error_code ec;
     std::filesystem::remove(tmp, ec);

@@ -19,7 +19,7 @@ std::string_view kernel_name(GapKernel k) {
 }
 
 std::optional<GapKernel> parse_kernel(std::string_view name) {
-  for (GapKernel k : {GapKernel::generic, GapKernel::fma128, GapKernel::avx2, GapKernel::avx2lut})
+  for (GapKernel k : all_gap_kernels)
     if (name == kernel_name(k)) return k;
   return std::nullopt;
 }
@@ -112,33 +112,38 @@ inline void finish_group(GapState& st, std::size_t ke, unsigned now, unsigned se
   }
 }
 
+// r^2 - (R_i + R_j)^2 of entry k with the minimum-image separation (Cell::separation in a
+// branch-free form): the generic kernel's formula, and every kernel's for the entries left over.
+inline double gap_of(const GapInput& in, std::size_t k) {
+  const double* __restrict P = in.packed;
+  const std::size_t i = in.owner[k], j = in.neighbour[k];
+  double dz = P[4 * i + 2] - P[4 * j + 2];
+  const double s = in.z_images * (static_cast<double>(dz > in.half_Lz) - static_cast<double>(dz < -in.half_Lz));
+  dz -= s * in.Lz;
+  double dx = P[4 * i] - P[4 * j] - s * in.offset;
+  dx -= in.Lx * std::nearbyint(dx * in.inv_Lx);
+  double dy = P[4 * i + 1] - P[4 * j + 1];
+  dy -= in.Ly * std::nearbyint(dy * in.inv_Ly);
+  const double R_sum = P[4 * i + 3] + P[4 * j + 3];
+  return dx * dx + dy * dy + dz * dz - R_sum * R_sum;
+}
+
+// Entry k touches now (t = 1) or not: listed if it does, released if it touched before.
+inline void set_touching(GapState& st, std::size_t k, std::uint8_t t) {
+  st.contact_k[st.contacts] = static_cast<std::uint32_t>(k);
+  st.contacts += t;
+  if (st.touch[k] > t) release(st, k);  // one rarely taken branch
+  st.touch[k] = t;
+}
+
 std::size_t pass_generic(const GapInput& in, std::size_t k_begin, std::size_t k_end, GapState& st) {
   constexpr std::size_t block = 256;
   double gap[block];
-  const double* __restrict P = in.packed;
   std::size_t ke = k_begin;
   for (; ke + block <= k_end; ke += block) {
 #pragma omp simd
-    for (std::size_t q = 0; q < block; ++q) {
-      const std::size_t i = in.owner[ke + q], j = in.neighbour[ke + q];
-      double dz = P[4 * i + 2] - P[4 * j + 2];
-      const double s = in.z_images * (static_cast<double>(dz > in.half_Lz) - static_cast<double>(dz < -in.half_Lz));
-      dz -= s * in.Lz;
-      double dx = P[4 * i] - P[4 * j] - s * in.offset;
-      dx -= in.Lx * std::nearbyint(dx * in.inv_Lx);
-      double dy = P[4 * i + 1] - P[4 * j + 1];
-      dy -= in.Ly * std::nearbyint(dy * in.inv_Ly);
-      const double R_sum = P[4 * i + 3] + P[4 * j + 3];
-      gap[q] = dx * dx + dy * dy + dz * dz - R_sum * R_sum;
-    }
-    for (std::size_t q = 0; q < block; ++q) {
-      const std::size_t k = ke + q;
-      const std::uint8_t t = gap[q] < 0.0;
-      st.contact_k[st.contacts] = static_cast<std::uint32_t>(k);
-      st.contacts += t;
-      if (st.touch[k] > t) release(st, k);
-      st.touch[k] = t;
-    }
+    for (std::size_t q = 0; q < block; ++q) gap[q] = gap_of(in, ke + q);
+    for (std::size_t q = 0; q < block; ++q) set_touching(st, ke + q, gap[q] < 0.0);
   }
   return ke;
 }
@@ -258,14 +263,15 @@ __attribute__((target("fma,sse4.1"))) std::size_t pass_fma128(const GapInput& in
 
 }  // namespace
 
-std::size_t gap_pass(GapKernel kernel, const GapInput& in, std::size_t k_begin, std::size_t k_end, GapState& st) {
+void gap_pass(GapKernel kernel, const GapInput& in, std::size_t k_begin, std::size_t k_end, GapState& st) {
+  std::size_t ke = k_begin;
   switch (kernel) {
-    case GapKernel::generic: return pass_generic(in, k_begin, k_end, st);
-    case GapKernel::fma128: return pass_fma128(in, k_begin, k_end, st);
-    case GapKernel::avx2: return pass_avx2(in, k_begin, k_end, st);
-    case GapKernel::avx2lut: return pass_avx2lut(in, k_begin, k_end, st);
+    case GapKernel::generic: ke = pass_generic(in, k_begin, k_end, st); break;
+    case GapKernel::fma128: ke = pass_fma128(in, k_begin, k_end, st); break;
+    case GapKernel::avx2: ke = pass_avx2(in, k_begin, k_end, st); break;
+    case GapKernel::avx2lut: ke = pass_avx2lut(in, k_begin, k_end, st); break;
   }
-  return k_begin;
+  for (; ke < k_end; ++ke) set_touching(st, ke, gap_of(in, ke) < 0.0);
 }
 
 }  // namespace granular

@@ -382,17 +382,13 @@ void check_schedule(const Scene& scene, const Schedule& sched, double dt,
   const std::int64_t frames_left = std::max<std::int64_t>(0, frames - frames_done);
   const double bytes = static_cast<double>(frames_left) * particles * 10.0 * 8.0;
   // The folder may not exist yet: its nearest existing parent holds the space.
-  std::filesystem::path where = std::filesystem::absolute(out_dir);
-  while (!where.empty() && !std::filesystem::exists(where) && where != where.parent_path())
-    where = where.parent_path();
-  std::error_code ec;
-  const auto space = std::filesystem::space(where, ec);
-  if (!ec && bytes > 0.95 * static_cast<double>(space.available))
+  const std::uintmax_t available = available_bytes(out_dir);
+  if (bytes > 0.95 * static_cast<double>(available))
     throw SceneError(fmt::format(
         "{}: the trajectory's {} {}frames of about {:.0f} particles need about {:.3g} GB, {} has "
         "{:.3g} GB free: free space, lower run.strain_measure or raise run.sample_every",
         scene.file, frames_left, frames_done > 0 ? "remaining " : "", particles, bytes / 1e9, out_dir.string(),
-        static_cast<double>(space.available) / 1e9));
+        static_cast<double>(available) / 1e9));
 }
 
 namespace {

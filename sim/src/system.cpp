@@ -313,7 +313,7 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, Parti
   const double offset = cell.offset, dt_step = dt;
   const double z_images = cell.periodic_z ? 1.0 : 0.0;
   // Minimum-image separation x_i - x_j and the z image shift s of j, as Cell::separation, in a
-  // branch-free form shared by both passes so that they agree on every pair.
+  // branch-free form (the gap test's, gap_kernels.cpp).
   const auto separation = [&](std::size_t i, std::size_t j, double& dx, double& dy, double& dz) {
     dz = x[3 * i + 2] - x[3 * j + 2];
     const double s = z_images * (static_cast<double>(dz > half_Lz) - static_cast<double>(dz < -half_Lz));
@@ -329,39 +329,11 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, Parti
   const std::size_t k_begin = neighbours.begin(i_begin), k_end = neighbours.begin(i_end);
   out.contact_entries.resize(k_end - k_begin);
   std::uint32_t* __restrict contact_k = out.contact_entries.data();
-  std::size_t contacts = 0;
-  double released_sq = 0.0;
-  const auto gap_of = [&](std::size_t k) {
-    const std::size_t i = owner[k], j = jl[k];
-    double dx, dy, dz;
-    separation(i, j, dx, dy, dz);
-    const double R_sum = radius[i] + radius[j];
-    return dx * dx + dy * dy + dz * dz - R_sum * R_sum;
-  };
-  // A pair that separated loses its history; the energy left in the spring is dissipated.
-  const auto release = [&](std::size_t k) {
-    double* xi = springs + 3 * k;
-    released_sq += xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2];
-    xi[0] = xi[1] = xi[2] = 0.0;
-  };
-  // Entry k touches now (t = 1) or not: listed if it does, released if it touched before.
-  const auto set_touching = [&](std::size_t k, std::uint8_t t) {
-    contact_k[contacts] = static_cast<std::uint32_t>(k);
-    contacts += t;
-    if (touch[k] > t) release(k);  // one rarely taken branch
-    touch[k] = t;
-  };
-  // The variant of the CPU (gap_kernels.hpp: all but generic agree to the bit), then the rest of
-  // the entries one by one.
-  std::size_t ke = k_begin;
-  {
-    const GapInput in{packed_.data(), owner, jl, Lx, Ly, Lz, inv_Lx, inv_Ly, half_Lz, offset, z_images};
-    GapState st{touch, springs, contact_k, 0, 0.0};
-    ke = gap_pass(gap_kernel, in, k_begin, k_end, st);
-    contacts = st.contacts;
-    released_sq = st.released_sq;
-  }
-  for (; ke < k_end; ++ke) set_touching(ke, gap_of(ke) < 0.0);
+  // The variant of the CPU (gap_kernels.hpp: all but generic agree to the bit).
+  GapState st{touch, springs, contact_k, 0, 0.0};
+  gap_pass(gap_kernel, gap_input(), k_begin, k_end, st);
+  const std::size_t contacts = st.contacts;
+  const double released_sq = st.released_sq;
 
   // Pass 2: the contact law for the touching pairs, a block of contacts at a time: a loop the
   // compiler vectorises computes the forces and updates the springs (distinct entries), then a
@@ -602,6 +574,11 @@ void System::refresh_packed() {
   });
 }
 
+GapInput System::gap_input() const {
+  return {packed_.data(), neighbours.owners(), neighbours.neighbour_data(), cell.L[0], cell.L[1], cell.L[2],
+          1.0 / cell.L[0], 1.0 / cell.L[1], 0.5 * cell.L[2], cell.offset, cell.periodic_z ? 1.0 : 0.0};
+}
+
 System::KernelChoice System::choose_gap_kernel(std::span<const GapKernel> candidates, int rounds) {
   KernelChoice out;
   out.candidates.assign(candidates.begin(), candidates.end());
@@ -609,8 +586,7 @@ System::KernelChoice System::choose_gap_kernel(std::span<const GapKernel> candid
   const std::size_t entries = p.n > 0 ? neighbours.begin(p.n) : 0;
   if (candidates.empty() || entries == 0 || neighbours.needs_rebuild()) return out;
   refresh_packed();
-  const GapInput in{packed_.data(), neighbours.owners(), neighbours.neighbour_data(), cell.L[0], cell.L[1], cell.L[2],
-                    1.0 / cell.L[0], 1.0 / cell.L[1], 0.5 * cell.L[2], cell.offset, cell.periodic_z ? 1.0 : 0.0};
+  const GapInput in = gap_input();
   std::vector<std::uint8_t> touch(entries);
   std::vector<double> springs(3 * entries);
   std::vector<std::uint32_t> contact_k(entries);

@@ -105,8 +105,7 @@ void random_springs(granular::System& s) {
 std::vector<granular::GapKernel> kernels_here() {
   std::vector<granular::GapKernel> out;
   const granular::CpuInfo cpu = granular::cpu_info();
-  for (granular::GapKernel k : {granular::GapKernel::generic, granular::GapKernel::fma128, granular::GapKernel::avx2,
-                                granular::GapKernel::avx2lut})
+  for (granular::GapKernel k : granular::all_gap_kernels)
     if (granular::kernel_supported(k, cpu)) out.push_back(k);
   return out;
 }
@@ -225,8 +224,9 @@ TEST(GapKernels, FmaVariantsAgreeAtTheEdgeOfContact) {
     o.springs.assign(3 * pairs, 0.01);
     o.contacts.assign(pairs, 0);
     granular::GapState st{o.touch.data(), o.springs.data(), o.contacts.data(), 0, 0.0};
-    const std::size_t stop = granular::gap_pass(k, in, 0, pairs, st);
-    EXPECT_EQ(stop, pairs);
+    granular::gap_pass(k, in, 0, pairs, st);
+    // Every entry tested: the flags left set are exactly the listed contacts.
+    EXPECT_EQ(static_cast<std::size_t>(std::count(o.touch.begin(), o.touch.end(), 1)), st.contacts);
     o.contacts.resize(st.contacts);
     o.released = st.released_sq;
     return o;
@@ -252,8 +252,7 @@ TEST(GapKernels, DispatchRule) {
   EXPECT_EQ(granular::parse_kernel("avx2lut"), GapKernel::avx2lut);
   EXPECT_FALSE(granular::parse_kernel("auto").has_value());
   EXPECT_FALSE(granular::parse_kernel("avx512").has_value());
-  for (GapKernel k : {GapKernel::generic, GapKernel::fma128, GapKernel::avx2, GapKernel::avx2lut})
-    EXPECT_EQ(granular::parse_kernel(granular::kernel_name(k)), k);
+  for (GapKernel k : granular::all_gap_kernels) EXPECT_EQ(granular::parse_kernel(granular::kernel_name(k)), k);
   granular::CpuInfo old_cpu;  // no FMA: generic alone
   EXPECT_EQ(granular::auto_candidates(old_cpu), std::vector<GapKernel>{GapKernel::generic});
   EXPECT_FALSE(granular::kernel_supported(GapKernel::fma128, old_cpu));

@@ -17,8 +17,9 @@ namespace {
 
 constexpr std::uintmax_t margin_bytes = 64 * 1024;
 
-std::filesystem::path existing_folder(const std::filesystem::path& file) {
-  std::filesystem::path where = std::filesystem::absolute(file).parent_path();
+// `dir` or, where it does not exist yet, its nearest existing parent (which holds the space).
+std::filesystem::path existing_folder(const std::filesystem::path& dir) {
+  std::filesystem::path where = std::filesystem::absolute(dir);
   while (!where.empty() && !std::filesystem::exists(where) && where != where.parent_path())
     where = where.parent_path();
   return where;
@@ -48,16 +49,13 @@ std::string byte_text(double bytes) {
 }
 
 std::uintmax_t available_bytes(const std::filesystem::path& dir) {
-  std::filesystem::path where = dir;
-  while (!where.empty() && !std::filesystem::exists(where) && where != where.parent_path())
-    where = where.parent_path();
   struct statvfs st {};
-  if (statvfs(where.c_str(), &st) != 0) return static_cast<std::uintmax_t>(-1);
+  if (statvfs(existing_folder(dir).c_str(), &st) != 0) return static_cast<std::uintmax_t>(-1);
   return static_cast<std::uintmax_t>(st.f_bavail) * static_cast<std::uintmax_t>(st.f_frsize);
 }
 
 void require_space(const std::filesystem::path& file, std::uintmax_t bytes, const std::string& what) {
-  const std::uintmax_t available = available_bytes(existing_folder(file));
+  const std::uintmax_t available = available_bytes(std::filesystem::absolute(file).parent_path());
   if (bytes + margin_bytes > available)
     throw WriteError(file, what,
                      "no space left for it: it needs about " + byte_text(static_cast<double>(bytes + margin_bytes)) +
@@ -93,6 +91,12 @@ void sync_directory(const std::filesystem::path& dir, const std::string& what) {
   ::close(fd);
   if (rc != 0 && saved != EINVAL)
     throw WriteError(d, what, std::string("flushing the folder to the disk failed: ") + std::strerror(saved));
+}
+
+void commit_file(const std::filesystem::path& tmp, const std::filesystem::path& file, const std::string& what) {
+  sync_file(tmp, what);
+  std::filesystem::rename(tmp, file);
+  sync_directory(file.parent_path(), what);
 }
 
 void ignore_file_size_signal() { std::signal(SIGXFSZ, SIG_IGN); }

@@ -13,6 +13,7 @@
 // give the same gaps, flags and contacts to the bit: the choice among them changes the speed,
 // never the trajectory (sim/tests/test_force_kernel.cpp). generic is the compiler's own rounding
 // of the same formula and may differ in the last bit of a gap.
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -24,6 +25,8 @@
 namespace granular {
 
 enum class GapKernel { generic, fma128, avx2, avx2lut };
+inline constexpr std::array<GapKernel, 4> all_gap_kernels = {GapKernel::generic, GapKernel::fma128, GapKernel::avx2,
+                                                             GapKernel::avx2lut};
 
 std::string_view kernel_name(GapKernel k);
 // "generic", "fma128", "avx2", "avx2lut"; nullopt for anything else ("auto" is the caller's).
@@ -61,8 +64,8 @@ struct GapState {
   std::size_t contacts = 0;
   double released_sq = 0.0;
 };
-// Tests entries [k_begin, k) and returns k: the vector kernels stop at the last whole group of
-// four entries, generic at the last whole block of 256; the caller tests the rest one by one.
-std::size_t gap_pass(GapKernel kernel, const GapInput& in, std::size_t k_begin, std::size_t k_end, GapState& st);
+// Tests entries [k_begin, k_end): the vector kernels in groups of four, generic in blocks of 256,
+// the entries left over one by one (the same for every kernel).
+void gap_pass(GapKernel kernel, const GapInput& in, std::size_t k_begin, std::size_t k_end, GapState& st);
 
 }  // namespace granular

@@ -171,6 +171,7 @@ class System {
   std::vector<Partial> partials_;
   std::vector<double> packed_;  // x, y, z, R per particle (compute_forces)
   void refresh_packed();
+  GapInput gap_input() const;  // the gap test's view of packed_, the list and the cell
   std::vector<double> energy_;  // the energy terms of every particle (layout above)
   bool energy_terms_clear_ = false;  // energy_ is zero (kick() clears it as it reads)
   std::vector<std::uint32_t> spill_slot_;    // per list entry whose j lies beyond its range: the slot

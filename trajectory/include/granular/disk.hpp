@@ -27,12 +27,17 @@ class WriteError : public std::runtime_error {
 // limit of the process (ulimit -f) against the file's size after the write.
 void require_space(const std::filesystem::path& file, std::uintmax_t bytes, const std::string& what);
 
-// The bytes available for a new file in `dir` (or its nearest existing parent).
+// The bytes available for a new file in `dir` (or its nearest existing parent); the largest
+// value when the file system cannot be asked.
 std::uintmax_t available_bytes(const std::filesystem::path& dir);
 
 // fsync of a file and of a folder (after a rename in it); WriteError on failure.
 void sync_file(const std::filesystem::path& file, const std::string& what);
 void sync_directory(const std::filesystem::path& dir, const std::string& what);
+
+// A complete temporary file in the place of `file`: tmp fsync'ed, renamed over file, the folder
+// fsync'ed (WriteError on failure; the caller removes tmp).
+void commit_file(const std::filesystem::path& tmp, const std::filesystem::path& file, const std::string& what);
 
 // Writes past the file-size limit fail with EFBIG instead of killing the process (SIGXFSZ).
 void ignore_file_size_signal();
