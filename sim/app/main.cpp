@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <charconv>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -51,9 +52,20 @@ int main(int argc, char** argv) {
                   "wall-clock seconds between checkpoints, the most a resumed run repeats (0: at every frame)")
       ->check(CLI::Range(0.0, 86400.0))
       ->capture_default_str();
-  run->add_option("--threads", opt.threads, "OpenMP threads of the step (1 to 64); results are deterministic for a "
-                                            "fixed count and agree to rounding between counts")
-      ->check(CLI::Range(1, 64));
+  std::string threads = "1";
+  run->add_option("--threads", threads,
+                  "OpenMP threads of the step: 1 to 64, or auto (the count measured fastest on the run's first "
+                  "state, printed with its reason); results are deterministic for a fixed count and agree to "
+                  "rounding between counts")
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            int k = 0;
+            const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), k);
+            const bool count = ec == std::errc{} && end == v.data() + v.size() && k >= 1 && k <= 64;
+            return v == "auto" || count ? std::string{} : v + " is neither auto nor a count from 1 to 64";
+          },
+          "auto or 1 to 64"))
+      ->capture_default_str();
   run->add_option("--kernel", opt.kernel,
                   "gap test of the force loop: auto (the fastest on this CPU, measured at the start), generic, "
                   "fma128, avx2 or avx2lut; all but generic give the same trajectory to the bit")
@@ -88,6 +100,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     opt.out_dir = out;
+    opt.threads = threads == "auto" ? 0 : std::stoi(threads);  // checked with the options
     if (opt.kernel != "auto") {
       const granular::CpuInfo cpu = granular::cpu_info();
       if (!granular::kernel_supported(*granular::parse_kernel(opt.kernel), cpu)) {

@@ -48,6 +48,7 @@ void write_checkpoint_file(hid_t id, const System& s, const CheckpointInfo& info
   hdf5::write_attr(root.get(), "frames", info.frames);
   hdf5::write_attr(root.get(), "energy_reference", info.energy_reference);
   hdf5::write_attr(root.get(), "step", s.step);
+  hdf5::write_attr(root.get(), "threads", static_cast<std::int64_t>(s.threads));
   hdf5::write_attr(root.get(), "stress_steps", s.stress.steps);
   const auto sc = scalars(s);
   hdf5::write_dataset(id, "scalars", std::span<const double>(sc), {sc.size()});
@@ -119,6 +120,7 @@ CheckpointInfo read_checkpoint(const std::filesystem::path& file, System& s) {
   info.frames = hdf5::read_attr_int(root.get(), "frames");
   info.energy_reference = hdf5::read_attr_double(root.get(), "energy_reference");
   s.step = hdf5::read_attr_int(root.get(), "step");
+  if (H5Aexists(root.get(), "threads") > 0) info.threads = hdf5::read_attr_int(root.get(), "threads");
   s.stress.steps = hdf5::read_attr_int(root.get(), "stress_steps");
   const auto radius = hdf5::read_doubles(id, "radius");
   s.p.resize(radius.size());

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -16,6 +17,7 @@
 #include "granular/h5md.hpp"
 #include <hdf5.h>
 #include "granular/packing.hpp"
+#include "granular/parallel.hpp"
 #include "granular/progress.hpp"
 #include "granular/system.hpp"
 #include "granular/units.hpp"
@@ -497,7 +499,7 @@ class SceneRun {
     s_.dt = scene_timestep(scene);
     s_.cell.shear_rate = scene.shear_rate;
     s_.neighbours.skin = scene.skin;
-    s_.threads = opt.threads;
+    s_.threads = std::max(opt.threads, 1);  // auto: chosen once the first state exists
     sched_ = make_schedule(scene, s_.dt);
     check_schedule(scene, sched_, s_.dt, opt.out_dir,
                    opt.resume ? checkpoint_frames(files_.checkpoint) : 0);
@@ -526,10 +528,12 @@ class SceneRun {
 
  private:
   void execute_phases() {
-    if (opt_.resume && std::filesystem::exists(files_.checkpoint))
+    if (opt_.resume && std::filesystem::exists(files_.checkpoint)) {
       resume();
-    else
+    } else {
       start();
+      if (opt_.threads == 0) choose_threads();
+    }
     struct Phase {
       const char* name;
       std::int64_t begin, end;
@@ -567,6 +571,31 @@ class SceneRun {
                  cpu.vendor, cpu.family, cpu.model);
   }
 
+  // --threads auto: the count of 1, 2, 4, ... up to the cores available whose step, timed on
+  // copies of the first state, is fastest by pick_threads' margin; printed and recorded with the
+  // times. The first state of a fresh homogeneous run is the loose insertion, where a step costs
+  // least, so the choice leans to fewer threads than the dense flow would pay for.
+  void choose_threads() {
+    const int cores = available_cores();
+    std::vector<int> counts;
+    for (int c = 1; c <= std::min(cores, 64); c *= 2) counts.push_back(c);
+    const int n = static_cast<int>(std::max<std::size_t>(s_.p.n, 1));
+    const int steps = std::clamp(200000 / n, 10, 100);
+    const std::vector<double> t = s_.time_threads(counts, steps, 3);
+    const std::size_t best = pick_threads(t);
+    s_.threads = counts[best];
+    std::string times;
+    for (std::size_t c = 0; c < counts.size(); ++c)
+      times += fmt::format("{}{:.3g} us on {}", c ? ", " : "", 1e6 * t[c], counts[c]);
+    threads_choice_ =
+        counts.size() == 1
+            ? fmt::format("auto: 1 ({} core available to this process)", cores)
+            : fmt::format("auto: {} (a step of N = {} timed {} x {} steps per count: {}; a larger count must be "
+                          "1.1x faster than the best smaller one; {} cores)",
+                          s_.threads, s_.p.n, 3, steps, times, cores);
+    fmt::print("threads {}\n", threads_choice_);
+  }
+
   // The state of a killed run, from its checkpoint, and its trajectory reopened for appending.
   void resume() {
     CheckpointInfo info;
@@ -580,6 +609,16 @@ class SceneRun {
     if (info.scene_toml != scene_.resolved_toml)
       throw SceneError(scene_.file + ": the scene (after --set) differs from the one of the run in " +
                        opt_.out_dir.string() + "; resume needs the same scene and overrides");
+    // The order of the force sums depends on the thread count: a resumed run keeps the run's.
+    if (info.threads > 0 && opt_.threads == 0) {
+      s_.threads = static_cast<int>(info.threads);
+      threads_choice_ = fmt::format("auto: {} (the count of the run resumed from {})", s_.threads,
+                                    files_.checkpoint.string());
+    } else if (info.threads > 0 && info.threads != opt_.threads) {
+      throw SceneError(fmt::format("--threads {}: the run in {} was made with --threads {}; resume needs the same "
+                                   "count (or --threads auto) to continue it bit for bit",
+                                   opt_.threads, opt_.out_dir.string(), info.threads));
+    }
     if (concave_ && s_.step >= sched_.switch_step()) switch_to_concave(s_, scene_, false);
     if (info.frames > 0) {
       try {
@@ -620,7 +659,8 @@ class SceneRun {
     info.version = GRANULAR_VERSION;
     info.flow = std::string(flow_name(scene_.flow));
     info.seed = scene_.seed;
-    info.threads = opt_.threads;
+    info.threads = s_.threads;
+    info.threads_choice = threads_choice_;
     info.kernel = std::string(kernel_name(s_.gap_kernel));
     info.shear_rate = scene_.shear_rate;
     info.dt = s_.dt;
@@ -733,7 +773,7 @@ class SceneRun {
     }
     progress.finish();
     print_timing(files_.timing, name, s_.step - first, s_.p.n,
-                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), opt_.threads,
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), s_.threads,
                  s_.gap_kernel);
   }
 
@@ -767,6 +807,7 @@ class SceneRun {
   Schedule sched_;
   std::unique_ptr<h5md::Writer> writer_;
   std::chrono::steady_clock::time_point last_checkpoint_{};
+  std::string threads_choice_;  // --threads auto: what the count rests on
   double energy_reference_ = 0.0;  // budget energy at the first frame
   FrameBuffers frame_buffers_;
   double largest_overlap_ = 0.0, budget_residual_ = 0.0, largest_budget_residual_ = 0.0;

@@ -112,6 +112,7 @@ void System::kick_drift() {
   const double U = cell.image_velocity();
   const std::size_t n = p.n;
   partials_.resize(static_cast<std::size_t>(threads));
+  packed_.resize(4 * n);
   for_chunk_ranges(n, threads, [&](int c, std::size_t begin, std::size_t end) {
     // Local copies: the compiler cannot tell that the stores below leave them alone.
     const double hk = 0.5 * dt, ht = dt, gdot = cell.shear_rate, Lx = cell.L[0], Ly = cell.L[1], Lz = cell.L[2];
@@ -128,6 +129,8 @@ void System::kick_drift() {
     const double* __restrict inv_m = p.inv_mass.data();
     const double* __restrict inv_i = p.inv_inertia.data();
     const double* __restrict mass = p.mass.data();
+    const double* __restrict radius = p.radius.data();
+    double* __restrict packed = packed_.data();  // the gap test's rows, written here for the force loop
     double crossing_work = 0.0, max_disp_sq = 0.0;
     // One scalar pass: vectorised over the stride-3 arrays, the loop spends more on shuffles
     // than it saves, and the boundary crossings come at the price of a well-predicted branch.
@@ -170,6 +173,10 @@ void System::kick_drift() {
       x[3 * i] = x0;
       x[3 * i + 1] = x1;
       x[3 * i + 2] = x2;
+      packed[4 * i] = x0;
+      packed[4 * i + 1] = x1;
+      packed[4 * i + 2] = x2;
+      packed[4 * i + 3] = radius[i];
     }
     partials_[static_cast<std::size_t>(c)].shear_crossings = crossing_work;
     partials_[static_cast<std::size_t>(c)].max_displacement_sq = max_disp_sq;
@@ -180,6 +187,7 @@ void System::kick_drift() {
     max_disp_sq = std::max(max_disp_sq, part.max_displacement_sq);
   }
   neighbours.set_max_displacement_sq(max_disp_sq);
+  packed_current_ = true;
   time += dt;
   ++step;
   neighbours.add_affine_strain(std::abs(cell.shear_rate) * dt);
@@ -604,14 +612,34 @@ System::KernelChoice System::choose_gap_kernel(std::span<const GapKernel> candid
   return out;
 }
 
+std::vector<double> System::time_threads(std::span<const int> counts, int steps, int rounds) const {
+  std::vector<double> seconds(counts.size(), std::numeric_limits<double>::infinity());
+  for (int r = 0; r < rounds; ++r)
+    for (std::size_t c = 0; c < counts.size(); ++c) {
+      System copy = *this;
+      copy.threads = counts[c];
+      copy.advance();  // the ranges and scratch arrays of this count, untimed
+      const auto t0 = std::chrono::steady_clock::now();
+      for (int k = 0; k < steps; ++k) copy.advance();
+      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      seconds[c] = std::min(seconds[c], t / std::max(steps, 1));
+    }
+  return seconds;
+}
+
 void System::compute_forces() {
   neighbours.threads = threads;
   if (neighbours.needs_rebuild()) {
-    if (sort_every > 0 && neighbours.builds() > 0 && neighbours.builds() % sort_every == 0) sort_particles();
+    if (sort_every > 0 && neighbours.builds() > 0 && neighbours.builds() % sort_every == 0) {
+      sort_particles();
+      packed_current_ = false;
+    }
     neighbours.build(p, cell);
   }
   update_ranges();
-  refresh_packed();
+  // The drift of advance() wrote the rows; any other caller may have moved the particles.
+  if (!packed_current_) refresh_packed();
+  packed_current_ = false;
 
   const auto chunks = static_cast<std::size_t>(threads);
   partials_.resize(chunks);

@@ -21,6 +21,8 @@ function(granular_bad_input name regex)
 endfunction()
 granular_bad_input(unknown_kernel "--kernel: avx512 not in \\{auto,generic,fma128,avx2,avx2lut\\}"
                    run ${scene} --out ${bad_out}/unknown_kernel --kernel avx512)
+granular_bad_input(threads_range "--threads: 0 is neither auto nor a count from 1 to 64"
+                   run ${scene} --out ${bad_out}/threads_range --threads 0)
 # The same from the environment variable that stands for --kernel.
 add_test(NAME sim.bad_input.unknown_kernel_from_environment
          COMMAND ${CMAKE_COMMAND} "-DCMD=${CMAKE_COMMAND};-E;env;GRANULAR_KERNEL=bogus;$<TARGET_FILE:granular-sim>;run;${scene};--out;${bad_out}/unknown_kernel_env"
@@ -196,3 +198,9 @@ granular_bad_input(export_lammps_exact_damping
 granular_bad_input(export_lammps_concave_without_state
                    "concave_flow.toml: initial.from = \"\": export-lammps of a concave scene needs"
                    export-lammps ${concave_scene} --out ${bad_deck})
+
+# --threads auto: the count and its reason printed and recorded; a resume keeps the run's count.
+add_test(NAME sim.threads_auto
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/threads_auto.sh $<TARGET_FILE:granular-sim> ${scene}
+                 ${CMAKE_BINARY_DIR}/test-out/sim/threads_auto)
+set_tests_properties(sim.threads_auto PROPERTIES LABELS "quick;stability" TIMEOUT 180)

@@ -9,6 +9,7 @@
 
 #include "dense_system.hpp"
 #include "granular/packing.hpp"
+#include "granular/parallel.hpp"
 #include "granular/system.hpp"
 #include "granular/units.hpp"
 
@@ -61,6 +62,43 @@ TEST(Threads, FixedCountIsBitIdenticalAndCloseToOneThread) {
   for (std::size_t k = 0; k < a.p.x.size(); ++k) dx = std::max(dx, std::abs(a.p.x[k] - one.p.x[k]));
   EXPECT_LT(dx, 1e-9);
   EXPECT_GT(a.neighbours.builds(), 1);  // the rebuild path ran with threads as well
+}
+
+// --threads auto's rule: a larger count wins only by the margin; ties and noise keep the smaller.
+TEST(Threads, AutoRuleNeedsTheMargin) {
+  using granular::pick_threads;
+  const std::vector<double> one{1.0};
+  EXPECT_EQ(pick_threads(one), 0u);
+  EXPECT_EQ(pick_threads(std::vector<double>{1.0, 0.95}), 0u);   // 1.05x: within the margin
+  EXPECT_EQ(pick_threads(std::vector<double>{1.0, 0.90}), 1u);   // 1.11x
+  EXPECT_EQ(pick_threads(std::vector<double>{1.0, 2.30}), 0u);   // slower
+  EXPECT_EQ(pick_threads(std::vector<double>{1.0, 0.60, 0.57}), 1u);  // 4 threads 1.05x over 2
+  EXPECT_EQ(pick_threads(std::vector<double>{1.0, 0.95, 0.50}), 2u);  // 2 no gain, 4 does
+  EXPECT_EQ(pick_threads(std::vector<double>{1.0, 0.80}, 1.5), 0u);   // the margin is a parameter
+}
+
+// Timing thread counts runs copies: the state, the step and the list of the system are untouched,
+// and every count gets a finite, positive step time.
+TEST(Threads, TimingLeavesTheStateAlone) {
+  granular::System s = dense_system(1);
+  const granular::System before = s;
+  const std::vector<int> counts{1, 2};
+  const std::vector<double> t = s.time_threads(counts, 3, 2);
+  ASSERT_EQ(t.size(), counts.size());
+  for (double x : t) EXPECT_TRUE(std::isfinite(x) && x > 0.0) << x;
+  EXPECT_EQ(s.threads, 1);
+  EXPECT_EQ(s.step, before.step);
+  EXPECT_EQ(s.p.x, before.p.x);
+  EXPECT_EQ(s.p.v, before.p.v);
+  EXPECT_EQ(s.p.f, before.p.f);
+  EXPECT_EQ(s.neighbours.builds(), before.neighbours.builds());
+  EXPECT_EQ(s.budget.work_shear, before.budget.work_shear);
+  // And the system steps on exactly as one never timed.
+  granular::System twin = before;
+  s.advance();
+  twin.advance();
+  EXPECT_EQ(s.p.x, twin.p.x);
+  EXPECT_EQ(s.p.v, twin.p.v);
 }
 
 }  // namespace

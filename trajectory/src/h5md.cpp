@@ -97,6 +97,7 @@ void Writer::write_header(const RunInfo& info, std::span<const std::int64_t> id,
     hdf5::write_attr(par.get(), "flow", info.flow);
     hdf5::write_attr(par.get(), "seed", info.seed);
     hdf5::write_attr(par.get(), "threads", info.threads);
+    if (!info.threads_choice.empty()) hdf5::write_attr(par.get(), "threads_choice", info.threads_choice);
     if (!info.kernel.empty()) hdf5::write_attr(par.get(), "kernel", info.kernel);
     hdf5::write_attr(par.get(), "N", static_cast<std::int64_t>(n_));
     hdf5::write_attr(par.get(), "shear_rate", info.shear_rate);

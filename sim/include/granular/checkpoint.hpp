@@ -13,6 +13,7 @@ struct CheckpointInfo {
   std::string scene_toml;   // must match the scene of the resumed run
   std::int64_t frames = 0;  // trajectory frames written when the checkpoint was taken
   double energy_reference = 0.0;  // budget energy at the first frame (energy-budget monitor)
+  std::int64_t threads = 0;  // read back: the System's thread count when written (0: not recorded)
 };
 
 void write_checkpoint(const std::filesystem::path& file, const System& s, const CheckpointInfo& info);

@@ -3,6 +3,7 @@
 // number of chunks (each chunk is one fixed piece of work with its own partial sums, combined in
 // chunk order), not on how many threads the runtime actually grants.
 #include <cstddef>
+#include <span>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -36,6 +37,25 @@ inline std::size_t chunk_begin(std::size_t n, int c, int chunks) {
 template <class F>
 void for_chunk_ranges(std::size_t n, int chunks, F&& fn) {
   for_chunks(chunks, [&](int c) { fn(c, chunk_begin(n, c, chunks), chunk_begin(n, c + 1, chunks)); });
+}
+
+// Processors this process may run on (the affinity mask; 1 without OpenMP).
+inline int available_cores() {
+#ifdef _OPENMP
+  return omp_get_num_procs();
+#else
+  return 1;
+#endif
+}
+
+// The rule of `--threads auto`, from the least time of a step per count (counts ascending):
+// the first count, unless a larger one is at least `gain` times faster than the best before it,
+// so that a count within the timing noise of a smaller one does not win.
+inline std::size_t pick_threads(std::span<const double> seconds, double gain = 1.1) {
+  std::size_t best = 0;
+  for (std::size_t c = 1; c < seconds.size(); ++c)
+    if (seconds[c] * gain <= seconds[best]) best = c;
+  return best;
 }
 
 }  // namespace granular

@@ -21,7 +21,10 @@ struct RunOptions {
   // first frame (the new files are written under a temporary name until then).
   bool overwrite = false;
   bool quiet = false;
-  int threads = 1;  // OpenMP threads of the step (results deterministic for a fixed count)
+  // OpenMP threads of the step (results deterministic for a fixed count); 0: auto, the count
+  // System::time_threads measures fastest on the run's first state (pick_threads), or on resume
+  // the checkpoint's.
+  int threads = 1;
   // Wall-clock seconds between checkpoints (at sample points; each costs two fsyncs): what a
   // killed or stopped run repeats at most when resumed. 0: at every sample point.
   double checkpoint_seconds = 5.0;

@@ -81,6 +81,11 @@ class System {
   };
   KernelChoice choose_gap_kernel(std::span<const GapKernel> candidates, int rounds = 7);
 
+  // Times `steps` steps of copies of the system (hooks and all) on each thread count of
+  // `counts`, `rounds` times each in turn after one untimed step; the system itself is left as
+  // it was. Returns the least time of a step per count (the step and its synchronisation).
+  std::vector<double> time_threads(std::span<const int> counts, int steps, int rounds) const;
+
   // Forces for the current state (call once before the first step).
   void compute_forces();
   // One velocity-Verlet step: half kick, drift (with boundary crossings), forces, half kick.
@@ -170,6 +175,7 @@ class System {
   void update_ranges();
   std::vector<Partial> partials_;
   std::vector<double> packed_;  // x, y, z, R per particle (compute_forces)
+  bool packed_current_ = false;  // packed_ written by the drift of this step (kick_drift)
   void refresh_packed();
   GapInput gap_input() const;  // the gap test's view of packed_, the list and the cell
   std::vector<double> energy_;  // the energy terms of every particle (layout above)

@@ -19,6 +19,7 @@ struct RunInfo {
   std::string version;  // package version of the writer
   std::int64_t seed = 0;
   std::int64_t threads = 1;  // threads of the step: the order of force sums depends on it
+  std::string threads_choice;  // granular-sim --threads auto: the measurement behind the count
   std::string kernel;        // the force loop's gap-test variant (granular-sim; speed only)
   double shear_rate = 0.0;
   double dt = 0.0;
