@@ -6,7 +6,7 @@
 #                  in data-resolved/ as soon as it ends and keeps the cases finished by an
 #                  earlier, killed call; CASES=<regex> limits the steps, e.g. CASES='hs_L20')
 #   make test      the whole CTest suite on 2 cores
-#   make paper     the literate reproduction document (build/paper/)
+#   make paper     the literate reproduction document (build/paper/reproduction.html, .pdf, .md)
 #   make bench     granular-sim against LAMMPS on the same decks
 TIER ?= small
 # FROM=archive (resolved tier): redraw the figures and the document from data-resolved/.
@@ -48,7 +48,7 @@ else
 	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure -L figure $(if $(CASES),-R '$(CASES)')
 endif
 
-# The literate document build/paper/reproduction.md (HTML/PDF where pandoc/LaTeX exist); runs
+# The literate document build/paper/reproduction.html (pandoc), .pdf (Chromium) and .md; runs
 # whatever figures are not yet made.
 paper: build
 	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure -R '^paper\.build$$'

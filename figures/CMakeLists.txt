@@ -444,7 +444,7 @@ granular_add_step(CHAIN figdata STEP scaling OUTPUT_DIR ${fig_scaling_dir}
 # The archive refresh (GRANULAR_STORE_ARCHIVE): the scaling's outputs stored with the cases, and
 # the resolved tier's regression references written from them (make_references.cmake).
 if(GRANULAR_STORE_ARCHIVE AND NOT fig_archive_mode)
-  set(fig_scaling_files claims.json claims.md scaling.json basis.md snapshot_homogeneous.dat
+  set(fig_scaling_files claims.json claims.md verdicts.md scaling.json basis.md snapshot_homogeneous.dat
       snapshot_concave.dat reference_curves.dat reference_curves.gp cross_section.dat cross_section.gp)
   string(REPLACE ";" "," fig_scaling_files_arg "${fig_scaling_files}")
   granular_add_step(CHAIN figdata STEP scaling.store OUTPUT_DIR ${fig_scaling_dir} REQUIRES scaling TIMEOUT 120

@@ -1,9 +1,15 @@
 # Builds the literate reproduction document from the pipeline's outputs:
 #   cmake -DSCALING=<scaling.json> -DTEMPLATE=reproduction.md.in -DRUNS=<build>/runs -DOUT=<dir>
-#         -DTIER=small|paper [-DSPEED=<speed_vs_error.json>] [-DPANDOC=<pandoc>] -P build_paper.cmake
-# Every @NAME@ of the template is a value read here from scaling.json (no number is typed by
-# hand); the figures are copied beside the document. HTML with pandoc, PDF when pandoc also
-# finds a LaTeX engine.
+#         -DTIER=small|resolved|paper [-DFROM=<archive>] [-DSPEED=<speed_vs_error.json>]
+#         [-DSOURCE=<repository>] [-DVERSION=<version>] [-DPANDOC=<pandoc>] [-DCHROMIUM=<chromium>]
+#         -P build_paper.cmake
+# Every @NAME@ of the template is a value read here from scaling.json, claims.json and the run
+# folders (no number is typed by hand); the figures are copied beside the document.
+#   reproduction.md    the Markdown, for reading in a repository browser;
+#   reproduction.html  with pandoc: one self-contained file (figures embedded, styles inline,
+#                      math as MathML, verdicts marked by html/reproduction.lua);
+#   reproduction.pdf   with Chromium: the HTML printed (headless), for sharing.
+# Where pandoc or Chromium is missing the step says so and writes what it can.
 cmake_minimum_required(VERSION 3.25)
 file(READ ${SCALING} doc)
 
@@ -50,14 +56,28 @@ endif()
 get_filename_component(scaling_dir ${SCALING} DIRECTORY)
 file(COPY ${scaling_dir}/claims.json DESTINATION ${OUT})
 file(READ ${scaling_dir}/claims.md CLAIMS_TABLE)
+# The short table at the top: every row linked to its claim's paragraph (#claim-<id>).
+file(READ ${scaling_dir}/verdicts.md VERDICT_TABLE)
+# The verdict words the claims use, for the HTML's marks (html/reproduction.lua).
+file(READ ${scaling_dir}/claims.json claims_doc)
+string(JSON nclaims LENGTH "${claims_doc}")
+math(EXPR last "${nclaims} - 1")
+set(verdict_words "")
+foreach(k RANGE ${last})
+  string(JSON w GET "${claims_doc}" ${k} verdict)
+  list(APPEND verdict_words "${w}")
+endforeach()
+list(REMOVE_DUPLICATES verdict_words)
 # A claim's deciding statistic and verdict: @<NAME>_V@, @<NAME>_CI@, @<NAME>_VERDICT@.
 function(claim name id)
   value(v claims ${id} statistic value)
   value(ci claims ${id} statistic ci95)
   value(verdict claims ${id} verdict)
+  value(statistic claims ${id} statistic name)
   set(${name}_V "${v}" PARENT_SCOPE)
   set(${name}_CI "${ci}" PARENT_SCOPE)
   set(${name}_VERDICT "${verdict}" PARENT_SCOPE)
+  set(${name}_NAME "${statistic}" PARENT_SCOPE)
 endfunction()
 # Part k of a claim: @<NAME>_V@, @<NAME>_CI@.
 function(claim_part name id k)
@@ -90,8 +110,6 @@ claim(AXXI alpha_xx_instantaneous_diffusive)
 claim(AXXII alpha_xx_time_averaged_superdiffusive_with_gradient)
 claim_part(AXXII_STRONG alpha_xx_time_averaged_superdiffusive_with_gradient 0)
 claim_part(AXXII_DIFF alpha_xx_time_averaged_superdiffusive_with_gradient 1)
-claim(INERTIAL inertial_number_ranges)
-claim(LOCAL_I local_inertial_numbers)
 # What the verdicts of Figs. 3 and 4 rest on: their headline choice and robustness summary.
 foreach(pair SHEARFAIL:shear_scaling_fails_with_gradient TYY:temperature_scaling_better_yy
         TXX:temperature_scaling_better_xx)
@@ -105,6 +123,8 @@ foreach(pair SHEARFAIL:shear_scaling_fails_with_gradient TYY:temperature_scaling
   set(${name}_CHOICE "reference ${ref}, concave cell ${cell}, grouping ${grouping}")
 endforeach()
 claim(TIMESCALE time_scale_separation)
+claim(INERTIAL inertial_number_ranges)
+claim(LOCAL_I local_inertial_numbers)
 claim(STATIONARY stationarity)
 claim(SPLIT split_above_some_g)
 
@@ -207,20 +227,152 @@ foreach(fig fig1 fig2 fig3 fig4 figS figB)
     endif()
   endforeach()
 endforeach()
-configure_file(${TEMPLATE} ${OUT}/reproduction.md @ONLY)
-message(STATUS "wrote ${OUT}/reproduction.md")
-if(PANDOC)
-  execute_process(COMMAND ${PANDOC} reproduction.md -s -o reproduction.html WORKING_DIRECTORY ${OUT}
-                  RESULT_VARIABLE rc)
+# Provenance: the package, the tier, the scenes and machines of the runs, their wall time.
+set(VERSION "${VERSION}")
+if(NOT VERSION)
+  set(VERSION "n/a")
+endif()
+set(COMMIT "n/a (not a git work tree)")
+if(SOURCE)
+  execute_process(COMMAND git -C ${SOURCE} rev-parse HEAD OUTPUT_VARIABLE head RESULT_VARIABLE rc
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
   if(rc STREQUAL "0")
-    message(STATUS "wrote ${OUT}/reproduction.html")
-  endif()
-  find_program(LATEX_ENGINE NAMES pdflatex xelatex lualatex)
-  if(LATEX_ENGINE)
-    execute_process(COMMAND ${PANDOC} reproduction.md -o reproduction.pdf WORKING_DIRECTORY ${OUT}
-                    RESULT_VARIABLE rc)
-    if(rc STREQUAL "0")
-      message(STATUS "wrote ${OUT}/reproduction.pdf")
+    execute_process(COMMAND git -C ${SOURCE} status --porcelain --untracked-files=no OUTPUT_VARIABLE dirty
+                    ERROR_QUIET)
+    set(COMMIT "${head}")
+    if(NOT dirty STREQUAL "")
+      string(APPEND COMMIT " (with uncommitted changes)")
     endif()
   endif()
 endif()
+if(FROM)
+  if(SOURCE AND IS_ABSOLUTE "${FROM}")
+    file(RELATIVE_PATH rel ${SOURCE} ${FROM})
+    if(NOT rel MATCHES "^[.][.]/")
+      set(FROM "${rel}/")
+    endif()
+  endif()
+  set(FROM "runs restored from `${FROM}`")
+else()
+  set(FROM "runs made by this build")
+endif()
+file(GLOB run_cases LIST_DIRECTORIES false ${RUNS}/*/*/run_case.json ${RUNS}/*/run_case.json)
+set(scenes "")
+foreach(f ${run_cases})
+  file(READ ${f} rc_doc)
+  string(JSON command ERROR_VARIABLE err GET "${rc_doc}" command)
+  if(NOT err AND command MATCHES " run ([^ ]+[.]toml)")
+    set(scene "${CMAKE_MATCH_1}")
+    if(SOURCE AND IS_ABSOLUTE "${scene}")
+      file(RELATIVE_PATH rel ${SOURCE} ${scene})
+      if(NOT rel MATCHES "^[.][.]/")
+        set(scene "${rel}")
+      endif()
+    endif()
+    list(APPEND scenes "`${scene}`")
+  endif()
+endforeach()
+list(REMOVE_DUPLICATES scenes)
+list(JOIN scenes ", " SCENES)
+if(SCENES STREQUAL "")
+  set(SCENES "n/a")
+endif()
+list(LENGTH run_cases n_runs)
+# Wall time: the archive's provenance.json per case (its machine and commit), else the phases of
+# the run folders' timing.txt.
+set(wall 0)
+set(machines "")
+file(GLOB provenances LIST_DIRECTORIES false ${RUNS}/*/*/provenance.json ${RUNS}/*/provenance.json)
+if(provenances)
+  foreach(f ${provenances})
+    file(READ ${f} p_doc)
+    string(JSON w ERROR_VARIABLE err GET "${p_doc}" run_wall_s)
+    if(NOT err AND w MATCHES "^([0-9]+)")
+      math(EXPR wall "${wall} + ${CMAKE_MATCH_1}")
+    endif()
+    string(JSON m ERROR_VARIABLE err GET "${p_doc}" machine)
+    if(NOT err)
+      list(APPEND machines "${m}")
+    endif()
+  endforeach()
+else()
+  file(GLOB_RECURSE timings LIST_DIRECTORIES false ${RUNS}/timing.txt)
+  foreach(f ${timings})
+    file(STRINGS ${f} lines REGEX "wall_s=")
+    foreach(line ${lines})
+      if(line MATCHES "wall_s=([0-9]+)")
+        math(EXPR wall "${wall} + ${CMAKE_MATCH_1}")
+      endif()
+    endforeach()
+  endforeach()
+endif()
+list(REMOVE_DUPLICATES machines)
+list(JOIN machines "; " machines)
+set(RUN_SUMMARY "${n_runs} cases, ${wall} s of simulation summed over their phases (one core each)")
+if(machines)
+  string(APPEND RUN_SUMMARY ", made on ${machines}")
+endif()
+set(CPU "n/a")
+if(EXISTS /proc/cpuinfo)
+  file(STRINGS /proc/cpuinfo cpu_name REGEX "^model name" LIMIT_COUNT 1)
+  file(STRINGS /proc/cpuinfo cpu_family REGEX "^cpu family" LIMIT_COUNT 1)
+  file(STRINGS /proc/cpuinfo cpu_model REGEX "^model[ \t]*:" LIMIT_COUNT 1)
+  cmake_host_system_information(RESULT cores QUERY NUMBER_OF_LOGICAL_CORES)
+  string(REGEX REPLACE ".*: *" "" cpu_name "${cpu_name}")
+  string(REGEX REPLACE ".*: *" "" cpu_family "${cpu_family}")
+  string(REGEX REPLACE ".*: *" "" cpu_model "${cpu_model}")
+  set(CPU "${cpu_name}, cpu family ${cpu_family}, model ${cpu_model}, ${cores} cores (this document)")
+endif()
+
+configure_file(${TEMPLATE} ${OUT}/reproduction.md @ONLY)
+message(STATUS "wrote ${OUT}/reproduction.md")
+file(REMOVE ${OUT}/reproduction.html ${OUT}/reproduction.pdf)
+if(NOT PANDOC)
+  message(STATUS "no HTML or PDF: pandoc not found (scripts/install-deps installs it)")
+  return()
+endif()
+set(html_dir ${CMAKE_CURRENT_LIST_DIR}/html)
+set(meta "")
+foreach(w ${verdict_words})
+  list(APPEND meta --metadata "verdicts=${w}")
+endforeach()
+# pandoc 2.17 (Debian 12) embeds with --self-contained; --mathml writes MathML, which the
+# browser typesets without a script.
+execute_process(COMMAND ${PANDOC} reproduction.md --standalone --self-contained --mathml
+                        --css ${html_dir}/reproduction.css --lua-filter ${html_dir}/reproduction.lua
+                        ${meta} -o reproduction.html.tmp
+                WORKING_DIRECTORY ${OUT} RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc STREQUAL "0")
+  file(REMOVE ${OUT}/reproduction.html.tmp)
+  message(FATAL_ERROR "pandoc could not write ${OUT}/reproduction.html: ${err}")
+endif()
+# texmath marks a pair of parentheses stretchy, and the browser then grows them around an accent
+# or a superscript (a tall "(" in D/(gdot d^2)): inline fences keep the text's size.
+file(READ ${OUT}/reproduction.html.tmp html)
+string(REGEX REPLACE "<mo stretchy=\"true\" form=\"(prefix|postfix)\">([][()|])</mo>"
+       "<mo stretchy=\"false\" form=\"\\1\">\\2</mo>" html "${html}")
+# The accent of \dot is the combining dot (U+0307), which the browser sets beside the letter;
+# the spacing dot above (U+02D9) sits over it.
+string(REPLACE "<mo accent=\"true\">̇</mo>" "<mo accent=\"true\">˙</mo>" html "${html}")
+file(WRITE ${OUT}/reproduction.html.tmp "${html}")
+file(RENAME ${OUT}/reproduction.html.tmp ${OUT}/reproduction.html)
+message(STATUS "wrote ${OUT}/reproduction.html")
+if(NOT CHROMIUM)
+  message(STATUS "no PDF: Chromium not found (scripts/install-deps installs it)")
+  return()
+endif()
+# Headless Chromium prints the HTML (A4, the print rules of reproduction.css); its own profile
+# folder, so that runs beside each other do not share one.
+set(profile ${OUT}/chromium-profile)
+file(REMOVE_RECURSE ${profile})
+execute_process(COMMAND ${CHROMIUM} --headless --no-sandbox --disable-gpu --user-data-dir=${profile}
+                        --no-pdf-header-footer --print-to-pdf=${OUT}/reproduction.pdf.tmp
+                        file://${OUT}/reproduction.html
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err TIMEOUT 120)
+file(REMOVE_RECURSE ${profile})
+if(NOT rc STREQUAL "0" OR NOT EXISTS ${OUT}/reproduction.pdf.tmp)
+  file(REMOVE ${OUT}/reproduction.pdf.tmp)
+  message(FATAL_ERROR "Chromium could not print ${OUT}/reproduction.pdf: ${err}")
+endif()
+file(RENAME ${OUT}/reproduction.pdf.tmp ${OUT}/reproduction.pdf)
+message(STATUS "wrote ${OUT}/reproduction.pdf")

@@ -967,20 +967,15 @@ std::string cell(std::string s) {
 
 }  // namespace
 
-std::string claims_table(const nlohmann::json& claims) {
-  std::string out =
-      "| claim | paper | statistic | 95% interval | threshold | verdict | would decide it |\n"
-      "|---|---|---|---|---|---|---|\n";
-  std::vector<json> rows;
-  for (const json& c : claims) {
-    rows.push_back(c);
-    if (c.contains("alternatives"))
-      for (json a : c["alternatives"]) {
-        a["claim"] = fmt::format("the same with {}", a["g0"].get<std::string>());
-        rows.push_back(a);
-      }
-  }
-  for (const json& c : rows) {
+namespace {
+// One row of the tables: a claim, or an alternative of one (listed after it, under its id).
+struct ClaimRow {
+  std::string id, parent, claim, paper, statistic, interval, threshold, verdict, needed;
+};
+
+std::vector<ClaimRow> claim_rows(const nlohmann::json& claims) {
+  std::vector<ClaimRow> rows;
+  const auto row = [](const json& c, const std::string& parent, const std::string& claim) {
     const json& s = c["statistic"];
     std::string needed = "";
     if (c["needed"].is_object()) {
@@ -994,11 +989,38 @@ std::string claims_table(const nlohmann::json& claims) {
         s["value"].is_number() && s["ci95"].is_number()
             ? fmt::format("{} +- {}", number(s["value"]), number(s["ci95"]))
             : "n/a";
-    out += fmt::format("| `{}`: {} | {} | {} | {} | {} | **{}** | {} |\n", c["id"].get<std::string>(),
-                       cell(c["claim"].get<std::string>()), cell(c["paper"].get<std::string>()),
-                       cell(s["name"].get<std::string>()), interval, threshold_text(c["threshold"]),
-                       c["verdict"].get<std::string>(), needed);
+    return ClaimRow{c["id"].get<std::string>(), parent, cell(claim), cell(c["paper"].get<std::string>()),
+                    cell(s["name"].get<std::string>()), interval, threshold_text(c["threshold"]),
+                    c["verdict"].get<std::string>(), needed};
+  };
+  for (const json& c : claims) {
+    const std::string id = c["id"].get<std::string>();
+    rows.push_back(row(c, id, c["claim"].get<std::string>()));
+    if (c.contains("alternatives"))
+      for (const json& a : c["alternatives"])
+        rows.push_back(row(a, id, fmt::format("the same with {}", a["g0"].get<std::string>())));
   }
+  return rows;
+}
+}  // namespace
+
+std::string claims_table(const nlohmann::json& claims) {
+  std::string out =
+      "| claim | paper | statistic | 95% interval | threshold | verdict | would decide it |\n"
+      "|---|---|---|---|---|---|---|\n";
+  for (const ClaimRow& r : claim_rows(claims))
+    out += fmt::format("| `{}`: {} | {} | {} | {} | {} | **{}** | {} |\n", r.id, r.claim, r.paper, r.statistic,
+                       r.interval, r.threshold, r.verdict, r.needed);
+  return out;
+}
+
+std::string verdict_table(const nlohmann::json& claims) {
+  std::string out =
+      "| claim | verdict | statistic | 95% interval | threshold | would decide it |\n"
+      "|---|---|---|---|---|---|\n";
+  for (const ClaimRow& r : claim_rows(claims))
+    out += fmt::format("| [`{}`](#claim-{}) | **{}** | {} | {} | {} | {} |\n", r.id, r.parent, r.verdict,
+                       r.statistic, r.interval, r.threshold, r.needed);
   return out;
 }
 

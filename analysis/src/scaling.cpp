@@ -1292,6 +1292,7 @@ json run_scaling(const ScalingOptions& given) {
   for (const auto& dir : options.g0) result["inputs"]["g0"].push_back(dir.string());
   for (const auto& dir : options.concave_L20) result["inputs"]["concave_L20"].push_back(dir.string());
   write_atomically(out / "claims.md", [&](std::ostream& o) { o << claims_table(claims); });
+  write_atomically(out / "verdicts.md", [&](std::ostream& o) { o << verdict_table(claims); });
   write_atomically(out / "basis.md", [&](std::ostream& o) { o << basis.markdown << robustness_markdown(claims); });
   write_json(out / "claims.json", claims);
   // Written last: its presence means every table above is complete.

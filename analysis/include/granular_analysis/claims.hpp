@@ -197,5 +197,8 @@ nlohmann::json evaluate_claims(const ClaimInputs& inputs);
 // claims.md: the list as a Markdown table (claim, paper, statistic with interval, threshold,
 // verdict, what would decide it).
 std::string claims_table(const nlohmann::json& claims);
+// verdicts.md: the same rows in short (claim id linked to #claim-<id> of the reproduction
+// document, verdict, statistic with interval, threshold, what would decide it).
+std::string verdict_table(const nlohmann::json& claims);
 
 }  // namespace granular_analysis
