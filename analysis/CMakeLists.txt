@@ -1,23 +1,37 @@
 # granular_analysis: readers and statistics for trajectory.h5 (trajectory/TRAJECTORY.md), and the
 # granular-analysis command line front end.
 
+# Rooms that follow the data flow (analysis/README.md): core (trajectory access, MSD, fits,
+# statistics, output, provenance), homogeneous (homogeneous shear, the layer control), concave
+# (layers, profiles, layer diffusion, ParaView output), tier (a tier's runs together: the figure
+# tables, kinetic theory, speed against error), claims (the verdict rule, the shared estimators,
+# one file per figure with exactly that figure's claims, the tables, what the verdicts rest on).
 set(granular_analysis_sources
-  src/basis.cpp
-  src/claims.cpp
-  src/concave_diffusion.cpp
-  src/diffusion.cpp
-  src/fit.cpp
-  src/kinetic_theory.cpp
-  src/layer_control.cpp
-  src/msd.cpp
-  src/output.cpp
-  src/profiles.cpp
-  src/profiles_output.cpp
-  src/scaling.cpp
-  src/scaling_claims.cpp
-  src/speed_error.cpp
-  src/statistics.cpp
-  src/trajectory.cpp)
+  src/core/fit.cpp
+  src/core/msd.cpp
+  src/core/output.cpp
+  src/core/provenance.cpp
+  src/core/statistics.cpp
+  src/core/trajectory.cpp
+  src/homogeneous/diffusion.cpp
+  src/homogeneous/layer_control.cpp
+  src/concave/concave_diffusion.cpp
+  src/concave/profiles.cpp
+  src/concave/profiles_output.cpp
+  src/tier/kinetic_theory.cpp
+  src/tier/scaling.cpp
+  src/tier/speed_error.cpp
+  src/claims/verdict.cpp
+  src/claims/estimators.cpp
+  src/claims/fig2_claims.cpp
+  src/claims/fig3_claims.cpp
+  src/claims/fig4_claims.cpp
+  src/claims/figS_claims.cpp
+  src/claims/regime_claims.cpp
+  src/claims/claims.cpp
+  src/claims/tables.cpp
+  src/claims/basis.cpp
+  src/claims/scaling_claims.cpp)
 
 
 add_library(granular_analysis STATIC ${granular_analysis_sources})

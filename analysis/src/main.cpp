@@ -13,16 +13,16 @@
 #include <hdf5.h>
 
 #include "granular/disk.hpp"
-#include "granular_analysis/concave_diffusion.hpp"
-#include "granular_analysis/diffusion.hpp"
-#include "granular_analysis/error.hpp"
-#include "granular_analysis/layer_control.hpp"
-#include "granular_analysis/output.hpp"
-#include "granular_analysis/profiles.hpp"
-#include "granular_analysis/profiles_output.hpp"
-#include "granular_analysis/scaling.hpp"
-#include "granular_analysis/speed_error.hpp"
-#include "granular_analysis/trajectory.hpp"
+#include "granular_analysis/concave/concave_diffusion.hpp"
+#include "granular_analysis/homogeneous/diffusion.hpp"
+#include "granular_analysis/core/error.hpp"
+#include "granular_analysis/homogeneous/layer_control.hpp"
+#include "granular_analysis/core/output.hpp"
+#include "granular_analysis/concave/profiles.hpp"
+#include "granular_analysis/concave/profiles_output.hpp"
+#include "granular_analysis/tier/scaling.hpp"
+#include "granular_analysis/tier/speed_error.hpp"
+#include "granular_analysis/core/trajectory.hpp"
 #include "granular_lammps/import.hpp"
 
 namespace fs = std::filesystem;

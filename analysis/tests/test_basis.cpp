@@ -17,10 +17,10 @@
 
 #include <fmt/format.h>
 
-#include "granular_analysis/basis.hpp"
-#include "granular_analysis/claims.hpp"
-#include "granular_analysis/error.hpp"
-#include "granular_analysis/statistics.hpp"
+#include "granular_analysis/claims/basis.hpp"
+#include "granular_analysis/claims/claims.hpp"
+#include "granular_analysis/core/error.hpp"
+#include "granular_analysis/core/statistics.hpp"
 
 namespace fs = std::filesystem;
 using namespace granular_analysis;

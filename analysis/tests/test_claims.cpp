@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "granular_analysis/claims.hpp"
-#include "granular_analysis/statistics.hpp"
+#include "granular_analysis/claims/claims.hpp"
+#include "granular_analysis/core/statistics.hpp"
 
 using namespace granular_analysis;
 
@@ -190,7 +190,7 @@ TEST(CollapseStatistic, NoOffsetIsRarelyCalledAnEffect) {
 #include <map>
 #include <nlohmann/json.hpp>
 
-#include "granular_analysis/scaling_claims.hpp"
+#include "granular_analysis/claims/scaling_claims.hpp"
 
 namespace {
 

@@ -5,10 +5,10 @@
 #include <sstream>
 #include <string>
 
-#include "granular_analysis/concave_diffusion.hpp"
-#include "granular_analysis/profiles.hpp"
-#include "granular_analysis/statistics.hpp"
-#include "granular_analysis/trajectory.hpp"
+#include "granular_analysis/concave/concave_diffusion.hpp"
+#include "granular_analysis/concave/profiles.hpp"
+#include "granular_analysis/core/statistics.hpp"
+#include "granular_analysis/core/trajectory.hpp"
 #include "synthetic_trajectory.hpp"
 #include "temporary_path.hpp"
 

@@ -6,11 +6,11 @@
 #include <sstream>
 #include <string>
 
-#include "granular_analysis/diffusion.hpp"
-#include "granular_analysis/error.hpp"
-#include "granular_analysis/msd.hpp"
-#include "granular_analysis/statistics.hpp"
-#include "granular_analysis/trajectory.hpp"
+#include "granular_analysis/homogeneous/diffusion.hpp"
+#include "granular_analysis/core/error.hpp"
+#include "granular_analysis/core/msd.hpp"
+#include "granular_analysis/core/statistics.hpp"
+#include "granular_analysis/core/trajectory.hpp"
 #include "synthetic_trajectory.hpp"
 #include "temporary_path.hpp"
 

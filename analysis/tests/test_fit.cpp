@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "granular_analysis/fit.hpp"
+#include "granular_analysis/core/fit.hpp"
 
 using namespace granular_analysis;
 

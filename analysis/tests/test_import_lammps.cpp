@@ -6,7 +6,7 @@
 #include <filesystem>
 
 #include "granular_lammps/import.hpp"
-#include "granular_analysis/trajectory.hpp"
+#include "granular_analysis/core/trajectory.hpp"
 #include "temporary_path.hpp"
 
 namespace {

@@ -46,7 +46,7 @@
 #include <vector>
 
 #include "granular_lammps/import.hpp"
-#include "granular_analysis/trajectory.hpp"
+#include "granular_analysis/core/trajectory.hpp"
 #include "temporary_path.hpp"
 
 namespace {

@@ -6,9 +6,9 @@
 #include <random>
 #include <string>
 
-#include "granular_analysis/error.hpp"
-#include "granular_analysis/profiles.hpp"
-#include "granular_analysis/trajectory.hpp"
+#include "granular_analysis/core/error.hpp"
+#include "granular_analysis/concave/profiles.hpp"
+#include "granular_analysis/core/trajectory.hpp"
 #include "synthetic_trajectory.hpp"
 #include "temporary_path.hpp"
 

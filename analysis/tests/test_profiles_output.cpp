@@ -13,9 +13,9 @@
 #include <sstream>
 #include <string>
 
-#include "granular_analysis/profiles.hpp"
-#include "granular_analysis/profiles_output.hpp"
-#include "granular_analysis/trajectory.hpp"
+#include "granular_analysis/concave/profiles.hpp"
+#include "granular_analysis/concave/profiles_output.hpp"
+#include "granular_analysis/core/trajectory.hpp"
 #include "synthetic_trajectory.hpp"
 #include "temporary_path.hpp"
 

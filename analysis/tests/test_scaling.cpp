@@ -11,9 +11,9 @@
 #include <numbers>
 #include <string>
 
-#include "granular_analysis/error.hpp"
-#include "granular_analysis/kinetic_theory.hpp"
-#include "granular_analysis/scaling.hpp"
+#include "granular_analysis/core/error.hpp"
+#include "granular_analysis/tier/kinetic_theory.hpp"
+#include "granular_analysis/tier/scaling.hpp"
 #include "temporary_path.hpp"
 
 namespace fs = std::filesystem;

@@ -4,7 +4,7 @@
 #include <numbers>
 #include <vector>
 
-#include "granular_analysis/statistics.hpp"
+#include "granular_analysis/core/statistics.hpp"
 
 using namespace granular_analysis;
 

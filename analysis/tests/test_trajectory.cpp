@@ -4,8 +4,8 @@
 #include <fstream>
 #include <string>
 
-#include "granular_analysis/error.hpp"
-#include "granular_analysis/trajectory.hpp"
+#include "granular_analysis/core/error.hpp"
+#include "granular_analysis/core/trajectory.hpp"
 #include "synthetic_trajectory.hpp"
 #include "temporary_path.hpp"
 

@@ -47,7 +47,7 @@
 
 #include "granular/h5md.hpp"
 #include "granular_lammps/params.hpp"
-#include "granular_analysis/error.hpp"
+#include "granular_analysis/core/error.hpp"
 
 namespace granular_analysis {
 namespace {

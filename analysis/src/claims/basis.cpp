@@ -1,5 +1,5 @@
-#include "granular_analysis/basis.hpp"
-#include "granular_analysis/common.hpp"
+#include "granular_analysis/claims/basis.hpp"
+#include "granular_analysis/core/common.hpp"
 
 #include <fmt/format.h>
 
@@ -10,10 +10,10 @@
 #include <regex>
 #include <sstream>
 
-#include "granular_analysis/error.hpp"
-#include "granular_analysis/fit.hpp"
-#include "granular_analysis/output.hpp"
-#include "granular_analysis/statistics.hpp"
+#include "granular_analysis/core/error.hpp"
+#include "granular_analysis/core/fit.hpp"
+#include "granular_analysis/core/output.hpp"
+#include "granular_analysis/core/statistics.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;

@@ -1,5 +1,5 @@
-#include "granular_analysis/scaling_claims.hpp"
-#include "granular_analysis/common.hpp"
+#include "granular_analysis/claims/scaling_claims.hpp"
+#include "granular_analysis/core/common.hpp"
 
 #include <fmt/format.h>
 
@@ -8,7 +8,7 @@
 #include <functional>
 #include <map>
 
-#include "granular_analysis/statistics.hpp"
+#include "granular_analysis/core/statistics.hpp"
 
 namespace granular_analysis {
 

@@ -1,5 +1,6 @@
-#include "granular_analysis/concave_diffusion.hpp"
-#include "granular_analysis/common.hpp"
+#include "granular_analysis/concave/concave_diffusion.hpp"
+#include "granular_analysis/core/provenance.hpp"
+#include "granular_analysis/core/common.hpp"
 
 #include <fmt/format.h>
 
@@ -9,8 +10,8 @@
 #include <ostream>
 #include <stdexcept>
 
-#include "granular_analysis/error.hpp"
-#include "granular_analysis/fit.hpp"
+#include "granular_analysis/core/error.hpp"
+#include "granular_analysis/core/fit.hpp"
 
 namespace granular_analysis {
 

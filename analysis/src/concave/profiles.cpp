@@ -1,5 +1,6 @@
-#include "granular_analysis/profiles.hpp"
-#include "granular_analysis/common.hpp"
+#include "granular_analysis/concave/profiles.hpp"
+#include "granular_analysis/core/provenance.hpp"
+#include "granular_analysis/core/common.hpp"
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
@@ -8,8 +9,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "granular_analysis/error.hpp"
-#include "granular_analysis/fit.hpp"
+#include "granular_analysis/core/error.hpp"
+#include "granular_analysis/core/fit.hpp"
 
 namespace granular_analysis {
 
@@ -414,29 +415,6 @@ std::vector<std::vector<double>> instantaneous_layer_velocity(const LayerSamples
     for (std::size_t l = 0; l < samples.geometry.count; ++l)
       u[f][l] = mean_velocity(samples.frames[f][l].flowing)(0);
   return u;
-}
-
-nlohmann::json provenance(const Trajectory& trajectory) {
-  const RunParameters& run = trajectory.parameters();
-  nlohmann::json s;
-  s["trajectory"] = trajectory.path().string();
-  s["scene"] = run.scene;
-  s["version"] = run.version;
-  s["analysis_version"] = GRANULAR_VERSION;
-  s["seed"] = run.seed;
-  s["engine"] = run.engine;
-  s["flow"] = run.flow;
-  s["phi"] = run.phi;
-  s["N"] = run.N;
-  s["shear_rate"] = run.shear_rate;
-  if (run.flow == "concave") {
-    s["g"] = run.g;
-    s["wall_velocity"] = run.wall_velocity;
-    s["wall_thickness"] = run.wall_thickness;
-    s["flow_height"] = run.flow_height;
-    s["layer_thickness"] = run.layer_thickness;
-  }
-  return s;
 }
 
 nlohmann::json window_json(const Trajectory& trajectory, const LayerSamples& samples) {

@@ -1,4 +1,4 @@
-#include "granular_analysis/profiles_output.hpp"
+#include "granular_analysis/concave/profiles_output.hpp"
 
 #include <fmt/format.h>
 #include <hdf5.h>
@@ -16,8 +16,8 @@
 #include <cmath>
 #include <ostream>
 
-#include "granular_analysis/error.hpp"
-#include "granular_analysis/output.hpp"
+#include "granular_analysis/core/error.hpp"
+#include "granular_analysis/core/output.hpp"
 
 namespace fs = std::filesystem;
 

@@ -1,4 +1,4 @@
-#include "granular_analysis/fit.hpp"
+#include "granular_analysis/core/fit.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>

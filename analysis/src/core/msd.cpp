@@ -1,4 +1,4 @@
-#include "granular_analysis/msd.hpp"
+#include "granular_analysis/core/msd.hpp"
 
 #include <limits>
 #include <stdexcept>

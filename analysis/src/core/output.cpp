@@ -1,11 +1,11 @@
-#include "granular_analysis/output.hpp"
+#include "granular_analysis/core/output.hpp"
 
 #include <cmath>
 #include <fstream>
 #include <system_error>
 
-#include "granular_analysis/common.hpp"
-#include "granular_analysis/error.hpp"
+#include "granular_analysis/core/common.hpp"
+#include "granular_analysis/core/error.hpp"
 
 namespace fs = std::filesystem;
 

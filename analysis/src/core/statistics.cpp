@@ -1,4 +1,4 @@
-#include "granular_analysis/statistics.hpp"
+#include "granular_analysis/core/statistics.hpp"
 
 #include <array>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "granular_analysis/trajectory.hpp"
+#include "granular_analysis/core/trajectory.hpp"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -10,7 +10,7 @@
 #include <utility>
 
 #include "granular/hdf5_util.hpp"
-#include "granular_analysis/error.hpp"
+#include "granular_analysis/core/error.hpp"
 
 namespace granular_analysis {
 

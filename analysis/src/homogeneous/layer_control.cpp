@@ -1,5 +1,6 @@
-#include "granular_analysis/layer_control.hpp"
-#include "granular_analysis/common.hpp"
+#include "granular_analysis/homogeneous/layer_control.hpp"
+#include "granular_analysis/core/provenance.hpp"
+#include "granular_analysis/core/common.hpp"
 
 #include <fmt/format.h>
 
@@ -7,14 +8,14 @@
 #include <cmath>
 #include <numeric>
 
-#include "granular_analysis/concave_diffusion.hpp"
-#include "granular_analysis/diffusion.hpp"
-#include "granular_analysis/error.hpp"
-#include "granular_analysis/fit.hpp"
-#include "granular_analysis/msd.hpp"
-#include "granular_analysis/output.hpp"
-#include "granular_analysis/profiles.hpp"
-#include "granular_analysis/statistics.hpp"
+#include "granular_analysis/concave/concave_diffusion.hpp"
+#include "granular_analysis/homogeneous/diffusion.hpp"
+#include "granular_analysis/core/error.hpp"
+#include "granular_analysis/core/fit.hpp"
+#include "granular_analysis/core/msd.hpp"
+#include "granular_analysis/core/output.hpp"
+#include "granular_analysis/concave/profiles.hpp"
+#include "granular_analysis/core/statistics.hpp"
 
 namespace granular_analysis {
 

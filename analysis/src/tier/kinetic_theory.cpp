@@ -1,5 +1,5 @@
-#include "granular_analysis/kinetic_theory.hpp"
-#include "granular_analysis/common.hpp"
+#include "granular_analysis/tier/kinetic_theory.hpp"
+#include "granular_analysis/core/common.hpp"
 
 #include <cmath>
 #include <numbers>

@@ -1,5 +1,5 @@
-#include "granular_analysis/scaling.hpp"
-#include "granular_analysis/common.hpp"
+#include "granular_analysis/tier/scaling.hpp"
+#include "granular_analysis/core/common.hpp"
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
@@ -12,13 +12,13 @@
 #include <sstream>
 #include <string>
 
-#include "granular_analysis/basis.hpp"
-#include "granular_analysis/claims.hpp"
-#include "granular_analysis/scaling_claims.hpp"
-#include "granular_analysis/error.hpp"
-#include "granular_analysis/output.hpp"
-#include "granular_analysis/statistics.hpp"
-#include "granular_analysis/trajectory.hpp"
+#include "granular_analysis/claims/basis.hpp"
+#include "granular_analysis/claims/claims.hpp"
+#include "granular_analysis/claims/scaling_claims.hpp"
+#include "granular_analysis/core/error.hpp"
+#include "granular_analysis/core/output.hpp"
+#include "granular_analysis/core/statistics.hpp"
+#include "granular_analysis/core/trajectory.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;

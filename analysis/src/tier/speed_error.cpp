@@ -1,4 +1,4 @@
-#include "granular_analysis/speed_error.hpp"
+#include "granular_analysis/tier/speed_error.hpp"
 
 #include <fmt/format.h>
 
@@ -11,8 +11,8 @@
 #include <sstream>
 #include <toml++/toml.h>
 
-#include "granular_analysis/error.hpp"
-#include "granular_analysis/output.hpp"
+#include "granular_analysis/core/error.hpp"
+#include "granular_analysis/core/output.hpp"
 
 namespace granular_analysis {
 
@@ -23,7 +23,7 @@ using nlohmann::json;
 
 // The compared quantities, in the units that make runs at different shear rates comparable
 // (d = m = 1, see sim/README.md): T/(gdot d)^2, p/(gdot^2 d^2) and D/(gdot d^2).
-struct Quantity {
+struct RunQuantity {
   const char* name;
   double value = 0.0, ci95 = 0.0;
 };
@@ -35,7 +35,7 @@ struct Run {
          sample_every = 0.0;
   double particle_steps = 0.0, wall_s = 0.0;
   std::int64_t N = 0;
-  std::vector<Quantity> q;  // T, p, D_yy, D_xx
+  std::vector<RunQuantity> q;  // T, p, D_yy, D_xx
 };
 
 double number_at(const json& j, const json::json_pointer& ptr, const fs::path& file) {
@@ -165,8 +165,8 @@ Comparison compare_with_reference(const Run& run, std::size_t index, const Run& 
                                 run.sample_every, run.particle_steps, run.wall_s,
                                 run.particle_steps / ref.particle_steps);
   for (std::size_t k = 0; k < ref.q.size(); ++k) {
-    const Quantity& a = run.q[k];
-    const Quantity& b = ref.q[k];
+    const RunQuantity& a = run.q[k];
+    const RunQuantity& b = ref.q[k];
     const double rel = a.value / b.value - 1.0;
     const double ci = std::hypot(a.ci95 / b.value, a.value * b.ci95 / (b.value * b.value));
     // within: the deviation is at most the tolerance; resolved: the interval is narrower than

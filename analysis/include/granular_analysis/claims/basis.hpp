@@ -8,7 +8,7 @@
 // (its nodes), with the variance of its logarithm and its derivative with respect to each node,
 // so that the noise every layer shares through the curve enters the intervals once (the delta
 // method of claims.hpp). Kinds:
-//   whole_cell     the runs' whole-cell diffusivities (analysis/src/diffusion.cpp): the paper's
+//   whole_cell     the runs' whole-cell diffusivities (analysis/src/homogeneous/diffusion.cpp): the paper's
 //                  reference, in the tier's 10 d cube (`wc10`) or the paper's 20 d cube (`wc20`);
 //   layer_pieces   the layer code on the homogeneous runs (layer-control's pooled layer pieces,
 //                  instantaneous correction for D_xx), refitted for each layer over that layer's
@@ -25,7 +25,7 @@
 #include <string>
 #include <vector>
 
-#include "granular_analysis/claims.hpp"
+#include "granular_analysis/claims/claims.hpp"
 
 namespace granular_analysis {
 

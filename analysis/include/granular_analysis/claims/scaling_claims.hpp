@@ -25,8 +25,8 @@
 #include <string_view>
 #include <vector>
 
-#include "granular_analysis/basis.hpp"
-#include "granular_analysis/claims.hpp"
+#include "granular_analysis/claims/basis.hpp"
+#include "granular_analysis/claims/claims.hpp"
 
 namespace granular_analysis {
 

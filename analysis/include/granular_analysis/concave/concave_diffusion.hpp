@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "granular_analysis/profiles.hpp"
-#include "granular_analysis/statistics.hpp"
-#include "granular_analysis/trajectory.hpp"
+#include "granular_analysis/concave/profiles.hpp"
+#include "granular_analysis/core/statistics.hpp"
+#include "granular_analysis/core/trajectory.hpp"
 
 namespace granular_analysis {
 

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "granular_analysis/statistics.hpp"
-#include "granular_analysis/trajectory.hpp"
+#include "granular_analysis/core/statistics.hpp"
+#include "granular_analysis/core/trajectory.hpp"
 
 namespace granular_analysis {
 
@@ -178,9 +178,7 @@ struct ProfilesResult {
 ProfilesResult analyse_profiles(const Trajectory& trajectory, const LayerSamples& samples,
                                 const ProfilesOptions& options);
 
-// The provenance keys shared with diffusion.json (trajectory, scene, version, ...), and the
-// averaging window.
-nlohmann::json provenance(const Trajectory& trajectory);
+// The averaging window of a profile (its frames, strains and times).
 nlohmann::json window_json(const Trajectory& trajectory, const LayerSamples& samples);
 
 }  // namespace granular_analysis

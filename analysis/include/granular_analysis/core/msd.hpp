@@ -6,8 +6,8 @@
 #include <span>
 #include <vector>
 
-#include "granular_analysis/statistics.hpp"
-#include "granular_analysis/trajectory.hpp"
+#include "granular_analysis/core/statistics.hpp"
+#include "granular_analysis/core/trajectory.hpp"
 
 namespace granular_analysis {
 

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "granular_analysis/fit.hpp"
-#include "granular_analysis/msd.hpp"
-#include "granular_analysis/trajectory.hpp"
+#include "granular_analysis/core/fit.hpp"
+#include "granular_analysis/core/msd.hpp"
+#include "granular_analysis/core/trajectory.hpp"
 
 namespace granular_analysis {
 

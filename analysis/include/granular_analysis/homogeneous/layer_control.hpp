@@ -9,7 +9,7 @@
 #include <cstddef>
 #include <nlohmann/json.hpp>
 
-#include "granular_analysis/trajectory.hpp"
+#include "granular_analysis/core/trajectory.hpp"
 
 namespace granular_analysis {
 

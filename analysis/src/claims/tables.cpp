@@ -1,0 +1,93 @@
+// claims.md and verdicts.md: the claims of claims.json as Markdown tables.
+#include "granular_analysis/claims/claims.hpp"
+#include "granular_analysis/core/common.hpp"
+
+#include <fmt/format.h>
+
+#include <string>
+#include <vector>
+
+namespace granular_analysis {
+
+namespace {
+
+using nlohmann::json;
+
+std::string number(const json& v) {
+  if (!v.is_number()) return "n/a";
+  const double x = v.get<double>();
+  return fmt::format("{:.3g}", x);
+}
+
+std::string threshold_text(const json& t) {
+  if (!t.is_object()) return "n/a";
+  const std::string kind = t["kind"];
+  if (kind == "between") return fmt::format("{} to {}", number(t["lo"]), number(t["hi"]));
+  return fmt::format("{} {}", kind == "greater than" ? ">" : "<", number(t["value"]));
+}
+
+std::string cell(std::string s) {
+  std::ranges::replace(s, '|', '/');
+  return s;
+}
+
+}  // namespace
+
+namespace {
+// One row of the tables: a claim, or an alternative of one (listed after it, under its id).
+struct ClaimRow {
+  std::string id, parent, claim, paper, statistic, interval, threshold, verdict, needed;
+};
+
+std::vector<ClaimRow> claim_rows(const nlohmann::json& claims) {
+  std::vector<ClaimRow> rows;
+  const auto row = [](const json& c, const std::string& parent, const std::string& claim) {
+    const json& s = c["statistic"];
+    std::string needed = "";
+    if (c["needed"].is_object()) {
+      const json& n = c["needed"];
+      needed = n["data_factor"].is_number()
+                   ? fmt::format("{}x the data (measuring strain {} per run)", number(n["data_factor"]),
+                                 number(n["measure_strain"]))
+                   : cell(n["basis"].get<std::string>());
+    }
+    const std::string interval =
+        s["value"].is_number() && s["ci95"].is_number()
+            ? fmt::format("{} +- {}", number(s["value"]), number(s["ci95"]))
+            : "n/a";
+    return ClaimRow{c["id"].get<std::string>(), parent, cell(claim), cell(c["paper"].get<std::string>()),
+                    cell(s["name"].get<std::string>()), interval, threshold_text(c["threshold"]),
+                    c["verdict"].get<std::string>(), needed};
+  };
+  for (const json& c : claims) {
+    const std::string id = c["id"].get<std::string>();
+    rows.push_back(row(c, id, c["claim"].get<std::string>()));
+    if (c.contains("alternatives"))
+      for (const json& a : c["alternatives"])
+        rows.push_back(row(a, id, fmt::format("the same with {}", a["g0"].get<std::string>())));
+  }
+  return rows;
+}
+}  // namespace
+
+std::string claims_table(const nlohmann::json& claims) {
+  std::string out =
+      "| claim | paper | statistic | 95% interval | threshold | verdict | would decide it |\n"
+      "|---|---|---|---|---|---|---|\n";
+  for (const ClaimRow& r : claim_rows(claims))
+    out += fmt::format("| `{}`: {} | {} | {} | {} | {} | **{}** | {} |\n", r.id, r.claim, r.paper, r.statistic,
+                       r.interval, r.threshold, r.verdict, r.needed);
+  return out;
+}
+
+std::string verdict_table(const nlohmann::json& claims) {
+  std::string out =
+      "| claim | verdict | statistic | 95% interval | threshold | would decide it |\n"
+      "|---|---|---|---|---|---|\n";
+  for (const ClaimRow& r : claim_rows(claims))
+    out += fmt::format("| [`{}`](#claim-{}) | **{}** | {} | {} | {} | {} |\n", r.id, r.parent, r.verdict,
+                       r.statistic, r.interval, r.threshold, r.needed);
+  return out;
+}
+
+}  // namespace granular_analysis

@@ -1,0 +1,28 @@
+#include "granular_analysis/core/provenance.hpp"
+
+namespace granular_analysis {
+
+nlohmann::json provenance(const Trajectory& trajectory) {
+  const RunParameters& run = trajectory.parameters();
+  nlohmann::json s;
+  s["trajectory"] = trajectory.path().string();
+  s["scene"] = run.scene;
+  s["version"] = run.version;
+  s["analysis_version"] = GRANULAR_VERSION;
+  s["seed"] = run.seed;
+  s["engine"] = run.engine;
+  s["flow"] = run.flow;
+  s["phi"] = run.phi;
+  s["N"] = run.N;
+  s["shear_rate"] = run.shear_rate;
+  if (run.flow == "concave") {
+    s["g"] = run.g;
+    s["wall_velocity"] = run.wall_velocity;
+    s["wall_thickness"] = run.wall_thickness;
+    s["flow_height"] = run.flow_height;
+    s["layer_thickness"] = run.layer_thickness;
+  }
+  return s;
+}
+
+}  // namespace granular_analysis
