@@ -12,17 +12,9 @@ set_args=(--set cell.size=[8,8,8] --set run.strain_compress=0.2 --set run.strain
 
 "$sim" run "$scene" --out "$out/whole" "${set_args[@]}" --quiet
 
-"$sim" run "$scene" --out "$out/killed" "${set_args[@]}" --quiet &
-pid=$!
-# Kill once the measuring window has started (a few frames written).
-for _ in $(seq 1 600); do
-  if [ -f "$out/killed/checkpoint.h5" ] && [ "$(stat -c %s "$out/killed/trajectory.h5" 2>/dev/null || echo 0)" -gt 400000 ]; then
-    break
-  fi
-  sleep 0.01
-done
-kill -KILL "$pid"
-wait "$pid" 2>/dev/null || true
+# Killed once the measuring window has started (a few frames written).
+. "$(dirname "$0")/kill_in_window.sh"
+kill_in_window "$out/killed" "$sim" run "$scene" --out "$out/killed" "${set_args[@]}" --quiet
 
 if "$analysis" diffusion "$out/killed/trajectory.h5" --out "$out/killed" 2>"$out/refused.txt"; then
   echo "FAIL: the analysis accepted an interrupted trajectory"; exit 1

@@ -30,16 +30,8 @@ echo "auto chose $chosen: $line"
 
 # 2. Resume keeps the run's count.
 "$sim" run "$scene" --out "$out/whole" "${set_args[@]}" --threads 2 > "$out/whole.txt"
-"$sim" run "$scene" --out "$out/killed" "${set_args[@]}" --threads 2 > "$out/killed.txt" &
-pid=$!
-for _ in $(seq 1 600); do
-  if [ -f "$out/killed/checkpoint.h5" ] && [ "$(stat -c %s "$out/killed/trajectory.h5" 2>/dev/null || echo 0)" -gt 400000 ]; then
-    break
-  fi
-  sleep 0.01
-done
-kill -KILL "$pid"
-wait "$pid" 2>/dev/null || true
+. "$(dirname "$0")/kill_in_window.sh"
+kill_in_window "$out/killed" "$sim" run "$scene" --out "$out/killed" "${set_args[@]}" --threads 2
 before=$(md5sum < "$out/killed/checkpoint.h5")
 status=0
 "$sim" run "$scene" --out "$out/killed" "${set_args[@]}" --threads 1 --resume 2> "$out/refused.txt" || status=$?
