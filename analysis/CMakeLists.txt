@@ -11,6 +11,7 @@ set(granular_analysis_sources
   src/core/msd.cpp
   src/core/output.cpp
   src/core/provenance.cpp
+  src/core/scene_values.cpp
   src/core/statistics.cpp
   src/core/trajectory.cpp
   src/homogeneous/diffusion.cpp

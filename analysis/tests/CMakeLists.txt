@@ -128,3 +128,13 @@ analysis_cli_run(concave_zero_diameter TRAJECTORY concave_zero_diameter.h5 SUBCO
 analysis_cli_run(concave_nan_angular_velocity TRAJECTORY concave_nan_angular_velocity.h5
   SUBCOMMAND profiles EXPECT_RC 2
   STDERR_REGEX "concave_nan_angular_velocity.h5: /particles/all/angular_velocity/value: frame 0, particle 3: not finite \\(nan\\)\n$")
+
+# The scene keys the analysis reads, against the engine's (scene_keys.cmake), and its twin: a key
+# granular-sim does not know must be reported.
+set(scene_keys_args -DSIM=$<TARGET_FILE:granular-sim>
+    -DHEADER=${PROJECT_SOURCE_DIR}/analysis/include/granular_analysis/core/scene_values.hpp)
+add_test(NAME analysis.scene_keys COMMAND ${CMAKE_COMMAND} ${scene_keys_args} -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_keys.cmake)
+add_test(NAME analysis.scene_keys.unknown_key
+         COMMAND ${CMAKE_COMMAND} ${scene_keys_args} -DEXTRA=flow.shear_rates -P ${CMAKE_CURRENT_SOURCE_DIR}/scene_keys.cmake)
+set_tests_properties(analysis.scene_keys PROPERTIES LABELS quick)
+set_tests_properties(analysis.scene_keys.unknown_key PROPERTIES LABELS quick)

@@ -14,11 +14,29 @@
 #include "granular_analysis/core/error.hpp"
 #include "granular_analysis/tier/kinetic_theory.hpp"
 #include "granular_analysis/tier/scaling.hpp"
+#include "granular_analysis/core/scene_values.hpp"
 #include "temporary_path.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 using namespace granular_analysis;
+
+// The typed scene access: numbers, array components, integers read as numbers, NaN when absent.
+TEST(SceneValues, ReadsTheKeysOfARecordedScene) {
+  using granular_analysis::SceneKey;
+  using granular_analysis::scene_number;
+  const toml::table scene = toml::parse(
+      "[cell]\nsize = [10, 12, 20]\n[particles]\nphi = 0.55\n[flow]\nshear_rate = 0.001\n[lammps]\nen = 0.7\n");
+  EXPECT_DOUBLE_EQ(scene_number(scene, SceneKey::cell_size, 0), 10.0);
+  EXPECT_DOUBLE_EQ(scene_number(scene, SceneKey::cell_size, 2), 20.0);
+  EXPECT_TRUE(std::isnan(scene_number(scene, SceneKey::cell_size, 3)));
+  EXPECT_DOUBLE_EQ(scene_number(scene, SceneKey::particles_phi), 0.55);
+  EXPECT_DOUBLE_EQ(scene_number(scene, SceneKey::flow_shear_rate), 0.001);
+  EXPECT_DOUBLE_EQ(scene_number(scene, SceneKey::lammps_en), 0.7);
+  EXPECT_TRUE(std::isnan(scene_number(scene, SceneKey::flow_g)));
+  EXPECT_TRUE(std::isnan(scene_number(scene, SceneKey::particles_phi, 1)));  // not an array
+  for (const auto& k : granular_analysis::scene_keys) EXPECT_EQ(granular_analysis::scene_key_path(k.key), k.path);
+}
 
 TEST(KineticTheory, CarnahanStarlingAtHalfPacking) {
   // g0(0.5) = 0.75 / 0.125 = 6; D* = sqrt(pi) / (8 * 1.7 * 0.5 * 6).

@@ -1,5 +1,6 @@
 #include "granular_analysis/concave/profiles.hpp"
 #include "granular_analysis/core/provenance.hpp"
+#include "granular_analysis/core/scene_values.hpp"
 #include "granular_analysis/core/common.hpp"
 
 #include <fmt/format.h>
@@ -910,10 +911,11 @@ nlohmann::json tiling_decorrelation(const Trajectory& trajectory) {
   } catch (const toml::parse_error&) {
     return nullptr;
   }
-  const toml::array* tile = scene.at_path("initial.tile").as_array();
-  if (!tile || tile->size() != 2) return nullptr;
-  const auto nx = static_cast<std::size_t>(tile->get(0)->value<double>().value_or(1.0));
-  const auto ny = static_cast<std::size_t>(tile->get(1)->value<double>().value_or(1.0));
+  const double tx = scene_number(scene, SceneKey::initial_tile, 0), ty = scene_number(scene, SceneKey::initial_tile, 1);
+  if (!std::isfinite(tx) || !std::isfinite(ty) || std::isfinite(scene_number(scene, SceneKey::initial_tile, 2)))
+    return nullptr;
+  const auto nx = static_cast<std::size_t>(tx);
+  const auto ny = static_cast<std::size_t>(ty);
   const std::size_t copies = nx * ny;
   const std::size_t N = trajectory.particles();
   if (copies < 2 || N % copies != 0) return nullptr;

@@ -17,6 +17,7 @@
 #include "granular_analysis/claims/scaling_claims.hpp"
 #include "granular_analysis/core/error.hpp"
 #include "granular_analysis/core/output.hpp"
+#include "granular_analysis/core/scene_values.hpp"
 #include "granular_analysis/core/statistics.hpp"
 #include "granular_analysis/core/trajectory.hpp"
 
@@ -176,12 +177,6 @@ toml::table scene_of(const json& d) {
   }
 }
 
-// A number of a scene, NaN if absent.
-double scene_number(const toml::table& scene, const char* path) {
-  if (const auto v = scene.at_path(path).value<double>()) return *v;
-  return nan;
-}
-
 struct ConcaveCase {
   fs::path dir;
   std::string key;
@@ -219,9 +214,9 @@ ConcaveCase read_case(const fs::path& dir, const std::string& rule, bool require
   if (c.diffusion.value("flow", std::string()) != "concave")
     throw InputError(dir / "diffusion.json", "not a concave-flow analysis");
   const toml::table scene = scene_of(c.diffusion);
-  c.phi_mean = scene_number(scene, "particles.phi");
+  c.phi_mean = scene_number(scene, SceneKey::particles_phi);
   c.g = c.diffusion.contains("g") && c.diffusion["g"].is_number() ? c.diffusion["g"].get<double>()
-                                                                  : scene_number(scene, "flow.g");
+                                                                  : scene_number(scene, SceneKey::flow_g);
   c.key = phi_key(c.phi_mean) + "_" + g_key(c.g);
   // The engine's verdict (granular-sim exits 4, and the pipeline leaves the split_into_blocks
   // marker) or the analysis's own.
@@ -236,8 +231,8 @@ ConcaveCase read_case(const fs::path& dir, const std::string& rule, bool require
     for (const json& layer : c.diffusion["layers"])
       if (selected(layer, rule)) c.used_layers.push_back(layer);
   c.context.g = c.g;
-  c.cell_x = scene_number(scene, "cell.size[0]");
-  c.cell_z = scene_number(scene, "cell.size[2]");
+  c.cell_x = scene_number(scene, SceneKey::cell_size, 0);
+  c.cell_z = scene_number(scene, SceneKey::cell_size, 2);
   c.context.z0 = std::isfinite(c.cell_z) ? c.cell_z / 2.0 : nan;
   if (c.diffusion.contains("layers")) c.context.dgradT_window = window_temperature_gradients(c.diffusion["layers"]);
   if (fs::exists(dir / "run_case.json")) {
@@ -760,7 +755,7 @@ json size_study(const ScalingOptions& options, double tau_hi, std::string& markd
   for (const fs::path& dir : options.size_study) {
     SizeRun r;
     r.doc = read_json(dir / "diffusion.json");
-    r.L = scene_number(scene_of(r.doc), "cell.size[0]");
+    r.L = scene_number(scene_of(r.doc), SceneKey::cell_size, 0);
     r.node = read_reference_nodes({dir}).front();
     by_phi[phi_key(number_or_nan(r.doc["phi"]))].push_back(std::move(r));
   }
@@ -1249,8 +1244,8 @@ double kinetic_theory_restitution(const ScalingOptions& options, const Homogeneo
   double e = nan;
   for (std::size_t k = 0; k < hom.docs.size(); ++k) {
     const toml::table scene = scene_of(hom.docs[k]);
-    double run_e = scene_number(scene, "contact.restitution");
-    if (!std::isfinite(run_e)) run_e = scene_number(scene, "lammps.en");  // an imported LAMMPS run
+    double run_e = scene_number(scene, SceneKey::contact_restitution);
+    if (!std::isfinite(run_e)) run_e = scene_number(scene, SceneKey::lammps_en);  // an imported LAMMPS run
     const std::string& run = hom.points[k].cluster;
     if (!std::isfinite(run_e))
       throw InputError(options.out_dir, fmt::format("homogeneous run {}: its scene states no contact.restitution "

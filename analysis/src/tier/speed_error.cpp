@@ -13,6 +13,7 @@
 
 #include "granular_analysis/core/error.hpp"
 #include "granular_analysis/core/output.hpp"
+#include "granular_analysis/core/scene_values.hpp"
 
 namespace granular_analysis {
 
@@ -44,10 +45,10 @@ double number_at(const json& j, const json::json_pointer& ptr, const fs::path& f
   return j.at(ptr).get<double>();
 }
 
-double required_scene_number(const toml::table& scene, const char* path, const fs::path& file) {
-  const auto node = scene.at_path(path);
-  if (const auto v = node.value<double>()) return *v;
-  throw InputError(file, fmt::format("the recorded scene has no number {}", path));
+double required_scene_number(const toml::table& scene, SceneKey key, const fs::path& file) {
+  const double v = scene_number(scene, key);
+  if (std::isfinite(v)) return v;
+  throw InputError(file, fmt::format("the recorded scene has no number {}", scene_key_path(key)));
 }
 
 Run read_run(const std::string& name, const fs::path& dir) {
@@ -64,13 +65,12 @@ Run read_run(const std::string& name, const fs::path& dir) {
   } catch (const std::exception& e) {
     throw InputError(jfile, std::string("the recorded scene does not parse: ") + e.what());
   }
-  r.shear_rate = required_scene_number(scene, "flow.shear_rate", jfile);
-  r.dt_over_tc = required_scene_number(scene, "run.dt_over_tc", jfile);
-  r.strain_prepare = required_scene_number(scene, "run.strain_prepare", jfile);
-  r.strain_measure = required_scene_number(scene, "run.strain_measure", jfile);
-  r.sample_every = required_scene_number(scene, "run.sample_every", jfile);
-  if (const auto* size = scene.at_path("cell.size").as_array(); size && !size->empty())
-    r.cell = size->front().value<double>().value_or(0.0);
+  r.shear_rate = required_scene_number(scene, SceneKey::flow_shear_rate, jfile);
+  r.dt_over_tc = required_scene_number(scene, SceneKey::run_dt_over_tc, jfile);
+  r.strain_prepare = required_scene_number(scene, SceneKey::run_strain_prepare, jfile);
+  r.strain_measure = required_scene_number(scene, SceneKey::run_strain_measure, jfile);
+  r.sample_every = required_scene_number(scene, SceneKey::run_sample_every, jfile);
+  if (const double L = scene_number(scene, SceneKey::cell_size, 0); std::isfinite(L)) r.cell = L;
   r.N = j.value("N", std::int64_t{0});
 
   const double g = r.shear_rate;
