@@ -8,7 +8,7 @@ get_filename_component(granular_root ${CMAKE_CURRENT_SOURCE_DIR} DIRECTORY)
 
 add_executable(granular-check src/check.cpp)
 target_link_libraries(granular-check PRIVATE
-  CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+  CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus granular_input_error)
 
 set(GRANULAR_LAMMPS_DECK ${granular_root}/lammps/decks/homogeneous_shear.lmp)
 set(check_data ${CMAKE_CURRENT_SOURCE_DIR}/data/check)

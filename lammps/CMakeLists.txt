@@ -11,7 +11,6 @@ target_link_libraries(granular_lammps_export PUBLIC granular_sim granular_lammps
 target_compile_definitions(granular_lammps_export PRIVATE GRANULAR_VERSION="${PROJECT_VERSION}")
 
 # Import: writes trajectory.h5 through the trajectory library; malformed input is reported as
-# the analysis's InputError (header only), which granular-analysis maps to exit code 2.
+# the trajectory library's InputError, which granular-analysis maps to exit code 2.
 add_library(granular_lammps_import STATIC src/import.cpp)
-target_include_directories(granular_lammps_import PRIVATE ${PROJECT_SOURCE_DIR}/analysis/include)
 target_link_libraries(granular_lammps_import PUBLIC granular_trajectory granular_lammps_params PRIVATE fmt::fmt)

@@ -4,3 +4,8 @@
 add_library(granular_trajectory STATIC src/disk.cpp src/hdf5_util.cpp src/h5md.cpp)
 target_include_directories(granular_trajectory PUBLIC include ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(granular_trajectory PUBLIC ${HDF5_C_LIBRARIES})
+
+# The package's InputError alone (header only), for programs that read files but not
+# trajectories (granular-check).
+add_library(granular_input_error INTERFACE)
+target_include_directories(granular_input_error INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)

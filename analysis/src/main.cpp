@@ -130,7 +130,7 @@ struct Cli {
   LayerControlOptions control_options;
   ScalingOptions scaling_options;
   SpeedErrorOptions speed_options;
-  ImportLammpsOptions import_options;
+  granular_lammps::ImportLammpsOptions import_options;
   CLI::App* diffusion = nullptr;
   CLI::App* profiles = nullptr;
   CLI::App* control = nullptr;
@@ -310,7 +310,7 @@ int run_parsed(Cli& c) {
   if (c.import->parsed()) {
     // The importer reports malformed input as std::runtime_error naming the file.
     try {
-      import_lammps(c.import_options);
+      granular_lammps::import_lammps(c.import_options);
     } catch (const std::runtime_error& e) {
       return fail(e.what(), 2);
     }

@@ -14,8 +14,8 @@ namespace {
 namespace fs = std::filesystem;
 const fs::path kData = GRANULAR_IMPORT_DATA;
 
-granular_analysis::ImportLammpsOptions concave_options(const fs::path& out) {
-  granular_analysis::ImportLammpsOptions o;
+granular_lammps::ImportLammpsOptions concave_options(const fs::path& out) {
+  granular_lammps::ImportLammpsOptions o;
   o.dumps = {kData / "tiny_concave.dump"};
   o.stress = kData / "tiny_concave_stress.txt";
   o.deck = kData / "tiny_deck.lmp";
@@ -26,7 +26,7 @@ granular_analysis::ImportLammpsOptions concave_options(const fs::path& out) {
 
 TEST(ImportLammps, ConcaveFlowSpeciesPositionsAndLayerStress) {
   const auto out = granular_analysis::testing::temporary_path("concave");
-  granular_analysis::import_lammps(concave_options(out));
+  granular_lammps::import_lammps(concave_options(out));
   const granular_analysis::Trajectory t(out / "trajectory.h5");
   EXPECT_EQ(t.parameters().flow, "concave");
   EXPECT_EQ(t.parameters().engine, "lammps");
@@ -69,7 +69,7 @@ TEST(ImportLammps, ConcaveFlowSpeciesPositionsAndLayerStress) {
 TEST(ImportLammps, ConcaveFlowNeedsTheLayerStress) {
   auto o = concave_options(granular_analysis::testing::temporary_path("no_layers"));
   o.layer_stress.clear();
-  EXPECT_THROW(granular_analysis::import_lammps(o), std::runtime_error);
+  EXPECT_THROW(granular_lammps::import_lammps(o), std::runtime_error);
   EXPECT_FALSE(fs::exists(o.out_dir / "trajectory.h5"));
 }
 

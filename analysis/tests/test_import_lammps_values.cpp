@@ -57,12 +57,12 @@ constexpr double kTol = 1e-12;
 
 fs::path import_tiny() {
   const fs::path out = granular_analysis::testing::temporary_path("tiny");
-  granular_analysis::ImportLammpsOptions o;
+  granular_lammps::ImportLammpsOptions o;
   o.dumps = {kImportData / "tiny.dump"};
   o.stress = kImportData / "tiny_stress.txt";
   o.deck = kImportData / "tiny_deck.lmp";
   o.out_dir = out;
-  granular_analysis::import_lammps(o);
+  granular_lammps::import_lammps(o);
   return out / "trajectory.h5";
 }
 

@@ -60,14 +60,14 @@
 #include <string_view>
 #include <vector>
 
+#include "granular/input_error.hpp"
+
 namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
 
-struct InputError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using granular::InputError;
 
 struct Mutation {
   enum class Kind { negate, halve, twice, add, set };
@@ -137,11 +137,11 @@ std::vector<Mutation> default_mutations() { return {*parse_mutation("negate"), *
 
 json load_json(const fs::path& path) {
   std::ifstream in(path);
-  if (!in) throw InputError(fmt::format("{}: cannot be opened", path.string()));
+  if (!in) throw InputError(path, "cannot be opened");
   try {
     return json::parse(in);
   } catch (const json::exception& e) {
-    throw InputError(fmt::format("{}: not valid JSON ({})", path.string(), e.what()));
+    throw InputError(path, fmt::format("not valid JSON ({})", e.what()));
   }
 }
 
@@ -163,20 +163,20 @@ const json& node_at(const json& doc, const std::string& path, const fs::path& fi
     if (node->is_object()) {
       auto it = node->find(key);
       if (it == node->end())
-        throw InputError(fmt::format("{}: no value at '{}' (missing '{}')", file.string(), path, key));
+        throw InputError(file, fmt::format("no value at '{}' (missing '{}')", path, key));
       node = &*it;
     } else if (node->is_array()) {
       std::size_t index = 0;
       try {
         index = std::stoul(key);
       } catch (...) {
-        throw InputError(fmt::format("{}: '{}' indexes an array with '{}'", file.string(), path, key));
+        throw InputError(file, fmt::format("'{}' indexes an array with '{}'", path, key));
       }
       if (index >= node->size())
-        throw InputError(fmt::format("{}: '{}' index {} out of range", file.string(), path, index));
+        throw InputError(file, fmt::format("'{}' index {} out of range", path, index));
       node = &(*node)[index];
     } else {
-      throw InputError(fmt::format("{}: no value at '{}' ('{}' is not an object)", file.string(), path, key));
+      throw InputError(file, fmt::format("no value at '{}' ('{}' is not an object)", path, key));
     }
   }
   return *node;
@@ -186,14 +186,14 @@ const json& node_at(const json& doc, const std::string& path, const fs::path& fi
 double lookup(const json& doc, const std::string& path, const fs::path& file) {
   const json& node = node_at(doc, path, file);
   if (node.is_null()) return std::numeric_limits<double>::quiet_NaN();
-  if (!node.is_number()) throw InputError(fmt::format("{}: '{}' is not a number", file.string(), path));
+  if (!node.is_number()) throw InputError(file, fmt::format("'{}' is not a number", path));
   return node.get<double>();
 }
 
 std::string lookup_string(const json& doc, const std::string& path, const fs::path& file) {
   const json& node = node_at(doc, path, file);
   if (!node.is_string())
-    throw InputError(fmt::format("{}: '{}' is not a string (the table expects one)", file.string(), path));
+    throw InputError(file, fmt::format("'{}' is not a string (the table expects one)", path));
   return node.get<std::string>();
 }
 
@@ -209,17 +209,17 @@ std::vector<Quantity> load_tolerances(const fs::path& path, bool values_mode) {
   try {
     table = toml::parse_file(path.string());
   } catch (const toml::parse_error& e) {
-    throw InputError(fmt::format("{}: not valid TOML ({})", path.string(), e.description()));
+    throw InputError(path, fmt::format("not valid TOML ({})", e.description()));
   }
   const toml::array* list = table["quantity"].as_array();
-  if (!list || list->empty()) throw InputError(fmt::format("{}: no [[quantity]] tables", path.string()));
+  if (!list || list->empty()) throw InputError(path, "no [[quantity]] tables");
   std::vector<Quantity> out;
   std::size_t index = 0;
   for (const auto& node : *list) {
     ++index;
     const toml::table* t = node.as_table();
     auto where = [&](const std::string& what) {
-      return InputError(fmt::format("{}: quantity #{}: {}", path.string(), index, what));
+      return InputError(path, fmt::format("quantity #{}: {}", index, what));
     };
     if (!t) throw where("not a table");
     for (const auto& [key, _] : *t) {

@@ -32,7 +32,10 @@
 #define GRANULAR_VERSION "unknown"
 #endif
 
-namespace granular {
+namespace granular_lammps {
+
+// The engine's scene, packing and state types, which the export reads.
+using namespace granular;
 
 namespace {
 
@@ -365,4 +368,4 @@ void write_lammps_deck(const LammpsDeck& deck, const std::filesystem::path& out_
   }
 }
 
-}  // namespace granular
+}  // namespace granular_lammps

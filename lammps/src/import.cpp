@@ -47,12 +47,13 @@
 
 #include "granular/h5md.hpp"
 #include "granular_lammps/params.hpp"
-#include "granular_analysis/core/error.hpp"
+#include "granular/input_error.hpp"
 
-namespace granular_analysis {
+namespace granular_lammps {
 namespace {
 
 namespace fs = std::filesystem;
+using granular::InputError;
 
 // ---- small text helpers ---------------------------------------------------------------------
 
@@ -865,4 +866,4 @@ void import_lammps(const ImportLammpsOptions& given) {
   }
 }
 
-}  // namespace granular_analysis
+}  // namespace granular_lammps

@@ -94,8 +94,8 @@ int main(int argc, char** argv) {
   try {
     const granular::Scene scene = granular::load_scene(scene_file, overrides);
     if (*lammps) {
-      const granular::LammpsDeck deck = granular::make_lammps_deck(scene);
-      granular::write_lammps_deck(deck, out);
+      const granular_lammps::LammpsDeck deck = granular_lammps::make_lammps_deck(scene);
+      granular_lammps::write_lammps_deck(deck, out);
       fmt::print("{}/in.lammps, {}/data.lammps: {} particles\n", out, out, deck.particles);
       return 0;
     }

@@ -60,7 +60,7 @@ const std::vector<std::string> kSet = {
 
 TEST(LammpsExport, HomogeneousDeckCarriesEverySceneValue) {
   const auto scene = granular::load_scene(GRANULAR_SCENES "/homogeneous_shear.toml", kSet);
-  const auto deck = granular::make_lammps_deck(scene);
+  const auto deck = granular_lammps::make_lammps_deck(scene);
   const std::string& d = deck.deck;
 
   const double gamma_n = granular::gamma_n_for(0.8, 2.0, granular::reference_m_eff);
@@ -126,7 +126,7 @@ TEST(LammpsExport, ConcaveDeckHasWallsBodyForceAndLayers) {
       GRANULAR_SCENES "/concave_flow.toml",
       {"cell.size=[6,6,12]", "flow.g=3e-6", "flow.wall_thickness=1.5", "flow.layer_thickness=2",
        "initial.from=" + (out / "trajectory.h5").string(), "run.strain_prepare=0.2", "run.strain_measure=0.3"});
-  const auto deck = granular::make_lammps_deck(scene);
+  const auto deck = granular_lammps::make_lammps_deck(scene);
   const std::string& d = deck.deck;
   const double V = 0.5 * 1e-3 * 9.0;
   EXPECT_TRUE(has_line(d, "boundary        p p f"));
@@ -160,9 +160,9 @@ TEST(LammpsExport, ConcaveDeckHasWallsBodyForceAndLayers) {
 
 TEST(LammpsExport, RefusesWhatLammpsCannotExpress) {
   const auto exact = granular::load_scene(GRANULAR_SCENES "/homogeneous_shear.toml", {"contact.damping=exact"});
-  EXPECT_THROW(granular::make_lammps_deck(exact), granular::SceneError);
+  EXPECT_THROW(granular_lammps::make_lammps_deck(exact), granular::SceneError);
   const auto concave = granular::load_scene(GRANULAR_SCENES "/concave_flow.toml", {});
-  EXPECT_THROW(granular::make_lammps_deck(concave), granular::SceneError);
+  EXPECT_THROW(granular_lammps::make_lammps_deck(concave), granular::SceneError);
 }
 
 }  // namespace

@@ -8,7 +8,7 @@
 
 #include "granular/scene.hpp"
 
-namespace granular {
+namespace granular_lammps {
 
 struct LammpsDeck {
   std::string deck;  // in.lammps
@@ -19,10 +19,10 @@ struct LammpsDeck {
 // Builds the deck and the data file of `scene`. Throws SceneError (one line naming the scene
 // file and key) for what LAMMPS gran/hooke/history cannot express: contact.damping = "exact",
 // and a concave scene without an initial.from state.
-LammpsDeck make_lammps_deck(const Scene& scene);
+LammpsDeck make_lammps_deck(const granular::Scene& scene);
 
 // Writes out_dir/in.lammps and out_dir/data.lammps (each written to a temporary name first and
 // renamed, so a failed export leaves no deck that looks complete).
 void write_lammps_deck(const LammpsDeck& deck, const std::filesystem::path& out_dir);
 
-}  // namespace granular
+}  // namespace granular_lammps

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <vector>
 
-namespace granular_analysis {
+namespace granular_lammps {
 
 struct ImportLammpsOptions {
   std::vector<std::filesystem::path> dumps;  // text dumps, frames in time order
@@ -16,10 +16,11 @@ struct ImportLammpsOptions {
   std::filesystem::path out_dir;             // writes out_dir/trajectory.h5
 };
 
-// Throws std::runtime_error with a one-line message naming the file on malformed input.
+// Throws granular::InputError (a std::runtime_error) with a one-line message naming the file on
+// malformed input.
 // A single dump that is a folder is the folder of an exported deck (granular-sim export-lammps,
 // run there): its dump.meas.lammpstrj, and stress.txt, in.lammps and layer_stress.txt (when
 // present) unless given.
 void import_lammps(const ImportLammpsOptions& options);
 
-}  // namespace granular_analysis
+}  // namespace granular_lammps
