@@ -14,3 +14,5 @@ target_compile_definitions(granular_lammps_export PRIVATE GRANULAR_VERSION="${PR
 # the trajectory library's InputError, which granular-analysis maps to exit code 2.
 add_library(granular_lammps_import STATIC src/import.cpp)
 target_link_libraries(granular_lammps_import PUBLIC granular_trajectory granular_lammps_params PRIVATE fmt::fmt)
+
+add_subdirectory(tests)

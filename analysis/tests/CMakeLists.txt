@@ -5,15 +5,12 @@ target_link_libraries(granular_analysis_synthetic PUBLIC granular_analysis)
 add_executable(granular_analysis_tests
   test_bad_values.cpp test_basis.cpp test_claims.cpp test_concave_diffusion.cpp test_diffusion.cpp test_fit.cpp test_profiles.cpp
   test_profiles_output.cpp test_scaling.cpp test_statistics.cpp test_trajectory.cpp)
-target_link_libraries(granular_analysis_tests PRIVATE granular_analysis_synthetic granular_lammps_import GTest::gtest_main
+target_link_libraries(granular_analysis_tests PRIVATE granular_analysis_synthetic GTest::gtest_main
   VTK::IOXML VTK::IOXMLParser VTK::CommonCore VTK::CommonDataModel)
-target_sources(granular_analysis_tests PRIVATE test_import_lammps.cpp test_import_lammps_values.cpp)
 set_target_properties(granular_analysis_tests PROPERTIES UNITY_BUILD ${GRANULAR_UNITY_BUILD})
 # In a unity source the test files are included, and GCC takes the fixtures in their anonymous
 # namespaces for types of a header.
 target_compile_options(granular_analysis_tests PRIVATE -Wno-subobject-linkage)
-target_compile_definitions(granular_analysis_tests PRIVATE
-  GRANULAR_IMPORT_DATA="${PROJECT_SOURCE_DIR}/ctest/data/import_lammps")
 # Prefixed: sim/ discovers its own GoogleTest suites into the same CTest namespace.
 gtest_discover_tests(granular_analysis_tests TEST_PREFIX analysis. PROPERTIES LABELS quick)
 

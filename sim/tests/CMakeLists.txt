@@ -1,6 +1,6 @@
 add_executable(sim_tests test_contact_law.cpp test_lees_edwards.cpp test_energy_budget.cpp test_run.cpp
-                         test_concave.cpp test_threads.cpp test_lammps_export.cpp test_force_kernel.cpp)
-target_link_libraries(sim_tests PRIVATE granular_sim granular_lammps_export GTest::gtest_main)
+                         test_concave.cpp test_threads.cpp test_force_kernel.cpp)
+target_link_libraries(sim_tests PRIVATE granular_sim GTest::gtest_main)
 set_target_properties(sim_tests PROPERTIES UNITY_BUILD ${GRANULAR_UNITY_BUILD})
 # In a unity source the test files are included, and GCC takes the fixtures in their anonymous
 # namespaces for types of a header.
