@@ -66,6 +66,7 @@ add_subdirectory(trajectory)
 add_subdirectory(sim)
 add_subdirectory(lammps)
 add_subdirectory(analysis)
+add_subdirectory(apps)
 add_subdirectory(ctest)
 
 add_subdirectory(figures)

@@ -1,5 +1,5 @@
-# granular_analysis: readers and statistics for trajectory.h5 (trajectory/TRAJECTORY.md), and the
-# granular-analysis command line front end.
+# granular_analysis: readers and statistics for trajectory.h5 (trajectory/TRAJECTORY.md); its
+# command line, granular-analysis, is in apps/.
 
 # Rooms that follow the data flow (analysis/README.md): core (trajectory access, MSD, fits,
 # statistics, output, provenance), homogeneous (homogeneous shear, the layer control), concave
@@ -47,8 +47,5 @@ target_link_libraries(granular_analysis PUBLIC
 target_link_libraries(granular_analysis PRIVATE VTK::IOXML VTK::CommonCore VTK::CommonDataModel)
 # The HDF5 layer (trajectory/); not the engine.
 target_link_libraries(granular_analysis PUBLIC granular_trajectory)
-
-add_executable(granular-analysis src/main.cpp)
-target_link_libraries(granular-analysis PRIVATE granular_analysis granular_lammps_import CLI11::CLI11)
 
 add_subdirectory(tests)

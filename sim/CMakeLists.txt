@@ -15,7 +15,4 @@ target_link_libraries(granular_sim PUBLIC granular_trajectory Eigen3::Eigen fmt:
                                      PRIVATE tomlplusplus::tomlplusplus)
 target_compile_definitions(granular_sim PRIVATE GRANULAR_VERSION="${PROJECT_VERSION}")
 
-add_executable(granular-sim app/main.cpp)
-target_link_libraries(granular-sim PRIVATE granular_sim granular_lammps_export CLI11::CLI11)
-
 add_subdirectory(tests)
