@@ -112,18 +112,13 @@ inline void finish_group(GapState& st, std::size_t ke, unsigned now, unsigned se
   }
 }
 
-// r^2 - (R_i + R_j)^2 of entry k with the minimum-image separation (Cell::separation in a
-// branch-free form): the generic kernel's formula, and every kernel's for the entries left over.
+// r^2 - (R_i + R_j)^2 of entry k with the minimum-image separation: the generic kernel's
+// formula, and every kernel's for the entries left over.
 inline double gap_of(const GapInput& in, std::size_t k) {
   const double* __restrict P = in.packed;
   const std::size_t i = in.owner[k], j = in.neighbour[k];
-  double dz = P[4 * i + 2] - P[4 * j + 2];
-  const double s = in.z_images * (static_cast<double>(dz > in.half_Lz) - static_cast<double>(dz < -in.half_Lz));
-  dz -= s * in.Lz;
-  double dx = P[4 * i] - P[4 * j] - s * in.offset;
-  dx -= in.Lx * std::nearbyint(dx * in.inv_Lx);
-  double dy = P[4 * i + 1] - P[4 * j + 1];
-  dy -= in.Ly * std::nearbyint(dy * in.inv_Ly);
+  double dx, dy, dz;
+  min_image_separation(in, P + 4 * i, P + 4 * j, dx, dy, dz);
   const double R_sum = P[4 * i + 3] + P[4 * j + 3];
   return dx * dx + dy * dy + dz * dz - R_sum * R_sum;
 }

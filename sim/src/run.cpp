@@ -580,8 +580,8 @@ class SceneRun {
     std::vector<int> counts;
     for (int c = 1; c <= std::min(cores, 64); c *= 2) counts.push_back(c);
     const int n = static_cast<int>(std::max<std::size_t>(s_.p.n, 1));
-    const int steps = std::clamp(200000 / n, 10, 100);
-    const std::vector<double> t = s_.time_threads(counts, steps, 3);
+    const int steps = std::clamp(200000 / n, 10, 100), rounds = 3;
+    const std::vector<double> t = s_.time_threads(counts, steps, rounds);
     const std::size_t best = pick_threads(t);
     s_.threads = counts[best];
     std::string times;
@@ -591,8 +591,8 @@ class SceneRun {
         counts.size() == 1
             ? fmt::format("auto: 1 ({} core available to this process)", cores)
             : fmt::format("auto: {} (a step of N = {} timed {} x {} steps per count: {}; a larger count must be "
-                          "1.1x faster than the best smaller one; {} cores)",
-                          s_.threads, s_.p.n, 3, steps, times, cores);
+                          "{:g}x faster than the best smaller one; {} cores)",
+                          s_.threads, s_.p.n, rounds, steps, times, auto_threads_gain, cores);
     fmt::print("threads {}\n", threads_choice_);
   }
 

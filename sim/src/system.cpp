@@ -26,6 +26,23 @@ inline void half_kick(std::size_t i, double h, double* __restrict v, double* __r
   w[3 * i + 1] += b * t[3 * i + 1];
   w[3 * i + 2] += b * t[3 * i + 2];
 }
+// Wall seconds of fn().
+template <class F>
+double seconds_of(F&& fn) {
+  const auto t0 = std::chrono::steady_clock::now();
+  fn();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The least of `rounds` measurements timed(c) of each of `candidates` candidates, taken in turn
+// within each round, so that a slow spell of the machine does not fall on one candidate alone.
+template <class F>
+std::vector<double> least_times(std::size_t candidates, int rounds, F&& timed) {
+  std::vector<double> seconds(candidates, std::numeric_limits<double>::infinity());
+  for (int r = 0; r < rounds; ++r)
+    for (std::size_t c = 0; c < candidates; ++c) seconds[c] = std::min(seconds[c], timed(c));
+  return seconds;
+}
 }  // namespace
 
 void System::kick() {
@@ -245,6 +262,7 @@ void System::sort_particles() {
   p.permute(order);
   neighbours.permute(new_of_old);
   ranges_build_ = -1;
+  packed_current_ = false;  // the rows are in the old order
 }
 
 void System::rescale(double s) {
@@ -320,8 +338,9 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, Parti
   const double inv_Lx = 1.0 / Lx, inv_Ly = 1.0 / Ly, half_Lz = 0.5 * Lz;
   const double offset = cell.offset, dt_step = dt;
   const double z_images = cell.periodic_z ? 1.0 : 0.0;
-  // Minimum-image separation x_i - x_j and the z image shift s of j, as Cell::separation, in a
-  // branch-free form (the gap test's, gap_kernels.cpp).
+  // Minimum-image separation x_i - x_j and the z image shift s of j: gap_kernels.hpp's
+  // min_image_separation written out over local copies of the cell, which keeps this loop's
+  // vectorised form (called through the struct, the compiler orders the pass's sums otherwise).
   const auto separation = [&](std::size_t i, std::size_t j, double& dx, double& dy, double& dz) {
     dz = x[3 * i + 2] - x[3 * j + 2];
     const double s = z_images * (static_cast<double>(dz > half_Lz) - static_cast<double>(dz < -half_Lz));
@@ -598,42 +617,32 @@ System::KernelChoice System::choose_gap_kernel(std::span<const GapKernel> candid
   std::vector<std::uint8_t> touch(entries);
   std::vector<double> springs(3 * entries);
   std::vector<std::uint32_t> contact_k(entries);
-  for (int r = 0; r < rounds; ++r)
-    for (std::size_t c = 0; c < candidates.size(); ++c) {
-      std::copy(neighbours.touching(), neighbours.touching() + entries, touch.begin());
-      std::copy(neighbours.springs(), neighbours.springs() + 3 * entries, springs.begin());
-      GapState st{touch.data(), springs.data(), contact_k.data(), 0, 0.0};
-      const auto t0 = std::chrono::steady_clock::now();
-      gap_pass(candidates[c], in, 0, entries, st);
-      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      out.seconds[c] = std::min(out.seconds[c], t);
-    }
+  out.seconds = least_times(candidates.size(), rounds, [&](std::size_t c) {
+    std::copy(neighbours.touching(), neighbours.touching() + entries, touch.begin());
+    std::copy(neighbours.springs(), neighbours.springs() + 3 * entries, springs.begin());
+    GapState st{touch.data(), springs.data(), contact_k.data(), 0, 0.0};
+    return seconds_of([&] { gap_pass(candidates[c], in, 0, entries, st); });
+  });
   gap_kernel = fastest(out.candidates, out.seconds);
   return out;
 }
 
 std::vector<double> System::time_threads(std::span<const int> counts, int steps, int rounds) const {
-  std::vector<double> seconds(counts.size(), std::numeric_limits<double>::infinity());
-  for (int r = 0; r < rounds; ++r)
-    for (std::size_t c = 0; c < counts.size(); ++c) {
-      System copy = *this;
-      copy.threads = counts[c];
-      copy.advance();  // the ranges and scratch arrays of this count, untimed
-      const auto t0 = std::chrono::steady_clock::now();
-      for (int k = 0; k < steps; ++k) copy.advance();
-      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      seconds[c] = std::min(seconds[c], t / std::max(steps, 1));
-    }
-  return seconds;
+  return least_times(counts.size(), rounds, [&](std::size_t c) {
+    System copy = *this;
+    copy.threads = counts[c];
+    copy.advance();  // the ranges and scratch arrays of this count, untimed
+    return seconds_of([&] {
+             for (int k = 0; k < steps; ++k) copy.advance();
+           }) /
+           std::max(steps, 1);
+  });
 }
 
 void System::compute_forces() {
   neighbours.threads = threads;
   if (neighbours.needs_rebuild()) {
-    if (sort_every > 0 && neighbours.builds() > 0 && neighbours.builds() % sort_every == 0) {
-      sort_particles();
-      packed_current_ = false;
-    }
+    if (sort_every > 0 && neighbours.builds() > 0 && neighbours.builds() % sort_every == 0) sort_particles();
     neighbours.build(p, cell);
   }
   update_ranges();

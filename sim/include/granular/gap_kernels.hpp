@@ -14,6 +14,7 @@
 // never the trajectory (sim/tests/test_force_kernel.cpp). generic is the compiler's own rounding
 // of the same formula and may differ in the last bit of a gap.
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -55,6 +56,21 @@ struct GapInput {
   const std::uint32_t* neighbour = nullptr;
   double Lx = 0, Ly = 0, Lz = 0, inv_Lx = 0, inv_Ly = 0, half_Lz = 0, offset = 0, z_images = 0;
 };
+// Minimum-image separation a - b of two positions (x, y, z) and the z image shift s of b, as
+// Cell::separation in a branch-free form: the gap test's formula (generic kernel and leftover
+// entries), which System::pair_forces writes out for its contact law in the same operations, so
+// that the two agree on every pair to the bit.
+inline double min_image_separation(const GapInput& c, const double* a, const double* b, double& dx, double& dy,
+                                   double& dz) {
+  dz = a[2] - b[2];
+  const double s = c.z_images * (static_cast<double>(dz > c.half_Lz) - static_cast<double>(dz < -c.half_Lz));
+  dz -= s * c.Lz;
+  dx = a[0] - b[0] - s * c.offset;
+  dx -= c.Lx * std::nearbyint(dx * c.inv_Lx);
+  dy = a[1] - b[1];
+  dy -= c.Ly * std::nearbyint(dy * c.inv_Ly);
+  return s;
+}
 // What it changes: the touching flags, the springs of pairs that separated (cleared, their
 // squared length summed in released_sq), and the list of touching entries.
 struct GapState {

@@ -51,7 +51,8 @@ inline int available_cores() {
 // The rule of `--threads auto`, from the least time of a step per count (counts ascending):
 // the first count, unless a larger one is at least `gain` times faster than the best before it,
 // so that a count within the timing noise of a smaller one does not win.
-inline std::size_t pick_threads(std::span<const double> seconds, double gain = 1.1) {
+inline constexpr double auto_threads_gain = 1.1;
+inline std::size_t pick_threads(std::span<const double> seconds, double gain = auto_threads_gain) {
   std::size_t best = 0;
   for (std::size_t c = 1; c < seconds.size(); ++c)
     if (seconds[c] * gain <= seconds[best]) best = c;
