@@ -3,11 +3,14 @@ add_library(granular_sim STATIC
   src/concave.cpp
   src/contact_law.cpp
   src/gap_kernels.cpp
+  src/initial_state.cpp
+  src/monitors.cpp
   src/neighbours.cpp
   src/packing.cpp
   src/particles.cpp
   src/progress.cpp
   src/run.cpp
+  src/run_folder.cpp
   src/scene.cpp
   src/system.cpp)
 target_include_directories(granular_sim PUBLIC include)

@@ -12,7 +12,7 @@
 
 #include <hdf5.h>
 
-#include "granular/disk.hpp"
+#include "granular_trajectory/disk.hpp"
 #include "granular_analysis/concave/concave_diffusion.hpp"
 #include "granular_analysis/homogeneous/diffusion.hpp"
 #include "granular_analysis/core/error.hpp"

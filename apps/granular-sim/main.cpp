@@ -11,10 +11,10 @@
 #include <hdf5.h>
 
 #include "granular_lammps/export.hpp"
-#include "granular/disk.hpp"
-#include "granular/gap_kernels.hpp"
-#include "granular/run.hpp"
-#include "granular/scene.hpp"
+#include "granular_trajectory/disk.hpp"
+#include "granular_sim/gap_kernels.hpp"
+#include "granular_sim/run.hpp"
+#include "granular_sim/scene.hpp"
 
 namespace {
 // The values of --kernel: auto and every variant's name.

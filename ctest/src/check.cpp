@@ -60,7 +60,7 @@
 #include <string_view>
 #include <vector>
 
-#include "granular/input_error.hpp"
+#include "granular_trajectory/input_error.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;

@@ -10,7 +10,7 @@
 // particles (type 1) feel fix addforce m g sign(z - z0) and are the only ones integrated.
 #include "granular_lammps/export.hpp"
 
-#include "granular/disk.hpp"
+#include "granular_trajectory/disk.hpp"
 
 #include <fmt/format.h>
 
@@ -20,13 +20,14 @@
 #include <system_error>
 #include <vector>
 
-#include "granular/concave.hpp"
-#include "granular/h5md.hpp"
+#include "granular_sim/concave.hpp"
+#include "granular_trajectory/h5md.hpp"
 #include "granular_lammps/params.hpp"
-#include "granular/packing.hpp"
-#include "granular/run.hpp"
-#include "granular/system.hpp"
-#include "granular/units.hpp"
+#include "granular_sim/packing.hpp"
+#include "granular_sim/initial_state.hpp"
+#include "granular_sim/run.hpp"
+#include "granular_sim/system.hpp"
+#include "granular_sim/units.hpp"
 
 #ifndef GRANULAR_VERSION
 #define GRANULAR_VERSION "unknown"

@@ -45,9 +45,9 @@
 
 #include <fmt/format.h>
 
-#include "granular/h5md.hpp"
+#include "granular_trajectory/h5md.hpp"
 #include "granular_lammps/params.hpp"
-#include "granular/input_error.hpp"
+#include "granular_trajectory/input_error.hpp"
 
 namespace granular_lammps {
 namespace {

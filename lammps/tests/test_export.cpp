@@ -13,11 +13,11 @@
 #include <vector>
 
 #include "granular_lammps/export.hpp"
-#include "granular/packing.hpp"
-#include "granular/run.hpp"
-#include "granular/scene.hpp"
-#include "granular/system.hpp"
-#include "granular/units.hpp"
+#include "granular_sim/packing.hpp"
+#include "granular_sim/run.hpp"
+#include "granular_sim/scene.hpp"
+#include "granular_sim/system.hpp"
+#include "granular_sim/units.hpp"
 
 namespace {
 

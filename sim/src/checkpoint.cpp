@@ -1,12 +1,12 @@
-#include "granular/checkpoint.hpp"
+#include "granular_sim/checkpoint.hpp"
 
 #include <array>
 #include <stdexcept>
 
 #include <fmt/format.h>
 
-#include "granular/disk.hpp"
-#include "granular/hdf5_util.hpp"
+#include "granular_trajectory/disk.hpp"
+#include "granular_trajectory/hdf5_util.hpp"
 
 namespace granular {
 

@@ -1,4 +1,4 @@
-#include "granular/concave.hpp"
+#include "granular_sim/concave.hpp"
 
 #include <algorithm>
 #include <cmath>

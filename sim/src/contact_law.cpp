@@ -1,8 +1,8 @@
-#include "granular/contact_law.hpp"
+#include "granular_sim/contact_law.hpp"
 
 #include <cmath>
 
-#include "granular/units.hpp"
+#include "granular_sim/units.hpp"
 
 namespace granular {
 

@@ -1,4 +1,4 @@
-#include "granular/gap_kernels.hpp"
+#include "granular_sim/gap_kernels.hpp"
 
 #include <cpuid.h>
 #include <immintrin.h>

@@ -1,6 +1,6 @@
-#include "granular/neighbours.hpp"
+#include "granular_sim/neighbours.hpp"
 
-#include "granular/parallel.hpp"
+#include "granular_sim/parallel.hpp"
 
 #include <algorithm>
 #include <cmath>

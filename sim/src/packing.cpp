@@ -1,4 +1,4 @@
-#include "granular/packing.hpp"
+#include "granular_sim/packing.hpp"
 
 #include <fmt/format.h>
 

@@ -1,6 +1,6 @@
-#include "granular/particles.hpp"
+#include "granular_sim/particles.hpp"
 
-#include "granular/units.hpp"
+#include "granular_sim/units.hpp"
 
 #include <algorithm>
 #include <numeric>

@@ -1,4 +1,4 @@
-#include "granular/progress.hpp"
+#include "granular_sim/progress.hpp"
 
 #include <fmt/format.h>
 #include <unistd.h>

@@ -1,4 +1,4 @@
-#include "granular/run.hpp"
+#include "granular_sim/run.hpp"
 
 #include <fmt/format.h>
 
@@ -9,18 +9,20 @@
 #include <numbers>
 #include <numeric>
 #include <optional>
-#include <random>
 
-#include "granular/checkpoint.hpp"
-#include "granular/concave.hpp"
-#include "granular/disk.hpp"
-#include "granular/h5md.hpp"
-#include <hdf5.h>
-#include "granular/packing.hpp"
-#include "granular/parallel.hpp"
-#include "granular/progress.hpp"
-#include "granular/system.hpp"
-#include "granular/units.hpp"
+#include "granular_sim/checkpoint.hpp"
+#include "granular_sim/concave.hpp"
+#include "granular_trajectory/disk.hpp"
+#include "granular_trajectory/h5md.hpp"
+#include "granular_trajectory/hdf5_util.hpp"
+#include "granular_sim/initial_state.hpp"
+#include "granular_sim/packing.hpp"
+#include "granular_sim/parallel.hpp"
+#include "granular_sim/progress.hpp"
+#include "granular_sim/system.hpp"
+#include "granular_sim/units.hpp"
+#include "monitors.hpp"
+#include "run_folder.hpp"
 
 #ifndef GRANULAR_VERSION
 #define GRANULAR_VERSION "unknown"
@@ -91,82 +93,6 @@ h5md::ObservableSample append_frame(h5md::Writer& w, const System& s, const Stat
   return o;
 }
 
-// Largest overlap (of the smaller diameter) a run or an initial state may have; dense flows stay
-// below 1e-2.
-constexpr double max_overlap = 0.2;
-
-void check_stability(const System& s, const StateSummary& sum, const Scene& scene) {
-  if (!std::isfinite(sum.kinetic_energy_lab) || !std::isfinite(s.elastic_energy()) ||
-      s.max_relative_overlap() > max_overlap)
-    throw UnstableRun(fmt::format(
-        "unstable dynamics at step {} (strain {:.3g}): maximum overlap {:.3g} of the smaller diameter "
-        "(limit {}), kinetic energy {:.3g}; reduce run.dt_over_tc (now {:g})",
-        s.step, scene.shear_rate * s.time, s.max_relative_overlap(), max_overlap, sum.kinetic_energy_lab,
-        scene.dt_over_tc));
-}
-
-// The energy the budget accounts for: kinetic (lab frame), rotational, elastic and, with the body
-// force of the concave flow, its potential (body_force.g = 0: none).
-double budget_energy(const System& s, const StateSummary& sum, const BodyForce& body_force) {
-  const double e = sum.kinetic_energy_lab + sum.rotational_energy + s.elastic_energy();
-  return body_force.g != 0.0 ? body_force.add_potential(e, s.p) : e;
-}
-
-// Energy-budget residual since the first frame: change of energy + dissipation - work of the
-// boundaries (Lees-Edwards or walls), relative to the energy turned over, the largest of the
-// work, the dissipation (which also takes up what the body force releases) and the elastic
-// energy held in the contacts now. The last keeps the ratio defined where the flow has set into
-// blocks carried by the walls: there work and dissipation stay at round-off (1e-15 and 1e-18)
-// while the contacts hold 1e-4, and the residual is the round-off of the sums (sim/README.md,
-// Hard cases). In a flowing state the dissipation exceeds the elastic energy by orders of
-// magnitude within the first frame, so the ratio is the one of the work and the dissipation.
-double budget_relative_residual(const System& s, const StateSummary& sum, const BodyForce& body_force,
-                                double energy_reference) {
-  const EnergyBudget& b = s.budget;
-  const double work = b.work_shear + b.work_walls;
-  const double dissipated = b.dissipated_normal + b.dissipated_tangential + b.dissipated_sliding;
-  const double turned_over = std::max({std::abs(work), dissipated, s.elastic_energy()});
-  return (budget_energy(s, sum, body_force) - energy_reference + dissipated - work) / turned_over;
-}
-
-void check_energy_budget(double relative_residual, double window_strain, const System& s, const Scene& scene) {
-  if (!(std::abs(relative_residual) > scene.energy_tolerance)) return;
-  throw UnstableRun(fmt::format(
-      "energy budget does not close at step {} (strain {:.3g} of the measuring window): residual {:.3g} of "
-      "the energy turned over (limit run.energy_tolerance = {:g}); the timestep dt = t_c/{:.3g} is too large, reduce "
-      "run.dt_over_tc (now {:g})",
-      s.step, window_strain, relative_residual, scene.energy_tolerance, 1.0 / scene.dt_over_tc, scene.dt_over_tc));
-}
-
-// Flow regime over the frames of the measuring window written by this process: inertial number
-// I = gdot d / sqrt(p / rho), Bagnold-scaled pressure p / (rho d^2 gdot^2), stiffness-scaled
-// pressure p d / k_n, and the overlaps (d = 1, rho = 6/pi).
-struct RegimeSums {
-  double pressure = 0.0, max_overlap = 0.0, overlap_rms_bound = 0.0;
-  std::int64_t frames = 0;
-  void add(const h5md::ObservableSample& o, const System& s, double k_n) {
-    pressure += (o.stress_contact[0] + o.stress_contact[4] + o.stress_contact[8] + o.stress_kinetic[0] +
-                 o.stress_kinetic[4] + o.stress_kinetic[8]) / 3.0;
-    max_overlap = std::max(max_overlap, s.max_relative_overlap());
-    // The elastic energy holds the normal and the tangential springs: sqrt(2 E / (k_n contacts))
-    // bounds the rms normal overlap from above.
-    if (s.contacts() > 0) overlap_rms_bound += std::sqrt(2.0 * s.elastic_energy() / (k_n * static_cast<double>(s.contacts())));
-    ++frames;
-  }
-};
-
-constexpr double bagnold_jammed = 1e3;  // p / (rho d^2 gdot^2) above this: not an inertial flow
-
-void print_regime(const RegimeSums& r, const Scene& scene) {
-  if (r.frames == 0 || is_concave(scene)) return;
-  const double rho = 6.0 / std::numbers::pi, p = r.pressure / static_cast<double>(r.frames);
-  const double gdot = scene.shear_rate, I = gdot / std::sqrt(p / rho), bagnold = p / (rho * gdot * gdot);
-  fmt::print("regime phi={:g} I={:.4g} p_over_rho_d2_gdot2={:.4g} p_d_over_kn={:.4g} overlap_rms_bound={:.4g} "
-             "max_overlap={:.4g} label=\"{}\"\n",
-             scene.phi, I, bagnold, p / scene.k_n, r.overlap_rms_bound / static_cast<double>(r.frames), r.max_overlap,
-             std::isfinite(bagnold) && bagnold > bagnold_jammed ? "quasi-static or jammed" : "inertial");
-  std::fflush(stdout);
-}
 
 // One line per phase on stdout and appended to OUT/timing.txt (a resumed run appends its own
 // phases, so the file sums to the cost of the whole run).
@@ -188,71 +114,6 @@ void print_timing(const std::filesystem::path& file, const char* phase, std::int
 }
 
 
-// Rejects an initial state with a pair overlapping by more than max_overlap of the smaller
-// diameter. Periodic in x and y; not through z, where the concave flow has its walls.
-template <class Bad>
-void check_initial_overlaps(const Particles& p, const std::array<double, 3>& L, const Bad& bad) {
-  for (std::size_t i = 0; i < p.n; ++i)
-    for (std::size_t j = i + 1; j < p.n; ++j) {
-      double r2 = 0.0;
-      for (int d = 0; d < 3; ++d) {
-        double dx = p.x[3 * i + d] - p.x[3 * j + d];
-        if (d < 2) dx -= L[d] * std::round(dx / L[d]);
-        r2 += dx * dx;
-      }
-      const double overlap = p.radius[i] + p.radius[j] - std::sqrt(r2);
-      const double smaller = 2.0 * std::min(p.radius[i], p.radius[j]);
-      if (overlap > max_overlap * smaller)
-        throw bad(fmt::format("particles {} and {} overlap by {:.3g} of the smaller diameter (limit {})", i, j,
-                              overlap / smaller, max_overlap));
-    }
-}
-
-// The last frame of a homogeneous-shear trajectory, or of a concave-flow one of the same cell (a
-// continuation: the new g starts from the state of the previous one, with its walls). Returns
-// true when the walls come from the file.
-bool load_initial_state(System& s, const Scene& scene) {
-  bool continuation = false;
-  read_initial_from(scene, [&](const h5md::Reader& f, const InitialFromError& bad) {
-    const std::optional<Flow> flow = flow_from_name(f.parameter_string("flow"));
-    if (!flow) throw bad("not a homogeneous-shear or concave-flow trajectory");
-    continuation = *flow == Flow::concave;
-    if (continuation) {
-      const double wall = f.parameter_double("wall_thickness");
-      if (std::abs(wall - scene.wall_thickness) > 1e-12)
-        throw bad(fmt::format("its walls are {:g} d thick, flow.wall_thickness is {:g}", wall,
-                              scene.wall_thickness));
-    }
-    StoredFrame last = read_last_frame(f, scene);
-    const std::size_t n = last.diameter.size();
-    s.p.resize(n);
-    for (std::size_t i = 0; i < n; ++i) s.p.set_radius(i, 0.5 * last.diameter[i]);
-    s.p.x = std::move(last.x);
-    s.p.v = std::move(last.v);
-    s.p.w = std::move(last.w);
-    for (std::size_t i = 0; i < n; ++i)
-      for (int d = 0; d < 3; ++d)
-        if (!std::isfinite(s.p.x[3 * i + d]) || !std::isfinite(s.p.v[3 * i + d]) || !std::isfinite(s.p.w[3 * i + d]))
-          throw bad(fmt::format("particle {} is not inside the cell: position ({:g}, {:g}, {:g}), velocity or "
-                                "angular velocity not finite", i, s.p.x[3 * i], s.p.x[3 * i + 1], s.p.x[3 * i + 2]));
-    wrap_into_cell(s.p.x, scene.cell_size);
-    check_initial_overlaps(s.p, scene.cell_size, bad);
-    if (continuation) {
-      // Species of the file's particles, the same for every copy of initial.tile.
-      const std::vector<std::int64_t> species = f.int64s("/particles/all/species");
-      const std::size_t copies = static_cast<std::size_t>(last.copies);
-      if (species.size() * copies != n) throw bad("/particles/all/species does not hold one value per particle");
-      for (std::size_t i = 0; i < n; ++i) {
-        const std::int64_t sp = species[i % species.size()];
-        if (sp < species_flowing || sp > species_top_wall)
-          throw bad(fmt::format("particle {} has species {}, not 0, 1 or 2", i, sp));
-        s.p.species[i] = sp;
-      }
-    }
-    s.cell.L = scene.cell_size;
-  });
-  return continuation;
-}
 
 // Steps between frames, before make_schedule's floor of one step (check_schedule refuses fewer
 // than min_sample_steps).
@@ -268,81 +129,6 @@ double scene_timestep(const Scene& scene) {
   return scene.dt_over_tc * contact_time(scene.k_n, reference_m_eff, c.gamma_n_reference);
 }
 
-void read_initial_from(const Scene& scene,
-                       const std::function<void(const h5md::Reader& file, const InitialFromError& bad)>& read) {
-  const InitialFromError bad = [&](const std::string& what) {
-    return SceneError(scene.file + ": initial.from = \"" + scene.initial_from + "\": " + what);
-  };
-  try {
-    const h5md::Reader f(scene.initial_from);
-    if (f.parameter_int("complete") != 1) throw bad("the run that wrote it is incomplete");
-    read(f, bad);
-  } catch (const std::runtime_error& e) {
-    if (dynamic_cast<const SceneError*>(&e)) throw;
-    throw bad(e.what());
-  }
-}
-
-StoredFrame read_last_frame(const h5md::Reader& f, const Scene& scene) {
-  const auto edges = f.box();
-  const std::array<double, 3> tile = {static_cast<double>(scene.initial_tile[0]),
-                                      static_cast<double>(scene.initial_tile[1]), 1.0};
-  for (int d = 0; d < 3; ++d)
-    if (std::abs(edges[d] * tile[d] - scene.cell_size[d]) > 1e-9)
-      throw std::runtime_error(
-          tile[0] * tile[1] > 1.0
-              ? fmt::format("its cell [{:g}, {:g}, {:g}] copied initial.tile = [{:g}, {:g}] times is not cell.size "
-                            "[{:g}, {:g}, {:g}]",
-                            edges[0], edges[1], edges[2], tile[0], tile[1], scene.cell_size[0], scene.cell_size[1],
-                            scene.cell_size[2])
-              : fmt::format("its cell [{:g}, {:g}, {:g}] differs from cell.size [{:g}, {:g}, {:g}]", edges[0],
-                            edges[1], edges[2], scene.cell_size[0], scene.cell_size[1], scene.cell_size[2]));
-  StoredFrame out;
-  out.diameter = f.diameter();
-  const std::size_t frames = f.frames();
-  if (frames == 0 || out.diameter.empty()) throw std::runtime_error("holds no frame or no particle");
-  out.x = f.particle_frame("position", frames - 1);
-  out.v = f.particle_frame("velocity", frames - 1);
-  out.w = f.particle_frame("angular_velocity", frames - 1);
-  out.copies = scene.initial_tile[0] * scene.initial_tile[1];
-  if (out.copies > 1) tile_laterally(out, {edges[0], edges[1], edges[2]}, scene.initial_tile, scene.seed);
-  return out;
-}
-
-void tile_laterally(StoredFrame& frame, const std::array<double, 3>& box, const std::array<int, 2>& tile,
-                    std::int64_t seed) {
-  const std::size_t n = frame.diameter.size();
-  wrap_into_cell(frame.x, box);
-  double v2 = 0.0;
-  for (const double c : frame.v) v2 += c * c;
-  const double sigma = 1e-6 * std::sqrt(v2 / static_cast<double>(std::max<std::size_t>(frame.v.size(), 1)));
-  std::mt19937_64 rng(static_cast<std::uint64_t>(seed) ^ 0x7469'6c65'0000'0000ULL);  // "tile"
-  std::normal_distribution<double> normal(0.0, 1.0);
-  const StoredFrame source = frame;
-  const std::size_t copies = static_cast<std::size_t>(tile[0]) * static_cast<std::size_t>(tile[1]);
-  frame.diameter.resize(n * copies);
-  frame.x.resize(3 * n * copies);
-  frame.v.resize(3 * n * copies);
-  frame.w.resize(3 * n * copies);
-  for (std::size_t c = 1; c < copies; ++c) {
-    const double shift[2] = {box[0] * static_cast<double>(c % static_cast<std::size_t>(tile[0])),
-                             box[1] * static_cast<double>(c / static_cast<std::size_t>(tile[0]))};
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t j = c * n + i;
-      frame.diameter[j] = source.diameter[i];
-      for (int d = 0; d < 3; ++d) {
-        frame.x[3 * j + d] = source.x[3 * i + d] + (d < 2 ? shift[d] : 0.0);
-        frame.v[3 * j + d] = source.v[3 * i + d] + sigma * normal(rng);
-        frame.w[3 * j + d] = source.w[3 * i + d];
-      }
-    }
-  }
-}
-
-void wrap_into_cell(std::vector<double>& x, const std::array<double, 3>& L) {
-  for (std::size_t i = 0; i < x.size() / 3; ++i)
-    for (int d = 0; d < 3; ++d) x[3 * i + d] -= L[d] * std::floor(x[3 * i + d] / L[d]);
-}
 
 Schedule make_schedule(const Scene& scene, double dt) {
   const double steps_per_strain = 1.0 / (scene.shear_rate * dt);
@@ -395,98 +181,6 @@ void check_schedule(const Scene& scene, const Schedule& sched, double dt,
 
 namespace {
 
-// What an output folder holds already.
-enum class Existing { none, finished, unfinished };
-
-struct ExistingRun {
-  Existing state = Existing::none;
-  std::string what;  // how it was found
-};
-
-ExistingRun existing_run(const std::filesystem::path& dir) {
-  ExistingRun r;
-  const auto traj = dir / "trajectory.h5";
-  if (std::filesystem::exists(traj)) {
-    r.state = Existing::unfinished;
-    std::optional<h5md::Reader> f;
-    try {
-      f.emplace(traj);
-    } catch (const std::runtime_error&) {
-      r.what = "trajectory.h5 unreadable";
-      return r;
-    }
-    try {
-      const std::int64_t seed = f->parameter_int("seed");
-      if (f->parameter_int("complete") == 1) {
-        r.state = Existing::finished;
-        r.what = fmt::format("trajectory.h5 complete, seed {}", seed);
-      } else {
-        r.what = fmt::format("trajectory.h5 incomplete, seed {}", seed);
-      }
-    } catch (const std::runtime_error&) {
-      r.what = "trajectory.h5 without a readable run description";
-    }
-    return r;
-  }
-  if (std::filesystem::exists(dir / "checkpoint.h5")) {
-    r.state = Existing::unfinished;
-    r.what = "checkpoint.h5 of a run killed before its first frame";
-  }
-  return r;
-}
-
-// The refusals of run_scene before anything is touched.
-void check_output_folder(const RunOptions& opt, const ExistingRun& existing) {
-  const std::string dir = opt.out_dir.string();
-  if (opt.resume && opt.overwrite)
-    throw SceneError("--resume and --overwrite exclude each other: continue the run in " + dir +
-                     " or replace it, not both");
-  if (existing.state == Existing::finished && !opt.overwrite)
-    throw SceneError(fmt::format("{} holds a finished run ({}); choose another --out or pass --overwrite",
-                                 dir, existing.what));
-  if (existing.state == Existing::unfinished && !opt.resume && !opt.overwrite)
-    throw SceneError(fmt::format("{} holds an unfinished run ({}); continue it with --resume or replace "
-                                 "it with --overwrite",
-                                 dir, existing.what));
-}
-
-
-// The files of a run folder. With --overwrite over an existing run the new files take temporary
-// names until the first frame is written, so that a new run that fails before it leaves the old
-// one as it was.
-class RunFiles {
- public:
-  RunFiles(const std::filesystem::path& dir, bool staging)
-      : final_traj_(dir / "trajectory.h5"), final_ckpt_(dir / "checkpoint.h5"), final_timing_(dir / "timing.txt"),
-        staging_(staging) {
-    const std::string suffix = staging ? ".new" : "";
-    trajectory = dir / ("trajectory.h5" + suffix);
-    checkpoint = dir / ("checkpoint.h5" + suffix);
-    timing = dir / ("timing.txt" + suffix);
-  }
-  std::filesystem::path trajectory, checkpoint, timing;
-
-  // Puts the staged files in place. rename replaces the old file in one step, so the folder
-  // always holds a trajectory.h5; the open trajectory keeps being written under its new name
-  // (same file).
-  void commit() {
-    if (!staging_) return;
-    std::filesystem::rename(trajectory, final_traj_);
-    std::filesystem::rename(checkpoint, final_ckpt_);
-    if (std::filesystem::exists(timing))
-      std::filesystem::rename(timing, final_timing_);
-    else
-      std::filesystem::remove(final_timing_);
-    trajectory = final_traj_;
-    checkpoint = final_ckpt_;
-    timing = final_timing_;
-    staging_ = false;
-  }
-
- private:
-  std::filesystem::path final_traj_, final_ckpt_, final_timing_;
-  bool staging_;
-};
 
 // One run of a scene: the system, its schedule and files, and the monitors reported at the end
 // (since the start or the resume of this process).
@@ -817,8 +511,7 @@ class SceneRun {
 }  // namespace
 
 void run_scene(const Scene& scene, const RunOptions& opt) {
-  // Failures are reported through exceptions naming the file, not the library's error stack.
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  hdf5::quiet_error_stack();
   const ExistingRun existing = existing_run(opt.out_dir);
   check_output_folder(opt, existing);
   SceneRun run(scene, opt, opt.overwrite && existing.state != Existing::none);

@@ -1,4 +1,4 @@
-#include "granular/scene.hpp"
+#include "granular_sim/scene.hpp"
 
 #include <fmt/format.h>
 

@@ -1,7 +1,7 @@
-#include "granular/system.hpp"
+#include "granular_sim/system.hpp"
 
-#include "granular/parallel.hpp"
-#include "granular/units.hpp"
+#include "granular_sim/parallel.hpp"
+#include "granular_sim/units.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -7,9 +7,9 @@
 #include <random>
 #include <vector>
 
-#include "granular/packing.hpp"
-#include "granular/system.hpp"
-#include "granular/units.hpp"
+#include "granular_sim/packing.hpp"
+#include "granular_sim/system.hpp"
+#include "granular_sim/units.hpp"
 
 namespace granular::testing {
 

@@ -5,11 +5,11 @@
 #include <cmath>
 #include <filesystem>
 
-#include "granular/concave.hpp"
-#include "granular/run.hpp"
-#include "granular/scene.hpp"
-#include "granular/system.hpp"
-#include "granular/units.hpp"
+#include "granular_sim/concave.hpp"
+#include "granular_sim/run.hpp"
+#include "granular_sim/scene.hpp"
+#include "granular_sim/system.hpp"
+#include "granular_sim/units.hpp"
 #include "trajectory_reader.hpp"
 
 namespace {

@@ -7,8 +7,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "granular/system.hpp"
-#include "granular/units.hpp"
+#include "granular_sim/system.hpp"
+#include "granular_sim/units.hpp"
 
 namespace {
 

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <filesystem>
 
-#include "granular/run.hpp"
-#include "granular/scene.hpp"
+#include "granular_sim/run.hpp"
+#include "granular_sim/scene.hpp"
 #include "trajectory_reader.hpp"
 
 namespace {

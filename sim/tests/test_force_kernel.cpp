@@ -12,11 +12,11 @@
 #include <vector>
 
 #include "dense_system.hpp"
-#include "granular/contact_law.hpp"
-#include "granular/gap_kernels.hpp"
-#include "granular/packing.hpp"
-#include "granular/system.hpp"
-#include "granular/units.hpp"
+#include "granular_sim/contact_law.hpp"
+#include "granular_sim/gap_kernels.hpp"
+#include "granular_sim/packing.hpp"
+#include "granular_sim/system.hpp"
+#include "granular_sim/units.hpp"
 
 namespace {
 

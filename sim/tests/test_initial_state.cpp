@@ -6,10 +6,11 @@
 #include <filesystem>
 #include <limits>
 
-#include "granular/h5md.hpp"
-#include "granular/hdf5_util.hpp"
-#include "granular/run.hpp"
-#include "granular/scene.hpp"
+#include "granular_trajectory/h5md.hpp"
+#include "granular_trajectory/hdf5_util.hpp"
+#include "granular_sim/initial_state.hpp"
+#include "granular_sim/run.hpp"
+#include "granular_sim/scene.hpp"
 
 namespace {
 

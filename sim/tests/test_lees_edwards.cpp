@@ -5,8 +5,8 @@
 
 #include <cmath>
 
-#include "granular/system.hpp"
-#include "granular/units.hpp"
+#include "granular_sim/system.hpp"
+#include "granular_sim/units.hpp"
 
 namespace {
 

@@ -8,10 +8,10 @@
 #include <random>
 
 #include "dense_system.hpp"
-#include "granular/packing.hpp"
-#include "granular/parallel.hpp"
-#include "granular/system.hpp"
-#include "granular/units.hpp"
+#include "granular_sim/packing.hpp"
+#include "granular_sim/parallel.hpp"
+#include "granular_sim/system.hpp"
+#include "granular_sim/units.hpp"
 
 namespace {
 

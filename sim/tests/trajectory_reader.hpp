@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "granular/h5md.hpp"
-#include "granular/hdf5_util.hpp"
+#include "granular_trajectory/h5md.hpp"
+#include "granular_trajectory/hdf5_util.hpp"
 
 namespace granular::testing {
 

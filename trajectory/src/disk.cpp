@@ -1,4 +1,4 @@
-#include "granular/disk.hpp"
+#include "granular_trajectory/disk.hpp"
 
 #include <fcntl.h>
 #include <sys/resource.h>

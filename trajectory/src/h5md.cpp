@@ -1,13 +1,13 @@
-#include "granular/h5md.hpp"
+#include "granular_trajectory/h5md.hpp"
 
-#include "granular/disk.hpp"
+#include "granular_trajectory/disk.hpp"
 
 #include <array>
 #include <cmath>
 #include <stdexcept>
 #include <vector>
 
-#include "granular/hdf5_util.hpp"
+#include "granular_trajectory/hdf5_util.hpp"
 
 namespace granular::h5md {
 

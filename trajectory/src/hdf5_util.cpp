@@ -1,8 +1,10 @@
-#include "granular/hdf5_util.hpp"
+#include "granular_trajectory/hdf5_util.hpp"
 
 #include <stdexcept>
 
 namespace granular::hdf5 {
+
+void quiet_error_stack() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
 namespace {
 [[noreturn]] void fail(const std::string& what) { throw std::runtime_error("HDF5: " + what); }

@@ -9,7 +9,7 @@
 #include <cmath>
 #include <utility>
 
-#include "granular/hdf5_util.hpp"
+#include "granular_trajectory/hdf5_util.hpp"
 #include "granular_analysis/core/error.hpp"
 
 namespace granular_analysis {
@@ -195,9 +195,7 @@ double wrap(double coordinate, double length) {
 
 Trajectory::Trajectory(const std::filesystem::path& path)
     : path_(path), memory_limit_(physical_memory()) {
-  // The library's own error stack would print many lines per failure; failures are reported
-  // through InputError instead.
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  granular::hdf5::quiet_error_stack();  // failures are reported through InputError
 
   if (!std::filesystem::exists(path)) throw InputError(path, "no such file");
   if (H5Fis_hdf5(path.c_str()) <= 0) throw InputError(path, "not an HDF5 file");

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <string>
 
-#include "granular/scene.hpp"
+#include "granular_sim/scene.hpp"
 
 namespace granular_lammps {
 

@@ -7,9 +7,9 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "granular/particles.hpp"
-#include "granular/scene.hpp"
-#include "granular/system.hpp"
+#include "granular_sim/particles.hpp"
+#include "granular_sim/scene.hpp"
+#include "granular_sim/system.hpp"
 
 namespace granular {
 

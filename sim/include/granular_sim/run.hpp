@@ -5,12 +5,11 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
-#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#include "granular/scene.hpp"
+#include "granular_sim/scene.hpp"
 
 namespace granular {
 
@@ -47,35 +46,6 @@ class FlowSplit : public std::runtime_error {
 };
 
 void run_scene(const Scene& scene, const RunOptions& options);
-
-namespace h5md {
-class Reader;
-}
-
-// The last frame of a trajectory as a starting state (initial.from), after the checks every such
-// reader makes: the cell equals cell.size, the file holds a frame and a particle. Positions as
-// stored (wrap_into_cell puts them into the cell). Throws std::runtime_error; the callers name
-// the file and key.
-// With initial.tile = [nx, ny] the frame holds nx ny copies of the file's particles, copy c
-// shifted by (c mod nx, c div nx) cells: particle c N0 + i is the copy c of the file's particle i.
-struct StoredFrame {
-  std::vector<double> diameter, x, v, w;  // w: angular velocities; x, v, w 3 per particle
-  int copies = 1;
-};
-StoredFrame read_last_frame(const h5md::Reader& file, const Scene& scene);
-// The frame (positions wrapped into `box`) copied tile[0] x tile[1] times along x and y; the
-// velocities of every copy after the first get independent normal perturbations of 1e-6 of the
-// rms velocity (seeded), so that the copies part instead of moving in step.
-void tile_laterally(StoredFrame& frame, const std::array<double, 3>& box, const std::array<int, 2>& tile,
-                    std::int64_t seed);
-// Opens the trajectory of initial.from, refuses an incomplete one and hands it to `read` with
-// the error factory `bad` (a SceneError naming the scene file and key); any other
-// std::runtime_error of `read` is reported through `bad` too.
-using InitialFromError = std::function<SceneError(const std::string& what)>;
-void read_initial_from(const Scene& scene,
-                       const std::function<void(const h5md::Reader& file, const InitialFromError& bad)>& read);
-// x <- x - L floor(x / L), component by component (3 values per particle).
-void wrap_into_cell(std::vector<double>& x, const std::array<double, 3>& L);
 
 // Step counts of the protocol, rounded from the scene's strains at its timestep; shared by the
 // run and by export-lammps, so that both take the same number of steps.

@@ -11,7 +11,7 @@
 #include <string_view>
 #include <vector>
 
-#include "granular/contact_law.hpp"
+#include "granular_sim/contact_law.hpp"
 
 namespace granular {
 

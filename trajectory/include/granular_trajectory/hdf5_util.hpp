@@ -44,6 +44,10 @@ class Handle {
   herr_t (*close_)(hid_t) = nullptr;
 };
 
+// Stops the library printing its error stack: failures are reported by the callers' exceptions,
+// which name the file, instead.
+void quiet_error_stack();
+
 Handle open_group(hid_t loc, const std::string& path);
 Handle create_group(hid_t loc, const std::string& path);  // creates missing parents
 bool exists(hid_t loc, const std::string& path);

@@ -6,7 +6,7 @@
 #include <array>
 #include <cstdint>
 
-#include "granular/system.hpp"
+#include "granular_sim/system.hpp"
 
 namespace granular {
 

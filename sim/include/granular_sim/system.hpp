@@ -10,12 +10,12 @@
 #include <cstdint>
 #include <vector>
 
-#include "granular/gap_kernels.hpp"
+#include "granular_sim/gap_kernels.hpp"
 
-#include "granular/cell.hpp"
-#include "granular/contact_law.hpp"
-#include "granular/neighbours.hpp"
-#include "granular/particles.hpp"
+#include "granular_sim/cell.hpp"
+#include "granular_sim/contact_law.hpp"
+#include "granular_sim/neighbours.hpp"
+#include "granular_sim/particles.hpp"
 
 namespace granular {
 
@@ -52,7 +52,7 @@ class System {
   bool accumulate_stress = true;
   bool track_energy = true;
   // Forces a scene adds to the pair forces on every step (the concave flow's body force,
-  // granular/concave.hpp); empty: none.
+  // granular_sim/concave.hpp); empty: none.
   std::function<void(Particles&)> external_force;
   // Observer of the touching pairs: on every record_pairs_every-th step of a stress interval
   // (0: never) the force loop records them (RecordedPair) and calls pair_observer after the

@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "granular/cell.hpp"
-#include "granular/particles.hpp"
+#include "granular_sim/cell.hpp"
+#include "granular_sim/particles.hpp"
 
 namespace granular {
 

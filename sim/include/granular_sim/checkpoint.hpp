@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <string>
 
-#include "granular/system.hpp"
+#include "granular_sim/system.hpp"
 
 namespace granular {
 
