@@ -117,6 +117,46 @@ std::vector<double> granular_temperature(const Trajectory& trajectory) {
   return T;
 }
 
+namespace {
+
+// The whole cell's stress over the window: frame means, and the blocks' means for the intervals.
+// Compressive positive, so P_xz < 0 for gdot > 0 and mu = -P_xz / P_zz > 0.
+struct CellStress {
+  Eigen::Matrix3d sigma = Eigen::Matrix3d::Zero();
+  double pressure = 0.0, mu = 0.0, kinetic_fraction = 0.0;
+  std::vector<double> pressure_blocks, mu_blocks;
+};
+
+CellStress cell_stress(const Trajectory& trajectory, const FrameBlocks& blocks) {
+  const std::vector<Eigen::Matrix3d> contact = trajectory.observable_tensor("stress_contact");
+  const std::vector<Eigen::Matrix3d> kinetic = trajectory.observable_tensor("stress_kinetic");
+  std::vector<double> pressure_frames(trajectory.frames());
+  std::vector<double> kinetic_pressure_frames(trajectory.frames());
+  std::vector<double> P_xz_frames(trajectory.frames());
+  std::vector<double> P_zz_frames(trajectory.frames());
+  CellStress out;
+  for (std::size_t f = 0; f < trajectory.frames(); ++f) {
+    const Eigen::Matrix3d total = contact[f] + kinetic[f];
+    pressure_frames[f] = total.trace() / 3.0;
+    kinetic_pressure_frames[f] = kinetic[f].trace() / 3.0;
+    P_xz_frames[f] = total(0, 2);
+    P_zz_frames[f] = total(2, 2);
+    out.sigma += total;
+  }
+  out.sigma /= static_cast<double>(trajectory.frames());
+  out.pressure = mean(pressure_frames);
+  out.mu = -mean(P_xz_frames) / mean(P_zz_frames);
+  out.kinetic_fraction = mean(kinetic_pressure_frames) / out.pressure;
+  out.pressure_blocks = block_means(pressure_frames, blocks);
+  const std::vector<double> P_xz_blocks = block_means(P_xz_frames, blocks);
+  const std::vector<double> P_zz_blocks = block_means(P_zz_frames, blocks);
+  out.mu_blocks.resize(P_xz_blocks.size());
+  for (std::size_t b = 0; b < P_xz_blocks.size(); ++b) out.mu_blocks[b] = -P_xz_blocks[b] / P_zz_blocks[b];
+  return out;
+}
+
+}  // namespace
+
 HomogeneousDiffusion analyse_homogeneous_diffusion(const Trajectory& trajectory,
                                                    const DiffusionOptions& options) {
   const RunParameters& run = trajectory.parameters();
@@ -141,30 +181,7 @@ HomogeneousDiffusion analyse_homogeneous_diffusion(const Trajectory& trajectory,
   const FrameBlocks blocks = split_frames(trajectory.frames(), B);
   const std::vector<double> T_blocks = block_means(T_frames, blocks);
 
-  // Stresses: compressive positive, so P_xz < 0 for gdot > 0 and mu = -P_xz / P_zz > 0.
-  const std::vector<Eigen::Matrix3d> contact = trajectory.observable_tensor("stress_contact");
-  const std::vector<Eigen::Matrix3d> kinetic = trajectory.observable_tensor("stress_kinetic");
-  std::vector<double> pressure_frames(trajectory.frames());
-  std::vector<double> kinetic_pressure_frames(trajectory.frames());
-  std::vector<double> P_xz_frames(trajectory.frames());
-  std::vector<double> P_zz_frames(trajectory.frames());
-  Eigen::Matrix3d sigma = Eigen::Matrix3d::Zero();
-  for (std::size_t f = 0; f < trajectory.frames(); ++f) {
-    const Eigen::Matrix3d total = contact[f] + kinetic[f];
-    pressure_frames[f] = total.trace() / 3.0;
-    kinetic_pressure_frames[f] = kinetic[f].trace() / 3.0;
-    P_xz_frames[f] = total(0, 2);
-    P_zz_frames[f] = total(2, 2);
-    sigma += total;
-  }
-  sigma /= static_cast<double>(trajectory.frames());
-  const double pressure = mean(pressure_frames);
-  const double mu = -mean(P_xz_frames) / mean(P_zz_frames);
-  const std::vector<double> pressure_blocks = block_means(pressure_frames, blocks);
-  const std::vector<double> P_xz_blocks = block_means(P_xz_frames, blocks);
-  const std::vector<double> P_zz_blocks = block_means(P_zz_frames, blocks);
-  std::vector<double> mu_blocks(B);
-  for (std::size_t b = 0; b < B; ++b) mu_blocks[b] = -P_xz_blocks[b] / P_zz_blocks[b];
+  const CellStress stress = cell_stress(trajectory, blocks);
 
   // Displacements: x has the mean-flow advection removed (non-affine), y and z are unwrapped.
   const FrameSeries x_na = trajectory.scalar_series("nonaffine_displacement");
@@ -233,13 +250,14 @@ HomogeneousDiffusion analyse_homogeneous_diffusion(const Trajectory& trajectory,
   s["T"] = T;
   s["T_ci95"] = ci95_of_blocks(T_blocks);
   s["T_over_gdot2_d2"] = T / (gdot * d * gdot * d);
-  s["pressure"] = pressure;
-  s["pressure_ci95"] = ci95_of_blocks(pressure_blocks);
+  const Eigen::Matrix3d& sigma = stress.sigma;
+  s["pressure"] = stress.pressure;
+  s["pressure_ci95"] = ci95_of_blocks(stress.pressure_blocks);
   s["sigma"] = {{"xx", sigma(0, 0)}, {"yy", sigma(1, 1)}, {"zz", sigma(2, 2)}, {"xz", sigma(0, 2)}};
-  s["mu"] = mu;
-  s["mu_ci95"] = ci95_of_blocks(mu_blocks);
-  s["pressure_kinetic_fraction"] = mean(kinetic_pressure_frames) / pressure;
-  s["inertial_number"] = gdot * d / std::sqrt(pressure / rho);
+  s["mu"] = stress.mu;
+  s["mu_ci95"] = ci95_of_blocks(stress.mu_blocks);
+  s["pressure_kinetic_fraction"] = stress.kinetic_fraction;
+  s["inertial_number"] = gdot * d / std::sqrt(stress.pressure / rho);
   s["D"] = D_json;
   s["fit_window"] = {{"rule", window_rule},
                      {"form",
