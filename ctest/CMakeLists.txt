@@ -57,6 +57,15 @@ function(check_run name rc regex)
   set_tests_properties(check.${name} PROPERTIES LABELS "quick;check")
 endfunction()
 
+# Elements of an array of named objects (a claim's parts, by "name"; its alternatives, by "id")
+# are looked up by name; a position in their place is refused.
+check_run(named_pass 0 "PASS claims.profiles.parts.ratio.value.*PASS claims.profiles.alternatives.other_g0.parts.slope.value"
+          values ${check_data}/named.json --tolerances ${check_data}/named_pass.toml)
+check_run(named_position 2 "'claims.profiles.parts.1.value': '1' is a position, name the element .its elements are named: share, ratio."
+          values ${check_data}/named.json --tolerances ${check_data}/named_position.toml)
+check_run(named_missing 2 "'claims.profiles.parts.slope.value': no element named 'slope' .its elements are named: share, ratio."
+          values ${check_data}/named.json --tolerances ${check_data}/named_missing.toml)
+
 # `expect`: a verdict string, equal or not.
 check_run(expect_pass 0 "PASS verdict +value=\"reproduced\" expect=\"reproduced\""
           values ${check_data}/verdict.json --tolerances ${check_data}/expect_pass.toml)

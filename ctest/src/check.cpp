@@ -4,7 +4,9 @@
 //   granular-check values  A.json        --tolerances TOL.toml [--mutate]   against references
 //
 // TOL.toml lists [[quantity]] tables (see ctest/validation_homogeneous.toml):
-//   path       dotted JSON path of the value, e.g. "D.yy.value", "mu"            (required)
+//   path       dotted JSON path of the value, e.g. "D.yy.value", "mu"; a claim's parts and
+//              alternatives by name ("claims.X.parts.T_centre_over_edge.value"), other
+//              array elements by index ("u.4")                                   (required)
 //   name       label printed instead of the path                                (optional)
 //   relative   allowed |difference| as a fraction: of the mean magnitude |A+B|/2 (compare) or
 //              of |reference| (values)
@@ -43,6 +45,7 @@
 //   0  otherwise: a mutation is accepted or a bound rejects none (a check that cannot fail), the
 //      unmutated check fails, or the input is unusable (the reason is printed)
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <toml++/toml.h>
 
 #include <CLI/CLI.hpp>
@@ -157,6 +160,22 @@ std::vector<std::string> split_path(const std::string& path) {
   return out;
 }
 
+// The names of an array's elements when every element is an object with a string "name" (the
+// parts of a claim) or else a string "id" (the alternatives of a claim); empty otherwise.
+std::vector<std::string> element_names(const json& array) {
+  for (const char* field : {"name", "id"}) {
+    std::vector<std::string> names;
+    for (const json& e : array) {
+      if (!e.is_object() || !e.contains(field) || !e[field].is_string()) break;
+      names.push_back(e[field].get<std::string>());
+    }
+    if (!array.empty() && names.size() == array.size()) return names;
+  }
+  return {};
+}
+
+// A dotted path: object keys; in an array of named elements (element_names) the name, which a
+// position may not stand for; in any other array the index.
 const json& node_at(const json& doc, const std::string& path, const fs::path& file) {
   const json* node = &doc;
   for (const auto& key : split_path(path)) {
@@ -166,12 +185,20 @@ const json& node_at(const json& doc, const std::string& path, const fs::path& fi
         throw InputError(file, fmt::format("no value at '{}' (missing '{}')", path, key));
       node = &*it;
     } else if (node->is_array()) {
-      std::size_t index = 0;
-      try {
-        index = std::stoul(key);
-      } catch (...) {
-        throw InputError(file, fmt::format("'{}' indexes an array with '{}'", path, key));
+      const std::vector<std::string> names = element_names(*node);
+      const bool numeric = !key.empty() && std::all_of(key.begin(), key.end(), [](char c) { return c >= '0' && c <= '9'; });
+      if (!names.empty()) {
+        const auto it = std::find(names.begin(), names.end(), key);
+        if (it == names.end())
+          throw InputError(file, fmt::format("'{}': {} (its elements are named: {})", path,
+                                             numeric ? fmt::format("'{}' is a position, name the element", key)
+                                                     : fmt::format("no element named '{}'", key),
+                                             fmt::join(names, ", ")));
+        node = &(*node)[static_cast<std::size_t>(it - names.begin())];
+        continue;
       }
+      if (!numeric) throw InputError(file, fmt::format("'{}' indexes an array with '{}'", path, key));
+      const std::size_t index = std::stoul(key);
       if (index >= node->size())
         throw InputError(file, fmt::format("'{}' index {} out of range", path, index));
       node = &(*node)[index];
