@@ -1,7 +1,7 @@
-# granular_trajectory: the HDF5 layer (one handle type, typed reads and writes) and the writer
-# and plain reader of trajectory.h5 in the H5MD layout of TRAJECTORY.md. Used by the engine
+# granular_trajectory: the HDF5 layer (one handle type, typed reads and writes), the writer, the
+# plain reader of a starting state and the validating reader of trajectory.h5 in the H5MD layout of TRAJECTORY.md. Used by the engine
 # (sim/), the analysis (analysis/), the LAMMPS importer and the tests; depends on HDF5 only.
-add_library(granular_trajectory STATIC src/disk.cpp src/hdf5_util.cpp src/h5md.cpp)
+add_library(granular_trajectory STATIC src/checked_reader.cpp src/disk.cpp src/hdf5_util.cpp src/h5md.cpp)
 target_include_directories(granular_trajectory PUBLIC include ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(granular_trajectory PUBLIC ${HDF5_C_LIBRARIES})
 

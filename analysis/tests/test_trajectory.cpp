@@ -41,7 +41,7 @@ TEST(Trajectory, ReadsParametersBoxAndFrames) {
   const Trajectory trajectory(path);
   EXPECT_EQ(trajectory.parameters().flow, "homogeneous_shear");  // fixed-length string
   EXPECT_EQ(trajectory.parameters().engine, "synthetic");        // variable-length string
-  EXPECT_EQ(trajectory.parameters().N, 10);
+  EXPECT_EQ(trajectory.particles(), 10u);
   EXPECT_DOUBLE_EQ(trajectory.parameters().shear_rate, 0.05);
   EXPECT_EQ(trajectory.frames(), 12u);
   EXPECT_EQ(trajectory.particles(), 10u);

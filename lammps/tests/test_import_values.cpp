@@ -96,7 +96,7 @@ TEST(ImportLammpsHomogeneous, RunDescriptionAndFrameAxis) {
   EXPECT_EQ(t.parameters().flow, "homogeneous_shear");
   EXPECT_EQ(t.parameters().engine, "lammps");
   EXPECT_EQ(t.parameters().seed, 7);
-  EXPECT_EQ(t.parameters().N, 2);
+  EXPECT_EQ(t.particles(), 2u);
   EXPECT_DOUBLE_EQ(t.parameters().shear_rate, 0.1);
   // solid fraction: pi/6 (1^3 + 0.9^3) / 4^3
   EXPECT_NEAR(t.parameters().phi, std::numbers::pi / 6.0 * 1.729 / 64.0, kTol);

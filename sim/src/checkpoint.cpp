@@ -67,7 +67,7 @@ void write_checkpoint_file(hid_t id, const System& s, const CheckpointInfo& info
   hdf5::write_dataset(id, "neighbours/displacement", std::span<const double>(nl.disp), {nl.disp.size()});
   const std::array<double, 3> nls{nl.affine_strain, nl.max_cutoff, static_cast<double>(nl.builds)};
   hdf5::write_dataset(id, "neighbours/scalars", std::span<const double>(nls), {3});
-  if (H5Fflush(id, H5F_SCOPE_GLOBAL) < 0) throw std::runtime_error("HDF5 could not flush it (is the disk full?)");
+  if (!hdf5::flush_file(id)) throw std::runtime_error("HDF5 could not flush it (is the disk full?)");
 }
 
 }  // namespace
@@ -81,7 +81,7 @@ void write_checkpoint(const std::filesystem::path& file, const System& s, const 
   const std::string what = fmt::format("the checkpoint at step {} ({} frames)", s.step, info.frames);
   try {
     require_space(tmp, checkpoint_bytes(s, info), what);
-    Handle f{H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose};
+    Handle f = hdf5::create_file(tmp.string());
     if (f.get() < 0) throw WriteError(tmp, what, "cannot create the file");
     try {
       write_checkpoint_file(f.get(), s, info);
@@ -90,7 +90,7 @@ void write_checkpoint(const std::filesystem::path& file, const System& s, const 
     } catch (const std::runtime_error& e) {
       throw WriteError(tmp, what, e.what());
     }
-    if (H5Fclose(f.release()) < 0) throw WriteError(tmp, what, "HDF5 could not close it (is the disk full?)");
+    if (!hdf5::close_file(f)) throw WriteError(tmp, what, "HDF5 could not close it (is the disk full?)");
     commit_file(tmp, file, what);
   } catch (...) {
     std::error_code ec;
@@ -101,7 +101,7 @@ void write_checkpoint(const std::filesystem::path& file, const System& s, const 
 
 std::int64_t checkpoint_frames(const std::filesystem::path& file) {
   try {
-    Handle f{H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
+    Handle f = hdf5::open_file_readonly(file.string());
     if (f.get() < 0) return 0;
     auto root = hdf5::open_group(f.get(), "/");
     return hdf5::read_attr_int(root.get(), "frames");
@@ -111,7 +111,7 @@ std::int64_t checkpoint_frames(const std::filesystem::path& file) {
 }
 
 CheckpointInfo read_checkpoint(const std::filesystem::path& file, System& s) {
-  Handle f{H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
+  Handle f = hdf5::open_file_readonly(file.string());
   if (f.get() < 0) throw std::runtime_error(file.string() + ": cannot open checkpoint");
   const hid_t id = f.get();
   auto root = hdf5::open_group(id, "/");
@@ -120,7 +120,7 @@ CheckpointInfo read_checkpoint(const std::filesystem::path& file, System& s) {
   info.frames = hdf5::read_attr_int(root.get(), "frames");
   info.energy_reference = hdf5::read_attr_double(root.get(), "energy_reference");
   s.step = hdf5::read_attr_int(root.get(), "step");
-  if (H5Aexists(root.get(), "threads") > 0) info.threads = hdf5::read_attr_int(root.get(), "threads");
+  if (hdf5::has_attr(root.get(), "threads")) info.threads = hdf5::read_attr_int(root.get(), "threads");
   s.stress.steps = hdf5::read_attr_int(root.get(), "stress_steps");
   const auto radius = hdf5::read_doubles(id, "radius");
   s.p.resize(radius.size());

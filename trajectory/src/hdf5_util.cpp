@@ -72,6 +72,22 @@ bool exists(hid_t loc, const std::string& path) {
   }
 }
 
+Handle create_file(const std::string& path) {
+  return {H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose};
+}
+
+Handle open_file_readonly(const std::string& path) { return {H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose}; }
+
+bool close_file(Handle& file) { return H5Fclose(file.release()) >= 0; }
+
+bool flush_file(hid_t file) { return H5Fflush(file, H5F_SCOPE_GLOBAL) >= 0; }
+
+Handle open_object(hid_t loc, const std::string& path) {
+  return {check(H5Oopen(loc, path.c_str(), H5P_DEFAULT), "object " + path), H5Oclose};
+}
+
+bool has_attr(hid_t obj, const std::string& name) { return H5Aexists(obj, name.c_str()) > 0; }
+
 Handle open_group(hid_t loc, const std::string& path) {
   return {check(H5Gopen2(loc, path.c_str(), H5P_DEFAULT), "group " + path), H5Gclose};
 }
@@ -102,6 +118,13 @@ void write_attr(hid_t obj, const std::string& name, std::span<const std::int32_t
 }
 void write_attr(hid_t obj, const std::string& name, std::span<const double> value) {
   write_attr_raw(obj, name, H5T_NATIVE_DOUBLE, {value.size()}, value.data());
+}
+void write_attr_text(hid_t obj, const std::string& name, const std::string& value) {
+  Handle type{H5Tcopy(H5T_C_S1), H5Tclose};
+  H5Tset_size(type.get(), H5T_VARIABLE);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  const char* data = value.c_str();
+  write_attr_raw(obj, name, type.get(), {}, &data);
 }
 void write_attr_strings(hid_t obj, const std::string& name, const std::vector<std::string>& v) {
   std::size_t width = 1;

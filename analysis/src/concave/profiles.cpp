@@ -173,7 +173,7 @@ std::size_t LayerGeometry::index(double z) const {
 }
 
 LayerGeometry layer_geometry(const Trajectory& trajectory) {
-  const RunParameters& run = trajectory.parameters();
+  const RunInfo& run = trajectory.parameters();
   if (run.flow != "concave")
     throw InputError(trajectory.path(),
                      fmt::format("layer profiles need the concave flow (/parameters flow = "
@@ -874,7 +874,7 @@ nlohmann::json momentum_balance(const LayerGeometry& geometry, const Profile& p,
 }
 
 // Global inertial numbers.
-void add_global_inertial_numbers(nlohmann::json& s, const RunParameters& run, const Profile& p,
+void add_global_inertial_numbers(nlohmann::json& s, const RunInfo& run, const Profile& p,
                                  FlowingLayers flowing) {
   const double V = run.wall_velocity;
   const double H = run.flow_height;
@@ -907,7 +907,7 @@ void add_global_inertial_numbers(nlohmann::json& s, const RunParameters& run, co
 nlohmann::json tiling_decorrelation(const Trajectory& trajectory) {
   toml::table scene;
   try {
-    scene = toml::parse(trajectory.parameters().scene);
+    scene = toml::parse(trajectory.parameters().scene_toml);
   } catch (const toml::parse_error&) {
     return nullptr;
   }

@@ -1,7 +1,6 @@
 #include "granular_analysis/concave/profiles_output.hpp"
 
 #include <fmt/format.h>
-#include <hdf5.h>
 #include <vtkCellArray.h>
 #include <vtkDoubleArray.h>
 #include <vtkIntArray.h>
@@ -15,7 +14,9 @@
 
 #include <cmath>
 #include <ostream>
+#include <span>
 
+#include "granular_trajectory/hdf5_util.hpp"
 #include "granular_analysis/core/error.hpp"
 #include "granular_analysis/core/output.hpp"
 
@@ -44,36 +45,11 @@ vtkNew<vtkDoubleArray> double_array(const std::string& name, int components, vtk
   return array;
 }
 
-void string_attribute(hid_t object, const char* name, const std::string& value) {
-  const hid_t type = H5Tcopy(H5T_C_S1);
-  H5Tset_size(type, H5T_VARIABLE);
-  H5Tset_cset(type, H5T_CSET_UTF8);
-  const hid_t space = H5Screate(H5S_SCALAR);
-  const hid_t attribute = H5Acreate2(object, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
-  const char* data = value.c_str();
-  const herr_t status = H5Awrite(attribute, type, &data);
-  H5Aclose(attribute);
-  H5Sclose(space);
-  H5Tclose(type);
-  if (status < 0) throw std::runtime_error(std::string("cannot write HDF5 attribute ") + name);
-}
-
+// A column as a dataset with its description (a variable-length UTF-8 attribute).
 void double_dataset(hid_t file, const std::string& name, const std::vector<double>& values,
                     const std::string& description) {
-  const hsize_t dims[1] = {values.size()};
-  const hid_t space = H5Screate_simple(1, dims, nullptr);
-  const hid_t set = H5Dcreate2(file, name.c_str(), H5T_NATIVE_DOUBLE, space, H5P_DEFAULT,
-                               H5P_DEFAULT, H5P_DEFAULT);
-  if (set < 0) {
-    H5Sclose(space);
-    throw std::runtime_error("cannot create HDF5 dataset " + name);
-  }
-  const herr_t status =
-      H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data());
-  string_attribute(set, "description", description);
-  H5Dclose(set);
-  H5Sclose(space);
-  if (status < 0) throw std::runtime_error("cannot write HDF5 dataset " + name);
+  granular::hdf5::write_dataset(file, name, std::span<const double>(values), {values.size()});
+  granular::hdf5::write_attr_text(granular::hdf5::open_object(file, name).get(), "description", description);
 }
 
 }  // namespace
@@ -108,12 +84,13 @@ void write_profiles_table(std::ostream& out, const std::vector<ProfileColumn>& c
 void write_profiles_h5(const fs::path& target, const std::vector<ProfileColumn>& columns,
                        const nlohmann::json& summary) {
   write_file_atomically(target, [&](const fs::path& partial) {
-    const hid_t file = H5Fcreate(partial.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    granular::hdf5::Handle handle = granular::hdf5::create_file(partial.string());
+    const hid_t file = handle.get();
     if (file < 0) throw InputError(partial, "cannot be created");
     try {
-      string_attribute(file, "trajectory", summary.value("trajectory", ""));
-      string_attribute(file, "analysis_version", GRANULAR_VERSION);
-      string_attribute(file, "summary_json", summary.dump());
+      granular::hdf5::write_attr_text(file, "trajectory", summary.value("trajectory", ""));
+      granular::hdf5::write_attr_text(file, "analysis_version", GRANULAR_VERSION);
+      granular::hdf5::write_attr_text(file, "summary_json", summary.dump());
       for (const ProfileColumn& column : columns) {
         double_dataset(file, column.name, column.values, column.description);
         if (!column.ci95.empty())
@@ -121,10 +98,9 @@ void write_profiles_h5(const fs::path& target, const std::vector<ProfileColumn>&
                          "95% block half-width of " + column.name);
       }
     } catch (const std::runtime_error& e) {
-      H5Fclose(file);
       throw InputError(partial, e.what());
     }
-    if (H5Fclose(file) < 0) throw InputError(partial, "cannot be closed");
+    if (!granular::hdf5::close_file(handle)) throw InputError(partial, "cannot be closed");
   });
 }
 

@@ -3,17 +3,17 @@
 namespace granular_analysis {
 
 nlohmann::json provenance(const Trajectory& trajectory) {
-  const RunParameters& run = trajectory.parameters();
+  const RunInfo& run = trajectory.parameters();
   nlohmann::json s;
   s["trajectory"] = trajectory.path().string();
-  s["scene"] = run.scene;
+  s["scene"] = run.scene_toml;
   s["version"] = run.version;
   s["analysis_version"] = GRANULAR_VERSION;
   s["seed"] = run.seed;
   s["engine"] = run.engine;
   s["flow"] = run.flow;
   s["phi"] = run.phi;
-  s["N"] = run.N;
+  s["N"] = trajectory.particles();
   s["shear_rate"] = run.shear_rate;
   if (run.flow == "concave") {
     s["g"] = run.g;

@@ -159,7 +159,7 @@ CellStress cell_stress(const Trajectory& trajectory, const FrameBlocks& blocks) 
 
 HomogeneousDiffusion analyse_homogeneous_diffusion(const Trajectory& trajectory,
                                                    const DiffusionOptions& options) {
-  const RunParameters& run = trajectory.parameters();
+  const RunInfo& run = trajectory.parameters();
   if (run.flow != "homogeneous_shear")
     throw InputError(trajectory.path(),
                      fmt::format("diffusion for flow \"{}\" is not supported yet (only "

@@ -293,7 +293,7 @@ constexpr const char* layer_control_definition =
 
 nlohmann::json analyse_layer_control(const Trajectory& trajectory,
                                      const LayerControlOptions& options) {
-  const RunParameters& run = trajectory.parameters();
+  const RunInfo& run = trajectory.parameters();
   if (run.flow != "homogeneous_shear")
     throw InputError(trajectory.path(),
                      fmt::format("the layer control needs a homogeneous-shear trajectory, this "

@@ -48,7 +48,18 @@ class Handle {
 // which name the file, instead.
 void quiet_error_stack();
 
+// Files: the handle's id is negative when the file cannot be created or opened (the caller names
+// the file in its error); close_file reports whether the close, which writes what is still
+// buffered, succeeded; flush_file hands the buffered data to the operating system.
+Handle create_file(const std::string& path);     // truncates an existing file
+Handle open_file_readonly(const std::string& path);
+bool close_file(Handle& file);
+bool flush_file(hid_t file);
+
 Handle open_group(hid_t loc, const std::string& path);
+// Any object (group or dataset) by path, to attach attributes to.
+Handle open_object(hid_t loc, const std::string& path);
+bool has_attr(hid_t obj, const std::string& name);
 Handle create_group(hid_t loc, const std::string& path);  // creates missing parents
 bool exists(hid_t loc, const std::string& path);
 
@@ -57,6 +68,8 @@ void write_attr(hid_t obj, const std::string& name, double value);
 void write_attr(hid_t obj, const std::string& name, std::int64_t value);
 void write_attr(hid_t obj, const std::string& name, std::span<const std::int32_t> value);
 void write_attr(hid_t obj, const std::string& name, std::span<const double> value);
+// A variable-length UTF-8 string (what h5py reads as str), for files read by other tools.
+void write_attr_text(hid_t obj, const std::string& name, const std::string& value);
 void write_attr_strings(hid_t obj, const std::string& name, const std::vector<std::string>& v);
 
 // Fixed-size datasets (replaced if present).
