@@ -19,9 +19,14 @@ set(granular_analysis_sources
   src/concave/concave_diffusion.cpp
   src/concave/profiles.cpp
   src/concave/profiles_output.cpp
+  src/tier/fig1_tables.cpp
+  src/tier/fig2_tables.cpp
+  src/tier/fig3_fig4_tables.cpp
+  src/tier/figS_tables.cpp
   src/tier/kinetic_theory.cpp
   src/tier/scaling.cpp
   src/tier/speed_error.cpp
+  src/tier/tier_cases.cpp
   src/claims/verdict.cpp
   src/claims/estimators.cpp
   src/claims/fig2_claims.cpp

@@ -20,38 +20,17 @@
 #include "granular_analysis/core/scene_values.hpp"
 #include "granular_analysis/core/statistics.hpp"
 #include "granular_analysis/core/trajectory.hpp"
+#include "figure_tables.hpp"
+#include "tier_cases.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace granular_analysis {
 
+using namespace tier_cases;
+
 namespace {
-
-double number_or_nan(const json& node) { return node.is_number() ? node.get<double>() : nan; }
-
-// doc at a dotted path, NaN when absent or null.
-double at_path(const json& doc, const std::string& path) {
-  const json* node = &doc;
-  std::size_t start = 0;
-  while (true) {
-    const auto dot = path.find('.', start);
-    const std::string key = path.substr(start, dot - start);
-    if (!node->is_object() || !node->contains(key)) return nan;
-    node = &(*node)[key];
-    if (dot == std::string::npos) break;
-    start = dot + 1;
-  }
-  return number_or_nan(*node);
-}
-
-ClaimEstimate estimate_at(const json& doc, const std::string& path) {
-  return {at_path(doc, path + ".value"), at_path(doc, path + ".ci95")};
-}
-
-// Streamwise diffusivity of the concave flow: the displacement corrected with the instantaneous
-// mean-flow profile, the correction under which the paper fits D_xx.
-constexpr const char* concave_xx = "xx_instantaneous";
 
 ScaledPoint homogeneous_point(const json& d, const std::string& run) {
   ScaledPoint p;
@@ -72,47 +51,6 @@ ScaledPoint homogeneous_point(const json& d, const std::string& run) {
   p.D_yy_intercept = estimate_at(d, "D.yy.intercept_form");
   p.D_xx_intercept = estimate_at(d, "D.xx.intercept_form");
   p.sqrtT_ratio_window = 1.0;
-  return p;
-}
-
-// What a concave layer's point needs from its run: g, the mid-plane and d grad(T)/T of the
-// window-mean temperature per layer.
-struct RunContext {
-  double g = nan, z0 = nan;
-  std::map<int, double> dgradT_window;
-};
-
-ScaledPoint concave_point(const json& layer, const std::string& run, double student_t,
-                          const RunContext& context = {}) {
-  ScaledPoint p;
-  p.cluster = run;
-  p.phi = number_or_nan(layer["phi"]);
-  p.dgradT_over_T = number_or_nan(layer["dgradT_over_T"]);
-  p.student_t = student_t;
-  const std::string xx = std::string("D.") + concave_xx;
-  p.D_yy = estimate_at(layer, "D.yy");
-  p.D_xx = estimate_at(layer, xx);
-  p.D_xy = estimate_at(layer, "D.xy");
-  p.yy_gdot = estimate_at(layer, "D.yy.D_over_gdot_d2");
-  p.xx_gdot = estimate_at(layer, xx + ".D_over_gdot_d2");
-  p.yy_sqrtT = estimate_at(layer, "D.yy.D_over_d_sqrtT");
-  p.xx_sqrtT = estimate_at(layer, xx + ".D_over_d_sqrtT");
-  p.alpha_yy = {at_path(layer, "D.yy.alpha"), at_path(layer, "D.yy.alpha_ci95")};
-  p.alpha_xx_instantaneous = {at_path(layer, xx + ".alpha"), at_path(layer, xx + ".alpha_ci95")};
-  p.alpha_xx_time_averaged = {at_path(layer, "D.xx_time_averaged.alpha"),
-                              at_path(layer, "D.xx_time_averaged.alpha_ci95")};
-  p.g = context.g;
-  p.z0 = context.z0;
-  p.z = number_or_nan(layer.value("z", json()));
-  p.tau_lo = at_path(layer, "fit_window.lag_min.rescaled");
-  p.tau_hi = at_path(layer, "fit_window.lag_max.rescaled");
-  const double T = number_or_nan(layer.value("T", json()));
-  const double T_window = number_or_nan(layer.value("T_window_mean", json()));
-  p.sqrtT_ratio_window = T > 0.0 && T_window > 0.0 ? std::sqrt(T / T_window) : nan;
-  const auto it = context.dgradT_window.find(layer.value("layer", -1));
-  p.dgradT_over_T_window = it != context.dgradT_window.end() ? it->second : nan;
-  p.D_yy_intercept = estimate_at(layer, "D.yy.intercept_form");
-  p.D_xx_intercept = estimate_at(layer, xx + ".intercept_form");
   return p;
 }
 
@@ -176,23 +114,6 @@ toml::table scene_of(const json& d) {
     return {};
   }
 }
-
-struct ConcaveCase {
-  fs::path dir;
-  std::string key;
-  // The homogeneous initial state's mean solid fraction (particles.phi of the scene); the
-  // measured `phi` of /parameters counts the wall particles too.
-  double phi_mean = nan;
-  double g = nan;
-  bool split = false;
-  bool stationary = true;
-  json diffusion;
-  json profiles;  // profiles.json when present
-  std::vector<json> used_layers;
-  RunContext context;
-  json prepared_longer = nullptr;  // run_case.json of a run whose windows were extended
-  double cell_x = nan, cell_z = nan;
-};
 
 // A layer of the scalings: `analysis` takes used_for_scalings of diffusion.json; `fitted` every
 // fitted flowing layer not adjacent to a wall.
@@ -285,195 +206,6 @@ ConcaveRun claim_run(const ConcaveCase& c) {
     r.layers.push_back(p);
   }
   return r;
-}
-
-void write_estimate(std::ostream& out, const ClaimEstimate& e) {
-  out << fmt::format(" {:.6g} {:.6g}", e.value, e.ci95);
-}
-
-void write_point_columns(std::ostream& o, const ScaledPoint& p) {
-  for (const ClaimEstimate& e : {p.yy_gdot, p.xx_gdot, p.yy_sqrtT, p.xx_sqrtT, p.alpha_yy,
-                                 p.alpha_xx_instantaneous})
-    write_estimate(o, e);
-}
-
-// ---- tables for gnuplot ------------------------------------------------------------------
-
-void write_homogeneous_table(const fs::path& out, const std::vector<ScaledPoint>& hom,
-                             const std::vector<json>& docs) {
-  write_atomically(out / "homogeneous.dat", [&](std::ostream& o) {
-    o << "# granular-analysis scaling: homogeneous shear, one run a row (whole-cell D)\n"
-         "# phi T shear_rate  Dyy/(gdot d^2) ci95  Dxx/(gdot d^2) ci95  Dyy/(d sqrtT) ci95  "
-         "Dxx/(d sqrtT) ci95  alpha_yy ci95  alpha_xx ci95\n";
-    for (std::size_t i = 0; i < hom.size(); ++i) {
-      o << fmt::format("{:.6g} {:.6g} {:.6g}", hom[i].phi, number_or_nan(docs[i]["T"]),
-                       number_or_nan(docs[i]["shear_rate"]));
-      write_point_columns(o, hom[i]);
-      o << '\n';
-    }
-  });
-}
-
-// One gnuplot `index` block per case with at least one used layer; concave_cases.gp says which
-// case each block is, so plot.gp can pick the colour (mean phi) and symbol (g). The 20 d cells
-// of the basis go to concave_L20.dat and concave_L20_cases.gp (variables n_cases_L20, ...).
-void write_concave_tables(const fs::path& out, const std::vector<const ConcaveCase*>& plotted,
-                          const std::string& name = "concave", const std::string& suffix = "") {
-  write_atomically(out / (name + ".dat"), [&](std::ostream& o) {
-    o << "# granular-analysis scaling: concave flow, layers selected for the scalings "
-         "(layer_selection in scaling.json); one block per case (phi_mean, g), blocks separated "
-         "by two blank lines\n"
-         "# z phi T shear_rate dgradT_over_T  Dyy/(gdot d^2) ci95  Dxx/(gdot d^2) ci95  "
-         "Dyy/(d sqrtT) ci95  Dxx/(d sqrtT) ci95  alpha_yy ci95  alpha_xx ci95 (xx: instantaneous "
-         "mean-flow correction)\n";
-    for (std::size_t k = 0; k < plotted.size(); ++k) {
-      if (k > 0) o << "\n\n";
-      o << fmt::format("# case {} phi_mean {} g {:g}\n", plotted[k]->key, plotted[k]->phi_mean,
-                       plotted[k]->g);
-      for (const json& layer : plotted[k]->used_layers) {
-        const ScaledPoint p = concave_point(layer, plotted[k]->key, nan);
-        o << fmt::format("{:.4g} {:.6g} {:.6g} {:.6g} {:.6g}", number_or_nan(layer["z"]), p.phi,
-                         number_or_nan(layer["T"]), number_or_nan(layer["shear_rate"]),
-                         number_or_nan(layer["dgradT_over_T"]));
-        write_point_columns(o, p);
-        o << '\n';
-      }
-    }
-  });
-  write_atomically(out / (name + "_cases.gp"), [&](std::ostream& o) {
-    o << "# granular-analysis scaling: the blocks of " << name << ".dat (gnuplot index k-1 = case k)\n";
-    o << "n_cases" << suffix << " = " << plotted.size() << "\n";
-    const std::size_t n = std::max<std::size_t>(plotted.size(), 1);
-    o << "array case_phi" << suffix << "[" << n << "]\narray case_g" << suffix << "[" << n << "]\n";
-    for (std::size_t k = 0; k < plotted.size(); ++k)
-      o << fmt::format("case_phi{}[{}] = {}; case_g{}[{}] = {:g}\n", suffix, k + 1, plotted[k]->phi_mean, suffix,
-                       k + 1, plotted[k]->g);
-  });
-}
-
-void write_kinetic_theory_tables(const fs::path& out, const std::vector<ScaledPoint>& hom,
-                                 const KineticTheory& kt) {
-  const ContactRdf rdfs[] = {ContactRdf::carnahan_starling, ContactRdf::diverging,
-                             ContactRdf::torquato};
-  write_atomically(out / "kinetic_theory.dat", [&](std::ostream& o) {
-    o << fmt::format(
-        "# granular-analysis scaling: kinetic theory D/(d sqrt T) = sqrt(pi)/(8 (1+e) phi g0), "
-        "e = {}\n# phi  carnahan_starling ({})  diverging ({}, phi_f = {}, phi_c = {})  torquato "
-        "({})\n",
-        kt.restitution, rdf_formula(ContactRdf::carnahan_starling),
-        rdf_formula(ContactRdf::diverging), kt.phi_f, kt.phi_c, rdf_formula(ContactRdf::torquato));
-    for (double phi = 0.30; phi < kt.phi_c - 1e-9; phi += 0.001) {
-      o << fmt::format("{:.4f}", phi);
-      for (const ContactRdf rdf : rdfs)
-        o << fmt::format(" {:.6g}", kinetic_theory_D_over_d_sqrtT(rdf, phi, kt));
-      o << '\n';
-    }
-  });
-  write_atomically(out / "kt_ratio.dat", [&](std::ostream& o) {
-    o << "# granular-analysis scaling: homogeneous D_yy measured over kinetic theory\n"
-         "# phi  ratio_carnahan_starling ci95  ratio_diverging ci95  ratio_torquato ci95\n";
-    for (const ScaledPoint& p : hom) {
-      o << fmt::format("{:.6g}", p.phi);
-      for (const ContactRdf rdf : rdfs) {
-        const double predicted = kinetic_theory_D_over_d_sqrtT(rdf, p.phi, kt);
-        write_estimate(o, {p.yy_sqrtT.value / predicted, p.yy_sqrtT.ci95 / predicted});
-      }
-      o << '\n';
-    }
-  });
-}
-
-// Fig. 2: the profiles of the runs at profiles_phi, every flowing layer, `selected` marks the
-// bold part.
-void write_fig2_tables(const fs::path& out, const std::vector<const ConcaveCase*>& fig2,
-                       double profiles_phi) {
-  write_atomically(out / "profiles_fig2.dat", [&](std::ostream& o) {
-    o << fmt::format("# granular-analysis scaling: concave flow profiles at phi_mean = {}, one block per g\n"
-                     "# z u T phi selected(0/1: in the scalings; 0 for a run that is not stationary) dgradT_over_T\n",
-                     profiles_phi);
-    for (std::size_t k = 0; k < fig2.size(); ++k) {
-      if (k > 0) o << "\n\n";
-      o << fmt::format("# case {} g {:g}\n", fig2[k]->key, fig2[k]->g);
-      for (const json& layer : fig2[k]->diffusion["layers"]) {
-        if (layer.value("wall", false)) continue;
-        const bool used = std::ranges::any_of(fig2[k]->used_layers, [&](const json& u) {
-          return u["layer"] == layer["layer"];
-        });
-        o << fmt::format("{:.4g} {:.6g} {:.6g} {:.6g} {} {:.6g}\n", number_or_nan(layer["z"]),
-                         number_or_nan(layer["u"]), number_or_nan(layer["T"]), number_or_nan(layer["phi"]),
-                         used ? 1 : 0, number_or_nan(layer["dgradT_over_T"]));
-      }
-    }
-  });
-  write_atomically(out / "profiles_fig2.gp", [&](std::ostream& o) {
-    const std::size_t n = std::max<std::size_t>(fig2.size(), 1);
-    o << "# granular-analysis scaling: the blocks of profiles_fig2.dat\nn_profiles = " << fig2.size()
-      << "\narray profile_g[" << n << "]\narray profile_stationary[" << n << "]\n";
-    for (std::size_t k = 0; k < fig2.size(); ++k)
-      o << fmt::format("profile_g[{}] = {:g}; profile_stationary[{}] = {}\n", k + 1, fig2[k]->g,
-                       k + 1, fig2[k]->stationary ? 1 : 0);
-  });
-}
-
-// Supplementary analysis: alpha(z) for both mean-flow corrections, every fitted flowing layer.
-void write_alpha_tables(const fs::path& out, const std::vector<ConcaveCase>& cases) {
-  std::vector<const ConcaveCase*> listed;
-  for (const ConcaveCase& c : cases)
-    if (!c.split) listed.push_back(&c);
-  write_atomically(out / "alpha_layers.dat", [&](std::ostream& o) {
-    o << "# granular-analysis scaling: MSD exponents per layer, one block per concave case\n"
-         "# z alpha_xx_instantaneous ci95 alpha_xx_time_averaged ci95 alpha_yy ci95 dgradT_over_T "
-         "selected(0/1: in the scalings; 0 for a run that is not stationary) alpha_xx_plug ci95\n";
-    for (std::size_t k = 0; k < listed.size(); ++k) {
-      if (k > 0) o << "\n\n";
-      const ConcaveCase& c = *listed[k];
-      o << fmt::format("# case {} phi_mean {} g {:g}\n", c.key, c.phi_mean, c.g);
-      for (const json& layer : c.diffusion["layers"]) {
-        if (layer.value("wall", false) || !layer.contains("D") || !layer["D"].is_object()) continue;
-        o << fmt::format("{:.4g}", number_or_nan(layer["z"]));
-        for (const char* comp : {"xx_instantaneous", "xx_time_averaged", "yy"})
-          write_estimate(o, {at_path(layer, std::string("D.") + comp + ".alpha"),
-                             at_path(layer, std::string("D.") + comp + ".alpha_ci95")});
-        const bool used = std::ranges::any_of(c.used_layers, [&](const json& u) {
-          return u["layer"] == layer["layer"];
-        });
-        o << fmt::format(" {:.6g} {}", number_or_nan(layer["dgradT_over_T"]), used ? 1 : 0);
-        write_estimate(o, {at_path(layer, "D.xx_plug.alpha"), at_path(layer, "D.xx_plug.alpha_ci95")});
-        o << '\n';
-      }
-    }
-  });
-  write_atomically(out / "alpha_layers.gp", [&](std::ostream& o) {
-    o << "# granular-analysis scaling: the blocks of alpha_layers.dat\nn_alpha = " << listed.size()
-      << "\narray alpha_phi[" << std::max<std::size_t>(listed.size(), 1) << "]\narray alpha_g["
-      << std::max<std::size_t>(listed.size(), 1) << "]\n";
-    for (std::size_t k = 0; k < listed.size(); ++k)
-      o << fmt::format("alpha_phi[{}] = {}; alpha_g[{}] = {:g}\n", k + 1, listed[k]->phi_mean, k + 1,
-                       listed[k]->g);
-  });
-}
-
-// Last frame of a trajectory: x, y wrapped into the cell (z too under Lees-Edwards, where the
-// stored z is unwrapped and the velocity is that of the wrapped image), v_x and species.
-void write_snapshot(const fs::path& trajectory_path, const fs::path& target) {
-  const Trajectory trajectory(trajectory_path);
-  const std::size_t last = trajectory.frames() - 1;
-  const ParticleVectors x = trajectory.frame_vectors("position", last);
-  const ParticleVectors v = trajectory.frame_vectors("velocity", last);
-  const std::vector<double> diameter = trajectory.particle_reals("diameter");
-  std::vector<std::int64_t> species(trajectory.particles(), 0);
-  const bool concave = trajectory.parameters().flow == "concave";
-  if (concave) species = trajectory.particle_integers("species");
-  const Eigen::Vector3d& box = trajectory.box();
-  write_atomically(target, [&](std::ostream& out) {
-    out << "# granular-analysis scaling: last frame (t = " << trajectory.time()[last] << ") of "
-        << trajectory_path.string() << "\n# box " << box[0] << ' ' << box[1] << ' ' << box[2]
-        << "\n# x y z diameter v_x species (0 flowing, 1 bottom wall, 2 top wall)\n";
-    for (Eigen::Index i = 0; i < x.rows(); ++i)
-      out << fmt::format("{:.5g} {:.5g} {:.5g} {:.4g} {:.5g} {}\n", wrap(x(i, 0), box[0]),
-                         wrap(x(i, 1), box[1]), concave ? x(i, 2) : wrap(x(i, 2), box[2]),
-                         diameter[i], v(i, 0), species[i]);
-  });
 }
 
 // Mean measuring strain of a set of analyses (window_strain, or window.window_strain).

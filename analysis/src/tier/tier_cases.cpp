@@ -1,0 +1,59 @@
+#include "tier_cases.hpp"
+
+namespace granular_analysis::tier_cases {
+
+double number_or_nan(const json& node) { return node.is_number() ? node.get<double>() : nan; }
+
+double at_path(const json& doc, const std::string& path) {
+  const json* node = &doc;
+  std::size_t start = 0;
+  while (true) {
+    const auto dot = path.find('.', start);
+    const std::string key = path.substr(start, dot - start);
+    if (!node->is_object() || !node->contains(key)) return nan;
+    node = &(*node)[key];
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  return number_or_nan(*node);
+}
+
+ClaimEstimate estimate_at(const json& doc, const std::string& path) {
+  return {at_path(doc, path + ".value"), at_path(doc, path + ".ci95")};
+}
+
+ScaledPoint concave_point(const json& layer, const std::string& run, double student_t,
+                          const RunContext& context) {
+  ScaledPoint p;
+  p.cluster = run;
+  p.phi = number_or_nan(layer["phi"]);
+  p.dgradT_over_T = number_or_nan(layer["dgradT_over_T"]);
+  p.student_t = student_t;
+  const std::string xx = std::string("D.") + concave_xx;
+  p.D_yy = estimate_at(layer, "D.yy");
+  p.D_xx = estimate_at(layer, xx);
+  p.D_xy = estimate_at(layer, "D.xy");
+  p.yy_gdot = estimate_at(layer, "D.yy.D_over_gdot_d2");
+  p.xx_gdot = estimate_at(layer, xx + ".D_over_gdot_d2");
+  p.yy_sqrtT = estimate_at(layer, "D.yy.D_over_d_sqrtT");
+  p.xx_sqrtT = estimate_at(layer, xx + ".D_over_d_sqrtT");
+  p.alpha_yy = {at_path(layer, "D.yy.alpha"), at_path(layer, "D.yy.alpha_ci95")};
+  p.alpha_xx_instantaneous = {at_path(layer, xx + ".alpha"), at_path(layer, xx + ".alpha_ci95")};
+  p.alpha_xx_time_averaged = {at_path(layer, "D.xx_time_averaged.alpha"),
+                              at_path(layer, "D.xx_time_averaged.alpha_ci95")};
+  p.g = context.g;
+  p.z0 = context.z0;
+  p.z = number_or_nan(layer.value("z", json()));
+  p.tau_lo = at_path(layer, "fit_window.lag_min.rescaled");
+  p.tau_hi = at_path(layer, "fit_window.lag_max.rescaled");
+  const double T = number_or_nan(layer.value("T", json()));
+  const double T_window = number_or_nan(layer.value("T_window_mean", json()));
+  p.sqrtT_ratio_window = T > 0.0 && T_window > 0.0 ? std::sqrt(T / T_window) : nan;
+  const auto it = context.dgradT_window.find(layer.value("layer", -1));
+  p.dgradT_over_T_window = it != context.dgradT_window.end() ? it->second : nan;
+  p.D_yy_intercept = estimate_at(layer, "D.yy.intercept_form");
+  p.D_xx_intercept = estimate_at(layer, xx + ".intercept_form");
+  return p;
+}
+
+}  // namespace granular_analysis::tier_cases
