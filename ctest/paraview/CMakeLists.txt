@@ -47,7 +47,7 @@ else()
   find_package(VTK 9 REQUIRED COMPONENTS IOImage)
   add_executable(granular-paraview src/granular_paraview.cpp)
   target_link_libraries(granular-paraview PRIVATE
-    CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus
+    granular_input_error CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus
     VTK::IOImage VTK::CommonDataModel VTK::CommonCore)
   target_compile_definitions(granular-paraview PRIVATE
     GRANULAR_PARAVIEW_TEMPLATE="${CMAKE_CURRENT_SOURCE_DIR}/run_view.pvsm.in")

@@ -47,6 +47,8 @@
 #include <string>
 #include <vector>
 
+#include "granular_trajectory/input_error.hpp"
+
 #ifndef GRANULAR_PARAVIEW_TEMPLATE
 #error "GRANULAR_PARAVIEW_TEMPLATE (path of run_view.pvsm.in) must be defined"
 #endif
@@ -56,13 +58,11 @@ using nlohmann::json;
 
 namespace {
 
-struct InputError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using granular::InputError;  // "<file>: <problem>", exit 2
 
 std::string read_file(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot be read", path.string()));
+  if (!in) throw InputError(path, "cannot be read");
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
@@ -99,47 +99,44 @@ Run read_run(const fs::path& run_dir) {
   run.dir = fs::absolute(run_dir).lexically_normal();
   for (const char* name : {"profiles.json", "profiles.vtp", "snapshots.pvd"}) {
     if (!fs::exists(run.dir / name))
-      throw InputError(fmt::format("{}: missing (run granular-analysis profiles on the run's trajectory first)",
-                                   (run.dir / name).string()));
+      throw InputError(run.dir / name, "missing (run granular-analysis profiles on the run's trajectory first)");
   }
   const fs::path profiles_path = run.dir / "profiles.json";
   json profiles;
   try {
     profiles = json::parse(read_file(profiles_path));
   } catch (const json::exception& e) {
-    throw InputError(fmt::format("{}: not JSON ({})", profiles_path.string(), e.what()));
+    throw InputError(profiles_path, fmt::format("not JSON ({})", e.what()));
   }
   if (profiles.value("flow", std::string()) != "concave")
-    throw InputError(fmt::format("{}: not a concave flow (key 'flow')", profiles_path.string()));
+    throw InputError(profiles_path, "not a concave flow (key 'flow')");
   if (!profiles.contains("wall_velocity") || !profiles["wall_velocity"].is_number() ||
       !(profiles["wall_velocity"].get<double>() > 0.0))
-    throw InputError(fmt::format("{}: 'wall_velocity' missing or not positive", profiles_path.string()));
+    throw InputError(profiles_path, "'wall_velocity' missing or not positive");
   run.wall_velocity = profiles["wall_velocity"].get<double>();
 
   if (!profiles.contains("T") || !profiles["T"].is_array())
-    throw InputError(fmt::format("{}: no layer temperatures (key 'T')", profiles_path.string()));
+    throw InputError(profiles_path, "no layer temperatures (key 'T')");
   for (const json& t : profiles["T"]) {
     if (t.is_number() && std::isfinite(t.get<double>())) run.t_max = std::max(run.t_max, t.get<double>());
   }
   if (!(run.t_max > 0.0))
-    throw InputError(fmt::format("{}: no layer with a positive temperature", profiles_path.string()));
+    throw InputError(profiles_path, "no layer with a positive temperature");
 
   // The cell size from the scene the run was made with (its TOML text is kept in profiles.json).
   if (!profiles.contains("scene") || !profiles["scene"].is_string())
-    throw InputError(fmt::format("{}: no scene text (key 'scene')", profiles_path.string()));
+    throw InputError(profiles_path, "no scene text (key 'scene')");
   try {
     const toml::table scene = toml::parse(profiles["scene"].get<std::string>());
     const toml::array* size = scene["cell"]["size"].as_array();
-    if (size == nullptr || size->size() != 3) throw InputError("cell.size is not an array of 3 numbers");
+    if (size == nullptr || size->size() != 3) throw InputError(profiles_path, "cell.size of its scene is not an array of 3 numbers");
     for (std::size_t k = 0; k < 3; ++k) {
       const std::optional<double> edge = (*size)[k].value<double>();
-      if (!edge || !(*edge > 0.0)) throw InputError("cell.size is not an array of 3 positive numbers");
+      if (!edge || !(*edge > 0.0)) throw InputError(profiles_path, "cell.size of its scene is not an array of 3 positive numbers");
       run.cell[k] = *edge;
     }
   } catch (const toml::parse_error& e) {
-    throw InputError(fmt::format("{}: the scene text is not TOML ({})", profiles_path.string(), e.description()));
-  } catch (const InputError& e) {
-    throw InputError(fmt::format("{}: scene: {}", profiles_path.string(), e.what()));
+    throw InputError(profiles_path, fmt::format("the scene text is not TOML ({})", e.description()));
   }
 
   // The snapshot collection lists one <DataSet timestep="t" .../> per snapshot.
@@ -153,11 +150,11 @@ Run read_run(const fs::path& run_dir) {
     char* end = nullptr;
     const double t = std::strtod(value.c_str(), &end);
     if (end == value.c_str() || *end != '\0' || !std::isfinite(t))
-      throw InputError(fmt::format("{}: timestep \"{}\" is not a number", pvd_path.string(), value));
+      throw InputError(pvd_path, fmt::format("timestep \"{}\" is not a number", value));
     run.last_snapshot_time = found ? std::max(run.last_snapshot_time, t) : t;
     found = true;
   }
-  if (!found) throw InputError(fmt::format("{}: no snapshot (no timestep attribute)", pvd_path.string()));
+  if (!found) throw InputError(pvd_path, "no snapshot (no timestep attribute)");
   return run;
 }
 
@@ -197,7 +194,7 @@ std::string fill(const std::string& text, const std::map<std::string, std::strin
   for (auto it = std::sregex_iterator(text.begin(), text.end(), field); it != std::sregex_iterator(); ++it) {
     const auto found = values.find((*it)[1].str());
     if (found == values.end())
-      throw InputError(fmt::format("{}: field @{}@ has no value", template_path.string(), (*it)[1].str()));
+      throw InputError(template_path, fmt::format("field @{}@ has no value", (*it)[1].str()));
     out.append(last, (*it)[0].first);
     out += found->second;
     last = (*it)[0].second;
@@ -215,7 +212,7 @@ int run_state(const fs::path& run_dir, fs::path out, const fs::path& template_pa
   {
     std::ofstream file(partial, std::ios::binary);
     file << state;
-    if (!file.flush()) throw InputError(fmt::format("{}: cannot be written", partial.string()));
+    if (!file.flush()) throw InputError(partial, "cannot be written");
   }
   fs::rename(partial, out);
   std::cout << fmt::format("{}: the view of {} (cell {} x {} x {}, wall velocity {}, largest layer T {}, "
@@ -231,21 +228,21 @@ using Rgb = std::array<int, 3>;
 
 int run_check(const fs::path& image_path, double min_data_fraction, double min_low_fraction,
               double min_high_fraction) {
-  if (!fs::exists(image_path)) throw InputError(fmt::format("{}: missing", image_path.string()));
+  if (!fs::exists(image_path)) throw InputError(image_path, "missing");
   vtkNew<vtkPNGReader> reader;
   if (reader->CanReadFile(image_path.string().c_str()) == 0)
-    throw InputError(fmt::format("{}: not a PNG image", image_path.string()));
+    throw InputError(image_path, "not a PNG image");
   reader->SetFileName(image_path.string().c_str());
   reader->Update();
   vtkImageData* image = reader->GetOutput();
   auto* pixels = vtkUnsignedCharArray::SafeDownCast(image->GetPointData()->GetScalars());
   if (pixels == nullptr || pixels->GetNumberOfComponents() < 3)
-    throw InputError(fmt::format("{}: not an 8-bit RGB or RGBA image", image_path.string()));
+    throw InputError(image_path, "not an 8-bit RGB or RGBA image");
   int dims[3] = {0, 0, 0};
   image->GetDimensions(dims);
   const int width = dims[0];
   const int height = dims[1];
-  if (width < 3 || height < 3) throw InputError(fmt::format("{}: image too small", image_path.string()));
+  if (width < 3 || height < 3) throw InputError(image_path, "image too small");
   const int channels = pixels->GetNumberOfComponents();
   const unsigned char* data = pixels->GetPointer(0);
   const auto at = [&](int x, int y) {
