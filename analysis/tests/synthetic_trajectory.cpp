@@ -224,6 +224,86 @@ double ConcaveSpec::u_of(double z) const {
          std::tanh(H() / (2.0 * profile_width));
 }
 
+namespace {
+
+// /h5md and /parameters of the synthetic concave flow.
+void write_concave_header(File& file, const ConcaveSpec& spec, std::size_t N, double shear_rate, double step_dt) {
+  {
+    const hid_t h5md = file.group("/h5md");
+    const int version[2] = {1, 1};
+    const hsize_t two = 2;
+    const hid_t space = H5Screate_simple(1, &two, nullptr);
+    const hid_t attr = H5Acreate2(h5md, "version", H5T_NATIVE_INT, space, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(attr, H5T_NATIVE_INT, version);
+    H5Aclose(attr);
+    H5Sclose(space);
+    H5Gclose(h5md);
+  }
+  {
+    const hid_t parameters = file.group("/parameters");
+    text_attribute(parameters, "scene", "[flow]\ntype = \"concave\"\n");
+    text_attribute(parameters, "scene_file", "synthetic_concave.toml");
+    text_attribute(parameters, "version", "0.0.0-synthetic");
+    const std::int64_t seed = static_cast<std::int64_t>(spec.seed);
+    attribute(parameters, "seed", H5T_NATIVE_INT64, &seed);
+    fixed_text_attribute(parameters, "flow", "concave");
+    const std::int64_t n = static_cast<std::int64_t>(N);
+    attribute(parameters, "N", H5T_NATIVE_INT64, &n);
+    attribute(parameters, "shear_rate", H5T_NATIVE_DOUBLE, &shear_rate);
+    attribute(parameters, "dt", H5T_NATIVE_DOUBLE, &step_dt);
+    const double phi = 0.55;
+    attribute(parameters, "phi", H5T_NATIVE_DOUBLE, &phi);
+    text_attribute(parameters, "engine", "synthetic");
+    attribute(parameters, "complete", H5T_NATIVE_INT, &spec.complete);
+    attribute(parameters, "g", H5T_NATIVE_DOUBLE, &spec.g);
+    attribute(parameters, "wall_velocity", H5T_NATIVE_DOUBLE, &spec.wall_velocity);
+    attribute(parameters, "wall_thickness", H5T_NATIVE_DOUBLE, &spec.wall_thickness);
+    const double H = spec.H();
+    attribute(parameters, "flow_height", H5T_NATIVE_DOUBLE, &H);
+    attribute(parameters, "layer_thickness", H5T_NATIVE_DOUBLE, &spec.h);
+    H5Gclose(parameters);
+  }
+}
+
+// The observables of the synthetic concave flow: uniform contact and kinetic pressure, layer
+// stresses with the body force's hydrostatic gradient and 2% noise (drawn from `random` through
+// `gaussian`, which carries its state on from the particles).
+void write_concave_observables(File& file, const ConcaveSpec& spec, double shear_rate,
+                               const std::vector<std::int64_t>& step, const std::vector<double>& time,
+                               std::mt19937_64& random, std::normal_distribution<double>& gaussian) {
+  const std::size_t F = time.size();
+  const double h = spec.h;
+  const auto L = static_cast<std::size_t>(std::round(spec.Lz / h));
+  const auto centre = [&](std::size_t l) { return (static_cast<double>(l) + 0.5) * h; };
+  const double rho = 6.0 / std::numbers::pi;
+  const double phi_nominal = static_cast<double>(spec.per_layer) * std::numbers::pi / 6.0 * 1.01 /
+                             (spec.Lx * spec.Ly * h);
+  std::vector<double> strain(F), temperature(F, spec.T), zeros(F, 0.0);
+  std::vector<double> contact(9 * F, 0.0), kinetic(9 * F, 0.0), layers(9 * F * L, 0.0);
+  for (std::size_t f = 0; f < F; ++f) {
+    strain[f] = shear_rate * time[f];
+    for (int a = 0; a < 3; ++a) {
+      contact[9 * f + 4 * a] = spec.p_contact;
+      kinetic[9 * f + 4 * a] = 0.01 * spec.p_contact;
+    }
+    for (std::size_t l = 0; l < L; ++l) {
+      double* c = &layers[9 * (f * L + l)];
+      const double p = spec.p_contact + rho * spec.g * phi_nominal * std::abs(centre(l) - spec.z0());
+      const double noise = 1.0 + 0.02 * gaussian(random);
+      c[0] = c[4] = c[8] = p * noise;
+      c[2] = c[6] = -spec.mu_contact * spec.p_contact * noise;
+    }
+  }
+  file.series("/observables/strain", {F}, strain, step, time);
+  file.series("/observables/stress_contact", {F, 3, 3}, contact, step, time);
+  file.series("/observables/stress_kinetic", {F, 3, 3}, kinetic, step, time);
+  file.series("/observables/temperature", {F}, temperature, step, time);
+  file.series("/observables/work_walls", {F}, zeros, step, time);
+  file.series("/observables/layer_stress_contact", {F, L, 3, 3}, layers, step, time);
+}
+
+}  // namespace
+
 void write_synthetic_concave_trajectory(const std::filesystem::path& path,
                                         const ConcaveSpec& spec) {
   const std::size_t F = spec.frames;
@@ -268,43 +348,8 @@ void write_synthetic_concave_trajectory(const std::filesystem::path& path,
   }
 
   File file(path, spec.omit);
-  {
-    const hid_t h5md = file.group("/h5md");
-    const int version[2] = {1, 1};
-    const hsize_t two = 2;
-    const hid_t space = H5Screate_simple(1, &two, nullptr);
-    const hid_t attr = H5Acreate2(h5md, "version", H5T_NATIVE_INT, space, H5P_DEFAULT, H5P_DEFAULT);
-    H5Awrite(attr, H5T_NATIVE_INT, version);
-    H5Aclose(attr);
-    H5Sclose(space);
-    H5Gclose(h5md);
-  }
   const double shear_rate = 2.0 * spec.wall_velocity / spec.H();
-  {
-    const hid_t parameters = file.group("/parameters");
-    text_attribute(parameters, "scene", "[flow]\ntype = \"concave\"\n");
-    text_attribute(parameters, "scene_file", "synthetic_concave.toml");
-    text_attribute(parameters, "version", "0.0.0-synthetic");
-    const std::int64_t seed = static_cast<std::int64_t>(spec.seed);
-    attribute(parameters, "seed", H5T_NATIVE_INT64, &seed);
-    fixed_text_attribute(parameters, "flow", "concave");
-    const std::int64_t n = static_cast<std::int64_t>(N);
-    attribute(parameters, "N", H5T_NATIVE_INT64, &n);
-    attribute(parameters, "shear_rate", H5T_NATIVE_DOUBLE, &shear_rate);
-    const double step_dt = dt / 10.0;
-    attribute(parameters, "dt", H5T_NATIVE_DOUBLE, &step_dt);
-    const double phi = 0.55;
-    attribute(parameters, "phi", H5T_NATIVE_DOUBLE, &phi);
-    text_attribute(parameters, "engine", "synthetic");
-    attribute(parameters, "complete", H5T_NATIVE_INT, &spec.complete);
-    attribute(parameters, "g", H5T_NATIVE_DOUBLE, &spec.g);
-    attribute(parameters, "wall_velocity", H5T_NATIVE_DOUBLE, &spec.wall_velocity);
-    attribute(parameters, "wall_thickness", H5T_NATIVE_DOUBLE, &spec.wall_thickness);
-    const double H = spec.H();
-    attribute(parameters, "flow_height", H5T_NATIVE_DOUBLE, &H);
-    attribute(parameters, "layer_thickness", H5T_NATIVE_DOUBLE, &spec.h);
-    H5Gclose(parameters);
-  }
+  write_concave_header(file, spec, N, shear_rate, dt / 10.0);
   const double edges[3] = {spec.Lx, spec.Ly, spec.Lz};
   file.dataset("/particles/all/box/edges", {3}, H5T_NATIVE_DOUBLE, edges);
   file.dataset("/particles/all/id", {N}, H5T_NATIVE_INT64, id.data());
@@ -390,32 +435,7 @@ void write_synthetic_concave_trajectory(const std::filesystem::path& path,
   file.series("/particles/all/velocity", {F, N, 3}, velocity, step, time);
   file.series("/particles/all/angular_velocity", {F, N, 3}, angular_velocity, step, time);
 
-  // Observables.
-  const double rho = 6.0 / std::numbers::pi;
-  const double phi_nominal = static_cast<double>(spec.per_layer) * std::numbers::pi / 6.0 * 1.01 /
-                             (spec.Lx * spec.Ly * h);
-  std::vector<double> strain(F), temperature(F, spec.T), zeros(F, 0.0);
-  std::vector<double> contact(9 * F, 0.0), kinetic(9 * F, 0.0), layers(9 * F * L, 0.0);
-  for (std::size_t f = 0; f < F; ++f) {
-    strain[f] = shear_rate * time[f];
-    for (int a = 0; a < 3; ++a) {
-      contact[9 * f + 4 * a] = spec.p_contact;
-      kinetic[9 * f + 4 * a] = 0.01 * spec.p_contact;
-    }
-    for (std::size_t l = 0; l < L; ++l) {
-      double* c = &layers[9 * (f * L + l)];
-      const double p = spec.p_contact + rho * spec.g * phi_nominal * std::abs(centre(l) - spec.z0());
-      const double noise = 1.0 + 0.02 * gaussian(random);
-      c[0] = c[4] = c[8] = p * noise;
-      c[2] = c[6] = -spec.mu_contact * spec.p_contact * noise;
-    }
-  }
-  file.series("/observables/strain", {F}, strain, step, time);
-  file.series("/observables/stress_contact", {F, 3, 3}, contact, step, time);
-  file.series("/observables/stress_kinetic", {F, 3, 3}, kinetic, step, time);
-  file.series("/observables/temperature", {F}, temperature, step, time);
-  file.series("/observables/work_walls", {F}, zeros, step, time);
-  file.series("/observables/layer_stress_contact", {F, L, 3, 3}, layers, step, time);
+  write_concave_observables(file, spec, shear_rate, step, time, random, gaussian);
 }
 
 namespace {
