@@ -1,5 +1,5 @@
 # What the verdicts of Figs. 3 and 4 rest on (resolved tier; figures/README.md, "What the verdicts
-# rest on"). Included by figures/CMakeLists.txt after the tier's own cases; adds to the scaling:
+# rest on"). Included by figures/figdata.cmake after the tier's own cases; adds to the scaling:
 #
 #   hs_L20_phi<phi>       homogeneous shear in the paper's 20 d cube at every phi of the tier: the
 #                         reference curve at the paper's cell (whole cell) and, by the layer code
