@@ -23,22 +23,21 @@ set(granular_analysis_sources
   src/tier/fig2_tables.cpp
   src/tier/fig3_fig4_tables.cpp
   src/tier/figS_tables.cpp
-  src/tier/kinetic_theory.cpp
   src/tier/scaling.cpp
   src/tier/speed_error.cpp
   src/tier/tier_cases.cpp
-  src/claims/verdict.cpp
+  src/claims/basis.cpp
+  src/claims/claims.cpp
   src/claims/estimators.cpp
   src/claims/fig2_claims.cpp
   src/claims/fig3_claims.cpp
   src/claims/fig4_claims.cpp
   src/claims/figS_claims.cpp
+  src/claims/kinetic_theory.cpp
   src/claims/regime_claims.cpp
-  src/claims/claims.cpp
+  src/claims/scaling_claims.cpp
   src/claims/tables.cpp
-  src/claims/basis.cpp
-  src/claims/scaling_claims.cpp)
-
+  src/claims/verdict.cpp)
 
 add_library(granular_analysis STATIC ${granular_analysis_sources})
 # One compiler run per batch of sources: the JSON, Eigen and fmt headers are parsed once per

@@ -26,6 +26,21 @@ else()
   set(granular_analysis_exe ${CMAKE_BINARY_DIR}/bin/granular-analysis)
 endif()
 
+# ---- the house: no include runs up (ARCHITECTURE.md) --------------------------------------------
+add_test(NAME architecture.include_graph
+         COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/include_graph.cmake)
+set_tests_properties(architecture.include_graph PROPERTIES LABELS quick
+                     PASS_REGULAR_EXPRESSION "include graph: no arrow runs up")
+# Its twin on a planted tree (data/include_graph/): an engine include in the trajectory library and
+# a tier include in the analysis's core must both be named.
+add_test(NAME architecture.include_graph.planted
+         COMMAND ${CMAKE_COMMAND} -DEXPECT_RC=1
+                 "-DEXPECT_REGEX=trajectory/src/upward.cpp: #include .granular_sim/system.hpp. .may include: granular_trajectory.*analysis/src/core/upward.cpp: #include .granular_analysis/tier/scaling.hpp. .may include: core."
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake --
+                 ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/data/include_graph
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/include_graph.cmake)
+set_tests_properties(architecture.include_graph.planted PROPERTIES LABELS quick)
+
 # ---- the checker itself (fast, label quick) ----------------------------------------------------
 add_test(NAME check.compare_pass
          COMMAND granular-check compare ${check_data}/a.json ${check_data}/b_close.json

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "granular_analysis/core/error.hpp"
-#include "granular_analysis/tier/kinetic_theory.hpp"
+#include "granular_analysis/claims/kinetic_theory.hpp"
 #include "granular_analysis/tier/scaling.hpp"
 #include "granular_analysis/core/scene_values.hpp"
 #include "temporary_path.hpp"

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "granular_analysis/tier/kinetic_theory.hpp"
+#include "granular_analysis/claims/kinetic_theory.hpp"
 
 namespace granular_analysis {
 

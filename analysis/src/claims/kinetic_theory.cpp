@@ -1,4 +1,4 @@
-#include "granular_analysis/tier/kinetic_theory.hpp"
+#include "granular_analysis/claims/kinetic_theory.hpp"
 #include "granular_analysis/core/common.hpp"
 
 #include <cmath>
