@@ -3,9 +3,10 @@
 
 # Rooms that follow the data flow (analysis/README.md): core (trajectory access, MSD, fits,
 # statistics, output, provenance), homogeneous (homogeneous shear, the layer control), concave
-# (layers, profiles, layer diffusion, ParaView output), tier (a tier's runs together: the figure
-# tables, kinetic theory, speed against error), claims (the verdict rule, the shared estimators,
-# one file per figure with exactly that figure's claims, the tables, what the verdicts rest on).
+# (layers, profiles, layer diffusion, ParaView output), tier (a tier's runs together: the scaling,
+# one file of tables per figure, speed against error), claims (the verdict rule, the shared
+# estimators, one file per figure with exactly that figure's claims, kinetic theory, the tables,
+# what the verdicts rest on).
 set(granular_analysis_sources
   src/core/fit.cpp
   src/core/msd.cpp

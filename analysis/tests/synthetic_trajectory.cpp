@@ -88,6 +88,19 @@ void fixed_text_attribute(hid_t object, const char* name, const std::string& val
   H5Tclose(type);
 }
 
+// /h5md with its version attribute [1, 1].
+void write_h5md_version(File& file) {
+  const hid_t h5md = file.group("/h5md");
+  const int version[2] = {1, 1};
+  const hsize_t two = 2;
+  const hid_t space = H5Screate_simple(1, &two, nullptr);
+  const hid_t attr = H5Acreate2(h5md, "version", H5T_NATIVE_INT, space, H5P_DEFAULT, H5P_DEFAULT);
+  H5Awrite(attr, H5T_NATIVE_INT, version);
+  H5Aclose(attr);
+  H5Sclose(space);
+  H5Gclose(h5md);
+}
+
 }  // namespace
 
 void write_synthetic_trajectory(const std::filesystem::path& path, const SyntheticSpec& spec) {
@@ -101,17 +114,7 @@ void write_synthetic_trajectory(const std::filesystem::path& path, const Synthet
   std::uniform_real_distribution<double> uniform(0.0, L);
 
   File file(path, spec.omit);
-  {
-    const hid_t h5md = file.group("/h5md");
-    const int version[2] = {1, 1};
-    const hsize_t two = 2;
-    const hid_t space = H5Screate_simple(1, &two, nullptr);
-    const hid_t attr = H5Acreate2(h5md, "version", H5T_NATIVE_INT, space, H5P_DEFAULT, H5P_DEFAULT);
-    H5Awrite(attr, H5T_NATIVE_INT, version);
-    H5Aclose(attr);
-    H5Sclose(space);
-    H5Gclose(h5md);
-  }
+  write_h5md_version(file);
   {
     const hid_t parameters = file.group("/parameters");
     text_attribute(parameters, "scene", "[flow]\ntype = \"homogeneous_shear\"\n");
@@ -228,17 +231,7 @@ namespace {
 
 // /h5md and /parameters of the synthetic concave flow.
 void write_concave_header(File& file, const ConcaveSpec& spec, std::size_t N, double shear_rate, double step_dt) {
-  {
-    const hid_t h5md = file.group("/h5md");
-    const int version[2] = {1, 1};
-    const hsize_t two = 2;
-    const hid_t space = H5Screate_simple(1, &two, nullptr);
-    const hid_t attr = H5Acreate2(h5md, "version", H5T_NATIVE_INT, space, H5P_DEFAULT, H5P_DEFAULT);
-    H5Awrite(attr, H5T_NATIVE_INT, version);
-    H5Aclose(attr);
-    H5Sclose(space);
-    H5Gclose(h5md);
-  }
+  write_h5md_version(file);
   {
     const hid_t parameters = file.group("/parameters");
     text_attribute(parameters, "scene", "[flow]\ntype = \"concave\"\n");
