@@ -18,6 +18,7 @@ set(granular_analysis_sources
   src/homogeneous/diffusion.cpp
   src/homogeneous/layer_control.cpp
   src/concave/concave_diffusion.cpp
+  src/concave/layer_fluctuation.cpp
   src/concave/profiles.cpp
   src/concave/profiles_output.cpp
   src/tier/fig1_tables.cpp

@@ -1,11 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 #include <cmath>
 #include <filesystem>
 #include <sstream>
 #include <string>
 
 #include "granular_analysis/concave/concave_diffusion.hpp"
+#include "granular_analysis/concave/layer_fluctuation.hpp"
 #include "granular_analysis/concave/profiles.hpp"
 #include "granular_analysis/core/statistics.hpp"
 #include "granular_analysis/core/trajectory.hpp"
@@ -337,4 +340,87 @@ TEST_F(ConcaveDiffusionRuns, ShearInsideTheLayersIsRemovedAtEachParticlesHeight)
     EXPECT_GT(plug["value"].get<double>(), 1.15 * D_true) << l;
   }
   EXPECT_GE(covered, checks * 3 / 4) << covered << " of " << checks;
+}
+
+// A layer mean oscillating as A sin(omega t): variance A^2/2; autocorrelation close to
+// cos(omega t), whose integral to its first zero is 1/omega (5%: four periods of window); and at
+// each lag the mean, over the interval starts the estimator uses (the window's; a block's), of
+// the square of the exact integral (A/omega)(cos(omega t) - cos(omega (t + lag))), to the
+// trapezoid rule's error.
+TEST(LayerFluctuation, SineDriftHasItsAnalyticMsdAndCorrelationTime) {
+  const double A = 0.08, period = 400.0, dt = 1.0, omega = 2.0 * std::numbers::pi / period;
+  const std::size_t F = 4 * 400 + 1;
+  std::vector<double> du(F);
+  for (std::size_t f = 0; f < F; ++f) du[f] = A * std::sin(omega * static_cast<double>(f) * dt);
+  const std::vector<std::size_t> lags = {10, 50, 100, 150};
+  const FrameBlocks blocks = split_frames(F, 4);
+  const LayerFluctuation fl = layer_fluctuation(du, dt, lags, blocks, 400);
+  EXPECT_NEAR(fl.variance, A * A / 2.0, 1e-3 * A * A);
+  EXPECT_NEAR(fl.correlation_time, 1.0 / omega, 0.05 / omega);
+  const auto exact = [&](std::size_t first, std::size_t last_end, std::size_t k) {
+    double s = 0.0, n = 0.0;
+    for (std::size_t f = first; f + k <= last_end; ++f) {
+      const double t = static_cast<double>(f) * dt, lag = static_cast<double>(k) * dt;
+      const double I = A / omega * (std::cos(omega * t) - std::cos(omega * (t + lag)));
+      s += I * I;
+      n += 1.0;
+    }
+    return s / n;
+  };
+  for (std::size_t j = 0; j < lags.size(); ++j) {
+    const double whole = exact(0, F - 1, lags[j]);
+    EXPECT_NEAR(fl.msd_difference[j], whole, 1e-3 * whole) << lags[j];
+    for (std::size_t b = 0; b < blocks.count(); ++b) {
+      // Starts in block b (before its last edge) that end by that edge.
+      double s = 0.0, n = 0.0;
+      for (std::size_t f = blocks.edges[b]; f < blocks.edges[b + 1] && f + lags[j] <= blocks.edges[b + 1]; ++f) {
+        const double t = static_cast<double>(f) * dt, lag = static_cast<double>(lags[j]) * dt;
+        const double I = A / omega * (std::cos(omega * t) - std::cos(omega * (t + lag)));
+        s += I * I;
+        n += 1.0;
+      }
+      EXPECT_NEAR(fl.msd_difference_blocks[b][j], s / n, 1e-3 * s / n) << lags[j] << " block " << b;
+    }
+  }
+  // Twice the amplitude: four times the MSD, which the bounds above would refuse.
+  for (double& v : du) v *= 2.0;
+  const LayerFluctuation twice = layer_fluctuation(du, dt, lags, blocks, 400);
+  EXPECT_NEAR(twice.msd_difference[2], 4.0 * fl.msd_difference[2], 1e-9 * fl.msd_difference[2]);
+  EXPECT_GT(std::abs(twice.msd_difference[2] - exact(0, F - 1, lags[2])), 0.01 * fl.msd_difference[2]);
+}
+
+// The synthetic flow with a coherent layer-mean oscillation: the excess of the time-averaged
+// streamwise diffusivity over the instantaneous one is large (a prediction of zero or of four times
+// the excess is refused), and the layer-mean fluctuation predicts it, and the time-averaged
+// alpha, within the intervals.
+// Without the oscillation the prediction is small against D.
+TEST_F(ConcaveDiffusionRuns, LayerMeanFluctuationPredictsTheTimeAveragedExcess) {
+  const nlohmann::json& layers = oscillating_->summary["layers"];
+  int checked = 0;
+  for (std::size_t l = 3; l < 17; ++l) {
+    const nlohmann::json& f = layers[l]["layer_mean_fluctuation"];
+    ASSERT_TRUE(f.is_object()) << l;
+    EXPECT_NEAR(f["rms"].get<double>(), 0.08 / std::sqrt(2.0), 0.01) << l;
+    const nlohmann::json& e = f["D_xx_excess"];
+    const double measured = e["measured"]["value"], measured_ci = e["measured"]["ci95"];
+    const double predicted = e["predicted"]["value"];
+    const double residual = e["measured_minus_predicted"]["value"], residual_ci = e["measured_minus_predicted"]["ci95"];
+    EXPECT_GT(measured, measured_ci) << l;
+    EXPECT_NEAR(residual, measured - predicted, 1e-12 * std::abs(measured));
+    EXPECT_LT(std::abs(residual), 2.5 * residual_ci + 0.05 * measured) << l;
+    // A prediction of zero, or of twice the amplitude (four times the excess), is refused.
+    EXPECT_GT(std::abs(measured), 2.5 * residual_ci + 0.05 * measured) << l;
+    EXPECT_GT(std::abs(measured - 4.0 * predicted), 2.5 * residual_ci + 0.05 * measured) << l;
+    const nlohmann::json& alpha = f["alpha_xx_time_averaged_predicted"];
+    EXPECT_NEAR(alpha["value"].get<double>(), layers[l]["D"]["xx_time_averaged"]["alpha"].get<double>(),
+                2.5 * alpha["ci95"].get<double>() + 0.05)
+        << l;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 14);
+  const ConcaveSpec spec = steady();
+  for (std::size_t l = 3; l < 17; ++l) {
+    const nlohmann::json& e = steady_->summary["layers"][l]["layer_mean_fluctuation"]["D_xx_excess"];
+    EXPECT_LT(std::abs(e["predicted"]["value"].get<double>()), 0.02 * spec.D) << l;
+  }
 }

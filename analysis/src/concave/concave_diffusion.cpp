@@ -12,6 +12,7 @@
 
 #include "granular_analysis/core/error.hpp"
 #include "granular_analysis/core/fit.hpp"
+#include "granular_analysis/concave/layer_fluctuation.hpp"
 
 namespace granular_analysis {
 
@@ -227,6 +228,66 @@ nlohmann::json layer_D_json(const LayerPieceMsd& msd, std::size_t l, const Layer
     D[component.name] = c;
   }
   return D;
+}
+
+// The layer-mean fluctuation of layer l (layer_fluctuation.hpp) and, for a fitted layer, the
+// difference of its two streamwise diffusivities it predicts against the measured one, and the
+// alpha_xx it predicts for the time-averaged correction (diffusion.json "layer_mean_fluctuation").
+nlohmann::json layer_fluctuation_json(const std::vector<std::vector<double>>& layer_u,
+                                      const std::vector<std::vector<double>>& counts, double u_mean,
+                                      std::size_t l, const LayerPieceMsd& msd, const LayerWindow& w,
+                                      bool fitted, const std::vector<std::size_t>& lags, double dt,
+                                      const FrameBlocks& blocks, const BlockValues& D_blocks,
+                                      const nlohmann::json& D, double gdot_global) {
+  if (!std::isfinite(u_mean)) return nullptr;
+  const std::size_t F = layer_u.size(), B = blocks.count();
+  std::vector<double> delta_u(F, 0.0);
+  for (std::size_t f = 0; f < F; ++f)
+    if (counts[f][l] >= static_cast<double>(min_particles_instantaneous) && std::isfinite(layer_u[f][l]))
+      delta_u[f] = layer_u[f][l] - u_mean;
+  std::vector<std::size_t> fit_lags;
+  std::vector<double> lag_times;
+  if (fitted)
+    for (const std::size_t j : w.rows) {
+      fit_lags.push_back(lags[j]);
+      lag_times.push_back(static_cast<double>(lags[j]) * dt);
+    }
+  const LayerFluctuation fl = layer_fluctuation(delta_u, dt, fit_lags, blocks, (F - 1) / min_intervals_per_lag);
+  nlohmann::json out = {
+      {"variance", estimate(fl.variance, ci95_or_nan(fl.variance_blocks, B))},
+      {"rms", finite_or_null(std::sqrt(fl.variance))},
+      {"correlation_time", finite_or_null(fl.correlation_time)},
+      {"correlation_strain", finite_or_null(fl.correlation_time * gdot_global)}};
+  if (!fitted) return out;
+  const MsdFit predicted = fit_msd(lag_times, fl.msd_difference, fl.msd_difference_blocks, false);
+  const auto& ta = D_blocks.at("xx_time_averaged");
+  const auto& inst = D_blocks.at("xx_instantaneous");
+  std::vector<double> measured_blocks(B), residual_blocks(B);
+  for (std::size_t b = 0; b < B; ++b) {
+    measured_blocks[b] = ta[b] - inst[b];
+    residual_blocks[b] = measured_blocks[b] - predicted.D_blocks[b];
+  }
+  const double measured =
+      D["xx_time_averaged"]["value"].get<double>() - D["xx_instantaneous"]["value"].get<double>();
+  // The time-averaged MSD as the instantaneous one plus the predicted difference.
+  std::vector<double> sum_whole;
+  std::vector<std::vector<double>> sum_blocks(B);
+  for (std::size_t r = 0; r < w.rows.size(); ++r) {
+    const MsdSums& whole = msd.at(l, w.rows[r], 0);
+    sum_whole.push_back(whole.xx_instantaneous / whole.count + fl.msd_difference[r]);
+    for (std::size_t b = 0; b < B; ++b) {
+      const MsdSums& s = msd.at(l, w.rows[r], 1 + b);
+      sum_blocks[b].push_back(s.xx_instantaneous / s.count + fl.msd_difference_blocks[b][r]);
+    }
+  }
+  const MsdFit with_difference = fit_msd(lag_times, sum_whole, sum_blocks, true);
+  out["D_xx_excess"] = {
+      {"measured", estimate(measured, ci95_or_nan(measured_blocks, B))},
+      {"predicted", estimate(predicted.D, ci95_or_nan(predicted.D_blocks, B))},
+      {"measured_minus_predicted", estimate(measured - predicted.D, ci95_or_nan(residual_blocks, B))}};
+  out["alpha_xx_time_averaged_predicted"] =
+      estimate(with_difference.alpha, ci95_or_nan(with_difference.alpha_blocks, B));
+  return out;
 }
 
 nlohmann::json lag_json(std::size_t lag, double dt, double T, double gdot_global) {
@@ -747,8 +808,9 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
   const std::size_t B = lag_fit_max == 0 ? std::min<std::size_t>(options.max_blocks, 4)
                                          : std::min(options.max_blocks, intervals / lag_fit_max);
   const FrameBlocks blocks = split_frames(n, B);
-  const MeanFlow flow = mean_flow(instantaneous_layer_velocity(samples), flowing_counts(samples),
-                                  profile.u, geometry, dt);
+  const std::vector<std::vector<double>> layer_u = instantaneous_layer_velocity(samples);
+  const std::vector<std::vector<double>> counts = flowing_counts(samples);
+  const MeanFlow flow = mean_flow(layer_u, counts, profile.u, geometry, dt);
   const LayerPieceMsd msd =
       layer_piece_msd(window.x, window.y, window.z, window.tracks, flow, dt, lags, blocks);
 
@@ -770,6 +832,8 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
                                                    D_blocks)
                                     : nlohmann::json(nullptr);
     entry["D"] = D;
+    entry["layer_mean_fluctuation"] = layer_fluctuation_json(layer_u, counts, profile.u[l], l, msd, w, fitted, lags,
+                                                             dt, blocks, D_blocks, D, gdot_global);
     const bool inner = !geometry.wall(l) && !(l > 0 && geometry.wall(l - 1)) &&
                        !(l + 1 < L && geometry.wall(l + 1));
     if (fitted && inner) add_to_flowing_mean(flowing_sums, D, D_blocks, B);
