@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "granular_analysis/claims/claims.hpp"
+#include "granular_analysis/claims/figure_claims.hpp"
 #include "granular_analysis/core/statistics.hpp"
 
 using namespace granular_analysis;
@@ -435,4 +436,49 @@ TEST(ScalingClaims, EvaluateClaimsListsTheScalingClaims) {
   EXPECT_EQ(verdicts["shear_scaling_fails_with_gradient"], "reproduced");
   EXPECT_EQ(verdicts["temperature_scaling_better_yy"], "reproduced");
   EXPECT_EQ(verdicts["temperature_scaling_better_xx"], "reproduced");
+}
+
+// ---- beyond the paper: the time-averaged excess from the layer-mean fluctuation ---------------
+
+namespace {
+
+// 12 runs of 8 concave layers with D_xx,i = 1 and a measured excess D_xx,ii - D_xx,i of 0.5 with
+// 10% noise per layer; `predicted_fraction` of it predicted (with its own 10% noise).
+ClaimInputs excess_inputs(double predicted_fraction, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  ClaimInputs in;
+  in.tier = "small";
+  in.concave_measure_strain = 10.0;
+  for (int r = 0; r < 12; ++r)
+    for (int l = 0; l < 8; ++l) {
+      ScaledPoint p;
+      p.cluster = "run" + std::to_string(r);
+      p.D_xx = {1.0, 0.05};
+      const double excess = 0.5 * (1.0 + 0.1 * normal(rng));
+      p.D_xx_excess_measured = {excess, 0.1};
+      p.D_xx_excess_predicted = {predicted_fraction * 0.5 * (1.0 + 0.1 * normal(rng)), 0.1};
+      in.concave.push_back(p);
+    }
+  return in;
+}
+
+}  // namespace
+
+TEST(BeyondThePaper, TimeAveragedExcessFromTheLayerMeanFluctuation) {
+  using figure_claims::time_averaged_excess_from_layer_mean_fluctuation;
+  const nlohmann::json explained = time_averaged_excess_from_layer_mean_fluctuation(excess_inputs(1.0, 3));
+  EXPECT_EQ(explained["scope"], "beyond the paper");
+  EXPECT_EQ(explained["verdict"], "reproduced");
+  EXPECT_NEAR(explained["statistic"]["value"].get<double>(), 0.0, 0.05);
+  EXPECT_NEAR(explained["details"]["mean_measured_excess_over_D_xx"]["value"].get<double>(), 0.5, 0.05);
+  // A prediction of nothing, or of half the excess, leaves a residual the verdict refuses.
+  EXPECT_EQ(time_averaged_excess_from_layer_mean_fluctuation(excess_inputs(0.0, 3))["verdict"], "not reproduced");
+  EXPECT_EQ(time_averaged_excess_from_layer_mean_fluctuation(excess_inputs(0.5, 3))["verdict"], "not reproduced");
+  // Layers without the measurement (analyses that predate it): no data, unresolved.
+  ClaimInputs none = excess_inputs(1.0, 3);
+  for (ScaledPoint& p : none.concave) p.D_xx_excess_measured = p.D_xx_excess_predicted = {claim_nan, claim_nan};
+  const nlohmann::json unresolved = time_averaged_excess_from_layer_mean_fluctuation(none);
+  EXPECT_EQ(unresolved["verdict"], "unresolved");
+  EXPECT_TRUE(unresolved["statistic"]["value"].is_null());
 }

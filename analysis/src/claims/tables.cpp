@@ -37,6 +37,7 @@ namespace {
 // One row of the tables: a claim, or an alternative of one (listed after it, under its id).
 struct ClaimRow {
   std::string id, parent, claim, paper, statistic, interval, threshold, verdict, needed;
+  std::string scope;  // " (beyond the paper)" for a claim the paper does not make or test
 };
 
 std::vector<ClaimRow> claim_rows(const nlohmann::json& claims) {
@@ -57,7 +58,8 @@ std::vector<ClaimRow> claim_rows(const nlohmann::json& claims) {
             : "n/a";
     return ClaimRow{c["id"].get<std::string>(), parent, cell(claim), cell(c["paper"].get<std::string>()),
                     cell(s["name"].get<std::string>()), interval, threshold_text(c["threshold"]),
-                    c["verdict"].get<std::string>(), needed};
+                    c["verdict"].get<std::string>(), needed,
+                    c.contains("scope") ? " (" + c["scope"].get<std::string>() + ")" : ""};
   };
   for (const json& c : claims) {
     const std::string id = c["id"].get<std::string>();
@@ -85,7 +87,7 @@ std::string verdict_table(const nlohmann::json& claims) {
       "| claim | verdict | statistic | 95% interval | threshold | would decide it |\n"
       "|---|---|---|---|---|---|\n";
   for (const ClaimRow& r : claim_rows(claims))
-    out += fmt::format("| [`{}`](#claim-{}) | **{}** | {} | {} | {} | {} |\n", r.id, r.parent, r.verdict,
+    out += fmt::format("| [`{}`](#claim-{}){} | **{}** | {} | {} | {} | {} |\n", r.id, r.parent, r.scope, r.verdict,
                        r.statistic, r.interval, r.threshold, r.needed);
   return out;
 }

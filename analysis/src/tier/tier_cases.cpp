@@ -53,6 +53,8 @@ ScaledPoint concave_point(const json& layer, const std::string& run, double stud
   p.dgradT_over_T_window = it != context.dgradT_window.end() ? it->second : nan;
   p.D_yy_intercept = estimate_at(layer, "D.yy.intercept_form");
   p.D_xx_intercept = estimate_at(layer, xx + ".intercept_form");
+  p.D_xx_excess_measured = estimate_at(layer, "layer_mean_fluctuation.D_xx_excess.measured");
+  p.D_xx_excess_predicted = estimate_at(layer, "layer_mean_fluctuation.D_xx_excess.predicted");
   return p;
 }
 

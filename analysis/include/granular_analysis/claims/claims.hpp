@@ -113,6 +113,9 @@ struct ScaledPoint {
   double tau_lo = claim_nan, tau_hi = claim_nan;
   double sqrtT_ratio_window = claim_nan, dgradT_over_T_window = claim_nan;
   ClaimEstimate D_yy_intercept, D_xx_intercept;
+  // Concave layers, beyond the paper: D_xx,ii - D_xx,i measured and as the layer-mean
+  // fluctuation predicts it (diffusion.json layer_mean_fluctuation.D_xx_excess).
+  ClaimEstimate D_xx_excess_measured, D_xx_excess_predicted;
 };
 
 // Which scaled diffusivity of a point.

@@ -25,6 +25,8 @@ nlohmann::json Dxy_zero(const ClaimInputs& in);
 // Fig. S (figS_claims.cpp)
 nlohmann::json alpha_xx_instantaneous_diffusive(const ClaimInputs& in);
 nlohmann::json alpha_xx_time_averaged_superdiffusive(const ClaimInputs& in);
+// Beyond the paper: its conjecture on the origin of the time-averaged excess (claims.json "scope").
+nlohmann::json time_averaged_excess_from_layer_mean_fluctuation(const ClaimInputs& in);
 // The numerical methods (regime_claims.cpp)
 nlohmann::json inertial_number_ranges(const ClaimInputs& in);
 nlohmann::json local_inertial_numbers(const ClaimInputs& in);
