@@ -24,6 +24,7 @@ set(granular_analysis_sources
   src/tier/fig1_tables.cpp
   src/tier/fig2_tables.cpp
   src/tier/fig3_fig4_tables.cpp
+  src/tier/figE_tables.cpp
   src/tier/figS_tables.cpp
   src/tier/scaling.cpp
   src/tier/speed_error.cpp

@@ -95,6 +95,8 @@ add_subdirectory(fig2)
 add_subdirectory(fig3)
 add_subdirectory(fig4)
 add_subdirectory(figS)
+# Fig. E (beyond the paper): the layer-mean fluctuation behind the paper's conjecture.
+add_subdirectory(figE)
 # Fig. B (the reproduction's own): what the verdicts of Figs. 3 and 4 rest on; its runs are the
 # resolved tier's (resolved_basis.cmake).
 if(GRANULAR_TIER STREQUAL "resolved")

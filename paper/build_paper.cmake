@@ -240,7 +240,7 @@ if(SPEED AND EXISTS ${SPEED})
 endif()
 
 file(MAKE_DIRECTORY ${OUT}/figures)
-foreach(fig fig1 fig2 fig3 fig4 figS figB)
+foreach(fig fig1 fig2 fig3 fig4 figS figE figB)
   foreach(ext png pdf)
     if(EXISTS ${RUNS}/${fig}/${fig}.${ext})
       file(COPY ${RUNS}/${fig}/${fig}.${ext} DESTINATION ${OUT}/figures)

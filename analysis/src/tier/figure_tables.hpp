@@ -2,7 +2,8 @@
 // The gnuplot tables of `granular-analysis scaling`, one file per figure that draws them
 // (private to tier/): fig1_tables.cpp (the snapshots of Fig. 1), fig2_tables.cpp (the profiles
 // of Fig. 2), fig3_fig4_tables.cpp (the points of Figs. 3 and 4, kinetic theory), figS_tables.cpp
-// (the exponents of Fig. S). Each figure's plot.gp reads them from figdata/scaling/.
+// (the exponents of Fig. S), figE_tables.cpp (the layer-mean fluctuation of Fig. E, beyond the
+// paper). Each figure's plot.gp reads them from figdata/scaling/.
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -27,5 +28,8 @@ void write_kinetic_theory_tables(const fs::path& out, const std::vector<ScaledPo
 
 // Fig. S: alpha_layers.dat and .gp.
 void write_alpha_tables(const fs::path& out, const std::vector<ConcaveCase>& cases);
+
+// Fig. E (beyond the paper): layer_fluctuation.dat and .gp.
+void write_layer_fluctuation_tables(const fs::path& out, const std::vector<ConcaveCase>& cases);
 
 }  // namespace granular_analysis::tier_cases

@@ -323,6 +323,7 @@ void write_scaling_tables(const ScalingOptions& options, const HomogeneousPoints
   write_kinetic_theory_tables(out, hom.points, options.kinetic_theory);
   write_fig2_tables(out, fig2, options.profiles_phi);
   write_alpha_tables(out, cases);
+  write_layer_fluctuation_tables(out, cases);
   if (!options.snapshot_homogeneous.empty())
     write_snapshot(options.snapshot_homogeneous, out / "snapshot_homogeneous.dat");
   if (!options.snapshot_concave.empty())

@@ -1,0 +1,55 @@
+# Fig. E (beyond the paper): the fluctuation in time of each layer's mean streamwise velocity, the
+# quantity behind the paper's conjecture on the time-averaged super-diffusion (see README.md).
+# (a) its rms over the wall velocity against height, (b) its correlation time in strain, both for
+# the phi 0.55 and 0.57 runs (colour = phi, symbol = g); (c) the excess D_xx,ii - D_xx,i it
+# predicts against the measured one, over D_xx,i, for every fitted flowing layer of every
+# unsplit run (in colour: the layers of the scalings; grey: the others), with the line of equality;
+# bars: 95% block intervals.
+#   gnuplot -c plot.gp <scaling folder>
+data = ARG1
+here = ARG0[1:strstrt(ARG0, "plot.gp") - 1]
+load here . "../common/style.gp"
+load data . "/layer_fluctuation.gp"
+table = data . "/layer_fluctuation.dat"
+# Layers that carry the measurement (none in an archive analysed before it existed).
+points = n_fluctuation_rows
+wanted(k) = near(fluctuation_phi[k], 0.55) || near(fluctuation_phi[k], 0.57)
+
+do for [out = 1:2] {
+  if (out == 1) { set terminal pdfcairo size 13in, 4.4in font "Helvetica,11"; set output "figE.pdf" }
+  if (out == 2) { set terminal pngcairo size 1560, 540 font "Helvetica,11"; set output "figE.png" }
+  if (points == 0) {
+    set title "beyond the paper: the layer-mean velocity's fluctuation in time"
+    unset border; unset tics; unset key
+    set label 1 "no layer of these runs' analyses holds the layer-mean fluctuation\n(analysed before the measurement existed)" at graph 0.5, 0.5 center
+    plot [0:1][0:1] NaN notitle
+    unset label 1
+  } else {
+    set multiplot layout 1, 3 title "beyond the paper: the layer-mean velocity's fluctuation in time"
+    set key top left font ",9"
+    set xlabel "z / d"
+    set title "(a) rms of {/Symbol d}u_l(t)"
+    set ylabel "rms({/Symbol d}u_l) / V"
+    plot for [k = 1:n_fluctuation] table index (k - 1) using 1:(wanted(k) ? $2 : NaN) with linespoints \
+         pt g_symbol(fluctuation_g[k]) lc rgb phi_colour(fluctuation_phi[k]) \
+         title (wanted(k) ? sprintf("{/Symbol f} %.2f, g %s", fluctuation_phi[k], g_label(fluctuation_g[k])) : "")
+    set title "(b) correlation time of {/Symbol d}u_l"
+    set ylabel "{/Symbol g}_{glob} {/Symbol t}_u  (strain)"
+    unset key
+    plot for [k = 1:n_fluctuation] table index (k - 1) using 1:(wanted(k) ? $3 : NaN) with linespoints \
+         pt g_symbol(fluctuation_g[k]) lc rgb phi_colour(fluctuation_phi[k]) notitle
+    set title "(c) D_{xx,ii} - D_{xx,i}: predicted against measured (95% bars)"
+    set xlabel "predicted / D_{xx,i}"
+    set ylabel "measured / D_{xx,i}"
+    set key top left font ",9"
+    set size ratio -1
+    plot for [k = 1:n_fluctuation] table index (k - 1) using ($10 == 0 ? $6 / $8 : NaN):($4 / $8):($7 / $8):($5 / $8) \
+         with xyerrorbars pt g_symbol(fluctuation_g[k]) ps 0.5 lc rgb "#C8C8C8" notitle, \
+         for [k = 1:n_fluctuation] table index (k - 1) using ($10 == 1 ? $6 / $8 : NaN):($4 / $8):($7 / $8):($5 / $8) \
+         with xyerrorbars pt g_symbol(fluctuation_g[k]) ps 0.7 lc rgb phi_colour(fluctuation_phi[k]) notitle, \
+         NaN with points pt 6 lc rgb "#C8C8C8" title "not in the scalings", \
+         x with lines dt 2 lc rgb "black" title "equality"
+    set size noratio
+    unset multiplot
+  }
+}
