@@ -13,7 +13,7 @@ granular_add_step(CHAIN paper STEP build OUTPUT_DIR ${paper_out} TIMEOUT 300
           -DVERSION=${PROJECT_VERSION} -DFROM=${GRANULAR_FROM_ARCHIVE}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/build_paper.cmake)
 set_property(TEST paper.build APPEND PROPERTY FIXTURES_REQUIRED
-             figdata.scaling figdata.hs_phi550.layer_control fig1.plot fig2.plot fig3.plot fig4.plot figS.plot
+             figdata.scaling figdata.hs_phi550.layer_control fig1.plot fig2.plot fig3.plot fig4.plot figS.plot figE.plot
              speed_vs_error.summary speed_vs_error.plot)
 if(TEST figB.plot)
   set_property(TEST paper.build APPEND PROPERTY FIXTURES_REQUIRED figB.plot)
