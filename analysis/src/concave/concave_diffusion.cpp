@@ -243,8 +243,7 @@ nlohmann::json layer_fluctuation_json(const std::vector<std::vector<double>>& la
   const std::size_t F = layer_u.size(), B = blocks.count();
   std::vector<double> delta_u(F, 0.0);
   for (std::size_t f = 0; f < F; ++f)
-    if (counts[f][l] >= static_cast<double>(min_particles_instantaneous) && std::isfinite(layer_u[f][l]))
-      delta_u[f] = layer_u[f][l] - u_mean;
+    if (has_instantaneous_mean(counts[f][l], layer_u[f][l])) delta_u[f] = layer_u[f][l] - u_mean;
   std::vector<std::size_t> fit_lags;
   std::vector<double> lag_times;
   if (fitted)
@@ -377,10 +376,7 @@ MeanFlow mean_flow(const std::vector<std::vector<double>>& layer_u,
   std::vector<double> values(geometry.count);
   for (std::size_t f = 0; f < layer_u.size(); ++f) {
     for (std::size_t l = 0; l < geometry.count; ++l)
-      values[l] = counts[f][l] >= static_cast<double>(min_particles_instantaneous) &&
-                          std::isfinite(layer_u[f][l])
-                      ? layer_u[f][l]
-                      : u_mean[l];
+      values[l] = has_instantaneous_mean(counts[f][l], layer_u[f][l]) ? layer_u[f][l] : u_mean[l];
     flow.instantaneous.emplace_back(values, geometry);
   }
   flow.plug_advection = advection_integral(layer_u, u_mean, frame_interval);
@@ -486,10 +482,7 @@ LayerPieceMsd layer_piece_msd(const FrameSeries& x, const FrameSeries& y, const 
   result.segments.assign(L * K, 0.0);
   result.pieces.assign(L, 0);
 
-  // The block in which an interval starting at frame f lies, and where that block ends.
-  std::vector<std::size_t> block_of(F, result.blocks - 1);
-  for (std::size_t b = 0; b < result.blocks; ++b)
-    for (std::size_t f = blocks.edges[b]; f < blocks.edges[b + 1]; ++f) block_of[f] = b;
+  const std::vector<std::size_t> block_of = blocks.interval_blocks();
 
   // Per particle: displacements, and the two advections integrated along its path.
   std::vector<double> xi(F), yi(F), A_instantaneous(F), A_time_averaged(F);

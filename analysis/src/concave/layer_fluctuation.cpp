@@ -52,9 +52,7 @@ LayerFluctuation layer_fluctuation(const std::vector<double>& delta_u, double dt
   // I(f): trapezoid integral of delta u from the first frame.
   std::vector<double> I(F, 0.0);
   for (std::size_t f = 1; f < F; ++f) I[f] = I[f - 1] + 0.5 * dt * (delta_u[f - 1] + delta_u[f]);
-  std::vector<std::size_t> block_of(F, B - 1);
-  for (std::size_t b = 0; b < B; ++b)
-    for (std::size_t f = blocks.edges[b]; f < blocks.edges[b + 1]; ++f) block_of[f] = b;
+  const std::vector<std::size_t> block_of = blocks.interval_blocks();
   out.msd_difference.assign(lags.size(), 0.0);
   out.msd_difference_blocks.assign(B, std::vector<double>(lags.size(), 0.0));
   for (std::size_t j = 0; j < lags.size(); ++j) {

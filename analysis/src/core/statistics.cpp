@@ -35,6 +35,13 @@ FrameBlocks split_frames(std::size_t frames, std::size_t blocks) {
   return result;
 }
 
+std::vector<std::size_t> FrameBlocks::interval_blocks() const {
+  std::vector<std::size_t> block_of(edges.back() + 1, count() - 1);
+  for (std::size_t b = 0; b < count(); ++b)
+    for (std::size_t f = edges[b]; f < edges[b + 1]; ++f) block_of[f] = b;
+  return block_of;
+}
+
 double mean(std::span<const double> values) {
   return std::accumulate(values.begin(), values.end(), 0.0) / static_cast<double>(values.size());
 }

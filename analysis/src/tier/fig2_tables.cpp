@@ -19,9 +19,7 @@ void write_fig2_tables(const fs::path& out, const std::vector<const ConcaveCase*
       o << fmt::format("# case {} g {:g}\n", fig2[k]->key, fig2[k]->g);
       for (const json& layer : fig2[k]->diffusion["layers"]) {
         if (layer.value("wall", false)) continue;
-        const bool used = std::ranges::any_of(fig2[k]->used_layers, [&](const json& u) {
-          return u["layer"] == layer["layer"];
-        });
+        const bool used = fig2[k]->uses(layer);
         o << fmt::format("{:.4g} {:.6g} {:.6g} {:.6g} {} {:.6g}\n", number_or_nan(layer["z"]),
                          number_or_nan(layer["u"]), number_or_nan(layer["T"]), number_or_nan(layer["phi"]),
                          used ? 1 : 0, number_or_nan(layer["dgradT_over_T"]));

@@ -28,7 +28,7 @@ void write_layer_fluctuation_tables(const fs::path& out, const std::vector<Conca
             !layer["layer_mean_fluctuation"].is_object())
           continue;
         const json& f = layer["layer_mean_fluctuation"];
-        const bool used = std::ranges::any_of(c.used_layers, [&](const json& u) { return u["layer"] == layer["layer"]; });
+        const bool used = c.uses(layer);
         o << fmt::format("{:.4g} {:.6g} {:.6g}", number_or_nan(layer["z"]), number_or_nan(f["rms"]) / V,
                          number_or_nan(f["correlation_strain"]));
         write_estimate(o, estimate_at(f, "D_xx_excess.measured"));

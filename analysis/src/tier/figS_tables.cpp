@@ -25,9 +25,7 @@ void write_alpha_tables(const fs::path& out, const std::vector<ConcaveCase>& cas
         for (const char* comp : {"xx_instantaneous", "xx_time_averaged", "yy"})
           write_estimate(o, {at_path(layer, std::string("D.") + comp + ".alpha"),
                              at_path(layer, std::string("D.") + comp + ".alpha_ci95")});
-        const bool used = std::ranges::any_of(c.used_layers, [&](const json& u) {
-          return u["layer"] == layer["layer"];
-        });
+        const bool used = c.uses(layer);
         o << fmt::format(" {:.6g} {}", number_or_nan(layer["dgradT_over_T"]), used ? 1 : 0);
         write_estimate(o, {at_path(layer, "D.xx_plug.alpha"), at_path(layer, "D.xx_plug.alpha_ci95")});
         o << '\n';

@@ -195,7 +195,7 @@ ConcaveRun claim_run(const ConcaveCase& c) {
     };
     ProfileLayer p;
     p.z = number_or_nan(l["z"]);
-    p.used = std::ranges::any_of(c.used_layers, [&](const json& u) { return u["layer"] == l["layer"]; });
+    p.used = c.uses(l);
     p.u = e("u");
     p.T = e("T");
     p.shear_rate = e("shear_rate");

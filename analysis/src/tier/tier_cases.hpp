@@ -3,6 +3,7 @@
 // by dotted path, a concave case of the tier and its layers as points of the scalings.
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -57,6 +58,10 @@ struct ConcaveCase {
   RunContext context;
   json prepared_longer = nullptr;  // run_case.json of a run whose windows were extended
   double cell_x = nan, cell_z = nan;
+  // Whether a layer of diffusion.json is one of the case's layers of the scalings.
+  bool uses(const json& layer) const {
+    return std::ranges::any_of(used_layers, [&](const json& u) { return u["layer"] == layer["layer"]; });
+  }
 };
 
 // " value ci95" of a table row.

@@ -4,6 +4,7 @@
 // particle's own height removed along its path, with the instantaneous or the time-averaged
 // profile), yy and xy, D with block 95% intervals, alpha, scalings.
 #include <Eigen/Core>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <iosfwd>
@@ -73,6 +74,11 @@ struct MeanFlow {
 };
 
 inline constexpr std::size_t min_particles_instantaneous = 5;
+// Whether a frame's layer mean stands for the layer (profile (i), the layer-mean fluctuation):
+// enough flowing particles, and a value.
+inline bool has_instantaneous_mean(double count, double u) {
+  return count >= static_cast<double>(min_particles_instantaneous) && std::isfinite(u);
+}
 
 // layer_u[f][l]: the frame's layer mean (NaN where empty), counts[f][l] its flowing particles;
 // u_mean[l] the window mean (NaN where the layer never holds a flowing particle).

@@ -25,6 +25,9 @@ struct FrameBlocks {
   std::size_t owned_end(std::size_t b) const {
     return b + 1 == count() ? edges[b + 1] + 1 : edges[b + 1];
   }
+  // Per frame, the block in which an interval starting there lies (its pairs count for that
+  // block when they end by edges[b + 1]); the last frame in the last block.
+  std::vector<std::size_t> interval_blocks() const;
 };
 
 // Requires 2 <= blocks <= frames - 1.
