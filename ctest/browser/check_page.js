@@ -78,6 +78,13 @@
       const num = frac.children[0].getBoundingClientRect(), den = frac.children[1].getBoundingClientRect();
       if (!(num.bottom <= den.top + 1)) fails.push("a fraction is not typeset (numerator not above denominator)");
     }
+    // 5. No Markdown left unrendered in the text: a heading marker inside a paragraph or a list
+    //    item (a heading without its blank line before it).
+    for (const el of Array.from(document.querySelectorAll("p, li"))) {
+      const text = Array.from(el.childNodes).filter((n) => n.nodeType === Node.TEXT_NODE).map((n) => n.textContent).join(" ");
+      const m = text.match(/(^|\s)(#{2,6} \S[^\n]{0,40})/);
+      if (m) fails.push("Markdown heading left in the text: " + m[2]);
+    }
     notes.push(`${maths.length} math elements, ${document.images.length} images, ${rows.length} verdict rows`);
     for (const e of errors) fails.push(e);
     return { fails, notes };
