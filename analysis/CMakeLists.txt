@@ -19,6 +19,7 @@ set(granular_analysis_sources
   src/homogeneous/layer_control.cpp
   src/concave/concave_diffusion.cpp
   src/concave/layer_fluctuation.cpp
+  src/concave/eddies.cpp
   src/concave/profiles.cpp
   src/concave/profiles_output.cpp
   src/tier/fig1_tables.cpp
@@ -35,6 +36,7 @@ set(granular_analysis_sources
   src/claims/fig2_claims.cpp
   src/claims/fig3_claims.cpp
   src/claims/fig4_claims.cpp
+  src/claims/figE_claims.cpp
   src/claims/figS_claims.cpp
   src/claims/kinetic_theory.cpp
   src/claims/regime_claims.cpp

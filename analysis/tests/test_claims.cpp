@@ -482,3 +482,52 @@ TEST(BeyondThePaper, TimeAveragedExcessFromTheLayerMeanFluctuation) {
   EXPECT_EQ(unresolved["verdict"], "unresolved");
   EXPECT_TRUE(unresolved["statistic"]["value"].is_null());
 }
+
+// ---- beyond the paper: the eddies' length against the temperature gradient ----------------------
+
+namespace {
+
+// 8 runs of 6 concave layers with |d grad T / T| = 0.1 .. 1.1 and xi = 0.4 + slope g + noise
+// (0.03 per layer), in cells of half side 5.
+ClaimInputs eddy_inputs(double slope, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  ClaimInputs in;
+  in.tier = "small";
+  in.concave_measure_strain = 10.0;
+  for (int r = 0; r < 8; ++r)
+    for (int l = 0; l < 6; ++l) {
+      ScaledPoint p;
+      p.cluster = "run" + std::to_string(r);
+      p.phi = 0.55 - 0.01 * l;
+      p.dgradT_over_T = (l % 2 == 0 ? 1.0 : -1.0) * (0.1 + 0.2 * l);  // the sign does not count
+      p.xi_xx_along_x = {0.4 + slope * std::abs(p.dgradT_over_T) + 0.03 * normal(rng), 0.06};
+      p.xi_yy_along_y = {0.3 + 0.03 * normal(rng), 0.06};
+      p.half_cell = 5.0;
+      in.concave.push_back(p);
+    }
+  return in;
+}
+
+}  // namespace
+
+TEST(BeyondThePaper, EddyLengthAgainstTheTemperatureGradient) {
+  using figure_claims::eddy_length_grows_with_gradient;
+  const nlohmann::json grows = eddy_length_grows_with_gradient(eddy_inputs(0.2, 5));
+  EXPECT_EQ(grows["scope"], "beyond the paper");
+  EXPECT_EQ(grows["verdict"], "reproduced");
+  EXPECT_NEAR(grows["statistic"]["value"].get<double>(), 0.2, 0.05);
+  EXPECT_NEAR(grows["details"]["mean_within_run_slope_of_xi_yy_along_y"]["value"].get<double>(), 0.0, 0.05);
+  EXPECT_NEAR(grows["details"]["mean_xi_xx_along_x"]["value"].get<double>(), 0.4 + 0.2 * 0.6, 0.02);
+  EXPECT_NEAR(grows["details"]["mean_xi_xx_along_x_over_half_cell"]["value"].get<double>(), (0.4 + 0.2 * 0.6) / 5.0,
+              0.005);
+  // A length that falls with the gradient is refused; one that does not depend on it is undecided.
+  EXPECT_EQ(eddy_length_grows_with_gradient(eddy_inputs(-0.2, 5))["verdict"], "not reproduced");
+  EXPECT_EQ(eddy_length_grows_with_gradient(eddy_inputs(0.0, 5))["verdict"], "unresolved");
+  // Without the measurement: unresolved, no statistic.
+  ClaimInputs none = eddy_inputs(0.2, 5);
+  for (ScaledPoint& p : none.concave) p.xi_xx_along_x = p.xi_yy_along_y = {claim_nan, claim_nan};
+  const nlohmann::json unresolved = eddy_length_grows_with_gradient(none);
+  EXPECT_EQ(unresolved["verdict"], "unresolved");
+  EXPECT_TRUE(unresolved["statistic"]["value"].is_null());
+}

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <numbers>
+#include <random>
 
 #include <cmath>
 #include <filesystem>
@@ -8,6 +9,7 @@
 #include <string>
 
 #include "granular_analysis/concave/concave_diffusion.hpp"
+#include "granular_analysis/concave/eddies.hpp"
 #include "granular_analysis/concave/layer_fluctuation.hpp"
 #include "granular_analysis/concave/profiles.hpp"
 #include "granular_analysis/core/statistics.hpp"
@@ -422,5 +424,125 @@ TEST_F(ConcaveDiffusionRuns, LayerMeanFluctuationPredictsTheTimeAveragedExcess) 
   for (std::size_t l = 3; l < 17; ++l) {
     const nlohmann::json& e = steady_->summary["layers"][l]["layer_mean_fluctuation"]["D_xx_excess"];
     EXPECT_LT(std::abs(e["predicted"]["value"].get<double>()), 0.02 * spec.D) << l;
+  }
+}
+
+// A layer whose streamwise fluctuation is a wave of random phase per frame plus noise,
+// v'_x = A cos(k x + phi_f) + sigma n: c_xx(r) along x is a cos(k r), a = (A^2/2) / (A^2/2 + sigma^2),
+// with its first zero at a quarter wavelength, so xi_xx,x = (a/k)(sin(k lambda/4) - sin(k d/2));
+// along y it stays at a (flagged: no zero before half the side). v'_y is noise alone (xi about 0)
+// and v'_z copies v'_x in the layer above (the correlation across layers). A wave of twice the
+// amplitude or half the wavelength gives lengths the bounds refuse.
+TEST(Eddies, RandomPhaseWaveHasItsAnalyticCorrelation) {
+  const double L = 10.0, lambda = 10.0, k = 2.0 * std::numbers::pi / lambda, A = 1.0, sigma = 0.5;
+  const std::size_t F = 400, n = 200;
+  const FrameBlocks blocks = split_frames(F, 8);
+  EddyCorrelations eddies(2, L, L, blocks);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (std::size_t f = 0; f < F; ++f) {
+    const double phase = 2.0 * std::numbers::pi * uniform(rng);
+    EddyFrame frame;
+    std::vector<double> vx(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Vector3d x{L * uniform(rng), L * uniform(rng), 0.5};
+      vx[i] = A * std::cos(k * x.x() + phase) + sigma * normal(rng);
+      frame.layer.push_back(0);
+      frame.x.push_back(x);
+      frame.v.push_back({vx[i], normal(rng), normal(rng)});
+    }
+    for (std::size_t i = 0; i < n; ++i) {  // layer 1: the same wave in v_z, just above
+      frame.layer.push_back(1);
+      frame.x.push_back(frame.x[i] + Eigen::Vector3d{0.0, 0.0, 1.0});
+      frame.v.push_back({normal(rng), normal(rng), vx[i]});
+    }
+    eddies.add(f, frame);
+  }
+  const double a = 0.5 * A * A / (0.5 * A * A + sigma * sigma);
+  const auto length = [&](double amplitude, double wave) {
+    const double aa = 0.5 * amplitude * amplitude / (0.5 * amplitude * amplitude + sigma * sigma);
+    const double kk = 2.0 * std::numbers::pi / wave;
+    return aa / kk * (std::sin(kk * wave / 4.0) - std::sin(kk * 0.5));
+  };
+  const LayerCorrelation whole = eddies.layer(0, 0);
+  std::vector<double> blocks_xi;
+  for (std::size_t b = 1; b < eddies.slots(); ++b) blocks_xi.push_back(eddies.layer(0, b).length[0][0]);
+  const double ci = ci95_of_blocks(blocks_xi);
+  const double xi = whole.length[0][0], exact = length(A, lambda);
+  EXPECT_NEAR(xi, exact, 2.5 * ci + 0.02) << "ci95 " << ci;
+  EXPECT_LT(ci, 0.1);
+  EXPECT_FALSE(whole.reaches_half_cell[0][0]);
+  EXPECT_GT(std::abs(xi - length(2.0 * A, lambda)), 2.5 * ci + 0.02);
+  EXPECT_GT(std::abs(xi - length(A, lambda / 2.0)), 2.5 * ci + 0.02);
+  // The binned correlation follows a cos(k r) (bin averages), along x; a constant along y.
+  for (std::size_t b = eddies.contact_bin(); b < eddies.bins(); ++b) {
+    const double lo = static_cast<double>(b) * 0.25, hi = lo + 0.25;
+    const double expected = a * (std::sin(k * hi) - std::sin(k * lo)) / (k * 0.25);
+    EXPECT_NEAR(whole.c[0][0][b], expected, 0.05) << "bin " << b;
+    EXPECT_NEAR(whole.c[0][1][b], a, 0.05) << "bin " << b;
+  }
+  EXPECT_TRUE(whole.reaches_half_cell[0][1]);
+  EXPECT_LT(whole.length[1][0], 0.03);
+  EXPECT_LT(whole.length[1][1], 0.03);
+  EXPECT_NEAR(whole.self[0], 0.5 * A * A + sigma * sigma, 0.02);
+  // Across: v'_z of layer 0 (noise) against layer 1's copy of the wave: the noise of layer 0 is
+  // uncorrelated with it; v'_x of layer 0 against layer 1's v'_x (noise) likewise.
+  EXPECT_NEAR(whole.across[0], 0.0, 0.03);
+  EXPECT_NEAR(whole.across[2], 0.0, 0.03);
+  EXPECT_TRUE(std::isnan(eddies.layer(1, 0).across[0]));  // the top layer has none above
+}
+
+// The same wave in v'_x of layer 0 and v'_x of layer 1 just above: the correlation across layers
+// is a (the pairs are within d/2 in the plane, where cos(k r) ~ 1).
+TEST(Eddies, CorrelationAcrossLayers) {
+  const double L = 10.0, k = 2.0 * std::numbers::pi / 10.0, sigma = 0.5;
+  const std::size_t F = 200, n = 150;
+  EddyCorrelations eddies(2, L, L, split_frames(F, 4));
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (std::size_t f = 0; f < F; ++f) {
+    const double phase = 2.0 * std::numbers::pi * uniform(rng);
+    EddyFrame frame;
+    for (std::size_t l = 0; l < 2; ++l)
+      for (std::size_t i = 0; i < n; ++i) {
+        const Eigen::Vector3d x{L * uniform(rng), L * uniform(rng), 0.5 + static_cast<double>(l)};
+        frame.layer.push_back(l);
+        frame.x.push_back(x);
+        frame.v.push_back({std::cos(k * x.x() + phase) + sigma * normal(rng), normal(rng), normal(rng)});
+      }
+    eddies.add(f, frame);
+  }
+  const double a = 0.5 / (0.5 + sigma * sigma);
+  EXPECT_NEAR(eddies.layer(0, 0).across[0], a, 0.05);
+  EXPECT_NEAR(eddies.layer(0, 0).across[1], 0.0, 0.05);
+}
+
+// Through the whole analysis: the synthetic flows' fluctuations are independent Gaussians about
+// the mean flow, so no layer has a correlation length. In the oscillating flow every layer's mean
+// moves coherently in time (rms 0.057 against sqrt(T) = 0.1): the frame's mean flow removes it;
+// left in (the window's profile), it would give c = 0.24 at every separation and xi ~ 1.1 d.
+TEST_F(ConcaveDiffusionRuns, EddiesOfIndependentFluctuationsVanish) {
+  for (const ConcaveDiffusion* run : {steady_, oscillating_}) {
+    int checked = 0;
+    for (std::size_t l = 3; l < 17; ++l) {
+      const nlohmann::json& e = run->summary["layers"][l]["eddies"];
+      ASSERT_TRUE(e.is_object()) << l;
+      for (const auto& [key, xi] : e["xi"].items()) {
+        EXPECT_LT(xi["value"].get<double>(), 0.06) << l << " " << key;
+        // Independent velocities: c at contact within 4.5 standard errors 1/sqrt(pairs) of 0
+        // (about 0.09 here, against the 0.24 of a layer mean left in).
+        const std::string along = key.substr(key.size() - 1);
+        const std::size_t bin = 2;  // [d/2, 3d/4)
+        const double pairs = e["correlation"]["pairs_along_" + along][bin].get<double>();
+        EXPECT_LT(std::abs(e["c_at_contact"][key].get<double>()), 4.5 / std::sqrt(pairs)) << l << " " << key;
+        EXPECT_LT(4.5 / std::sqrt(pairs), 0.12);
+      }
+      EXPECT_NEAR(e["fluctuation_variance"]["yy"].get<double>(), 0.01, 0.001) << l;
+      EXPECT_NEAR(e["half_cell"].get<double>(), 5.0, 1e-12);
+      ++checked;
+    }
+    EXPECT_EQ(checked, 14);
   }
 }

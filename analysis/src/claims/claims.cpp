@@ -24,6 +24,7 @@ nlohmann::json evaluate_claims(const ClaimInputs& in) {
   list.push_back(alpha_xx_instantaneous_diffusive(in));
   list.push_back(alpha_xx_time_averaged_superdiffusive(in));
   list.push_back(time_averaged_excess_from_layer_mean_fluctuation(in));
+  list.push_back(eddy_length_grows_with_gradient(in));
   list.push_back(inertial_number_ranges(in));
   list.push_back(local_inertial_numbers(in));
   list.push_back(time_scale_separation(in));

@@ -72,38 +72,4 @@ json alpha_xx_time_averaged_superdiffusive(const ClaimInputs& in) {
                       {{"value", finite_or_null(gm.value)}, {"ci95", finite_or_null(gm.ci95)}, {"points", g.size()}}}});
 }
 
-json time_averaged_excess_from_layer_mean_fluctuation(const ClaimInputs& in) {
-  const ClaimText text{
-      "time_averaged_excess_from_layer_mean_fluctuation",
-      "Beyond the paper (its conjecture, tested): the excess of the streamwise layer diffusivity "
-      "with the time-averaged mean-flow profile over that with the instantaneous one, "
-      "D_xx,ii - D_xx,i, is what the fluctuation in time of the layer's mean velocity predicts "
-      "(the MSD of its integral), to within 10% of D_xx,i",
-      "Self-diffusivity computation: super-diffusion appears with the time-spatial average and "
-      "nearly disappears with the instantaneous profile, so it should come from multi-particle, "
-      "eddy-like correlations that the instantaneous average removes (a conjecture the paper does "
-      "not test)"};
-  const auto residual = [](const ScaledPoint& p) {
-    return (p.D_xx_excess_measured.value - p.D_xx_excess_predicted.value) / p.D_xx.value;
-  };
-  const auto excess = [](const ScaledPoint& p) { return p.D_xx_excess_measured.value / p.D_xx.value; };
-  std::vector<ClaimPart> parts;
-  ClaimPart r = concave_mean_part(in, "mean_measured_minus_predicted_over_D_xx", residual, {},
-                                  Threshold::between(-0.1, 0.1),
-                                  "(D_xx,ii - D_xx,i measured minus predicted by the layer-mean fluctuation) / D_xx,i");
-  if (std::isfinite(r.statistic.value)) parts.push_back(r);
-  std::vector<double> e;
-  std::vector<std::string> ce;
-  collect(in.concave, {}, excess, e, ce);
-  const ClaimEstimate em = cluster_mean(e, ce);
-  json claim = claim_json(text, parts, in.tier, in.concave_measure_strain,
-                    {{"mean_measured_excess_over_D_xx",
-                      {{"value", finite_or_null(em.value)}, {"ci95", finite_or_null(em.ci95)}, {"points", e.size()}}},
-                     {"note", "the excess itself, (D_xx,ii - D_xx,i) / D_xx,i over the same layers: how much the "
-                              "prediction has to explain; a layer counts when its diffusion.json has "
-                              "layer_mean_fluctuation (granular-analysis diffusion 0.1.0 on)"}});
-  claim["scope"] = "beyond the paper";
-  return claim;
-}
-
 }  // namespace granular_analysis::figure_claims

@@ -12,6 +12,7 @@
 
 #include "granular_analysis/core/error.hpp"
 #include "granular_analysis/core/fit.hpp"
+#include "granular_analysis/concave/eddies.hpp"
 #include "granular_analysis/concave/layer_fluctuation.hpp"
 
 namespace granular_analysis {
@@ -736,6 +737,13 @@ void add_concave_method(nlohmann::json& s, const ConcaveDiffusionOptions& option
       {"advection",
        "integral along the particle's own path: trapezoid rule between frames of the profile at "
        "its height in each frame"}};
+  s["eddies"] =
+      "per layer: v' = v minus the frame's mean flow at the particle's height (v_x: profile (i); v_y, v_z: "
+      "the frame's layer means); c_cc(r) = <v'_c(a) v'_c(b)> / <v'_c^2> over the pairs of the layer at "
+      "separation r along x (|dy| < d/2) or along y (|dx| < d/2), bins of d/4 up to half the side; "
+      "xi = the integral of c from r = d/2 to the first bin with c <= 0 (reaches_half_cell: none before half "
+      "the side, xi cut there); across_to_layer_above: with the particles of layer l + 1 within d/2 in the "
+      "plane; ci95 from the blocks";
   s["pieces"] =
       "a piece is a maximal run of consecutive frames in which a flowing particle's centre stays "
       "in one layer; every pair of frames of a piece contributes to the MSD at its lag (an exit "
@@ -806,6 +814,8 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
   const MeanFlow flow = mean_flow(layer_u, counts, profile.u, geometry, dt);
   const LayerPieceMsd msd =
       layer_piece_msd(window.x, window.y, window.z, window.tracks, flow, dt, lags, blocks);
+  const EddyCorrelations eddies =
+      measure_eddies(trajectory, samples, window.x, window.y, window.z, window.tracks.counted, flow, blocks);
 
   std::vector<Profile> block_profiles;
   for (std::size_t b = 0; b < B; ++b)
@@ -827,6 +837,7 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
     entry["D"] = D;
     entry["layer_mean_fluctuation"] = layer_fluctuation_json(layer_u, counts, profile.u[l], l, msd, w, fitted, lags,
                                                              dt, blocks, D_blocks, D, gdot_global);
+    entry["eddies"] = layer_eddies_json(eddies, l);
     const bool inner = !geometry.wall(l) && !(l > 0 && geometry.wall(l - 1)) &&
                        !(l + 1 < L && geometry.wall(l + 1));
     if (fitted && inner) add_to_flowing_mean(flowing_sums, D, D_blocks, B);

@@ -1,13 +1,17 @@
 #include "figure_tables.hpp"
 
 #include <algorithm>
+#include <array>
+#include <utility>
+#include <cmath>
 
 #include "granular_analysis/core/output.hpp"
 
 namespace granular_analysis::tier_cases {
 
 // Fig. E (beyond the paper): the layer-mean fluctuation of every flowing layer of every unsplit
-// case, and the excess D_xx,ii - D_xx,i it predicts beside the measured one.
+// case, the excess D_xx,ii - D_xx,i it predicts beside the measured one, and the layer's
+// correlation lengths of the velocity fluctuations (the eddies).
 void write_layer_fluctuation_tables(const fs::path& out, const std::vector<ConcaveCase>& cases) {
   std::vector<const ConcaveCase*> listed;
   for (const ConcaveCase& c : cases)
@@ -17,7 +21,9 @@ void write_layer_fluctuation_tables(const fs::path& out, const std::vector<Conca
     o << "# granular-analysis scaling: the fluctuation of each layer's mean streamwise velocity in time "
          "(diffusion.json layer_mean_fluctuation), one block per concave case\n"
          "# z rms_over_V correlation_strain D_xx_excess_measured ci95 D_xx_excess_predicted ci95 "
-         "D_xx_instantaneous dgradT_over_T selected(0/1: in the scalings; 0 for a run that is not stationary)\n";
+         "D_xx_instantaneous dgradT_over_T selected(0/1: in the scalings; 0 for a run that is not stationary) "
+         "xi_xx_along_x ci95 xi_yy_along_y ci95 (diffusion.json eddies, d; NaN before the measurement existed) "
+         "xi_xx_along_x_reaches_half_cell(0/1) half_cell\n";
     for (std::size_t k = 0; k < listed.size(); ++k) {
       if (k > 0) o << "\n\n";
       const ConcaveCase& c = *listed[k];
@@ -33,9 +39,54 @@ void write_layer_fluctuation_tables(const fs::path& out, const std::vector<Conca
                          number_or_nan(f["correlation_strain"]));
         write_estimate(o, estimate_at(f, "D_xx_excess.measured"));
         write_estimate(o, estimate_at(f, "D_xx_excess.predicted"));
-        o << fmt::format(" {:.6g} {:.6g} {}\n", at_path(layer, std::string("D.") + concave_xx + ".value"),
+        o << fmt::format(" {:.6g} {:.6g} {}", at_path(layer, std::string("D.") + concave_xx + ".value"),
                          number_or_nan(layer["dgradT_over_T"]), used ? 1 : 0);
+        write_estimate(o, estimate_at(layer, "eddies.xi.xx_along_x"));
+        write_estimate(o, estimate_at(layer, "eddies.xi.yy_along_y"));
+        const json eddies = layer.value("eddies", json());
+        const bool at_half = eddies.is_object() && eddies["reaches_half_cell"].value("xx_along_x", false);
+        o << fmt::format(" {} {:.6g}\n", at_half ? 1 : 0, at_path(layer, "eddies.half_cell"));
         ++rows;
+      }
+    }
+  });
+  // The correlation functions, averaged over the case's layers of the scalings with a strong
+  // (|d grad T / T| > 0.5, as the claims' by_gradient) and a weak gradient.
+  write_atomically(out / "eddy_correlation.dat", [&](std::ostream& o) {
+    o << "# granular-analysis scaling: c_cc(r) of the velocity fluctuations (diffusion.json eddies.correlation), "
+         "mean over the layers of the scalings, one block per concave case (the cases of layer_fluctuation.dat)\n"
+         "# r c_xx_along_x_strong c_xx_along_x_weak c_xx_along_y_strong c_xx_along_y_weak c_yy_along_y_strong "
+         "c_yy_along_y_weak layers_strong layers_weak (strong: |d grad T / T| > 0.5)\n";
+    const std::array<const char*, 3> curves = {"xx_along_x", "xx_along_y", "yy_along_y"};
+    for (std::size_t k = 0; k < listed.size(); ++k) {
+      if (k > 0) o << "\n\n";
+      const ConcaveCase& c = *listed[k];
+      o << fmt::format("# case {} phi_mean {} g {:g}\n", c.key, c.phi_mean, c.g);
+      std::vector<double> r;
+      std::array<std::array<std::vector<double>, 2>, 3> sum;  // [curve][strong, weak][bin]
+      std::array<std::size_t, 2> layers{0, 0};
+      for (const json& layer : c.diffusion["layers"]) {
+        const json eddies = layer.value("eddies", json());
+        if (!eddies.is_object()) continue;
+        const json& correlation = eddies["correlation"];
+        if (r.empty()) r = correlation["r"].get<std::vector<double>>();
+        if (!c.uses(layer)) continue;
+        const std::size_t group = std::abs(number_or_nan(layer["dgradT_over_T"])) > 0.5 ? 0 : 1;
+        ++layers[group];
+        for (std::size_t q = 0; q < curves.size(); ++q) {
+          std::vector<double>& acc = sum[q][group];
+          acc.resize(r.size(), 0.0);
+          for (std::size_t b = 0; b < r.size(); ++b) acc[b] += number_or_nan(correlation[curves[q]][b]);
+        }
+      }
+      // Every block holds rows (gnuplot would merge an empty block with the next).
+      if (r.empty()) r.push_back(nan);
+      for (std::size_t b = 0; b < r.size(); ++b) {
+        o << fmt::format("{:.4g}", r[b]);
+        for (std::size_t q = 0; q < curves.size(); ++q)
+          for (std::size_t group = 0; group < 2; ++group)
+            o << fmt::format(" {:.6g}", layers[group] > 0 ? sum[q][group][b] / static_cast<double>(layers[group]) : nan);
+        o << fmt::format(" {} {}\n", layers[0], layers[1]);
       }
     }
   });
@@ -46,6 +97,22 @@ void write_layer_fluctuation_tables(const fs::path& out, const std::vector<Conca
     for (std::size_t k = 0; k < listed.size(); ++k)
       o << fmt::format("fluctuation_phi[{}] = {}; fluctuation_g[{}] = {:g}\n", k + 1, listed[k]->phi_mean, k + 1,
                        listed[k]->g);
+    // The case whose correlation functions the figure shows: the most layers of the scalings with
+    // eddies in the smaller of its two gradient groups, then in all (the first of equals; 0: none).
+    std::size_t example = 0;
+    std::pair<std::size_t, std::size_t> best{0, 0};
+    for (std::size_t k = 0; k < listed.size(); ++k) {
+      std::size_t strong = 0, weak = 0;
+      for (const json& layer : listed[k]->diffusion["layers"])
+        if (listed[k]->uses(layer) && layer.value("eddies", json()).is_object())
+          ++(std::abs(number_or_nan(layer["dgradT_over_T"])) > 0.5 ? strong : weak);
+      const std::pair<std::size_t, std::size_t> rank{std::min(strong, weak), strong + weak};
+      if (rank > best) {
+        best = rank;
+        example = k + 1;
+      }
+    }
+    o << "eddy_example = " << example << "\n";
   });
 }
 

@@ -55,6 +55,11 @@ ScaledPoint concave_point(const json& layer, const std::string& run, double stud
   p.D_xx_intercept = estimate_at(layer, xx + ".intercept_form");
   p.D_xx_excess_measured = estimate_at(layer, "layer_mean_fluctuation.D_xx_excess.measured");
   p.D_xx_excess_predicted = estimate_at(layer, "layer_mean_fluctuation.D_xx_excess.predicted");
+  p.xi_xx_along_x = estimate_at(layer, "eddies.xi.xx_along_x");
+  p.xi_yy_along_y = estimate_at(layer, "eddies.xi.yy_along_y");
+  const json eddies = layer.value("eddies", json());
+  p.xi_reaches_half_cell = eddies.is_object() && eddies["reaches_half_cell"].value("xx_along_x", false);
+  p.half_cell = at_path(layer, "eddies.half_cell");
   return p;
 }
 

@@ -116,6 +116,11 @@ struct ScaledPoint {
   // Concave layers, beyond the paper: D_xx,ii - D_xx,i measured and as the layer-mean
   // fluctuation predicts it (diffusion.json layer_mean_fluctuation.D_xx_excess).
   ClaimEstimate D_xx_excess_measured, D_xx_excess_predicted;
+  // Concave layers, beyond the paper: the correlation lengths of the velocity fluctuations
+  // (diffusion.json eddies), whether xi_xx,x reached half the side, and that half side.
+  ClaimEstimate xi_xx_along_x, xi_yy_along_y;
+  bool xi_reaches_half_cell = false;
+  double half_cell = claim_nan;
 };
 
 // Which scaled diffusivity of a point.

@@ -25,8 +25,10 @@ nlohmann::json Dxy_zero(const ClaimInputs& in);
 // Fig. S (figS_claims.cpp)
 nlohmann::json alpha_xx_instantaneous_diffusive(const ClaimInputs& in);
 nlohmann::json alpha_xx_time_averaged_superdiffusive(const ClaimInputs& in);
-// Beyond the paper: its conjecture on the origin of the time-averaged excess (claims.json "scope").
+// Fig. E (figE_claims.cpp), beyond the paper (claims.json "scope"): its conjecture on the origin
+// of the time-averaged excess, and the eddies' length against the temperature gradient.
 nlohmann::json time_averaged_excess_from_layer_mean_fluctuation(const ClaimInputs& in);
+nlohmann::json eddy_length_grows_with_gradient(const ClaimInputs& in);
 // The numerical methods (regime_claims.cpp)
 nlohmann::json inertial_number_ranges(const ClaimInputs& in);
 nlohmann::json local_inertial_numbers(const ClaimInputs& in);
