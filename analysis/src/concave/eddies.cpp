@@ -33,9 +33,13 @@ void EddyCorrelations::add(std::size_t frame, const EddyFrame& particles) {
     if (particles.layer[i] < layers_) members[particles.layer[i]].push_back(i);
   const std::size_t slot_b = 1 + block_of_[frame];
   const double w = options_.bin_width, band = options_.strip_half_width;
+  const double inv_Lx = 1.0 / Lx_, inv_Ly = 1.0 / Ly_;
+  // |separation| in the plane, nearest periodic image.
   const auto separation = [&](std::size_t a, std::size_t b, double& dx, double& dy) {
-    dx = std::abs(std::remainder(particles.x[a].x() - particles.x[b].x(), Lx_));
-    dy = std::abs(std::remainder(particles.x[a].y() - particles.x[b].y(), Ly_));
+    dx = particles.x[a].x() - particles.x[b].x();
+    dy = particles.x[a].y() - particles.x[b].y();
+    dx = std::abs(dx - Lx_ * std::nearbyint(dx * inv_Lx));
+    dy = std::abs(dy - Ly_ * std::nearbyint(dy * inv_Ly));
   };
   for (std::size_t l = 0; l < layers_; ++l) {
     Sums s;  // this frame's sums of layer l, added to both slots below
