@@ -9,6 +9,7 @@
 # what the verdicts rest on).
 set(granular_analysis_sources
   src/core/fit.cpp
+  src/core/green_kubo.cpp
   src/core/msd.cpp
   src/core/output.cpp
   src/core/provenance.cpp
@@ -16,10 +17,12 @@ set(granular_analysis_sources
   src/core/statistics.cpp
   src/core/trajectory.cpp
   src/homogeneous/diffusion.cpp
+  src/homogeneous/cell_green_kubo.cpp
   src/homogeneous/layer_control.cpp
   src/concave/concave_diffusion.cpp
   src/concave/layer_fluctuation.cpp
   src/concave/eddies.cpp
+  src/concave/layer_green_kubo.cpp
   src/concave/profiles.cpp
   src/concave/profiles_output.cpp
   src/tier/fig1_tables.cpp

@@ -54,7 +54,9 @@ int run_diffusion(const fs::path& trajectory_path, const fs::path& out_dir,
                   bool from_strain_given) {
   const Trajectory trajectory(trajectory_path);
   if (trajectory.parameters().flow == "concave") {
-    const ConcaveDiffusion result = analyse_concave_diffusion(trajectory, concave_options);
+    ConcaveDiffusionOptions with_frames = concave_options;
+    with_frames.velocity_frames = options.velocity_frames;
+    const ConcaveDiffusion result = analyse_concave_diffusion(trajectory, with_frames);
     create_output_directory(out_dir);
     if (!result.split_into_blocks)
       write_atomically(out_dir / "msd_layers.dat", [&](std::ostream& out) {
@@ -164,6 +166,11 @@ void add_diffusion(CLI::App& app, Cli& c) {
       ->capture_default_str();
   c.diffusion->add_option("--from-strain", c.from_strain,
                         "concave flow: average over the frames with strain >= this");
+  c.diffusion
+      ->add_option("--velocity-frames", c.diffusion_options.velocity_frames,
+                   "trajectory.h5 of a short run of the same flow with frames a few timesteps apart: the short "
+                   "lags of the Green-Kubo diffusivities")
+      ->check(CLI::ExistingFile);
 }
 
 void add_profiles(CLI::App& app, Cli& c) {

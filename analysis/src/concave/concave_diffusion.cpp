@@ -12,7 +12,10 @@
 
 #include "granular_analysis/core/error.hpp"
 #include "granular_analysis/core/fit.hpp"
+#include <optional>
+
 #include "granular_analysis/concave/eddies.hpp"
+#include "granular_analysis/concave/layer_green_kubo.hpp"
 #include "granular_analysis/concave/layer_fluctuation.hpp"
 
 namespace granular_analysis {
@@ -744,6 +747,9 @@ void add_concave_method(nlohmann::json& s, const ConcaveDiffusionOptions& option
       "xi = the integral of c from r = d/2 to the first bin with c <= 0 (reaches_half_cell: none before half "
       "the side, xi cut there); across_to_layer_above: with the particles of layer l + 1 within d/2 in the "
       "plane; ci95 from the blocks";
+  s["green_kubo"] = LayerGreenKubo::method();
+  s["velocity_frames"] = options.velocity_frames.empty() ? nlohmann::json(nullptr)
+                                                         : nlohmann::json(options.velocity_frames.string());
   s["pieces"] =
       "a piece is a maximal run of consecutive frames in which a flowing particle's centre stays "
       "in one layer; every pair of frames of a piece contributes to the MSD at its lag (an exit "
@@ -761,6 +767,24 @@ void add_concave_method(nlohmann::json& s, const ConcaveDiffusionOptions& option
       {"blocks", B},
       {"block_intervals", intervals / B},
       {"student_t", student_t_975(B - 1)}};
+}
+
+// The short run of --velocity-frames, as the Green-Kubo estimate takes it: its own profile (i),
+// the run's window profile as (ii).
+struct FineFrames {
+  LayerVelocitySeries v;
+  std::size_t frames = 0;
+};
+
+FineFrames fine_frames(const Trajectory& run, const std::filesystem::path& file, const Profile& profile,
+                       const LayerGeometry& geometry) {
+  const Trajectory fine(file);
+  check_fine_frames(run, fine);
+  const LayerSamples samples = sample_layers(fine);
+  const WindowTracks window = window_tracks(fine, samples.size(), geometry);
+  const MeanFlow flow = mean_flow(instantaneous_layer_velocity(samples), flowing_counts(samples), profile.u, geometry,
+                                  fine.frame_interval());
+  return {layer_velocity_series(fine, samples, window.z, window.tracks, flow), samples.size()};
 }
 
 }  // namespace
@@ -816,6 +840,11 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
       layer_piece_msd(window.x, window.y, window.z, window.tracks, flow, dt, lags, blocks);
   const EddyCorrelations eddies =
       measure_eddies(trajectory, samples, window.x, window.y, window.z, window.tracks.counted, flow, blocks);
+  std::optional<FineFrames> fine;
+  if (!options.velocity_frames.empty()) fine = fine_frames(trajectory, options.velocity_frames, profile, geometry);
+  const LayerGreenKubo green_kubo(layer_velocity_series(trajectory, samples, window.z, window.tracks, flow), blocks,
+                                  std::max<std::size_t>(lag_fit_max, 1), fine ? &fine->v : nullptr,
+                                  fine ? fine->frames : 0);
 
   std::vector<Profile> block_profiles;
   for (std::size_t b = 0; b < B; ++b)
@@ -838,6 +867,13 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
     entry["layer_mean_fluctuation"] = layer_fluctuation_json(layer_u, counts, profile.u[l], l, msd, w, fitted, lags,
                                                              dt, blocks, D_blocks, D, gdot_global);
     entry["eddies"] = layer_eddies_json(eddies, l);
+    if (fitted) {
+      std::vector<std::size_t> fit_lags;
+      for (const std::size_t j : w.rows) fit_lags.push_back(lags[j]);
+      entry["green_kubo"] = green_kubo.layer_json(l, fit_lags, D);
+    } else {
+      entry["green_kubo"] = nullptr;
+    }
     const bool inner = !geometry.wall(l) && !(l > 0 && geometry.wall(l - 1)) &&
                        !(l + 1 < L && geometry.wall(l + 1));
     if (fitted && inner) add_to_flowing_mean(flowing_sums, D, D_blocks, B);
@@ -853,6 +889,7 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
     if (std::isfinite(T)) append_layer_msd_rows(result.msd, msd, l, geometry, lags, dt, T);
   }
   s["layers"] = layers;
+  s["green_kubo_agreement"] = green_kubo_agreement(layers);
   s["flowing_mean"] = flowing_mean_json(flowing_sums, B);
   add_concave_method(s, options, grid, B, intervals);
   return result;

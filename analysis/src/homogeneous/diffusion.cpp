@@ -6,12 +6,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <ostream>
 
 #include "granular_analysis/core/error.hpp"
 #include "granular_analysis/core/fit.hpp"
 #include "granular_analysis/core/msd.hpp"
 #include "granular_analysis/core/statistics.hpp"
+#include "granular_analysis/homogeneous/cell_green_kubo.hpp"
 
 namespace granular_analysis {
 
@@ -259,6 +261,12 @@ HomogeneousDiffusion analyse_homogeneous_diffusion(const Trajectory& trajectory,
   s["pressure_kinetic_fraction"] = stress.kinetic_fraction;
   s["inertial_number"] = gdot * d / std::sqrt(stress.pressure / rho);
   s["D"] = D_json;
+  {
+    std::optional<Trajectory> fine;
+    if (!options.velocity_frames.empty()) fine.emplace(options.velocity_frames);
+    s["green_kubo"] = cell_green_kubo(trajectory, fine ? &*fine : nullptr, window.lag_min, window.lag_max,
+                                      window.stride, blocks, D_json);
+  }
   s["fit_window"] = {{"rule", window_rule},
                      {"form",
                       "D from msd = 2 D lag over the fitted lags (least squares through the "

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <iosfwd>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -37,6 +38,9 @@ struct ConcaveDiffusionOptions {
   double max_relative_ci = 0.3;
   double from_strain = -std::numeric_limits<double>::infinity();
   ProfilesOptions profiles;
+  // A short run of the same flow with frames a few timesteps apart, for the short lags of the
+  // Green-Kubo estimate (layer_green_kubo.hpp); empty: the run's own frames alone.
+  std::filesystem::path velocity_frames;
 };
 
 // The mean streamwise velocity as a function of height, from one value per layer taken at the

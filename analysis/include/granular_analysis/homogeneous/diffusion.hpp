@@ -3,6 +3,7 @@
 // granular temperature, stresses and their scalings, with block confidence intervals.
 #include <cstddef>
 #include <iosfwd>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -27,6 +28,9 @@ struct DiffusionOptions {
   // Beyond this many lags in the fit window, lags are taken every few frames: neighbouring lags
   // carry almost the same information and the MSD cost grows with the number of lags.
   std::size_t max_fit_lags = 100;
+  // A short run of the same flow with frames a few timesteps apart: the short lags of the
+  // Green-Kubo estimate (cell_green_kubo.hpp). Empty: the run's own frames alone.
+  std::filesystem::path velocity_frames;
 };
 
 struct MsdRow {

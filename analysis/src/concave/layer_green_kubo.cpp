@@ -1,0 +1,108 @@
+#include "granular_analysis/concave/layer_green_kubo.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "granular_analysis/core/common.hpp"
+
+namespace granular_analysis {
+
+LayerVelocitySeries layer_velocity_series(const Trajectory& trajectory, const LayerSamples& samples,
+                                          const FrameSeries& z, const LayerTracks& tracks, const MeanFlow& flow) {
+  const auto F = static_cast<Eigen::Index>(samples.size());
+  const auto N = static_cast<Eigen::Index>(trajectory.particles());
+  LayerVelocitySeries out;
+  for (FrameSeries& v : out.v) v.resize(F, N);
+  for (Eigen::Index k = 0; k < F; ++k) {
+    const ParticleVectors v = trajectory.frame_vectors("velocity", samples.first_frame + static_cast<std::size_t>(k));
+    const LayerProfileInterpolation& instantaneous = flow.instantaneous[static_cast<std::size_t>(k)];
+    for (Eigen::Index i = 0; i < N; ++i) {
+      out.v[0](k, i) = v(i, 1);
+      out.v[1](k, i) = v(i, 0) - instantaneous(z(k, i));
+      out.v[2](k, i) = v(i, 0) - flow.time_averaged(z(k, i));
+    }
+  }
+  out.label = tracks.label;
+  out.counted = tracks.counted;
+  out.layers = tracks.layers;
+  out.frame_interval = trajectory.frame_interval();
+  return out;
+}
+
+LayerGreenKubo::LayerGreenKubo(const LayerVelocitySeries& run, const FrameBlocks& blocks, std::size_t max_lag,
+                               const LayerVelocitySeries* fine, std::size_t fine_frames)
+    : has_fine_(fine != nullptr), dt_run_(run.frame_interval) {
+  const std::size_t L = run.layers;
+  for (std::size_t c = 0; c < 3; ++c) run_[c] = velocity_correlation(run.v[c], run.label, L, max_lag, blocks, run.counted);
+  if (!fine) return;
+  dt_fine_ = fine->frame_interval;
+  const FrameBlocks fine_blocks = split_frames(fine_frames, blocks.count());
+  const auto m = std::min<std::size_t>(
+      fine_frames - 1,
+      static_cast<std::size_t>(std::ceil((max_quadrature_check_intervals + 1) * dt_run_ / dt_fine_)));
+  for (std::size_t c = 0; c < 3; ++c)
+    fine_[c] = velocity_correlation(fine->v[c], fine->label, L, m, fine_blocks, fine->counted);
+}
+
+nlohmann::json LayerGreenKubo::layer_json(std::size_t l, const std::vector<std::size_t>& fit_lags,
+                                          const nlohmann::json& D) const {
+  nlohmann::json out;
+  for (std::size_t c = 0; c < 3; ++c) {
+    const GreenKuboEstimate e =
+        green_kubo_estimate(has_fine_ ? &fine_[c] : nullptr, dt_fine_, run_[c], dt_run_, l, fit_lags);
+    const bool all = e.resolved && std::ranges::all_of(e.D_blocks, [](double x) { return std::isfinite(x); });
+    const nlohmann::json& msd = D[green_kubo_components[c]];
+    nlohmann::json comp = {
+        {"value", e.resolved ? finite_or_null(e.D) : nlohmann::json(nullptr)},
+        {"ci95", all ? finite_or_null(ci95_of_blocks(e.D_blocks)) : nlohmann::json(nullptr)},
+        {"msd", msd["value"]},
+        {"msd_ci95", msd["ci95"]},
+        {"C0", finite_or_null(e.C0)},
+        {"first_lag_ratio", finite_or_null(e.first_lag_ratio)},
+        {"velocity_frames_C0_over_run", finite_or_null(e.fine_C0_ratio)},
+        {"C_at_frame_interval",
+         {{"run", finite_or_null(e.C_coarse_first)}, {"velocity_frames", finite_or_null(e.C_fine_at_coarse_interval)}}},
+        {"coarse_quadrature_error",
+         {{"value", finite_or_null(e.quadrature_error)}, {"up_to_lag", finite_or_null(e.quadrature_lags)}}}};
+    if (!e.resolved) comp["not_resolved_because"] = e.not_resolved_because;
+    comp["against_msd_intercept_form"] =
+        green_kubo_against_msd(comp["value"], comp["ci95"], msd.value("intercept_form", nlohmann::json()));
+    out[green_kubo_components[c]] = comp;
+  }
+  return out;
+}
+
+nlohmann::json LayerGreenKubo::method() {
+  return "per layer and component (yy; xx with profile (i); xx with profile (ii)): D = int_0^t C(s) ds, C the "
+         "autocorrelation of the fluctuation velocity over the pairs of frames of the layer pieces (those of the MSDs); "
+         "the running integral (trapezoid rule) from the fine frames (velocity_frames: their own profile (i), the run's "
+         "window profile as (ii), their C scaled to the run's C(0)) up to the run's frame interval, from the run's "
+         "frames beyond; D is its mean over the layer's fit lags; ci95 from the blocks (fine block b with run block b)";
+}
+
+nlohmann::json green_kubo_agreement(const nlohmann::json& layers) {
+  nlohmann::json out;
+  for (const char* c : green_kubo_components) {
+    double sum_z = 0.0, max_z = 0.0, sum_rel = 0.0;
+    std::size_t n = 0;
+    for (const nlohmann::json& layer : layers) {
+      const nlohmann::json gk = layer.value("green_kubo", nlohmann::json());
+      if (!gk.is_object()) continue;
+      const nlohmann::json& a = gk[c]["against_msd_intercept_form"];
+      if (!a["over_ci95"].is_number() || !a["relative"].is_number()) continue;
+      const double z = a["over_ci95"].get<double>();
+      sum_z += z;
+      max_z = std::max(max_z, std::abs(z));
+      sum_rel += a["relative"].get<double>();
+      ++n;
+    }
+    const double count = static_cast<double>(n);
+    out[c] = {{"layers", n},
+              {"mean_over_ci95", n ? nlohmann::json(sum_z / count) : nlohmann::json(nullptr)},
+              {"max_abs_over_ci95", n ? nlohmann::json(max_z) : nlohmann::json(nullptr)},
+              {"mean_relative", n ? nlohmann::json(sum_rel / count) : nlohmann::json(nullptr)}};
+  }
+  return out;
+}
+
+}  // namespace granular_analysis

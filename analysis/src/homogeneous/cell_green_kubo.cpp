@@ -1,0 +1,98 @@
+#include "granular_analysis/homogeneous/cell_green_kubo.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <string>
+
+#include "granular_analysis/core/common.hpp"
+#include "granular_analysis/core/error.hpp"
+#include "granular_analysis/core/green_kubo.hpp"
+
+namespace granular_analysis {
+
+std::vector<FrameSeries> cell_fluctuation_velocity(const Trajectory& trajectory) {
+  const double gdot = trajectory.parameters().shear_rate;
+  const double Lz = trajectory.box().z();
+  const auto F = static_cast<Eigen::Index>(trajectory.frames());
+  const auto N = static_cast<Eigen::Index>(trajectory.particles());
+  std::vector<FrameSeries> v(3, FrameSeries(F, N));
+  for (Eigen::Index f = 0; f < F; ++f) {
+    const ParticleVectors position = trajectory.frame_vectors("position", static_cast<std::size_t>(f));
+    ParticleVectors peculiar = trajectory.frame_vectors("velocity", static_cast<std::size_t>(f));
+    for (Eigen::Index i = 0; i < N; ++i) peculiar(i, 0) -= gdot * (wrap(position(i, 2), Lz) - Lz / 2.0);
+    peculiar.rowwise() -= peculiar.colwise().mean();
+    for (int c = 0; c < 3; ++c) v[static_cast<std::size_t>(c)].row(f) = peculiar.col(c).transpose();
+  }
+  return v;
+}
+
+namespace {
+constexpr const char* method_text =
+    "D = int_0^t C(s) ds, C the autocorrelation of a particle's fluctuation velocity (peculiar, minus the frame's "
+    "mean) over the pairs of frames of the window; the running integral (trapezoid rule) from the fine frames "
+    "(velocity_frames, their C scaled to the run's C(0)) up to the run's frame interval, from the run's frames "
+    "beyond; D is its mean over the MSD "
+    "fit's lags; ci95 from the blocks (fine block b with run block b)";
+}  // namespace
+
+nlohmann::json cell_green_kubo(const Trajectory& coarse, const Trajectory* fine, std::size_t lag_min,
+                               std::size_t lag_max, std::size_t stride, const FrameBlocks& blocks,
+                               const nlohmann::json& msd_D) {
+  const std::vector<FrameSeries> v = cell_fluctuation_velocity(coarse);
+  const LabelSeries one_label = LabelSeries::Zero(v[0].rows(), v[0].cols());
+  std::vector<std::size_t> fit_lags;
+  for (std::size_t k = lag_min; k <= lag_max; k += stride) fit_lags.push_back(k);
+  std::vector<FrameSeries> v_fine;
+  FrameBlocks fine_blocks;
+  std::size_t m = 0;
+  if (fine) {
+    check_fine_frames(coarse, *fine);
+    v_fine = cell_fluctuation_velocity(*fine);
+    fine_blocks = split_frames(fine->frames(), blocks.count());
+    m = std::min<std::size_t>(fine->frames() - 1,
+                              static_cast<std::size_t>(std::ceil((max_quadrature_check_intervals + 1) *
+                                                                 coarse.frame_interval() / fine->frame_interval())));
+  }
+  nlohmann::json out = {{"method", method_text},
+                        {"plateau_lags", {{"frames_min", lag_min}, {"frames_max", lag_max}, {"stride", stride}}},
+                        {"frame_interval", coarse.frame_interval()}};
+  out["velocity_frames"] = fine ? nlohmann::json{{"file", fine->path().string()},
+                                                 {"frame_interval", fine->frame_interval()},
+                                                 {"frames", fine->frames()},
+                                                 {"seed", fine->parameters().seed}}
+                                : nlohmann::json(nullptr);
+  const char* names[3] = {"xx", "yy", "zz"};
+  for (std::size_t c = 0; c < 3; ++c) {
+    const VelocityCorrelation coarse_C = velocity_correlation(v[c], one_label, 1, lag_max, blocks);
+    VelocityCorrelation fine_C;
+    if (fine) {
+      const LabelSeries fine_label = LabelSeries::Zero(v_fine[c].rows(), v_fine[c].cols());
+      fine_C = velocity_correlation(v_fine[c], fine_label, 1, m, fine_blocks);
+    }
+    const GreenKuboEstimate e = green_kubo_estimate(fine ? &fine_C : nullptr, fine ? fine->frame_interval() : 0.0,
+                                                    coarse_C, coarse.frame_interval(), 0, fit_lags);
+    const std::vector<double>& blocks_D = e.D_blocks;
+    const bool all = e.resolved && std::ranges::all_of(blocks_D, [](double x) { return std::isfinite(x); });
+    nlohmann::json comp = {{"value", e.resolved ? finite_or_null(e.D) : nlohmann::json(nullptr)},
+                           {"ci95", all ? finite_or_null(ci95_of_blocks(blocks_D)) : nlohmann::json(nullptr)},
+                           {"msd", msd_D.contains(names[c]) ? msd_D[names[c]]["value"] : nlohmann::json(nullptr)},
+                           {"msd_ci95", msd_D.contains(names[c]) ? msd_D[names[c]]["ci95"] : nlohmann::json(nullptr)},
+                           {"C0", finite_or_null(e.C0)},
+                           {"first_lag_ratio", finite_or_null(e.first_lag_ratio)},
+                           {"velocity_frames_C0_over_run", finite_or_null(e.fine_C0_ratio)},
+                           {"C_at_frame_interval", {{"run", finite_or_null(e.C_coarse_first)},
+                                                    {"velocity_frames", finite_or_null(e.C_fine_at_coarse_interval)}}},
+                           {"coarse_quadrature_error",
+                            {{"value", finite_or_null(e.quadrature_error)}, {"up_to_lag", finite_or_null(e.quadrature_lags)}}},
+                           {"running_at_lag_max", e.running.size() > lag_max ? finite_or_null(e.running[lag_max])
+                                                                             : nlohmann::json(nullptr)}};
+    if (!e.resolved) comp["not_resolved_because"] = e.not_resolved_because;
+    comp["against_msd_intercept_form"] = green_kubo_against_msd(
+        comp["value"], comp["ci95"], msd_D.contains(names[c]) ? msd_D[names[c]]["intercept_form"] : nlohmann::json());
+    out[names[c]] = comp;
+  }
+  return out;
+}
+
+}  // namespace granular_analysis
