@@ -26,7 +26,7 @@ std::string input_error_of(Read&& read) {
   return "";
 }
 
-SyntheticSpec small_spec() {
+SyntheticSpec small_homogeneous_spec() {
   SyntheticSpec spec;
   spec.N = 10;
   spec.frames = 12;
@@ -37,7 +37,7 @@ SyntheticSpec small_spec() {
 
 TEST(Trajectory, ReadsParametersBoxAndFrames) {
   const auto path = temporary_path("good.h5");
-  granular_analysis::testing::write_synthetic_trajectory(path, small_spec());
+  granular_analysis::testing::write_synthetic_trajectory(path, small_homogeneous_spec());
   const Trajectory trajectory(path);
   EXPECT_EQ(trajectory.parameters().flow, "homogeneous_shear");  // fixed-length string
   EXPECT_EQ(trajectory.parameters().engine, "synthetic");        // variable-length string
@@ -58,7 +58,7 @@ TEST(Trajectory, ReadsParametersBoxAndFrames) {
 }
 
 TEST(Trajectory, RefusesIncompleteRun) {
-  SyntheticSpec spec = small_spec();
+  SyntheticSpec spec = small_homogeneous_spec();
   spec.complete = 0;
   const auto path = temporary_path("incomplete.h5");
   granular_analysis::testing::write_synthetic_trajectory(path, spec);
@@ -73,7 +73,7 @@ TEST(Trajectory, NamesAMissingDataset) {
   for (const std::string missing :
        {"/particles/all/nonaffine_displacement/value", "/observables/stress_contact/value",
         "/particles/all/velocity/value"}) {
-    SyntheticSpec spec = small_spec();
+    SyntheticSpec spec = small_homogeneous_spec();
     spec.omit = missing;
     const auto path = temporary_path("missing.h5");
     granular_analysis::testing::write_synthetic_trajectory(path, spec);
@@ -90,7 +90,7 @@ TEST(Trajectory, NamesAMissingDataset) {
 }
 
 TEST(Trajectory, NamesAMissingFrameAxisAtOpening) {
-  SyntheticSpec spec = small_spec();
+  SyntheticSpec spec = small_homogeneous_spec();
   spec.omit = "/particles/all/position/time";
   const auto path = temporary_path("no_time.h5");
   granular_analysis::testing::write_synthetic_trajectory(path, spec);
