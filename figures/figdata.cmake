@@ -259,6 +259,55 @@ foreach(case IN LISTS fig_concave_cases)
   endif()
 endforeach()
 
+# The second estimator of the diffusivities (Green-Kubo, label validation; paper/methods.md,
+# "Green-Kubo"): short runs of the homogeneous shear at phi 0.55 and of the concave case at phi 0.55,
+# g = 3e-6 (continued from its measured state) with a frame every 13 timesteps, whose velocity
+# autocorrelation gives the short lags; the runs' own frames give the long ones. The diffusivities
+# of those runs analysed again with them (gk_<case>/diffusion.json) against their MSD's over the same
+# lags (green_kubo_homogeneous.toml, green_kubo_concave.toml). With frames 13 steps apart the
+# energy budget is judged after 13 steps, where velocity Verlet's bounded energy error (1 to 2% of
+# the elastic energy at t_c/25; it does not grow) is not yet outweighed by the dissipation: these
+# runs allow 5% (their residual at the end of the window is 1e-3).
+set(fig_gk_sample 0.0012)  # strain: 13 timesteps at dt_over_tc 0.04 and shear rate 1e-3
+set(fig_gk_budget 0.05)
+if(NOT fig_archive_mode AND NOT GRANULAR_FIGURE_RUNS)
+  fig_phi_key(gk_key 0.55)
+  granular_chain_dir(gk_hs_dir figdata gk_hs_${gk_key})
+  granular_chain_dir(hs_dir figdata hs_${gk_key})
+  granular_add_step(CHAIN figdata STEP gk_hs_${gk_key}.run OUTPUT_DIR ${gk_hs_dir} TIMEOUT ${fig_hom_timeout}
+                    LABELS validation
+    COMMAND ${fig_run_plain} -- ${fig_sim} run ${fig_scenes}/homogeneous_shear.toml --out . --quiet --overwrite
+            --set "cell.size=[${fig_hom_cell},${fig_hom_cell},${fig_hom_cell}]"
+            --set particles.phi=0.55 --set run.dt_over_tc=${fig_dt_over_tc}
+            --set run.strain_prepare=${fig_hom_prepare} --set run.strain_measure=0.6
+            --set run.sample_every=${fig_gk_sample} --set run.energy_tolerance=${fig_gk_budget})
+  granular_add_step(CHAIN figdata STEP gk_hs_${gk_key}.diffusion OUTPUT_DIR ${gk_hs_dir}
+                    REQUIRES gk_hs_${gk_key}.run hs_${gk_key}.run TIMEOUT ${fig_analysis_timeout} LABELS validation
+    COMMAND ${fig_analysis} diffusion ${hs_dir}/trajectory.h5 --out . --velocity-frames trajectory.h5)
+  granular_add_check(CHAIN figdata STEP gk_hs_${gk_key}.check OUTPUT_DIR ${gk_hs_dir}
+                     REQUIRES gk_hs_${gk_key}.diffusion LABELS validation
+                     MODE values JSON diffusion.json
+                     TOLERANCES ${CMAKE_CURRENT_SOURCE_DIR}/green_kubo_homogeneous.toml)
+  set(gk_case ${gk_key}_g3e-06)
+  granular_chain_dir(gk_cc_dir figdata gk_concave_${gk_case})
+  granular_chain_dir(cc_dir figdata concave_${gk_case})
+  granular_add_step(CHAIN figdata STEP gk_concave_${gk_case}.run OUTPUT_DIR ${gk_cc_dir}
+                    REQUIRES concave_${gk_case}.run TIMEOUT ${fig_concave_timeout} LABELS validation
+    COMMAND ${fig_run_plain} -- ${fig_sim} run ${fig_scenes}/concave_flow.toml --out . --quiet --overwrite
+            --set "cell.size=[${fig_concave_cell}]" --set "initial.from=${cc_dir}/trajectory.h5"
+            --set flow.g=3e-06 --set particles.phi=0.55 --set run.dt_over_tc=${fig_dt_over_tc}
+            --set run.strain_prepare=0.05 --set run.strain_measure=0.3
+            --set run.sample_every=${fig_gk_sample} --set run.energy_tolerance=${fig_gk_budget})
+  granular_add_step(CHAIN figdata STEP gk_concave_${gk_case}.diffusion OUTPUT_DIR ${gk_cc_dir}
+                    REQUIRES gk_concave_${gk_case}.run TIMEOUT ${fig_analysis_timeout} LABELS validation
+    COMMAND ${fig_analysis} diffusion ${cc_dir}/trajectory.h5 --out . --min-segments ${fig_min_segments}
+            --velocity-frames trajectory.h5)
+  granular_add_check(CHAIN figdata STEP gk_concave_${gk_case}.check OUTPUT_DIR ${gk_cc_dir}
+                     REQUIRES gk_concave_${gk_case}.diffusion LABELS validation
+                     MODE values JSON diffusion.json
+                     TOLERANCES ${CMAKE_CURRENT_SOURCE_DIR}/green_kubo_concave.toml)
+endif()
+
 # The continuation against a preparation from scratch (resolved tier): the same case prepared
 # from the homogeneous state alone; its profiles must agree with the continued run's within
 # their intervals (continuation.toml). It stays out of the scalings.
