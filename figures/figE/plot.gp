@@ -20,6 +20,17 @@ correlations = data . "/eddy_correlation.dat"
 # Layers that carry the measurement (none in an archive analysed before it existed).
 points = n_fluctuation_rows
 wanted(k) = near(fluctuation_phi[k], 0.55) || near(fluctuation_phi[k], 0.57)
+# What each panel has to draw (gnuplot refuses a plot without a valid point): rows of the
+# phi 0.55 and 0.57 runs, layers with both excesses, with xi, with xi among the scalings' layers.
+wanted_rows = 0; wanted_eddies = 0; excess_rows = 0; eddies_used = 0
+do for [k = 1:n_fluctuation] {
+  wanted_rows = wanted_rows + (wanted(k) ? fluctuation_rows[k] : 0)
+  wanted_eddies = wanted_eddies + (wanted(k) ? fluctuation_eddies[k] : 0)
+  excess_rows = excess_rows + fluctuation_excess[k]
+  eddies_used = eddies_used + fluctuation_eddies_used[k]
+}
+# An empty panel that says why.
+empty_panel = 'set label 9 empty_text at graph 0.5, 0.5 center font ",10"; plot [0:1][0:1] NaN notitle; unset label 9'
 
 do for [out = 1:2] {
   if (out == 1) { set terminal pdfcairo size 13in, 8.4in font "Helvetica,11"; set output "figE.pdf" }
@@ -36,38 +47,52 @@ do for [out = 1:2] {
     set xlabel "z / d"
     set title "(a) rms of {/Symbol d}u_l(t)"
     set ylabel "rms({/Symbol d}u_l) / V"
+    empty_text = "no layer of the {/Symbol f} 0.55 and 0.57 runs holds the measurement\n(analysed before it existed)"
+    if (wanted_rows == 0) { eval empty_panel } else {
     plot for [k = 1:n_fluctuation] table index (k - 1) using 1:(wanted(k) ? $2 : NaN) with linespoints \
          pt g_symbol(fluctuation_g[k]) lc rgb phi_colour(fluctuation_phi[k]) \
          title (wanted(k) ? sprintf("{/Symbol f} %.2f, g %s", fluctuation_phi[k], g_label(fluctuation_g[k])) : "")
+    }
     set title "(b) correlation time of {/Symbol d}u_l"
     set ylabel "{/Symbol g}_{glob} {/Symbol t}_u  (strain)"
     unset key
+    if (wanted_rows == 0) { eval empty_panel } else {
     plot for [k = 1:n_fluctuation] table index (k - 1) using 1:(wanted(k) ? $3 : NaN) with linespoints \
          pt g_symbol(fluctuation_g[k]) lc rgb phi_colour(fluctuation_phi[k]) notitle
+    }
     set title "(c) D_{xx,ii} - D_{xx,i}: predicted against measured (95% bars)"
     set xlabel "predicted / D_{xx,i}"
     set ylabel "measured / D_{xx,i}"
     set key top left font ",9"
     set size ratio -1
+    empty_text = "no fitted layer holds both excesses"
+    if (excess_rows == 0) { eval empty_panel } else {
     plot for [k = 1:n_fluctuation] table index (k - 1) using ($10 == 0 ? $6 / $8 : NaN):($4 / $8):($7 / $8):($5 / $8) \
          with xyerrorbars pt g_symbol(fluctuation_g[k]) ps 0.5 lc rgb "#C8C8C8" notitle, \
          for [k = 1:n_fluctuation] table index (k - 1) using ($10 == 1 ? $6 / $8 : NaN):($4 / $8):($7 / $8):($5 / $8) \
          with xyerrorbars pt g_symbol(fluctuation_g[k]) ps 0.7 lc rgb phi_colour(fluctuation_phi[k]) notitle, \
          NaN with points pt 6 lc rgb "#C8C8C8" title "not in the scalings", \
          x with lines dt 2 lc rgb "black" title "equality"
+    }
     set size noratio
     set title "(d) correlation length of v'_x along x"
     set xlabel "z / d"
     set ylabel "{/Symbol x}_{xx,x} / d"
     unset key
+    empty_text = "no layer of the {/Symbol f} 0.55 and 0.57 runs holds the eddies\n(analysed before they were measured)"
+    if (wanted_eddies == 0) { eval empty_panel } else {
     plot for [k = 1:n_fluctuation] table index (k - 1) using 1:(wanted(k) ? $11 : NaN):12 with yerrorlines \
          pt g_symbol(fluctuation_g[k]) lc rgb phi_colour(fluctuation_phi[k]) notitle
+    }
     set title "(e) {/Symbol x}_{xx,x} against the temperature gradient (layers of the scalings)"
     set xlabel "|d {/Symbol \321}T / T|"
+    empty_text = "no layer of the scalings holds the eddies"
+    if (eddies_used == 0) { eval empty_panel } else {
     stats table using ($10 == 1 && $11 == $11 ? abs($9) : NaN) nooutput
-    set xrange [0:(STATS_records > 0 && STATS_max > 0 ? 1.1 * STATS_max : 1)]
+    set xrange [0:(STATS_max > 0 ? 1.1 * STATS_max : 1)]
     plot for [k = 1:n_fluctuation] table index (k - 1) using (abs($9)):($10 == 1 ? $11 : NaN):12 with yerrorbars \
          pt g_symbol(fluctuation_g[k]) ps 0.7 lc rgb phi_colour(fluctuation_phi[k]) notitle
+    }
     set title sprintf("(f) c(r) of one run: {/Symbol f} %.2f, g %s", fluctuation_phi[eddy_example > 0 ? eddy_example : 1], \
                       g_label(fluctuation_g[eddy_example > 0 ? eddy_example : 1]))
     set xlabel "separation in the layer's plane, r / d"
@@ -83,9 +108,8 @@ do for [out = 1:2] {
            correlations index (eddy_example - 1) using 1:6 with linespoints pt 7 ps 0.5 lc rgb "#7D7D7D" title "yy along y, > 0.5", \
            0 with lines lc rgb "black" notitle
     } else {
-      set label 2 "no run of these analyses holds the eddies" at graph 0.5, 0.5 center
-      plot [0:1][0:1] NaN notitle
-      unset label 2
+      empty_text = "no run of these analyses holds the eddies"
+      eval empty_panel
     }
     unset arrow 1
     unset multiplot

@@ -16,6 +16,12 @@ void write_layer_fluctuation_tables(const fs::path& out, const std::vector<Conca
   std::vector<const ConcaveCase*> listed;
   for (const ConcaveCase& c : cases)
     if (!c.split) listed.push_back(&c);
+  // Per case: rows, rows with both excesses, rows with xi, and those of the scalings; the plot
+  // leaves a panel empty (with a label) when none of its runs has a row.
+  struct Counts {
+    std::size_t rows = 0, excess = 0, eddies = 0, eddies_used = 0;
+  };
+  std::vector<Counts> counts(listed.size());
   std::size_t rows = 0;
   write_atomically(out / "layer_fluctuation.dat", [&](std::ostream& o) {
     o << "# granular-analysis scaling: the fluctuation of each layer's mean streamwise velocity in time "
@@ -47,7 +53,17 @@ void write_layer_fluctuation_tables(const fs::path& out, const std::vector<Conca
         const bool at_half = eddies.is_object() && eddies["reaches_half_cell"].value("xx_along_x", false);
         o << fmt::format(" {} {:.6g}\n", at_half ? 1 : 0, at_path(layer, "eddies.half_cell"));
         ++rows;
+        Counts& n = counts[k];
+        ++n.rows;
+        const bool has_excess = std::isfinite(estimate_at(f, "D_xx_excess.measured").value) &&
+                                std::isfinite(estimate_at(f, "D_xx_excess.predicted").value);
+        const bool has_xi = std::isfinite(estimate_at(layer, "eddies.xi.xx_along_x").value);
+        n.excess += has_excess ? 1 : 0;
+        n.eddies += has_xi ? 1 : 0;
+        n.eddies_used += has_xi && used ? 1 : 0;
       }
+      // Every block holds a row (gnuplot would merge an empty block with the next).
+      if (counts[k].rows == 0) o << "nan nan nan nan nan nan nan nan nan 0 nan nan nan nan 0 nan\n";
     }
   });
   // The correlation functions, averaged over the case's layers of the scalings with a strong
@@ -113,6 +129,12 @@ void write_layer_fluctuation_tables(const fs::path& out, const std::vector<Conca
       }
     }
     o << "eddy_example = " << example << "\n";
+    o << "array fluctuation_rows[" << n << "]\narray fluctuation_excess[" << n << "]\narray fluctuation_eddies[" << n
+      << "]\narray fluctuation_eddies_used[" << n << "]\n";
+    for (std::size_t k = 0; k < listed.size(); ++k)
+      o << fmt::format("fluctuation_rows[{0}] = {1}; fluctuation_excess[{0}] = {2}; fluctuation_eddies[{0}] = {3}; "
+                       "fluctuation_eddies_used[{0}] = {4}\n",
+                       k + 1, counts[k].rows, counts[k].excess, counts[k].eddies, counts[k].eddies_used);
   });
 }
 
