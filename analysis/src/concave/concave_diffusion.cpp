@@ -25,9 +25,7 @@ namespace {
 
 // The 95% half-width of per-block values, NaN unless every block has one.
 double ci95_or_nan(const std::vector<double>& values, std::size_t blocks) {
-  if (values.size() != blocks || blocks < 2) return nan;
-  if (!std::ranges::all_of(values, [](double v) { return std::isfinite(v); })) return nan;
-  return ci95_of_blocks(values);
+  return values.size() == blocks ? ci95_of_finite_blocks(values) : nan;
 }
 
 // Calls piece(start, end, label) for every maximal run start..end (inclusive) of equal labels.

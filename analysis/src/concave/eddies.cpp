@@ -18,12 +18,15 @@ EddyCorrelations::EddyCorrelations(std::size_t layers, double Lx, double Ly, con
   block_of_.assign(blocks.edges.back() + 1, 0);
   for (std::size_t b = 0; b < blocks.count(); ++b)
     for (std::size_t f = blocks.owned_begin(b); f < blocks.owned_end(b); ++f) block_of_[f] = b;
-  sums_.resize(slots() * layers);
-  for (Sums& s : sums_) {
-    for (auto& component : s.pair)
-      for (auto& direction : component) direction.assign(bins_, 0.0);
-    for (auto& direction : s.pair_count) direction.assign(bins_, 0.0);
-  }
+  sums_.assign(slots() * layers, empty_sums());
+}
+
+EddyCorrelations::Sums EddyCorrelations::empty_sums() const {
+  Sums s;
+  for (auto& component : s.pair)
+    for (auto& direction : component) direction.assign(bins_, 0.0);
+  for (auto& direction : s.pair_count) direction.assign(bins_, 0.0);
+  return s;
 }
 
 void EddyCorrelations::add(std::size_t frame, const EddyFrame& particles) {
@@ -42,12 +45,7 @@ void EddyCorrelations::add(std::size_t frame, const EddyFrame& particles) {
     dy = std::abs(dy - Ly_ * std::nearbyint(dy * inv_Ly));
   };
   for (std::size_t l = 0; l < layers_; ++l) {
-    Sums s;  // this frame's sums of layer l, added to both slots below
-    s.pair = sums(0, l).pair;
-    s.pair_count = sums(0, l).pair_count;
-    for (auto& component : s.pair)
-      for (auto& direction : component) std::fill(direction.begin(), direction.end(), 0.0);
-    for (auto& direction : s.pair_count) std::fill(direction.begin(), direction.end(), 0.0);
+    Sums s = empty_sums();  // this frame's sums of layer l, added to both slots below
     const std::vector<std::size_t>& in = members[l];
     for (std::size_t p = 0; p < in.size(); ++p) {
       const Eigen::Vector3d& va = particles.v[in[p]];
@@ -178,8 +176,7 @@ nlohmann::json layer_eddies_json(const EddyCorrelations& eddies, std::size_t l) 
   const auto block_ci = [&](auto&& value) {
     std::vector<double> values;
     for (const LayerCorrelation& b : blocks) values.push_back(value(b));
-    const bool all = values.size() >= 2 && std::ranges::all_of(values, [](double v) { return std::isfinite(v); });
-    return all ? ci95_of_blocks(values) : nan;
+    return ci95_of_finite_blocks(values);
   };
   nlohmann::json xi, flags, contact, across, curves;
   std::vector<double> r;

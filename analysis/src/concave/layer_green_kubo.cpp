@@ -37,9 +37,7 @@ LayerGreenKubo::LayerGreenKubo(const LayerVelocitySeries& run, const FrameBlocks
   if (!fine) return;
   dt_fine_ = fine->frame_interval;
   const FrameBlocks fine_blocks = split_frames(fine_frames, blocks.count());
-  const auto m = std::min<std::size_t>(
-      fine_frames - 1,
-      static_cast<std::size_t>(std::ceil((max_quadrature_check_intervals + 1) * dt_run_ / dt_fine_)));
+  const std::size_t m = fine_max_lag(fine_frames, dt_run_, dt_fine_);
   for (std::size_t c = 0; c < 3; ++c)
     fine_[c] = velocity_correlation(fine->v[c], fine->label, L, m, fine_blocks, fine->counted);
 }
@@ -50,23 +48,7 @@ nlohmann::json LayerGreenKubo::layer_json(std::size_t l, const std::vector<std::
   for (std::size_t c = 0; c < 3; ++c) {
     const GreenKuboEstimate e =
         green_kubo_estimate(has_fine_ ? &fine_[c] : nullptr, dt_fine_, run_[c], dt_run_, l, fit_lags);
-    const bool all = e.resolved && std::ranges::all_of(e.D_blocks, [](double x) { return std::isfinite(x); });
-    const nlohmann::json& msd = D[green_kubo_components[c]];
-    nlohmann::json comp = {
-        {"value", e.resolved ? finite_or_null(e.D) : nlohmann::json(nullptr)},
-        {"ci95", all ? finite_or_null(ci95_of_blocks(e.D_blocks)) : nlohmann::json(nullptr)},
-        {"msd", msd["value"]},
-        {"msd_ci95", msd["ci95"]},
-        {"C0", finite_or_null(e.C0)},
-        {"first_lag_ratio", finite_or_null(e.first_lag_ratio)},
-        {"velocity_frames_C0_over_run", finite_or_null(e.fine_C0_ratio)},
-        {"C_at_frame_interval",
-         {{"run", finite_or_null(e.C_coarse_first)}, {"velocity_frames", finite_or_null(e.C_fine_at_coarse_interval)}}},
-        {"coarse_quadrature_error",
-         {{"value", finite_or_null(e.quadrature_error)}, {"up_to_lag", finite_or_null(e.quadrature_lags)}}}};
-    if (!e.resolved) comp["not_resolved_because"] = e.not_resolved_because;
-    comp["against_msd_intercept_form"] =
-        green_kubo_against_msd(comp["value"], comp["ci95"], msd.value("intercept_form", nlohmann::json()));
+    const nlohmann::json comp = green_kubo_json(e, D[green_kubo_components[c]]);
     out[green_kubo_components[c]] = comp;
   }
   return out;

@@ -221,6 +221,33 @@ GreenKuboEstimate green_kubo_estimate(const VelocityCorrelation* fine, double dt
   return out;
 }
 
+std::size_t fine_max_lag(std::size_t fine_frames, double dt_coarse, double dt_fine) {
+  const auto lags = static_cast<std::size_t>(
+      std::ceil(static_cast<double>(max_quadrature_check_intervals + 1) * dt_coarse / dt_fine));
+  return std::min(fine_frames - 1, lags);
+}
+
+nlohmann::json green_kubo_json(const GreenKuboEstimate& e, const nlohmann::json& msd) {
+  const auto finite = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  const nlohmann::json value = e.resolved ? finite(e.D) : nlohmann::json(nullptr);
+  const nlohmann::json ci95 = e.resolved ? finite(ci95_of_finite_blocks(e.D_blocks)) : nlohmann::json(nullptr);
+  const nlohmann::json none;
+  nlohmann::json out = {
+      {"value", value},
+      {"ci95", ci95},
+      {"msd", msd.is_object() ? msd.value("value", none) : none},
+      {"msd_ci95", msd.is_object() ? msd.value("ci95", none) : none},
+      {"C0", finite(e.C0)},
+      {"first_lag_ratio", finite(e.first_lag_ratio)},
+      {"velocity_frames_C0_over_run", finite(e.fine_C0_ratio)},
+      {"C_at_frame_interval", {{"run", finite(e.C_coarse_first)}, {"velocity_frames", finite(e.C_fine_at_coarse_interval)}}},
+      {"coarse_quadrature_error", {{"value", finite(e.quadrature_error)}, {"up_to_lag", finite(e.quadrature_lags)}}},
+      {"against_msd_intercept_form",
+       green_kubo_against_msd(value, ci95, msd.is_object() ? msd.value("intercept_form", none) : none)}};
+  if (!e.resolved) out["not_resolved_because"] = e.not_resolved_because;
+  return out;
+}
+
 nlohmann::json green_kubo_against_msd(const nlohmann::json& gk_value, const nlohmann::json& gk_ci95,
                                       const nlohmann::json& msd_intercept_form) {
   const auto number = [](const nlohmann::json& j) { return j.is_number() ? j.get<double>() : nan; };

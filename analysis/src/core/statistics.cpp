@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 
@@ -58,6 +59,13 @@ double ci95_of_blocks(std::span<const double> block_values) {
   if (count < 2) throw std::invalid_argument("ci95_of_blocks: need at least 2 blocks");
   return student_t_975(count - 1) * standard_deviation(block_values) /
          std::sqrt(static_cast<double>(count));
+}
+
+double ci95_of_finite_blocks(std::span<const double> block_values) {
+  if (block_values.size() < 2) return std::numeric_limits<double>::quiet_NaN();
+  for (const double v : block_values)
+    if (!std::isfinite(v)) return std::numeric_limits<double>::quiet_NaN();
+  return ci95_of_blocks(block_values);
 }
 
 std::vector<double> block_means(std::span<const double> per_frame, const FrameBlocks& blocks) {

@@ -50,9 +50,7 @@ nlohmann::json cell_green_kubo(const Trajectory& coarse, const Trajectory* fine,
     check_fine_frames(coarse, *fine);
     v_fine = cell_fluctuation_velocity(*fine);
     fine_blocks = split_frames(fine->frames(), blocks.count());
-    m = std::min<std::size_t>(fine->frames() - 1,
-                              static_cast<std::size_t>(std::ceil((max_quadrature_check_intervals + 1) *
-                                                                 coarse.frame_interval() / fine->frame_interval())));
+    m = fine_max_lag(fine->frames(), coarse.frame_interval(), fine->frame_interval());
   }
   nlohmann::json out = {{"method", method_text},
                         {"plateau_lags", {{"frames_min", lag_min}, {"frames_max", lag_max}, {"stride", stride}}},
@@ -72,24 +70,8 @@ nlohmann::json cell_green_kubo(const Trajectory& coarse, const Trajectory* fine,
     }
     const GreenKuboEstimate e = green_kubo_estimate(fine ? &fine_C : nullptr, fine ? fine->frame_interval() : 0.0,
                                                     coarse_C, coarse.frame_interval(), 0, fit_lags);
-    const std::vector<double>& blocks_D = e.D_blocks;
-    const bool all = e.resolved && std::ranges::all_of(blocks_D, [](double x) { return std::isfinite(x); });
-    nlohmann::json comp = {{"value", e.resolved ? finite_or_null(e.D) : nlohmann::json(nullptr)},
-                           {"ci95", all ? finite_or_null(ci95_of_blocks(blocks_D)) : nlohmann::json(nullptr)},
-                           {"msd", msd_D.contains(names[c]) ? msd_D[names[c]]["value"] : nlohmann::json(nullptr)},
-                           {"msd_ci95", msd_D.contains(names[c]) ? msd_D[names[c]]["ci95"] : nlohmann::json(nullptr)},
-                           {"C0", finite_or_null(e.C0)},
-                           {"first_lag_ratio", finite_or_null(e.first_lag_ratio)},
-                           {"velocity_frames_C0_over_run", finite_or_null(e.fine_C0_ratio)},
-                           {"C_at_frame_interval", {{"run", finite_or_null(e.C_coarse_first)},
-                                                    {"velocity_frames", finite_or_null(e.C_fine_at_coarse_interval)}}},
-                           {"coarse_quadrature_error",
-                            {{"value", finite_or_null(e.quadrature_error)}, {"up_to_lag", finite_or_null(e.quadrature_lags)}}},
-                           {"running_at_lag_max", e.running.size() > lag_max ? finite_or_null(e.running[lag_max])
-                                                                             : nlohmann::json(nullptr)}};
-    if (!e.resolved) comp["not_resolved_because"] = e.not_resolved_because;
-    comp["against_msd_intercept_form"] = green_kubo_against_msd(
-        comp["value"], comp["ci95"], msd_D.contains(names[c]) ? msd_D[names[c]]["intercept_form"] : nlohmann::json());
+    nlohmann::json comp = green_kubo_json(e, msd_D.contains(names[c]) ? msd_D[names[c]] : nlohmann::json());
+    comp["running_at_lag_max"] = e.running.size() > lag_max ? finite_or_null(e.running[lag_max]) : nlohmann::json(nullptr);
     out[names[c]] = comp;
   }
   return out;

@@ -49,9 +49,7 @@ void write_layer_fluctuation_tables(const fs::path& out, const std::vector<Conca
                          number_or_nan(layer["dgradT_over_T"]), used ? 1 : 0);
         write_estimate(o, estimate_at(layer, "eddies.xi.xx_along_x"));
         write_estimate(o, estimate_at(layer, "eddies.xi.yy_along_y"));
-        const json eddies = layer.value("eddies", json());
-        const bool at_half = eddies.is_object() && eddies["reaches_half_cell"].value("xx_along_x", false);
-        o << fmt::format(" {} {:.6g}\n", at_half ? 1 : 0, at_path(layer, "eddies.half_cell"));
+        o << fmt::format(" {} {:.6g}\n", xi_reaches_half_cell(layer) ? 1 : 0, at_path(layer, "eddies.half_cell"));
         ++rows;
         Counts& n = counts[k];
         ++n.rows;

@@ -18,6 +18,11 @@ double at_path(const json& doc, const std::string& path) {
   return number_or_nan(*node);
 }
 
+bool xi_reaches_half_cell(const json& layer) {
+  const json eddies = layer.value("eddies", json());
+  return eddies.is_object() && eddies["reaches_half_cell"].value("xx_along_x", false);
+}
+
 ClaimEstimate estimate_at(const json& doc, const std::string& path) {
   return {at_path(doc, path + ".value"), at_path(doc, path + ".ci95")};
 }
@@ -57,8 +62,7 @@ ScaledPoint concave_point(const json& layer, const std::string& run, double stud
   p.D_xx_excess_predicted = estimate_at(layer, "layer_mean_fluctuation.D_xx_excess.predicted");
   p.xi_xx_along_x = estimate_at(layer, "eddies.xi.xx_along_x");
   p.xi_yy_along_y = estimate_at(layer, "eddies.xi.yy_along_y");
-  const json eddies = layer.value("eddies", json());
-  p.xi_reaches_half_cell = eddies.is_object() && eddies["reaches_half_cell"].value("xx_along_x", false);
+  p.xi_reaches_half_cell = xi_reaches_half_cell(layer);
   p.half_cell = at_path(layer, "eddies.half_cell");
   return p;
 }

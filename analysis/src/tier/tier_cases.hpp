@@ -25,6 +25,9 @@ namespace fs = std::filesystem;
 double number_or_nan(const json& node);
 // doc at a dotted path, NaN when absent or null.
 double at_path(const json& doc, const std::string& path);
+// Whether a layer's streamwise correlation length along the flow reached half the cell's side
+// (diffusion.json eddies.reaches_half_cell.xx_along_x; false without the measurement).
+bool xi_reaches_half_cell(const json& layer);
 // {value, ci95} of the estimate at `path`.
 ClaimEstimate estimate_at(const json& doc, const std::string& path);
 

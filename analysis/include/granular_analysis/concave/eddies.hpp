@@ -87,6 +87,7 @@ class EddyCorrelations {
     std::array<double, 3> across{};
     double across_count = 0.0;
   };
+  Sums empty_sums() const;  // zero sums over bins_ bins
   Sums& sums(std::size_t slot, std::size_t l) { return sums_[slot * layers_ + l]; }
   const Sums& sums(std::size_t slot, std::size_t l) const { return sums_[slot * layers_ + l]; }
 

@@ -85,6 +85,15 @@ GreenKuboEstimate green_kubo_estimate(const VelocityCorrelation* fine, double dt
                                       const VelocityCorrelation& coarse, double dt_coarse, std::size_t label,
                                       const std::vector<std::size_t>& fit_lags);
 
+// The lags of the fine series an estimate needs: up to (max_quadrature_check_intervals + 1) coarse
+// frame intervals, within the fine run's frames.
+std::size_t fine_max_lag(std::size_t fine_frames, double dt_coarse, double dt_fine);
+
+// One component's JSON (diffusion.json green_kubo): the estimate with its block interval, the
+// MSD fit's component (msd: {value, ci95, intercept_form}) beside it and against it, and the
+// diagnostics of the short lags.
+nlohmann::json green_kubo_json(const GreenKuboEstimate& e, const nlohmann::json& msd);
+
 // The Green-Kubo value against the MSD's intercept form (the local slope of the MSD over the same
 // lags, the quantity the plateau of the running integral estimates): their difference with the
 // intervals combined in quadrature (conservative: both come from the same frames), and that

@@ -40,6 +40,8 @@ double standard_deviation(std::span<const double> values);
 // Half-width of the 95% interval of the mean of B independent block estimates:
 // t_{B-1, 0.975} * sd / sqrt(B).
 double ci95_of_blocks(std::span<const double> block_values);
+// The same, NaN unless there are 2 blocks or more and every one has a finite value.
+double ci95_of_finite_blocks(std::span<const double> block_values);
 
 // Per-block means of a per-frame series.
 std::vector<double> block_means(std::span<const double> per_frame, const FrameBlocks& blocks);
