@@ -264,12 +264,10 @@ endforeach()
 # g = 3e-6 (continued from its measured state) with a frame every 13 timesteps, whose velocity
 # autocorrelation gives the short lags; the runs' own frames give the long ones. The diffusivities
 # of those runs analysed again with them (gk_<case>/diffusion.json) against their MSD's over the same
-# lags (green_kubo_homogeneous.toml, green_kubo_concave.toml). With frames 13 steps apart the
-# energy budget is judged after 13 steps, where velocity Verlet's bounded energy error (1 to 2% of
-# the elastic energy at t_c/25; it does not grow) is not yet outweighed by the dissipation: these
-# runs allow 5% (their residual at the end of the window is 1e-3).
+# lags (green_kubo_homogeneous.toml, green_kubo_concave.toml). A frame costs about 2 ms per 1000
+# particles on the machine of the README's test time (the dense homogeneous run measures at
+# 4.9e6 particle-steps per second against 1.9e7 in its preparation, 500 frames in 0.6 strain).
 set(fig_gk_sample 0.0012)  # strain: 13 timesteps at dt_over_tc 0.04 and shear rate 1e-3
-set(fig_gk_budget 0.05)
 if(NOT fig_archive_mode AND NOT GRANULAR_FIGURE_RUNS)
   fig_phi_key(gk_key 0.55)
   granular_chain_dir(gk_hs_dir figdata gk_hs_${gk_key})
@@ -280,7 +278,7 @@ if(NOT fig_archive_mode AND NOT GRANULAR_FIGURE_RUNS)
             --set "cell.size=[${fig_hom_cell},${fig_hom_cell},${fig_hom_cell}]"
             --set particles.phi=0.55 --set run.dt_over_tc=${fig_dt_over_tc}
             --set run.strain_prepare=${fig_hom_prepare} --set run.strain_measure=0.6
-            --set run.sample_every=${fig_gk_sample} --set run.energy_tolerance=${fig_gk_budget})
+            --set run.sample_every=${fig_gk_sample})
   granular_add_step(CHAIN figdata STEP gk_hs_${gk_key}.diffusion OUTPUT_DIR ${gk_hs_dir}
                     REQUIRES gk_hs_${gk_key}.run hs_${gk_key}.run TIMEOUT ${fig_analysis_timeout} LABELS validation
     COMMAND ${fig_analysis} diffusion ${hs_dir}/trajectory.h5 --out . --velocity-frames trajectory.h5)
@@ -297,7 +295,7 @@ if(NOT fig_archive_mode AND NOT GRANULAR_FIGURE_RUNS)
             --set "cell.size=[${fig_concave_cell}]" --set "initial.from=${cc_dir}/trajectory.h5"
             --set flow.g=3e-06 --set particles.phi=0.55 --set run.dt_over_tc=${fig_dt_over_tc}
             --set run.strain_prepare=0.05 --set run.strain_measure=0.3
-            --set run.sample_every=${fig_gk_sample} --set run.energy_tolerance=${fig_gk_budget})
+            --set run.sample_every=${fig_gk_sample})
   granular_add_step(CHAIN figdata STEP gk_concave_${gk_case}.diffusion OUTPUT_DIR ${gk_cc_dir}
                     REQUIRES gk_concave_${gk_case}.run TIMEOUT ${fig_analysis_timeout} LABELS validation
     COMMAND ${fig_analysis} diffusion ${cc_dir}/trajectory.h5 --out . --min-segments ${fig_min_segments}

@@ -40,6 +40,13 @@ double budget_relative_residual(const System& s, const StateSummary& sum, const 
   return (budget_energy(s, sum, body_force) - energy_reference + dissipated - work) / turned_over;
 }
 
+bool budget_settled(const System& s) {
+  const EnergyBudget& b = s.budget;
+  const double turned_over =
+      std::abs(b.work_shear + b.work_walls) + b.dissipated_normal + b.dissipated_tangential + b.dissipated_sliding;
+  return turned_over >= budget_settled_turnover * s.elastic_energy();
+}
+
 void check_energy_budget(double relative_residual, double window_strain, const System& s, const Scene& scene) {
   if (!(std::abs(relative_residual) > scene.energy_tolerance)) return;
   throw UnstableRun(fmt::format(

@@ -33,6 +33,17 @@ double budget_relative_residual(const System& s, const StateSummary& sum, const 
 // Throws UnstableRun when |relative_residual| exceeds run.energy_tolerance.
 void check_energy_budget(double relative_residual, double window_strain, const System& s, const Scene& scene);
 
+// Whether a frame's budget is judged (besides the window's last frame, which always is): once the
+// energy turned over since the first frame, the work of the boundaries plus the dissipation, is
+// budget_settled_turnover times the elastic energy the contacts hold. Before, the residual is
+// velocity Verlet's bounded energy error, 1 to 2% of the elastic energy at t_c/25, which does not
+// grow: with frames a few timesteps apart it would stop a sound run. A flowing state turns over
+// some 40 times its elastic energy in the first 0.05 strain, so with the scenes' frame spacing
+// every frame is judged; blocks carried by the walls never turn any over and are judged at the
+// last frame, against the elastic energy (budget_relative_residual).
+inline constexpr double budget_settled_turnover = 10.0;
+bool budget_settled(const System& s);
+
 // Flow regime over the frames of the measuring window written by this process: inertial number
 // I = gdot d / sqrt(p / rho), Bagnold-scaled pressure p / (rho d^2 gdot^2), stiffness-scaled
 // pressure p d / k_n, and the overlaps (d = 1, rho = 6/pi).

@@ -446,9 +446,10 @@ class SceneRun {
     if (s_.step == sched_.measure_start()) return;  // the first frame is written by the next phase
     if (s_.step > sched_.measure_start()) {
       budget_residual_ = budget_relative_residual(s_, sum, body_force_, energy_reference_);
-      check_energy_budget(budget_residual_,
-                          scene_.shear_rate * s_.dt * static_cast<double>(s_.step - sched_.measure_start()), s_,
-                          scene_);
+      if (s_.step == sched_.total() || budget_settled(s_))
+        check_energy_budget(budget_residual_,
+                            scene_.shear_rate * s_.dt * static_cast<double>(s_.step - sched_.measure_start()), s_,
+                            scene_);
       largest_budget_residual_ = std::max(largest_budget_residual_, std::abs(budget_residual_));
       regime_.add(write_frame(sum), s_, scene_.k_n);
     }

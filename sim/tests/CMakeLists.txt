@@ -137,6 +137,23 @@ foreach(case IN ITEMS "tc5;0.2;t_c/5" "tc4;0.25;t_c/4" "tc3;0.3333333333;t_c/3")
   set_tests_properties(sim.stability.timestep_${name} PROPERTIES LABELS "quick;stability" TIMEOUT 120)
 endforeach()
 
+# Frames a few timesteps apart (a frame every 11 steps, as the Green-Kubo runs of the figures
+# take them): at t_c/25 the budget is judged once the energy turned over reaches 10 times the
+# elastic energy (monitors.hpp, budget_settled), so velocity Verlet's bounded error at the first
+# frames (2% of the elastic energy; the former rule stopped this run at 0.001 strain) does not stop
+# a sound run; at t_c/5 the same dense frames are still stopped by the budget.
+add_test(NAME sim.stability.dense_frames_budget
+         COMMAND $<TARGET_FILE:granular-sim> run ${scene} --out ${stability_out}/dense_frames --quiet --overwrite
+                 --set cell.size=[8,8,8] --set run.strain_compress=0.3 --set run.strain_prepare=0.3
+                 --set run.strain_measure=0.05 --set run.sample_every=0.001)
+set_tests_properties(sim.stability.dense_frames_budget PROPERTIES LABELS "quick;stability" TIMEOUT 120)
+add_test(NAME sim.stability.dense_frames_timestep_tc5
+         COMMAND ${stability_dir}/large_timestep.sh $<TARGET_FILE:granular-sim> $<TARGET_FILE:granular-analysis>
+                 ${scene} ${stability_out}/dense_frames_tc5 0.2
+                 "energy budget does not close at step [0-9]+ .*dt = t_c/5 is too large"
+                 --set cell.size=[8,8,8] --set run.strain_compress=0.3 --set run.strain_prepare=0.3
+                 --set run.strain_measure=0.1 --set run.sample_every=0.0045)
+set_tests_properties(sim.stability.dense_frames_timestep_tc5 PROPERTIES LABELS "quick;stability" TIMEOUT 120)
 # The same monitor in the concave flow (walls, body force and its potential in the budget):
 # t_c/5 in a 6 x 6 x 12 cell at phi 0.55, g = 2e-6 is stopped at the first frame (residual -0.02;
 # t_c/10 closes to 5e-3, t_c/25 to 9e-4).
