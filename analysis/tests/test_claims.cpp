@@ -500,6 +500,7 @@ ClaimInputs eddy_inputs(double slope, std::uint64_t seed) {
       ScaledPoint p;
       p.cluster = "run" + std::to_string(r);
       p.phi = 0.55 - 0.01 * l;
+      p.inertial_number = 0.01 + 0.02 * l;
       p.dgradT_over_T = (l % 2 == 0 ? 1.0 : -1.0) * (0.1 + 0.2 * l);  // the sign does not count
       p.xi_xx_along_x = {0.4 + slope * std::abs(p.dgradT_over_T) + 0.03 * normal(rng), 0.06};
       p.xi_yy_along_y = {0.3 + 0.03 * normal(rng), 0.06};
@@ -518,6 +519,11 @@ TEST(BeyondThePaper, EddyLengthAgainstTheTemperatureGradient) {
   EXPECT_EQ(grows["verdict"], "reproduced");
   EXPECT_NEAR(grows["statistic"]["value"].get<double>(), 0.2, 0.05);
   EXPECT_NEAR(grows["details"]["mean_within_run_slope_of_xi_yy_along_y"]["value"].get<double>(), 0.0, 0.05);
+  // Against the local phi and I (each linear in the layer index, like |d grad T / T| = 0.1 + 0.2 l):
+  // slopes -0.2 * 0.2 / 0.01 = -4 and 0.2 * 0.2 / 0.02 = 2.
+  EXPECT_NEAR(grows["details"]["mean_within_run_slope_of_xi_xx_along_x_against_phi"]["value"].get<double>(), -4.0, 0.5);
+  EXPECT_NEAR(grows["details"]["mean_within_run_slope_of_xi_xx_along_x_against_inertial_number"]["value"].get<double>(),
+              2.0, 0.25);
   EXPECT_NEAR(grows["details"]["mean_xi_xx_along_x"]["value"].get<double>(), 0.4 + 0.2 * 0.6, 0.02);
   EXPECT_NEAR(grows["details"]["mean_xi_xx_along_x_over_half_cell"]["value"].get<double>(), (0.4 + 0.2 * 0.6) / 5.0,
               0.005);

@@ -107,9 +107,12 @@ json eddy_length_grows_with_gradient(const ClaimInputs& in) {
   const auto phi = [](const ScaledPoint& p) { return p.phi; };
   const RunSlopes xx = within_run_slopes(in.concave, gradient, xi_xx);
   const RunSlopes yy = within_run_slopes(in.concave, gradient, xi_yy);
-  // Within a run the gradient grows away from the centre, where phi falls: the same slope
-  // against the local phi tells the two apart only if it is decided while the gradient's is not.
+  // Within a run the gradient grows away from the centre, where phi falls and the local inertial
+  // number rises: the same slope against the local phi or I tells them apart only if it is
+  // decided while the gradient's is not.
   const RunSlopes xx_phi = within_run_slopes(in.concave, phi, xi_xx);
+  const auto inertial = [](const ScaledPoint& p) { return p.inertial_number; };
+  const RunSlopes xx_I = within_run_slopes(in.concave, inertial, xi_xx);
   std::vector<ClaimPart> parts;
   const ClaimEstimate slope = cluster_mean(xx.slopes, xx.runs);
   if (std::isfinite(slope.value))
@@ -133,6 +136,8 @@ json eddy_length_grows_with_gradient(const ClaimInputs& in) {
       {{"mean_within_run_slope_of_xi_yy_along_y", estimate_json(cluster_mean(yy.slopes, yy.runs), yy.points)},
        {"mean_within_run_slope_of_xi_xx_along_x_against_phi",
         estimate_json(cluster_mean(xx_phi.slopes, xx_phi.runs), xx_phi.points)},
+       {"mean_within_run_slope_of_xi_xx_along_x_against_inertial_number",
+        estimate_json(cluster_mean(xx_I.slopes, xx_I.runs), xx_I.points)},
        {"mean_xi_xx_along_x", estimate_json(cluster_mean(xi, cx), xi.size())},
        {"mean_xi_xx_along_x_over_half_cell", estimate_json(cluster_mean(ratio, cx), ratio.size())},
        {"layers_whose_xi_xx_along_x_reaches_half_cell", at_half_cell},

@@ -64,6 +64,7 @@ ScaledPoint concave_point(const json& layer, const std::string& run, double stud
   p.xi_yy_along_y = estimate_at(layer, "eddies.xi.yy_along_y");
   p.xi_reaches_half_cell = xi_reaches_half_cell(layer);
   p.half_cell = at_path(layer, "eddies.half_cell");
+  p.inertial_number = number_or_nan(layer.value("inertial_number", json()));
   return p;
 }
 

@@ -121,6 +121,7 @@ struct ScaledPoint {
   ClaimEstimate xi_xx_along_x, xi_yy_along_y;
   bool xi_reaches_half_cell = false;
   double half_cell = claim_nan;
+  double inertial_number = claim_nan;  // the layer's local I (concave layers)
 };
 
 // Which scaled diffusivity of a point.
