@@ -4,8 +4,14 @@
 #include <random>
 #include <vector>
 
+#include <filesystem>
+#include <string>
+
+#include "granular_analysis/core/error.hpp"
 #include "granular_analysis/core/green_kubo.hpp"
 #include "granular_analysis/core/statistics.hpp"
+#include "synthetic_trajectory.hpp"
+#include "temporary_path.hpp"
 
 using namespace granular_analysis;
 
@@ -103,4 +109,62 @@ TEST(GreenKubo, RunningIntegralJoinsTheTwoSeries) {
   EXPECT_DOUBLE_EQ(alone[2], 1.0);
   // A fine series that stops short of the coarse interval gives nothing.
   EXPECT_TRUE(std::isnan(green_kubo_running(std::vector<double>(5, 1.0), 0.3, coarse, 2.0)[1]));
+}
+
+// --velocity-frames must be a run of the same flow: another particle count, shear rate or cell is
+// refused in one line naming the file and what differs; a run too short to cover two frame
+// intervals of the run too, and another timestep. The same flow with denser frames passes.
+TEST(GreenKubo, VelocityFramesOfAnotherFlowAreRefused) {
+  using granular_analysis::testing::SyntheticSpec;
+  using granular_analysis::testing::temporary_path;
+  using granular_analysis::testing::write_synthetic_trajectory;
+  SyntheticSpec run_spec;
+  run_spec.frame_interval = 10.0;
+  const auto run_path = temporary_path("gk_run.h5");
+  write_synthetic_trajectory(run_path, run_spec);
+  const Trajectory run(run_path);
+  // The synthetic writer gives a timestep of a tenth of the frame interval: the fine runs take
+  // the run's, as a run of the same flow with denser frames has.
+  const auto message = [&](SyntheticSpec spec) {
+    const auto path = temporary_path("gk_fine.h5");
+    write_synthetic_trajectory(path, spec);
+    granular_analysis::testing::set_real_attribute(path, "/parameters", "dt", run_spec.frame_interval / 10.0);
+    std::string what;
+    try {
+      check_fine_frames(run, Trajectory(path));
+    } catch (const InputError& e) {
+      what = e.what();
+    }
+    std::filesystem::remove(path);
+    return what;
+  };
+  SyntheticSpec same = run_spec;
+  same.frame_interval = 1.0;
+  EXPECT_EQ(message(same), "");
+  SyntheticSpec fewer = same;
+  fewer.N = 100;
+  EXPECT_NE(message(fewer).find("gk_fine.h5: --velocity-frames: not a run of the flow of"), std::string::npos);
+  EXPECT_NE(message(fewer).find("100 particles against 200"), std::string::npos);
+  SyntheticSpec slower = same;
+  slower.shear_rate = 0.01;
+  EXPECT_NE(message(slower).find("shear rate 0.01 against 0.05"), std::string::npos);
+  SyntheticSpec wider = same;
+  wider.L = 12.0;
+  EXPECT_NE(message(wider).find("box edge 0 is 12 against 10"), std::string::npos);
+  {
+    const auto path = temporary_path("gk_fine.h5");
+    write_synthetic_trajectory(path, same);  // its own timestep, a tenth of its frame interval
+    std::string what;
+    try {
+      check_fine_frames(run, Trajectory(path));
+    } catch (const InputError& e) {
+      what = e.what();
+    }
+    std::filesystem::remove(path);
+    EXPECT_NE(what.find("timestep 0.1 against 1"), std::string::npos) << what;
+  }
+  SyntheticSpec short_run = same;
+  short_run.frames = 15;  // 14 time units, under two of the run's 10
+  EXPECT_NE(message(short_run).find("shorter than two of the run's frame intervals"), std::string::npos);
+  std::filesystem::remove(run_path);
 }
