@@ -23,28 +23,34 @@ double budget_energy(const System& s, const StateSummary& sum, const BodyForce& 
   return body_force.g != 0.0 ? body_force.add_potential(e, s.p) : e;
 }
 
+namespace {
+// The budget's two sums since the first frame: the work of the boundaries and the dissipation.
+struct Turnover {
+  double work = 0.0, dissipated = 0.0;
+};
+Turnover turnover(const EnergyBudget& b) {
+  return {b.work_shear + b.work_walls, b.dissipated_normal + b.dissipated_tangential + b.dissipated_sliding};
+}
+}  // namespace
+
 // Energy-budget residual since the first frame: change of energy + dissipation - work of the
 // boundaries (Lees-Edwards or walls), relative to the energy turned over, the largest of the
 // work, the dissipation (which also takes up what the body force releases) and the elastic
 // energy held in the contacts now. The last keeps the ratio defined where the flow has set into
 // blocks carried by the walls: there work and dissipation stay at round-off (1e-15 and 1e-18)
 // while the contacts hold 1e-4, and the residual is the round-off of the sums (sim/README.md,
-// Hard cases). In a flowing state the dissipation exceeds the elastic energy by orders of
-// magnitude within the first frame, so the ratio is the one of the work and the dissipation.
+// Hard cases). In a flowing state the dissipation exceeds the elastic energy some 40 times by a
+// first frame 0.05 strain in, so the ratio is the one of the work and the dissipation.
 double budget_relative_residual(const System& s, const StateSummary& sum, const BodyForce& body_force,
                                 double energy_reference) {
-  const EnergyBudget& b = s.budget;
-  const double work = b.work_shear + b.work_walls;
-  const double dissipated = b.dissipated_normal + b.dissipated_tangential + b.dissipated_sliding;
+  const auto [work, dissipated] = turnover(s.budget);
   const double turned_over = std::max({std::abs(work), dissipated, s.elastic_energy()});
   return (budget_energy(s, sum, body_force) - energy_reference + dissipated - work) / turned_over;
 }
 
 bool budget_settled(const System& s) {
-  const EnergyBudget& b = s.budget;
-  const double turned_over =
-      std::abs(b.work_shear + b.work_walls) + b.dissipated_normal + b.dissipated_tangential + b.dissipated_sliding;
-  return turned_over >= budget_settled_turnover * s.elastic_energy();
+  const auto [work, dissipated] = turnover(s.budget);
+  return std::abs(work) + dissipated >= budget_settled_turnover * s.elastic_energy();
 }
 
 void check_energy_budget(double relative_residual, double window_strain, const System& s, const Scene& scene) {

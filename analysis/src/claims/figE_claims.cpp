@@ -39,15 +39,10 @@ RunSlopes within_run_slopes(const std::vector<ScaledPoint>& points, double (*alo
   RunSlopes out;
   for (const auto& [run, xy] : by_run) {
     const auto& [x, y] = xy;
-    if (x.size() < 3) continue;
-    const double mx = mean(x), my = mean(y);
-    double sxx = 0.0, sxy = 0.0;
-    for (std::size_t i = 0; i < x.size(); ++i) {
-      sxx += (x[i] - mx) * (x[i] - mx);
-      sxy += (x[i] - mx) * (y[i] - my);
-    }
-    if (!(sxx > 0.0)) continue;
-    out.slopes.push_back(sxy / sxx);
+    // Unit weights: the least-squares slope (and none for fewer than three points or no spread).
+    const double slope = weighted_slope(x, y, std::vector<double>(x.size(), 1.0)).value;
+    if (!std::isfinite(slope)) continue;
+    out.slopes.push_back(slope);
     out.runs.push_back(run);
     out.points += x.size();
   }

@@ -12,6 +12,7 @@
 
 #include "granular_analysis/core/error.hpp"
 #include "granular_analysis/core/fit.hpp"
+#include <array>
 #include <optional>
 
 #include "granular_analysis/concave/eddies.hpp"
@@ -579,9 +580,10 @@ LagGrid lag_grid(const Trajectory& trajectory, std::size_t lag_needed,
   return grid;
 }
 
-// Positions of the window frames and the layer of every flowing particle in each.
+// Positions and velocities of the window frames, and the layer of every flowing particle in each.
 struct WindowTracks {
   FrameSeries x, y, z;
+  std::array<FrameSeries, 3> v;  // lab-frame velocity components
   LayerTracks tracks;
 };
 
@@ -594,6 +596,7 @@ WindowTracks window_tracks(const Trajectory& trajectory, std::size_t n, const La
   w.x = window_rows(trajectory.vector_component("position", 0));
   w.y = window_rows(trajectory.vector_component("position", 1));
   w.z = window_rows(trajectory.vector_component("position", 2));
+  for (int c = 0; c < 3; ++c) w.v[static_cast<std::size_t>(c)] = window_rows(trajectory.vector_component("velocity", c));
   const std::vector<std::int64_t> species = trajectory.particle_integers("species");
   std::vector<bool> flowing(species.size());
   for (std::size_t i = 0; i < species.size(); ++i) flowing[i] = species[i] == 0;
@@ -782,7 +785,7 @@ FineFrames fine_frames(const Trajectory& run, const std::filesystem::path& file,
   const WindowTracks window = window_tracks(fine, samples.size(), geometry);
   const MeanFlow flow = mean_flow(instantaneous_layer_velocity(samples), flowing_counts(samples), profile.u, geometry,
                                   fine.frame_interval());
-  return {layer_velocity_series(fine, samples, window.z, window.tracks, flow), samples.size()};
+  return {layer_velocity_series(window.v, window.z, window.tracks, flow, fine.frame_interval()), samples.size()};
 }
 
 }  // namespace
@@ -837,10 +840,10 @@ ConcaveDiffusion analyse_concave_diffusion(const Trajectory& trajectory,
   const LayerPieceMsd msd =
       layer_piece_msd(window.x, window.y, window.z, window.tracks, flow, dt, lags, blocks);
   const EddyCorrelations eddies =
-      measure_eddies(trajectory, samples, window.x, window.y, window.z, window.tracks.counted, flow, blocks);
+      measure_eddies(samples, window.x, window.y, window.z, window.v, window.tracks.counted, flow, blocks);
   std::optional<FineFrames> fine;
   if (!options.velocity_frames.empty()) fine = fine_frames(trajectory, options.velocity_frames, profile, geometry);
-  const LayerGreenKubo green_kubo(layer_velocity_series(trajectory, samples, window.z, window.tracks, flow), blocks,
+  const LayerGreenKubo green_kubo(layer_velocity_series(window.v, window.z, window.tracks, flow, dt), blocks,
                                   std::max<std::size_t>(lag_fit_max, 1), fine ? &fine->v : nullptr,
                                   fine ? fine->frames : 0);
 

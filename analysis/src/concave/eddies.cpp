@@ -133,15 +133,15 @@ LayerCorrelation EddyCorrelations::layer(std::size_t l, std::size_t slot) const 
   return out;
 }
 
-EddyCorrelations measure_eddies(const Trajectory& trajectory, const LayerSamples& samples, const FrameSeries& x,
-                                const FrameSeries& y, const FrameSeries& z, const std::vector<bool>& counted,
-                                const MeanFlow& flow, const FrameBlocks& blocks, const EddyOptions& options) {
+EddyCorrelations measure_eddies(const LayerSamples& samples, const FrameSeries& x, const FrameSeries& y,
+                                const FrameSeries& z, const std::array<FrameSeries, 3>& v,
+                                const std::vector<bool>& counted, const MeanFlow& flow, const FrameBlocks& blocks,
+                                const EddyOptions& options) {
   const LayerGeometry& geometry = samples.geometry;
   EddyCorrelations eddies(geometry.count, geometry.Lx, geometry.Ly, blocks, options);
   const std::size_t N = static_cast<std::size_t>(x.cols());
   EddyFrame frame;
   for (std::size_t k = 0; k < samples.size(); ++k) {
-    const ParticleVectors v = trajectory.frame_vectors("velocity", samples.first_frame + k);
     // The frame's layer means of v_y and v_z (0 where the layer holds too few particles).
     std::vector<Eigen::Vector3d> layer_mean(geometry.count, Eigen::Vector3d::Zero());
     for (std::size_t l = 0; l < geometry.count; ++l) {
@@ -157,7 +157,7 @@ EddyCorrelations measure_eddies(const Trajectory& trajectory, const LayerSamples
       if (!counted[i]) continue;
       const auto c = static_cast<Eigen::Index>(i);
       const std::size_t l = geometry.index(z(r, c));
-      Eigen::Vector3d fluctuation = v.row(c).transpose() - layer_mean[l];
+      Eigen::Vector3d fluctuation = Eigen::Vector3d{v[0](r, c), v[1](r, c), v[2](r, c)} - layer_mean[l];
       fluctuation.x() -= flow.instantaneous[k](z(r, c));
       frame.layer.push_back(l);
       frame.x.push_back({x(r, c), y(r, c), z(r, c)});

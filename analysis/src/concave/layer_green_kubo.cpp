@@ -7,25 +7,22 @@
 
 namespace granular_analysis {
 
-LayerVelocitySeries layer_velocity_series(const Trajectory& trajectory, const LayerSamples& samples,
-                                          const FrameSeries& z, const LayerTracks& tracks, const MeanFlow& flow) {
-  const auto F = static_cast<Eigen::Index>(samples.size());
-  const auto N = static_cast<Eigen::Index>(trajectory.particles());
+LayerVelocitySeries layer_velocity_series(const std::array<FrameSeries, 3>& v, const FrameSeries& z,
+                                          const LayerTracks& tracks, const MeanFlow& flow, double frame_interval) {
   LayerVelocitySeries out;
-  for (FrameSeries& v : out.v) v.resize(F, N);
-  for (Eigen::Index k = 0; k < F; ++k) {
-    const ParticleVectors v = trajectory.frame_vectors("velocity", samples.first_frame + static_cast<std::size_t>(k));
+  for (FrameSeries& series : out.v) series.resize(z.rows(), z.cols());
+  for (Eigen::Index k = 0; k < z.rows(); ++k) {
     const LayerProfileInterpolation& instantaneous = flow.instantaneous[static_cast<std::size_t>(k)];
-    for (Eigen::Index i = 0; i < N; ++i) {
-      out.v[0](k, i) = v(i, 1);
-      out.v[1](k, i) = v(i, 0) - instantaneous(z(k, i));
-      out.v[2](k, i) = v(i, 0) - flow.time_averaged(z(k, i));
+    for (Eigen::Index i = 0; i < z.cols(); ++i) {
+      out.v[0](k, i) = v[1](k, i);
+      out.v[1](k, i) = v[0](k, i) - instantaneous(z(k, i));
+      out.v[2](k, i) = v[0](k, i) - flow.time_averaged(z(k, i));
     }
   }
   out.label = tracks.label;
   out.counted = tracks.counted;
   out.layers = tracks.layers;
-  out.frame_interval = trajectory.frame_interval();
+  out.frame_interval = frame_interval;
   return out;
 }
 

@@ -8,12 +8,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "granular_analysis/core/common.hpp"
 #include "granular_analysis/core/error.hpp"
 
 namespace granular_analysis {
 
 namespace {
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
 // The series (spacing dt) at time t, linearly between its points.
 double at_time(const std::vector<double>& C, double dt, double t) {
@@ -23,12 +23,14 @@ double at_time(const std::vector<double>& C, double dt, double t) {
   return C[k] + (C[k + 1] - C[k]) * (u - static_cast<double>(k));
 }
 
-// Trapezoid integral of the series from t0 to t1 over its own points (the ends interpolated).
+// Trapezoid integral of the series (spacing dt) from t0 to t1 over its own points, the ends
+// interpolated; NaN where the series does not reach.
 double integral(const std::vector<double>& C, double dt, double t0, double t1) {
   double I = 0.0, t = t0, c = at_time(C, dt, t0);
-  for (auto k = static_cast<std::size_t>(std::floor(t0 / dt + 1e-9)) + 1; static_cast<double>(k) * dt < t1 - 1e-9 * dt; ++k) {
+  for (auto k = static_cast<std::size_t>(std::floor(t0 / dt + 1e-9)) + 1; static_cast<double>(k) * dt < t1 - 1e-9 * dt;
+       ++k) {
+    if (k >= C.size()) return nan;
     const double tk = static_cast<double>(k) * dt;
-    if (tk <= t) continue;
     I += 0.5 * (tk - t) * (c + C[k]);
     t = tk;
     c = C[k];
@@ -39,7 +41,7 @@ double integral(const std::vector<double>& C, double dt, double t0, double t1) {
 
 double VelocityCorrelation::C(std::size_t label, std::size_t k, std::size_t slot) const {
   const std::size_t i = index(label, k, slot);
-  return count[i] > 0.0 ? sum[i] / count[i] : std::numeric_limits<double>::quiet_NaN();
+  return count[i] > 0.0 ? sum[i] / count[i] : nan;
 }
 
 std::vector<double> VelocityCorrelation::series(std::size_t label, std::size_t slot) const {
@@ -105,18 +107,8 @@ std::vector<double> green_kubo_running(const std::vector<double>& fine, double d
   D[0] = 0.0;
   std::size_t k0 = 0;  // the coarse lag from which the coarse series is integrated
   if (!fine.empty()) {
-    // The fine lags up to dt_coarse, the last piece with C interpolated linearly at dt_coarse.
-    const double span = dt_coarse / dt_fine;
-    const auto whole = static_cast<std::size_t>(std::floor(span + 1e-9));
-    if (fine.size() < whole + 2 || coarse.size() < 2) return D;
-    double I = 0.0;
-    for (std::size_t k = 1; k <= whole; ++k) I += 0.5 * dt_fine * (fine[k - 1] + fine[k]);
-    const double rest = (span - static_cast<double>(whole)) * dt_fine;
-    if (rest > 1e-9 * dt_fine) {
-      const double C_end = fine[whole] + (fine[whole + 1] - fine[whole]) * rest / dt_fine;
-      I += 0.5 * rest * (fine[whole] + C_end);
-    }
-    D[1] = I;
+    if (coarse.size() < 2) return D;
+    D[1] = integral(fine, dt_fine, 0.0, dt_coarse);  // NaN when the fine series stops short
     k0 = 1;
   }
   for (std::size_t k = k0 + 1; k < coarse.size(); ++k) D[k] = D[k - 1] + 0.5 * dt_coarse * (coarse[k - 1] + coarse[k]);
@@ -174,12 +166,7 @@ GreenKuboEstimate green_kubo_estimate(const VelocityCorrelation* fine, double dt
   if (fine) out.fine_C0_ratio = fine->C(label, 0, 0) / coarse.C(label, 0, 0);
   out.first_lag_ratio = from_zero[1] / from_zero[0];
   out.C_coarse_first = coarse_whole.size() > 1 ? coarse_whole[1] : nan;
-  if (fine) {
-    const double span = dt_coarse / dt_fine;
-    const auto k = static_cast<std::size_t>(std::floor(span));
-    out.C_fine_at_coarse_interval =
-        k + 1 < fine_whole.size() ? fine_whole[k] + (fine_whole[k + 1] - fine_whole[k]) * (span - static_cast<double>(k)) : nan;
-  }
+  if (fine) out.C_fine_at_coarse_interval = at_time(fine_whole, dt_fine, dt_coarse);
   const double spacing = fine ? dt_fine : dt_coarse;
   if (!(out.first_lag_ratio >= min_first_lag_ratio)) {
     out.not_resolved_because = fmt::format(
@@ -228,20 +215,19 @@ std::size_t fine_max_lag(std::size_t fine_frames, double dt_coarse, double dt_fi
 }
 
 nlohmann::json green_kubo_json(const GreenKuboEstimate& e, const nlohmann::json& msd) {
-  const auto finite = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
-  const nlohmann::json value = e.resolved ? finite(e.D) : nlohmann::json(nullptr);
-  const nlohmann::json ci95 = e.resolved ? finite(ci95_of_finite_blocks(e.D_blocks)) : nlohmann::json(nullptr);
+  const nlohmann::json value = e.resolved ? finite_or_null(e.D) : nlohmann::json(nullptr);
+  const nlohmann::json ci95 = e.resolved ? finite_or_null(ci95_of_finite_blocks(e.D_blocks)) : nlohmann::json(nullptr);
   const nlohmann::json none;
   nlohmann::json out = {
       {"value", value},
       {"ci95", ci95},
       {"msd", msd.is_object() ? msd.value("value", none) : none},
       {"msd_ci95", msd.is_object() ? msd.value("ci95", none) : none},
-      {"C0", finite(e.C0)},
-      {"first_lag_ratio", finite(e.first_lag_ratio)},
-      {"velocity_frames_C0_over_run", finite(e.fine_C0_ratio)},
-      {"C_at_frame_interval", {{"run", finite(e.C_coarse_first)}, {"velocity_frames", finite(e.C_fine_at_coarse_interval)}}},
-      {"coarse_quadrature_error", {{"value", finite(e.quadrature_error)}, {"up_to_lag", finite(e.quadrature_lags)}}},
+      {"C0", finite_or_null(e.C0)},
+      {"first_lag_ratio", finite_or_null(e.first_lag_ratio)},
+      {"velocity_frames_C0_over_run", finite_or_null(e.fine_C0_ratio)},
+      {"C_at_frame_interval", {{"run", finite_or_null(e.C_coarse_first)}, {"velocity_frames", finite_or_null(e.C_fine_at_coarse_interval)}}},
+      {"coarse_quadrature_error", {{"value", finite_or_null(e.quadrature_error)}, {"up_to_lag", finite_or_null(e.quadrature_lags)}}},
       {"against_msd_intercept_form",
        green_kubo_against_msd(value, ci95, msd.is_object() ? msd.value("intercept_form", none) : none)}};
   if (!e.resolved) out["not_resolved_because"] = e.not_resolved_because;
@@ -255,11 +241,10 @@ nlohmann::json green_kubo_against_msd(const nlohmann::json& gk_value, const nloh
   const double msd = msd_intercept_form.is_object() ? number(msd_intercept_form.value("value", nlohmann::json())) : nan;
   const double msd_ci = msd_intercept_form.is_object() ? number(msd_intercept_form.value("ci95", nlohmann::json())) : nan;
   const double difference = gk - msd, ci = std::hypot(gk_ci, msd_ci);
-  const auto finite = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
-  return {{"difference", finite(difference)},
-          {"ci95", finite(ci)},
-          {"relative", finite(difference / msd)},
-          {"over_ci95", finite(difference / ci)}};
+  return {{"difference", finite_or_null(difference)},
+          {"ci95", finite_or_null(ci)},
+          {"relative", finite_or_null(difference / msd)},
+          {"over_ci95", finite_or_null(difference / ci)}};
 }
 
 }  // namespace granular_analysis

@@ -8,23 +8,23 @@
 #include "granular_analysis/core/common.hpp"
 #include "granular_analysis/core/error.hpp"
 #include "granular_analysis/core/green_kubo.hpp"
+#include "granular_analysis/homogeneous/diffusion.hpp"
 
 namespace granular_analysis {
 
-std::vector<FrameSeries> cell_fluctuation_velocity(const Trajectory& trajectory) {
-  const double gdot = trajectory.parameters().shear_rate;
-  const double Lz = trajectory.box().z();
+CellVelocities cell_fluctuation_velocity(const Trajectory& trajectory) {
   const auto F = static_cast<Eigen::Index>(trajectory.frames());
   const auto N = static_cast<Eigen::Index>(trajectory.particles());
-  std::vector<FrameSeries> v(3, FrameSeries(F, N));
+  // The first frame is read (and checked: a declared size beyond what the file stores is refused
+  // there) before the series are allocated.
+  ParticleVectors peculiar = peculiar_velocity(trajectory, 0);
+  CellVelocities out{std::vector<FrameSeries>(3, FrameSeries(F, N)), std::vector<double>(trajectory.frames())};
   for (Eigen::Index f = 0; f < F; ++f) {
-    const ParticleVectors position = trajectory.frame_vectors("position", static_cast<std::size_t>(f));
-    ParticleVectors peculiar = trajectory.frame_vectors("velocity", static_cast<std::size_t>(f));
-    for (Eigen::Index i = 0; i < N; ++i) peculiar(i, 0) -= gdot * (wrap(position(i, 2), Lz) - Lz / 2.0);
-    peculiar.rowwise() -= peculiar.colwise().mean();
-    for (int c = 0; c < 3; ++c) v[static_cast<std::size_t>(c)].row(f) = peculiar.col(c).transpose();
+    if (f > 0) peculiar = peculiar_velocity(trajectory, static_cast<std::size_t>(f));
+    out.T[static_cast<std::size_t>(f)] = frame_temperature(peculiar);
+    for (int c = 0; c < 3; ++c) out.v[static_cast<std::size_t>(c)].row(f) = peculiar.col(c).transpose();
   }
-  return v;
+  return out;
 }
 
 namespace {
@@ -36,10 +36,10 @@ constexpr const char* method_text =
     "fit's lags; ci95 from the blocks (fine block b with run block b)";
 }  // namespace
 
-nlohmann::json cell_green_kubo(const Trajectory& coarse, const Trajectory* fine, std::size_t lag_min,
-                               std::size_t lag_max, std::size_t stride, const FrameBlocks& blocks,
+nlohmann::json cell_green_kubo(const Trajectory& coarse, const CellVelocities& velocities, const Trajectory* fine,
+                               std::size_t lag_min, std::size_t lag_max, std::size_t stride, const FrameBlocks& blocks,
                                const nlohmann::json& msd_D) {
-  const std::vector<FrameSeries> v = cell_fluctuation_velocity(coarse);
+  const std::vector<FrameSeries>& v = velocities.v;
   const LabelSeries one_label = LabelSeries::Zero(v[0].rows(), v[0].cols());
   std::vector<std::size_t> fit_lags;
   for (std::size_t k = lag_min; k <= lag_max; k += stride) fit_lags.push_back(k);
@@ -48,7 +48,7 @@ nlohmann::json cell_green_kubo(const Trajectory& coarse, const Trajectory* fine,
   std::size_t m = 0;
   if (fine) {
     check_fine_frames(coarse, *fine);
-    v_fine = cell_fluctuation_velocity(*fine);
+    v_fine = cell_fluctuation_velocity(*fine).v;
     fine_blocks = split_frames(fine->frames(), blocks.count());
     m = fine_max_lag(fine->frames(), coarse.frame_interval(), fine->frame_interval());
   }

@@ -103,19 +103,24 @@ MsdFit fit_component(const DisplacementCorrelation& correlation,
   return fit_msd(lag_times, msd, block_msd, diagonal);
 }
 
-std::vector<double> granular_temperature(const Trajectory& trajectory) {
+ParticleVectors peculiar_velocity(const Trajectory& trajectory, std::size_t frame) {
   const double gdot = trajectory.parameters().shear_rate;
   const double Lz = trajectory.box().z();
+  const ParticleVectors position = trajectory.frame_vectors("position", frame);
+  ParticleVectors peculiar = trajectory.frame_vectors("velocity", frame);
+  for (Eigen::Index i = 0; i < peculiar.rows(); ++i) peculiar(i, 0) -= gdot * (wrap(position(i, 2), Lz) - Lz / 2.0);
+  peculiar.rowwise() -= peculiar.colwise().mean();
+  return peculiar;
+}
+
+double frame_temperature(const ParticleVectors& peculiar) {
+  // The frame's mean takes one degree of freedom per component (as for the layers' T).
+  return peculiar.squaredNorm() / (3.0 * static_cast<double>(peculiar.rows() - 1));
+}
+
+std::vector<double> granular_temperature(const Trajectory& trajectory) {
   std::vector<double> T(trajectory.frames());
-  for (std::size_t f = 0; f < trajectory.frames(); ++f) {
-    const ParticleVectors position = trajectory.frame_vectors("position", f);
-    ParticleVectors peculiar = trajectory.frame_vectors("velocity", f);
-    for (Eigen::Index i = 0; i < peculiar.rows(); ++i)
-      peculiar(i, 0) -= gdot * (wrap(position(i, 2), Lz) - Lz / 2.0);
-    peculiar.rowwise() -= peculiar.colwise().mean();
-    // The frame's mean takes one degree of freedom per component (as for the layers' T).
-    T[f] = peculiar.squaredNorm() / (3.0 * static_cast<double>(peculiar.rows() - 1));
-  }
+  for (std::size_t f = 0; f < trajectory.frames(); ++f) T[f] = frame_temperature(peculiar_velocity(trajectory, f));
   return T;
 }
 
@@ -172,7 +177,9 @@ HomogeneousDiffusion analyse_homogeneous_diffusion(const Trajectory& trajectory,
     throw InputError(trajectory.path(),
                      fmt::format("/parameters attribute shear_rate = {} is not positive", gdot));
 
-  const std::vector<double> T_frames = granular_temperature(trajectory);
+  // The peculiar velocities of every frame: T, and the Green-Kubo estimate below.
+  const CellVelocities velocities = cell_fluctuation_velocity(trajectory);
+  const std::vector<double>& T_frames = velocities.T;
   const double T = mean(T_frames);
   if (!(T > 0.0)) throw InputError(trajectory.path(), "granular temperature is zero");
   const double sqrt_T = std::sqrt(T);
@@ -264,8 +271,8 @@ HomogeneousDiffusion analyse_homogeneous_diffusion(const Trajectory& trajectory,
   {
     std::optional<Trajectory> fine;
     if (!options.velocity_frames.empty()) fine.emplace(options.velocity_frames);
-    s["green_kubo"] = cell_green_kubo(trajectory, fine ? &*fine : nullptr, window.lag_min, window.lag_max,
-                                      window.stride, blocks, D_json);
+    s["green_kubo"] = cell_green_kubo(trajectory, velocities, fine ? &*fine : nullptr, window.lag_min,
+                                      window.lag_max, window.stride, blocks, D_json);
   }
   s["fit_window"] = {{"rule", window_rule},
                      {"form",

@@ -100,12 +100,13 @@ class EddyCorrelations {
   std::vector<Sums> sums_;
 };
 
-// Every window frame of a concave run: x, y, z the window's positions (frames x particles),
-// `counted` the flowing particles, the velocities read from the trajectory's frames, profile (i)
-// of `flow` and the frames' layer means of v_y and v_z removed.
-EddyCorrelations measure_eddies(const Trajectory& trajectory, const LayerSamples& samples, const FrameSeries& x,
-                                const FrameSeries& y, const FrameSeries& z, const std::vector<bool>& counted,
-                                const MeanFlow& flow, const FrameBlocks& blocks, const EddyOptions& options = {});
+// Every window frame of a concave run: x, y, z the window's positions and v its lab-frame
+// velocity components (frames x particles), `counted` the flowing particles; profile (i) of
+// `flow` and the frames' layer means of v_y and v_z removed.
+EddyCorrelations measure_eddies(const LayerSamples& samples, const FrameSeries& x, const FrameSeries& y,
+                                const FrameSeries& z, const std::array<FrameSeries, 3>& v,
+                                const std::vector<bool>& counted, const MeanFlow& flow, const FrameBlocks& blocks,
+                                const EddyOptions& options = {});
 
 // diffusion.json "eddies" of layer l: the lengths with their block intervals, the flags, the
 // correlation at contact and across to layer l + 1, and the window's c(r).

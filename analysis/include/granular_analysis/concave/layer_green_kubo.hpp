@@ -25,9 +25,10 @@ struct LayerVelocitySeries {
   std::size_t layers = 0;
   double frame_interval = 0.0;
 };
-// z: the window's heights (frames x particles); flow: profiles (i) and (ii) of these frames.
-LayerVelocitySeries layer_velocity_series(const Trajectory& trajectory, const LayerSamples& samples,
-                                          const FrameSeries& z, const LayerTracks& tracks, const MeanFlow& flow);
+// v: the window's lab-frame velocity components and z its heights (frames x particles); flow:
+// profiles (i) and (ii) of these frames; frame_interval their spacing.
+LayerVelocitySeries layer_velocity_series(const std::array<FrameSeries, 3>& v, const FrameSeries& z,
+                                          const LayerTracks& tracks, const MeanFlow& flow, double frame_interval);
 
 class LayerGreenKubo {
  public:

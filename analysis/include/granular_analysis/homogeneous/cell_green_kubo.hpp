@@ -13,15 +13,22 @@
 
 namespace granular_analysis {
 
-// Per frame and particle, the three components of the fluctuation velocity.
-std::vector<FrameSeries> cell_fluctuation_velocity(const Trajectory& trajectory);
+// Per frame and particle, the three components of the fluctuation velocity (diffusion.hpp's
+// peculiar_velocity), and each frame's T from them.
+struct CellVelocities {
+  std::vector<FrameSeries> v;
+  std::vector<double> T;
+};
+CellVelocities cell_fluctuation_velocity(const Trajectory& trajectory);
 
 // diffusion.json "green_kubo" of a homogeneous run: per diagonal component the plateau D (the
 // mean of the running integral over the fit lags lag_min .. lag_max, every stride-th frame) with
 // its block interval, the MSD's D beside it, and the resolution of the short lags. fine: the
 // short run with dense frames, or nullptr (the coarse frames alone: resolved only if their
 // first lag keeps half of C(0)).
-nlohmann::json cell_green_kubo(const Trajectory& coarse, const Trajectory* fine, std::size_t lag_min,
+// velocities: coarse's cell_fluctuation_velocity.
+nlohmann::json cell_green_kubo(const Trajectory& coarse, const CellVelocities& velocities, const Trajectory* fine,
+                               std::size_t lag_min,
                                std::size_t lag_max, std::size_t stride, const FrameBlocks& blocks,
                                const nlohmann::json& msd_D);
 

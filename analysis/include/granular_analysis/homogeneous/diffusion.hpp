@@ -59,6 +59,10 @@ HomogeneousDiffusion analyse_homogeneous_diffusion(const Trajectory& trajectory,
 // each frame, so that a drift of the mean velocity does not count as agitation (the definition
 // of the concave layers' T, with the whole cell as the set).
 std::vector<double> granular_temperature(const Trajectory& trajectory);
+// Frame f's v - u(z) as above, minus its frame mean (every component), one row per particle.
+ParticleVectors peculiar_velocity(const Trajectory& trajectory, std::size_t frame);
+// T_f of those velocities.
+double frame_temperature(const ParticleVectors& peculiar);
 
 // msd.dat: a '#' header naming the columns, then one row per lag.
 void write_msd_table(std::ostream& out, const std::vector<MsdRow>& rows,
