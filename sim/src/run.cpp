@@ -440,6 +440,7 @@ class SceneRun {
   // At a sample point: the stability monitors, and in the measuring window the energy budget
   // and a frame; then a checkpoint.
   void sample() {
+    s_.settle_dissipation();  // the budget up to this step (the frame, the monitor, the checkpoint)
     const StateSummary sum = summarize(s_);
     check_stability(s_, sum, scene_);
     largest_overlap_ = std::max(largest_overlap_, s_.max_relative_overlap());

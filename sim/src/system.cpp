@@ -45,14 +45,9 @@ std::vector<double> least_times(std::size_t candidates, int rounds, F&& timed) {
 }
 }  // namespace
 
-void System::kick() {
-  if (accumulate_stress)
-    track_energy ? kick_pass<true, true>() : kick_pass<true, false>();
-  else
-    track_energy ? kick_pass<false, true>() : kick_pass<false, false>();
-}
+void System::kick() { accumulate_stress ? kick_pass<true>() : kick_pass<false>(); }
 
-template <bool Stress, bool Energy>
+template <bool Stress>
 void System::kick_pass() {
   const double h = 0.5 * dt;
   double* v = p.v.data();
@@ -61,7 +56,7 @@ void System::kick_pass() {
   const double* t = p.torque.data();
   const double* inv_m = p.inv_mass.data();
   const double* inv_i = p.inv_inertia.data();
-  if constexpr (!Stress && !Energy) {
+  if constexpr (!Stress) {
     for_chunk_ranges(p.n, threads, [=](int, std::size_t begin, std::size_t end) {
 #pragma omp simd
       for (std::size_t i = begin; i < end; ++i) half_kick(i, h, v, w, f, t, inv_m, inv_i);
@@ -69,59 +64,25 @@ void System::kick_pass() {
     return;
   }
   partials_.resize(static_cast<std::size_t>(threads));
-  // The energy terms, dotted with the new velocities. They are cleared as they are read, which
-  // saves a pass over them before the next force loop.
-  double* const terms = energy_.data();
-  const std::size_t n3 = 3 * p.n;
   for_chunk_ranges(p.n, threads, [&](int c, std::size_t begin, std::size_t end) {
     const double* __restrict x = p.x.data();
     const double* __restrict mass = p.mass.data();
     const std::int64_t* __restrict species = p.species.data();
     const double gdot = cell.shear_rate, zm = 0.5 * cell.L[2];
     std::array<double, 9> k{};
-    double power_n = 0.0, power_t = 0.0, power_s = 0.0;
-    // Blocks that stay in L1: the kick (and kinetic stress) particle by particle, then the
-    // powers as dot products over the flat components of the block.
-    constexpr std::size_t block = 256;
-    for (std::size_t b0 = begin; b0 < end; b0 += block) {
-      const std::size_t b1 = std::min(end, b0 + block);
-      for (std::size_t i = b0; i < b1; ++i) {
-        half_kick(i, h, v, w, f, t, inv_m, inv_i);
-        if constexpr (Stress) {
-          if (species[i] != species_flowing) continue;  // walls are boundary, not material
-          const double vp[3] = {v[3 * i] - gdot * (x[3 * i + 2] - zm), v[3 * i + 1], v[3 * i + 2]};
-          for (int a = 0; a < 3; ++a)
-            for (int b = 0; b < 3; ++b) k[3 * a + b] += mass[i] * vp[a] * vp[b];
-        }
-      }
-      if constexpr (Energy) {
-        double* __restrict gn = terms;
-        double* __restrict gt = terms + n3;
-        double* __restrict gs = terms + 2 * n3;
-        double* __restrict qs = terms + 3 * n3;
-        const double* __restrict vv = v;
-        const double* __restrict ww = w;
-        const double* __restrict tt = t;
-#pragma omp simd reduction(+ : power_n, power_t, power_s)
-        for (std::size_t q = 3 * b0; q < 3 * b1; ++q) {
-          power_n += gn[q] * vv[q];
-          power_t += gt[q] * vv[q] + tt[q] * ww[q];
-          power_s += gs[q] * vv[q] - qs[q] * ww[q];
-          gn[q] = gt[q] = gs[q] = qs[q] = 0.0;
-        }
-      }
+    for (std::size_t i = begin; i < end; ++i) {
+      half_kick(i, h, v, w, f, t, inv_m, inv_i);
+      if (species[i] != species_flowing) continue;  // walls are boundary, not material
+      const double vp[3] = {v[3 * i] - gdot * (x[3 * i + 2] - zm), v[3 * i + 1], v[3 * i + 2]};
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) k[3 * a + b] += mass[i] * vp[a] * vp[b];
     }
-    Partial& part = partials_[static_cast<std::size_t>(c)];
-    part.kinetic = k;
-    part.power = {power_n, power_t, power_s};
+    partials_[static_cast<std::size_t>(c)].kinetic = k;
   });
-  if constexpr (Energy) energy_terms_clear_ = true;
-  if constexpr (Stress) {
-    const double inv_v = 1.0 / cell.volume();
-    for (const Partial& part : partials_)
-      for (int c = 0; c < 9; ++c) stress.kinetic[c] += part.kinetic[c] * inv_v;
-    ++stress.steps;
-  }
+  const double inv_v = 1.0 / cell.volume();
+  for (const Partial& part : partials_)
+    for (int c = 0; c < 9; ++c) stress.kinetic[c] += part.kinetic[c] * inv_v;
+  ++stress.steps;
 }
 
 void System::kick_drift() {
@@ -213,7 +174,7 @@ void System::kick_drift() {
 void System::advance() {
   const double wall_power_start = track_energy ? wall_power() : 0.0;
   kick_drift();
-  compute_forces();
+  forces();
   kick();
   if (track_energy) account_dissipation(wall_power_start);
 }
@@ -226,33 +187,79 @@ double System::wall_power() const {
 }
 
 void System::account_dissipation(double wall_power_start) {
-  const double U = cell.image_velocity();
-  // Powers at the new velocities: P_n = sum m_eff gamma_n v_n.n (dashpots), and for the
-  // tangential forces P = sum F_t.v_slip over all and over the sliding contacts; the spring
-  // energy gained over the step is not dissipated.
-  double p_n = 0.0, p_t = 0.0, p_s = 0.0, image_n = 0.0, image_t = 0.0, image_s = 0.0, gain_t = 0.0,
-         gain_s = 0.0;
+  // The half works of the force loop (this step's forces with the velocities they were computed
+  // from, the held ones of the last step with these) and the spring energy gained over the step,
+  // which is stored, not dissipated.
+  std::array<double, 3> power{};
+  double gain_t = 0.0, gain_s = 0.0;
   for (const Partial& part : partials_) {
-    p_n += part.power[0];
-    p_t += part.power[1];
-    p_s += part.power[2];
-    image_n += part.image_normal;
-    image_t += part.image_tangential;
-    image_s += part.image_sliding;
+    for (int c = 0; c < 3; ++c) power[c] += part.power[c];
     gain_t += part.gain_tangential;
     gain_s += part.gain_sliding;
   }
-  const double lost_n = (p_n + U * image_n) * dt;
-  const double lost_t = -(p_t + U * image_t) * dt - gain_t;
-  const double lost_s = -(p_s + U * image_s) * dt - gain_s;
-  budget.dissipated_normal += lost_n;
-  budget.dissipated_tangential += lost_t - lost_s;
-  budget.dissipated_sliding += lost_s;
+  add_half_works(power, gain_t, gain_s);
   // Work of the walls over the step: the trapezoidal rule on their power, from the forces at the
   // start and at the end of the step. The walls move by v dt exactly and velocity Verlet hands
   // the particles touching them the mean of the two forces, so this is the energy the step moves
   // across the walls.
   budget.work_walls += 0.5 * (wall_power_start + wall_power()) * dt;
+}
+
+void System::add_half_works(const std::array<double, 3>& power, double gain_t, double gain_s) {
+  const double lost_n = 0.5 * dt * power[0];
+  const double lost_t = -0.5 * dt * power[1] - gain_t;
+  const double lost_s = -0.5 * dt * power[2] - gain_s;
+  budget.dissipated_normal += lost_n;
+  budget.dissipated_tangential += lost_t - lost_s;
+  budget.dissipated_sliding += lost_s;
+}
+
+void System::hold_none() {
+  for (Partial& part : partials_) {
+    part.held = 0;
+    part.held_entries.assign(1, no_entry);
+    part.held_terms.assign(held_fields, 0.0);  // one slot of zeros per field
+  }
+}
+
+void System::settle_held(bool kicked) {
+  // Held entries of another list (built outside compute_forces) cannot be read.
+  if (held_build_ != neighbours.builds()) return hold_none();
+  const double h = kicked ? 0.5 * dt : 0.0, U = cell.image_velocity();
+  const GapInput c = gap_input();
+  const Particles& q = p;
+  // Velocity of particle i after the next half kick (or now), as half_kick computes it.
+  const auto velocity = [&](const std::vector<double>& v, const std::vector<double>& rate,
+                            const std::vector<double>& inv, std::size_t i, int d) {
+    return v[3 * i + d] + h * inv[i] * rate[3 * i + d];
+  };
+  std::array<double, 3> power{};
+  for (Partial& part : partials_) {
+    for (std::size_t hq = 0; hq < part.held; ++hq) {
+      const std::size_t k = part.held_entries[hq];
+      const std::size_t i = neighbours.owners()[k], j = neighbours.neighbour(k);
+      double dx, dy, dz;
+      const double s = min_image_separation(c, &q.x[3 * i], &q.x[3 * j], dx, dy, dz);
+      const std::size_t HC = part.held + 1;
+      double r[held_fields];
+      for (std::size_t e = 0; e < held_fields; ++e) r[e] = part.held_terms[e * HC + hq];
+      double vr[3], o[3];
+      for (int d = 0; d < 3; ++d) {
+        vr[d] = velocity(q.v, q.f, q.inv_mass, i, d) - velocity(q.v, q.f, q.inv_mass, j, d);
+        o[d] = q.radius[i] * velocity(q.w, q.torque, q.inv_inertia, i, d) +
+               q.radius[j] * velocity(q.w, q.torque, q.inv_inertia, j, d);
+      }
+      vr[0] -= s * U;
+      const double h_t = r[4] * vr[0] + r[5] * vr[1] + r[6] * vr[2] -
+                         (o[0] * (r[1] * r[6] - r[2] * r[5]) + o[1] * (r[2] * r[4] - r[0] * r[6]) +
+                          o[2] * (r[0] * r[5] - r[1] * r[4]));
+      power[0] += r[3] * (r[0] * vr[0] + r[1] * vr[1] + r[2] * vr[2]);
+      power[1] += h_t;
+      power[2] += r[7] * h_t;
+    }
+  }
+  hold_none();
+  add_half_works(power, 0.0, 0.0);
 }
 
 void System::sort_particles() {
@@ -275,6 +282,7 @@ void System::rescale(double s) {
 void System::update_ranges() {
   const auto chunks = static_cast<std::size_t>(threads);
   if (ranges_build_ == neighbours.builds() && ranges_.size() == chunks + 1 && ranges_.back() == p.n) return;
+  settle_held(false);  // the held contacts are kept by range
   // Chunk boundaries where the cumulative neighbour-list length passes c/threads of the total.
   ranges_.assign(chunks + 1, p.n);
   ranges_[0] = 0;
@@ -316,7 +324,7 @@ void System::update_ranges() {
 // contact_law.cpp (the reference, tested on its own) for the touching pairs only, written out
 // in scalars with the pair constants hoisted; sim/tests/test_force_kernel.cpp checks that both
 // give the same forces. `Record` keeps the touching pairs for the layer stress, `Energy` sums
-// the energy terms of the dissipation accounting, `Virial` sums the contact stress; none of
+// the half works of the dissipation (and holds this step's terms), `Virial` sums the contact stress; none of
 // them changes the forces.
 template <bool Record, bool Energy, bool Virial>
 void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, Partial& out) {
@@ -354,7 +362,7 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, Parti
 
   // Pass 1: gap = r^2 - (R_i + R_j)^2 < 0 for touching pairs.
   const std::size_t k_begin = neighbours.begin(i_begin), k_end = neighbours.begin(i_end);
-  out.contact_entries.resize(k_end - k_begin);
+  out.contact_entries.resize(k_end - k_begin + 1);  // and a sentinel
   std::uint32_t* __restrict contact_k = out.contact_entries.data();
   // The variant of the CPU (gap_kernels.hpp: all but generic agree to the bit).
   GapState st{touch, springs, contact_k, 0, 0.0};
@@ -366,15 +374,12 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, Parti
   // compiler vectorises computes the forces and updates the springs (distinct entries), then a
   // plain loop adds the forces to both particles.
   double elastic_n = 0.0, spring_sq = 0.0, work = 0.0, max_ov = 0.0;
-  double image_n = 0.0, image_t = 0.0, image_s = 0.0, gain_t = 0.0, gain_s = 0.0;
+  double power_n = 0.0, power_t = 0.0, power_s = 0.0, gain_t = 0.0, gain_s = 0.0;
   // Particles of this range are written in the shared arrays; neighbours j beyond it (j > i
   // always) in the range's own spill arrays, one slot per such neighbour (added after the loop).
-  double* const terms = energy_.data();
   const std::uint32_t* __restrict slot = spill_slot_.data();
-  const std::size_t n3 = 3 * p.n, spill3 = 3 * out.spill_j.size();
   double* const spill_f = out.f.data();
   double* const spill_torque = out.torque.data();
-  double* const spill_terms = out.energy.data();
   // Where the sums of neighbour j of entry k go: 3 values in `shared` (arrays of 3n) or in the
   // range's `spill` (arrays of 3 per slot).
   const auto row_j = [&](double* shared, double* spill, std::size_t j, std::size_t k) {
@@ -384,24 +389,22 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, Parti
   // c_n = m_eff gamma_n: one gamma_n (lammps) or gamma_n proportional to 1/sqrt(m_eff) (exact).
   const double gamma_unit_mass = gamma_n_for(contact.restitution, k_n, 1.0);
   PairBlock& b = out.block;
-  // The normal and tangential energy terms of the current owner, summed over its entries.
-  std::size_t acc_owner = p.n;
-  double acc[6] = {0, 0, 0, 0, 0, 0};
-  const auto flush_owner_terms = [&] {
-    if (acc_owner == p.n) return;
-    double* ni = terms + 3 * acc_owner;
-    double* ti = terms + n3 + 3 * acc_owner;
-    for (int c = 0; c < 3; ++c) {
-      ni[c] += acc[c];
-      ti[c] += acc[3 + c];
-    }
-    std::fill(acc, acc + 6, 0.0);
-  };
+  // The held contacts of the last step (system.hpp): an entry's slot is read through
+  // held_slot_ and checked against the entry held there, which is the sentinel beyond the last.
+  constexpr std::size_t HF = held_fields;
+  std::uint32_t* __restrict held_slot = held_slot_.data();
+  const std::uint32_t* __restrict held_k = out.held_entries.data();
+  const double* __restrict held = out.held_terms.data();
+  const std::uint32_t held_count = static_cast<std::uint32_t>(out.held);
+  // Terms are stored by field, each field over the contacts and a slot of zeros.
+  const std::size_t HC = held_count + 1, NC = contacts + 1;
+  if constexpr (Energy) out.next_terms.resize(HF * NC);
+  double* __restrict next = out.next_terms.data();
   for (std::size_t cb = 0; cb < contacts; cb += PairBlock::size) {
     const std::size_t m = std::min(PairBlock::size, contacts - cb);
     const std::uint32_t* __restrict kk = contact_k + cb;
 #pragma omp simd reduction(+ : elastic_n, spring_sq, work, v00, v01, v02, v10, v11, v12, v20, v21, v22, \
-                                image_n, image_t, gain_t) reduction(max : max_ov)
+                                power_n, power_t, power_s, gain_t, gain_s) reduction(max : max_ov)
     for (std::size_t q = 0; q < m; ++q) {
       const std::size_t k = kk[q];
       const std::size_t i = owner[k], j = jl[k];
@@ -473,32 +476,51 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, Parti
         b.dz[q] = dz;
       }
       if constexpr (Energy) {
+        // The second half of the held work of this pair, if it touched at the last step: the
+        // terms of that step's forces dotted with these velocities (zero weight otherwise).
+        const std::uint32_t slot_k = held_slot[k];
+        const std::size_t hq = slot_k < held_count ? slot_k : held_count;
+        const double was = static_cast<double>(held_k[hq] == kk[q]);
+        const double hr0 = held[hq], hr1 = held[HC + hq], hr2 = held[2 * HC + hq], hr3 = held[3 * HC + hq],
+                     hr4 = held[4 * HC + hq], hr5 = held[5 * HC + hq], hr6 = held[6 * HC + hq], hr7 = held[7 * HC + hq];
+        const double h_n = hr3 * (hr0 * vr0 + hr1 * vr1 + hr2 * vr2);
+        // F_t.v_rel minus its torques' power: (R_i w_i + R_j w_j) . (n x F_t).
+        const double h_t = hr4 * vr0 + hr5 * vr1 + hr6 * vr2 - (o0 * (hr1 * hr6 - hr2 * hr5) +
+                                                                o1 * (hr2 * hr4 - hr0 * hr6) +
+                                                                o2 * (hr0 * hr5 - hr1 * hr4));
+        power_n += was * h_n;
+        power_t += was * h_t;
+        power_s += was * hr7 * h_t;
+        // The first half of this step's: with the velocities the forces came from.
         const double d = c_n * vn;  // dashpot force along n
-        b.dn0[q] = d * n0;
-        b.dn1[q] = d * n1;
-        b.dn2[q] = d * n2;
         // F_t without the rounding residue along n, so that F_t.v_rel = F_t.v_slip + spin terms.
         const double ftn = ft0 * n0 + ft1 * n1 + ft2 * n2;
         const double p0 = ft0 - ftn * n0, p1 = ft1 - ftn * n1, p2 = ft2 - ftn * n2;
-        b.ft0[q] = p0;
-        b.ft1[q] = p1;
-        b.ft2[q] = p2;
+        const double slides = sliding ? 1.0 : 0.0;
+        const double f_t = p0 * vr0 + p1 * vr1 + p2 * vr2 - (o0 * (n1 * p2 - n2 * p1) + o1 * (n2 * p0 - n0 * p2) +
+                                                            o2 * (n0 * p1 - n1 * p0));
+        power_n += d * vn;
+        power_t += f_t;
+        power_s += slides * f_t;
         const double gain = 0.5 * k_t * (e_new - (x0 * x0 + x1 * x1 + x2 * x2));
-        image_n -= s * d * n0;
-        image_t -= s * p0;
         gain_t += gain;
-        // The sliding sums come from the loop over the sliding contacts below (GCC 12
-        // miscompiles a conditional reduction here: sum -= c ? x : 0 gives wrong sums).
-        b.image[q] = s * p0;
-        b.gain[q] = gain;
-        b.sliding_q[q] = sliding;
+        gain_s += slides * gain;
+        // This contact's terms, held for the next step.
+        double* __restrict h = next + cb + q;
+        h[0] = n0;
+        h[NC] = n1;
+        h[2 * NC] = n2;
+        h[3 * NC] = d;
+        h[4 * NC] = p0;
+        h[5 * NC] = p1;
+        h[6 * NC] = p2;
+        h[7 * NC] = slides;
       }
       elastic_n += delta * delta;
       spring_sq += e_new;
       work += s * F0;
       max_ov = std::max(max_ov, delta / (2.0 * std::min(R_i, R_j)));
     }
-    std::size_t sliding = 0;
     for (std::size_t q = 0; q < m; ++q) {
       const std::size_t k = kk[q];
       const std::size_t i = owner[k], j = jl[k];
@@ -523,57 +545,39 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, Parti
       if constexpr (Record)
         out.pairs.push_back({static_cast<std::uint32_t>(i), {b.dx[q], b.dy[q], b.dz[q]}, {b.F0[q], b.F1[q], b.F2[q]}});
       if constexpr (Energy) {
-        // The four sub-arrays: normal, tangential, sliding, sliding spin terms. The entries of
-        // one owner i are consecutive: its normal and tangential terms are summed in registers
-        // and stored when the owner changes, so that only the neighbour's go through memory.
-        if (i != acc_owner) {
-          flush_owner_terms();
-          acc_owner = i;
-        }
-        acc[0] += b.dn0[q];
-        acc[1] += b.dn1[q];
-        acc[2] += b.dn2[q];
-        acc[3] += b.ft0[q];
-        acc[4] += b.ft1[q];
-        acc[5] += b.ft2[q];
-        double* nj = row_j(terms, spill_terms, j, k);
-        double* tj_ = row_j(terms + n3, spill_terms + spill3, j, k);
-        nj[0] -= b.dn0[q];
-        nj[1] -= b.dn1[q];
-        nj[2] -= b.dn2[q];
-        tj_[0] -= b.ft0[q];
-        tj_[1] -= b.ft1[q];
-        tj_[2] -= b.ft2[q];
-        // The sliding contacts of the block, listed in place for the loop below.
-        const std::uint32_t slides = b.sliding_q[q];
-        b.sliding_q[sliding] = static_cast<std::uint32_t>(q);
-        sliding += slides;
+        held_slot[k] = static_cast<std::uint32_t>(cb + q);
       }
     }
-    for (std::size_t u = 0; u < sliding; ++u) {
-      const std::size_t q = b.sliding_q[u], k = kk[q];
-      const std::size_t i = owner[k], j = jl[k];
-      image_s -= b.image[q];
-      gain_s += b.gain[q];
-      double* si = terms + 2 * n3 + 3 * i;
-      double* sj = row_j(terms + 2 * n3, spill_terms + 2 * spill3, j, k);
-      double* qi = terms + 3 * n3 + 3 * i;
-      double* qj = row_j(terms + 3 * n3, spill_terms + 3 * spill3, j, k);
-      si[0] += b.ft0[q];
-      si[1] += b.ft1[q];
-      si[2] += b.ft2[q];
-      sj[0] -= b.ft0[q];
-      sj[1] -= b.ft1[q];
-      sj[2] -= b.ft2[q];
-      qi[0] += radius[i] * b.c0[q];
-      qi[1] += radius[i] * b.c1[q];
-      qi[2] += radius[i] * b.c2[q];
-      qj[0] += radius[j] * b.c0[q];
-      qj[1] += radius[j] * b.c1[q];
-      qj[2] += radius[j] * b.c2[q];
-    }
   }
-  if constexpr (Energy) flush_owner_terms();
+  if constexpr (Energy) {
+    // The held contacts that no longer touch: the second half of their work at these velocities.
+    for (std::uint32_t hq = 0; hq < held_count; ++hq) {
+      const std::size_t k = held_k[hq];
+      if (touch[k]) continue;
+      const std::size_t i = owner[k], j = jl[k];
+      double dx, dy, dz;
+      const double s = separation(i, j, dx, dy, dz);
+      const double r[HF] = {held[hq], held[HC + hq], held[2 * HC + hq], held[3 * HC + hq],
+                            held[4 * HC + hq], held[5 * HC + hq], held[6 * HC + hq], held[7 * HC + hq]};
+      const double vr0 = v[3 * i] - v[3 * j] - s * U, vr1 = v[3 * i + 1] - v[3 * j + 1],
+                   vr2 = v[3 * i + 2] - v[3 * j + 2];
+      const double o0 = radius[i] * w[3 * i] + radius[j] * w[3 * j],
+                   o1 = radius[i] * w[3 * i + 1] + radius[j] * w[3 * j + 1],
+                   o2 = radius[i] * w[3 * i + 2] + radius[j] * w[3 * j + 2];
+      const double h_t = r[4] * vr0 + r[5] * vr1 + r[6] * vr2 - (o0 * (r[1] * r[6] - r[2] * r[5]) +
+                                                                 o1 * (r[2] * r[4] - r[0] * r[6]) +
+                                                                 o2 * (r[0] * r[5] - r[1] * r[4]));
+      power_n += r[3] * (r[0] * vr0 + r[1] * vr1 + r[2] * vr2);
+      power_t += h_t;
+      power_s += r[7] * h_t;
+    }
+    // This step's contacts are held in turn; the sentinel and the slot of zeros end the lists.
+    contact_k[contacts] = no_entry;
+    for (std::size_t c = 0; c < HF; ++c) next[c * NC + contacts] = 0.0;
+    std::swap(out.held_entries, out.contact_entries);
+    std::swap(out.held_terms, out.next_terms);
+    out.held = contacts;
+  }
   const double vir[9] = {v00, v01, v02, v10, v11, v12, v20, v21, v22};
   out.elastic = 0.5 * k_n * elastic_n + 0.5 * k_t * spring_sq;
   out.work = work * U * dt_step;
@@ -581,9 +585,7 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, Parti
   out.released = 0.5 * k_t * released_sq;
   std::copy(vir, vir + 9, out.virial.begin());
   out.touching = static_cast<std::int64_t>(contacts);
-  out.image_normal = image_n;
-  out.image_tangential = image_t;
-  out.image_sliding = image_s;
+  out.power = {power_n, power_t, power_s};
   out.gain_tangential = gain_t;
   out.gain_sliding = gain_s;
 }
@@ -640,8 +642,20 @@ std::vector<double> System::time_threads(std::span<const int> counts, int steps,
 }
 
 void System::compute_forces() {
+  // Outside a step: the held work is what the next step would have added, and these forces'
+  // own work is not a step's (their first half kick is the next step's start).
+  settle_held(true);
+  forces();
+  hold_none();
+}
+
+void System::forces() {
   neighbours.threads = threads;
-  if (neighbours.needs_rebuild()) {
+  // Held work refers to list entries and thread ranges: it is settled before either changes,
+  // and when the budget is no longer kept.
+  const bool rebuild = neighbours.needs_rebuild();
+  if (rebuild || !track_energy) settle_held(false);
+  if (rebuild) {
     if (sort_every > 0 && neighbours.builds() > 0 && neighbours.builds() % sort_every == 0) sort_particles();
     neighbours.build(p, cell);
   }
@@ -656,7 +670,6 @@ void System::compute_forces() {
   const double U = cell.image_velocity();
   const bool record_pairs = accumulate_stress && pair_observer && record_pairs_every > 0 &&
                             stress.steps % record_pairs_every == 0;
-  const std::size_t n3 = 3 * p.n;
   using Kernel = void (System::*)(std::size_t, std::size_t, double, Partial&);
   // [record][energy][virial]
   constexpr Kernel kernels[2][2][2] = {
@@ -665,10 +678,7 @@ void System::compute_forces() {
       {{&System::pair_forces<true, false, false>, &System::pair_forces<true, false, true>},
        {&System::pair_forces<true, true, false>, &System::pair_forces<true, true, true>}}};
   const Kernel kernel = kernels[record_pairs][track_energy][accumulate_stress];
-  if (track_energy && energy_.size() != energy_terms * p.n) {
-    energy_.assign(energy_terms * p.n, 0.0);
-    energy_terms_clear_ = true;
-  }
+  if (track_energy && held_slot_.size() < neighbours.entries()) held_slot_.resize(neighbours.entries(), no_entry);
   for_chunks(threads, [&](int c) {
     Partial& part = partials_[static_cast<std::size_t>(c)];
     const std::size_t b = ranges_[static_cast<std::size_t>(c)], e = ranges_[static_cast<std::size_t>(c) + 1];
@@ -679,31 +689,19 @@ void System::compute_forces() {
     std::fill(p.f.begin() + static_cast<std::ptrdiff_t>(3 * b), p.f.begin() + static_cast<std::ptrdiff_t>(3 * e), 0.0);
     std::fill(p.torque.begin() + static_cast<std::ptrdiff_t>(3 * b),
               p.torque.begin() + static_cast<std::ptrdiff_t>(3 * e), 0.0);
-    if (track_energy) {
-      part.energy.assign(energy_terms * spill, 0.0);
-      if (!energy_terms_clear_)
-        for (std::size_t sub = 0; sub < energy_terms / 3; ++sub)
-          std::fill(energy_.begin() + static_cast<std::ptrdiff_t>(sub * n3 + 3 * b),
-                    energy_.begin() + static_cast<std::ptrdiff_t>(sub * n3 + 3 * e), 0.0);
-    }
     part.pairs.clear();
     (this->*kernel)(b, e, U, part);
   });
-  if (track_energy) energy_terms_clear_ = false;
   // The spills, in range order (deterministic for a fixed number of threads).
   // The slots of one range are distinct particles, so each range's are added in parallel.
   for (std::size_t c = 0; c + 1 < chunks; ++c) {
     const Partial& part = partials_[c];
-    const std::size_t count = 3 * part.spill_j.size();
     for_chunk_ranges(part.spill_j.size(), threads, [&](int, std::size_t begin, std::size_t end) {
       for (std::size_t u = begin; u < end; ++u) {
         const std::size_t j3 = 3 * static_cast<std::size_t>(part.spill_j[u]);
         for (std::size_t d = 0; d < 3; ++d) {
           p.f[j3 + d] += part.f[3 * u + d];
           p.torque[j3 + d] += part.torque[3 * u + d];
-          if (track_energy)
-            for (std::size_t sub = 0; sub < energy_terms / 3; ++sub)
-              energy_[sub * n3 + j3 + d] += part.energy[sub * count + 3 * u + d];
         }
       }
     });
@@ -725,6 +723,7 @@ void System::compute_forces() {
   contacts_ = touching;
   budget.work_shear += work;
   budget.dissipated_tangential += released;
+  held_build_ = neighbours.builds();
   if (external_force) external_force(p);
   if (accumulate_stress) {
     const double inv_v = 1.0 / cell.volume();

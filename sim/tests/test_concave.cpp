@@ -65,6 +65,7 @@ double carried_sphere_residual(double U, int steps) {
   s.compute_forces();
   const double e0 = energy();
   for (int k = 0; k < steps; ++k) s.advance();
+  s.settle_dissipation();
   const granular::EnergyBudget& b = s.budget;
   EXPECT_GT(std::abs(s.p.f[0]), 1e-4);  // still sliding: the wall force has not settled
   return energy() - e0 + b.dissipated_normal + b.dissipated_tangential + b.dissipated_sliding - b.work_walls;

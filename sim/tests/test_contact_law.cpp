@@ -56,6 +56,7 @@ Collision collide(double d_i, double d_j, double v_n, double v_t, DampingConvent
   c.dv_t_i = s.p.v[0] - vx0;
   c.w_i = s.p.w[1];
   c.w_j = s.p.w[4];
+  s.settle_dissipation();
   c.sliding_dissipation = s.budget.dissipated_sliding;
   c.tangential_dissipation = s.budget.dissipated_tangential;
   return c;

@@ -143,6 +143,34 @@ TEST(ForceKernel, MatchesContactLawWithoutZImages) {
   expect_matches_reference(granular::DampingConvention::lammps, false);
 }
 
+// The second half of a step's dissipation is added by the next step's force loop, or at once by
+// settle_dissipation: a run settling at every step and one settling only at the end give the
+// same sums to rounding and the same trajectory, over steps with rebuilds and separations.
+TEST(ForceKernel, HeldDissipationIsTheSameWhereverItIsSettled) {
+  granular::System every = dense_system(granular::DampingConvention::lammps);
+  random_springs(every);
+  every.track_energy = true;
+  every.compute_forces();
+  granular::System end = every;
+  const std::int64_t builds = every.neighbours.builds();
+  for (int step = 0; step < 300; ++step) {
+    every.advance();
+    every.settle_dissipation();
+    end.advance();
+  }
+  end.settle_dissipation();
+  ASSERT_GT(every.neighbours.builds(), builds + 2);
+  EXPECT_EQ(end.p.x, every.p.x);
+  EXPECT_EQ(end.p.v, every.p.v);
+  const granular::EnergyBudget& a = every.budget;
+  const granular::EnergyBudget& b = end.budget;
+  EXPECT_GT(a.dissipated_normal, 0.0);
+  EXPECT_GT(a.dissipated_sliding, 0.0);
+  EXPECT_NEAR(b.dissipated_normal, a.dissipated_normal, 1e-12 * a.dissipated_normal);
+  EXPECT_NEAR(b.dissipated_tangential, a.dissipated_tangential, 1e-12 * std::abs(a.dissipated_tangential));
+  EXPECT_NEAR(b.dissipated_sliding, a.dissipated_sliding, 1e-12 * a.dissipated_sliding);
+}
+
 // The FMA variants do the same operations on every entry: forces, torques, springs, touching
 // flags and the released energy agree to the bit, over steps with rebuilds and separations.
 TEST(GapKernels, FmaVariantsAgreeToTheBit) {
@@ -292,8 +320,8 @@ TEST(GapKernels, ChoiceMeasuresWithoutChangingTheState) {
 
 // The dissipation of a step, split into normal, sticking and sliding, against the same sums
 // over the pairs from contact_force: forces from the half-step velocities, their power with the
-// full-step ones (the system sums these per particle in the force loop and dots them with the
-// new velocities in the second half kick).
+// full-step ones (the system adds half of it in the force loop and holds the rest for the next
+// step, or for settle_dissipation).
 void expect_dissipation_matches_pair_sums(granular::DampingConvention damping) {
   granular::System s = dense_system(damping);
   s.sort_every = 0;
@@ -306,6 +334,7 @@ void expect_dissipation_matches_pair_sums(granular::DampingConvention damping) {
   const granular::System before = s;
   s.track_energy = true;
   s.advance();
+  s.settle_dissipation();
   ASSERT_EQ(s.neighbours.builds(), before.neighbours.builds()) << "the step must keep the list";
   const granular::Particles& p = s.p;
   const double h = 0.5 * s.dt, U = s.cell.image_velocity(), k_t = s.contact.k_t;

@@ -86,10 +86,17 @@ class System {
   // it was. Returns the least time of a step per count (the step and its synchronisation).
   std::vector<double> time_threads(std::span<const int> counts, int steps, int rounds) const;
 
-  // Forces for the current state (call once before the first step).
+  // Forces for the current state (call once before the first step, and after changing the
+  // state between steps).
   void compute_forces();
   // One velocity-Verlet step: half kick, drift (with boundary crossings), forces, half kick.
   void advance();
+  // Completes the energy budget up to the current step. The work of a step's dissipative forces
+  // needs the next step's velocities (below), so advance() leaves half of the last step's in
+  // hand; this adds it with the velocities the next half kick will give, as the next step would.
+  // A run calling it at some steps and not at others is the same to rounding. Call it before
+  // reading `budget`.
+  void settle_dissipation() { settle_held(true); }
   // Renumbers the particles bin by bin in space (Particles::id keeps their identity).
   void sort_particles();
   // Affine isotropic rescaling of the cell and positions by factor s (compression).
@@ -115,37 +122,44 @@ class System {
  private:
   // First half kick and drift (with boundary crossings) in one pass over the particles.
   void kick_drift();
-  // Second half kick, with the kinetic stress sum (accumulate_stress) and the power of the
-  // contact dissipation at the new velocities (track_energy) in the same pass.
+  // Second half kick, with the kinetic stress sum (accumulate_stress) in the same pass.
   void kick();
-  template <bool Stress, bool Energy>
+  template <bool Stress>
   void kick_pass();
-  // Dissipation of the step from the powers of kick() and the work of the walls;
+  // Dissipation of the step from the powers the force loop summed and the work of the walls;
   // wall_power_start is wall_power() at the start of the step.
   void account_dissipation(double wall_power_start);
   // Power delivered by the walls to the flow: minus the force on each wall particle times its
   // velocity.
   double wall_power() const;
-
   // The dissipation of a step is the work of the dashpots and of the tangential forces with the
-  // full-step velocities, known only after the second half kick: dt F_n . v_n, not the half-step
-  // velocities the forces were computed from. Every such term is linear in the velocities, so
-  // the force loop sums, per particle, the vectors that multiply v_i and w_i, and the second
-  // half kick takes the dot products. Four arrays of 3n values, like the velocities:
-  //   [0, 3n)   sum of +-m_eff gamma_n v_n n (normal dashpot forces on i)
-  //   [3n, 6n)  sum of +-F_t projected on the tangent plane (all contacts)
-  //   [6n, 9n)  the same for sliding contacts only
-  //   [9n, 12n) sum of R_i n x F_t over the sliding contacts of i
-  // The tangential terms of w_i over all contacts are minus the contact torque.
-  static constexpr std::size_t energy_terms = 12;
+  // full-step velocities: dt F_n . v_n, not the half-step velocities F_n was computed from.
+  // Velocity Verlet applies the same F_n over both half kicks around step n, so
+  // v_n = (v_{n-1/2} + v_{n+1/2}) / 2 exactly, and the work is half a dot product with the
+  // velocities of this step's force loop plus half one with those of the next step's. Each
+  // contact's force terms are therefore held over one step (`held`), and the next force loop
+  // adds their second half for the pairs still touching and for those that separated;
+  // settle_held() adds it for all of them before the list or the thread ranges change, or the
+  // budget is read.
+  // Per held contact: n (3), m_eff gamma_n v_n, F_t projected on the tangent plane (3), and
+  // 1 if it slides, else 0.
+  static constexpr std::size_t held_fields = 8;
+  static constexpr std::uint32_t no_entry = 0xffffffffu;
+  // Adds the second half of the held contacts' work at the current velocities (or, with
+  // `kicked`, at those the next half kick will give from the current forces) and holds none.
+  void settle_held(bool kicked);
+  void hold_none();
+  std::int64_t held_build_ = -1;  // the neighbour-list build the held entries belong to
+  // The forces of a step (compute_forces without its settling of the held work).
+  void forces();
+  // Adds half works (the sums of Partial::power) and the spring-energy gains to the budget.
+  void add_half_works(const std::array<double, 3>& power, double gain_t, double gain_s);
   // Per-contact results of one block of the force loop (structure of arrays, so that the loop
   // computing them vectorises); the energy fields only when the energy is tracked.
   struct PairBlock {
     static constexpr std::size_t size = 128;
     double F0[size], F1[size], F2[size], c0[size], c1[size], c2[size], xi0[size], xi1[size], xi2[size];
     double dx[size], dy[size], dz[size];
-    double dn0[size], dn1[size], dn2[size], ft0[size], ft1[size], ft2[size], image[size], gain[size];
-    std::uint32_t sliding_q[size];
   };
   // What one thread accumulates over its range of particles i: scalars, the layer pairs in
   // order of i, and its spill arrays.
@@ -153,20 +167,23 @@ class System {
     double elastic = 0.0, work = 0.0, max_overlap = 0.0, released = 0.0, shear_crossings = 0.0;
     double max_displacement_sq = 0.0;  // of the neighbour-list displacements after the drift
     std::array<double, 9> virial{}, kinetic{};
-    // Velocity-independent parts of the powers, to be multiplied by the image velocity U:
-    // sum of -s m_eff gamma_n v_n n_x, and sum of -s F_t,x (all, sliding); spring-energy gains
-    // of the step (all, sliding).
-    double image_normal = 0.0, image_tangential = 0.0, image_sliding = 0.0;
+    // Spring-energy gains of the step (all contacts, sliding ones).
     double gain_tangential = 0.0, gain_sliding = 0.0;
-    // Powers at the new velocities, from kick(): normal, tangential (all), sliding.
+    // Sums of this step's half works (without the factor dt / 2): normal, tangential (all),
+    // sliding; the first halves of this step's forces and the second halves of the held ones.
     std::array<double, 3> power{};
     std::int64_t touching = 0;
     std::vector<RecordedPair> pairs;
-    // Spill arrays: forces, torques and energy terms of the neighbours j beyond the range,
-    // one slot per particle of spill_j.
+    // Spill arrays: forces and torques of the neighbours j beyond the range, one slot per
+    // particle of spill_j.
     std::vector<std::uint32_t> spill_j;
-    std::vector<double> f, torque, energy;
+    std::vector<double> f, torque;
     std::vector<std::uint32_t> contact_entries;  // scratch of the force loop: touching entries
+    // The contacts of the last step whose work is held (above): their entries, then a sentinel
+    // entry; their terms by field (held_fields arrays of held + 1: each ends in a zero).
+    std::size_t held = 0;
+    std::vector<std::uint32_t> held_entries{no_entry};
+    std::vector<double> held_terms = std::vector<double>(held_fields, 0.0), next_terms;
     PairBlock block;
   };
   template <bool Record, bool Energy, bool Virial>
@@ -178,8 +195,7 @@ class System {
   bool packed_current_ = false;  // packed_ written by the drift of this step (kick_drift)
   void refresh_packed();
   GapInput gap_input() const;  // the gap test's view of packed_, the list and the cell
-  std::vector<double> energy_;  // the energy terms of every particle (layout above)
-  bool energy_terms_clear_ = false;  // energy_ is zero (kick() clears it as it reads)
+  std::vector<std::uint32_t> held_slot_;  // per list entry: its slot among its range's held contacts, if any
   std::vector<std::uint32_t> spill_slot_;    // per list entry whose j lies beyond its range: the slot
   std::vector<std::uint32_t> spill_marker_;  // scratch of update_ranges
   std::vector<std::size_t> ranges_;  // threads + 1 particle indices
