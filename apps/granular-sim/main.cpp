@@ -68,7 +68,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   run->add_option("--kernel", opt.kernel,
                   "gap test of the force loop: auto (the fastest on this CPU, measured at the start), generic, "
-                  "fma128, avx2 or avx2lut; all but generic give the same trajectory to the bit")
+                  "fma128, avx2, avx2lut or avx512; all but generic give the same trajectory to the bit")
       ->check(CLI::IsMember(kernel_choices()))
       ->envname("GRANULAR_KERNEL")
       ->capture_default_str();

@@ -14,6 +14,7 @@ std::string_view kernel_name(GapKernel k) {
     case GapKernel::fma128: return "fma128";
     case GapKernel::avx2: return "avx2";
     case GapKernel::avx2lut: return "avx2lut";
+    case GapKernel::avx512: return "avx512";
   }
   return "generic";
 }
@@ -30,6 +31,8 @@ CpuInfo cpu_info() {
   c.avx2 = __builtin_cpu_supports("avx2");
   c.fma = __builtin_cpu_supports("fma");
   c.bmi2 = __builtin_cpu_supports("bmi2");
+  c.avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+             __builtin_cpu_supports("avx512bw");
   unsigned a = 0, b = 0, cc = 0, d = 0;
   if (__get_cpuid(0, &a, &b, &cc, &d)) {
     char vendor[13] = {};
@@ -54,13 +57,14 @@ bool kernel_supported(GapKernel k, const CpuInfo& cpu) {
     case GapKernel::fma128: return cpu.fma;
     case GapKernel::avx2: return cpu.avx2 && cpu.fma && cpu.bmi2;
     case GapKernel::avx2lut: return cpu.avx2 && cpu.fma;
+    case GapKernel::avx512: return cpu.avx512 && cpu.avx2 && cpu.fma && cpu.bmi2;
   }
   return false;
 }
 
 std::vector<GapKernel> auto_candidates(const CpuInfo& cpu) {
   std::vector<GapKernel> out;
-  for (GapKernel k : {GapKernel::avx2, GapKernel::avx2lut, GapKernel::fma128})
+  for (GapKernel k : {GapKernel::avx2, GapKernel::avx2lut, GapKernel::fma128, GapKernel::avx512})
     if (kernel_supported(k, cpu)) out.push_back(k);
   if (out.empty()) out.push_back(GapKernel::generic);
   return out;
@@ -211,6 +215,83 @@ __attribute__((target("avx2,fma"))) std::size_t pass_avx2lut(const GapInput& in,
   return ke;
 }
 
+// ---- 512-bit: eight entries, the same operations lane by lane ---------------------------------
+
+#define GRANULAR_AVX512 __attribute__((target("avx512f,avx512vl,avx512bw,avx2,fma,bmi2")))
+
+// Rows r_l = (x, y, z, R) of eight particles to the columns X, Y, Z, W (lane l = row l): the
+// rows in pairs (l, l + 4) of one register, unpacked within 128-bit lanes, then permuted.
+GRANULAR_AVX512 inline void transpose8(const double* P, const std::uint32_t* idx, __m512d& X, __m512d& Y, __m512d& Z,
+                                       __m512d& W) {
+  // The masked forms with all lanes set: GCC 12's unmasked ones pass an undefined vector and warn.
+  const __m512d z = _mm512_setzero_pd();
+  constexpr __mmask8 all = 0xff;
+  __m512d a[4];
+  for (int l = 0; l < 4; ++l)
+    a[l] = _mm512_mask_insertf64x4(z, all, _mm512_mask_insertf64x4(z, all, z, _mm256_loadu_pd(P + 4 * idx[l]), 0),
+                                   _mm256_loadu_pd(P + 4 * idx[l + 4]), 1);
+  // t0 = (x0 x1 z0 z1 x4 x5 z4 z5), t1 = (y0 y1 R0 R1 ...), t2, t3 the same for rows 2, 3, 6, 7.
+  const __m512d t0 = _mm512_mask_unpacklo_pd(z, all, a[0], a[1]), t1 = _mm512_mask_unpackhi_pd(z, all, a[0], a[1]);
+  const __m512d t2 = _mm512_mask_unpacklo_pd(z, all, a[2], a[3]), t3 = _mm512_mask_unpackhi_pd(z, all, a[2], a[3]);
+  // Index 8 + q picks element q of the second operand.
+  const __m512i lo = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13), hi = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+  X = _mm512_permutex2var_pd(t0, lo, t2);
+  Z = _mm512_permutex2var_pd(t0, hi, t2);
+  Y = _mm512_permutex2var_pd(t1, lo, t3);
+  W = _mm512_permutex2var_pd(t1, hi, t3);
+}
+
+// The gaps of eight entries, lane l = entry ke + l: bit l set where they touch. The lanes run
+// in the order rows 0-3 then 4-7 of transpose8, which is entry order.
+GRANULAR_AVX512 inline unsigned touching8(const GapInput& in, std::size_t ke) {
+  const __m512d vLx = _mm512_set1_pd(in.Lx), vLy = _mm512_set1_pd(in.Ly), vLz = _mm512_set1_pd(in.Lz);
+  const __m512d v_inv_Lx = _mm512_set1_pd(in.inv_Lx), v_inv_Ly = _mm512_set1_pd(in.inv_Ly);
+  const __m512d v_half_Lz = _mm512_set1_pd(in.half_Lz), v_minus_half_Lz = _mm512_set1_pd(-in.half_Lz);
+  const __m512d v_offset = _mm512_set1_pd(in.offset), v_z_images = _mm512_set1_pd(in.z_images);
+  const __m512d one = _mm512_set1_pd(1.0), zero = _mm512_setzero_pd();
+  constexpr int nearest = _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC;
+  constexpr __mmask8 all = 0xff;  // masked forms, as in transpose8
+  __m512d xi, yi, zi, Ri, xj, yj, zj, Rj;
+  transpose8(in.packed, in.owner + ke, xi, yi, zi, Ri);
+  transpose8(in.packed, in.neighbour + ke, xj, yj, zj, Rj);
+  __m512d dz = _mm512_sub_pd(zi, zj);
+  const __m512d above = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(dz, v_half_Lz, _CMP_GT_OQ), one);
+  const __m512d below = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(dz, v_minus_half_Lz, _CMP_LT_OQ), one);
+  const __m512d shift = _mm512_mul_pd(v_z_images, _mm512_sub_pd(above, below));
+  dz = _mm512_fnmadd_pd(shift, vLz, dz);
+  __m512d dx = _mm512_fnmadd_pd(shift, v_offset, _mm512_sub_pd(xi, xj));
+  dx = _mm512_fnmadd_pd(vLx, _mm512_mask_roundscale_pd(zero, all, _mm512_mul_pd(dx, v_inv_Lx), nearest), dx);
+  __m512d dy = _mm512_sub_pd(yi, yj);
+  dy = _mm512_fnmadd_pd(vLy, _mm512_mask_roundscale_pd(zero, all, _mm512_mul_pd(dy, v_inv_Ly), nearest), dy);
+  const __m512d R_sum = _mm512_add_pd(Ri, Rj);
+  const __m512d gap =
+      _mm512_fmadd_pd(dx, dx, _mm512_fmadd_pd(dy, dy, _mm512_fmsub_pd(dz, dz, _mm512_mul_pd(R_sum, R_sum))));
+  return static_cast<unsigned>(_mm512_cmp_pd_mask(gap, zero, _CMP_LT_OQ));
+}
+
+GRANULAR_AVX512 std::size_t pass_avx512(const GapInput& in, std::size_t k_begin, std::size_t k_end, GapState& st) {
+  std::size_t ke = k_begin;
+  const __m256i step = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  for (; ke + 8 <= k_end; ke += 8) {
+    const unsigned now = touching8(in, ke);
+    std::uint64_t before;
+    std::memcpy(&before, st.touch + ke, 8);
+    const unsigned separated = static_cast<unsigned>(_pext_u64(before, 0x0101010101010101ull)) & ~now;
+    if (separated) [[unlikely]] {
+      for (unsigned bits = separated; bits; bits &= bits - 1) release(st, ke + static_cast<unsigned>(__builtin_ctz(bits)));
+    }
+    const std::uint64_t flags = _pdep_u64(now, 0x0101010101010101ull);
+    std::memcpy(st.touch + ke, &flags, 8);
+    // The touching entries, in order, at the end of the list (eight lanes are written; the list
+    // has room: at most ke - k_begin entries precede them and ke + 8 <= k_end).
+    const __m256i entries = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(ke)), step);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(st.contact_k + st.contacts),
+                        _mm256_maskz_compress_epi32(static_cast<__mmask8>(now), entries));
+    st.contacts += static_cast<std::size_t>(__builtin_popcount(now));
+  }
+  return ke;
+}
+
 // ---- 128-bit: two entries per register, the same operations lane by lane --------------------
 
 __attribute__((target("fma,sse4.1"))) inline unsigned touching2(const GapInput& in, std::size_t ka) {
@@ -265,6 +346,7 @@ void gap_pass(GapKernel kernel, const GapInput& in, std::size_t k_begin, std::si
     case GapKernel::fma128: ke = pass_fma128(in, k_begin, k_end, st); break;
     case GapKernel::avx2: ke = pass_avx2(in, k_begin, k_end, st); break;
     case GapKernel::avx2lut: ke = pass_avx2lut(in, k_begin, k_end, st); break;
+    case GapKernel::avx512: ke = pass_avx512(in, k_begin, k_end, st); break;
   }
   for (; ke < k_end; ++ke) set_touching(st, ke, gap_of(in, ke) < 0.0);
 }

@@ -172,6 +172,8 @@ void System::kick_drift() {
 }
 
 void System::advance() {
+  // The held work is kept by thread range (a count set between steps changes them).
+  if (partials_.size() != static_cast<std::size_t>(threads)) settle_held(true);
   const double wall_power_start = track_energy ? wall_power() : 0.0;
   kick_drift();
   forces();
@@ -223,6 +225,7 @@ void System::hold_none() {
 }
 
 void System::settle_held(bool kicked) {
+  if (std::all_of(partials_.begin(), partials_.end(), [](const Partial& part) { return part.held == 0; })) return;
   // Held entries of another list (built outside compute_forces) cannot be read.
   if (held_build_ != neighbours.builds()) return hold_none();
   const double h = kicked ? 0.5 * dt : 0.0, U = cell.image_velocity();

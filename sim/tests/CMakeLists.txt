@@ -19,8 +19,8 @@ function(granular_bad_input name regex)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_error.cmake)
   set_tests_properties(sim.bad_input.${name} PROPERTIES LABELS quick)
 endfunction()
-granular_bad_input(unknown_kernel "--kernel: avx512 not in \\{auto,generic,fma128,avx2,avx2lut\\}"
-                   run ${scene} --out ${bad_out}/unknown_kernel --kernel avx512)
+granular_bad_input(unknown_kernel "--kernel: sse2 not in \\{auto,generic,fma128,avx2,avx2lut,avx512\\}"
+                   run ${scene} --out ${bad_out}/unknown_kernel --kernel sse2)
 granular_bad_input(threads_range "--threads: 0 is neither auto nor a count from 1 to 64"
                    run ${scene} --out ${bad_out}/threads_range --threads 0)
 # The same from the environment variable that stands for --kernel.

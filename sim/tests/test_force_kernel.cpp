@@ -279,7 +279,8 @@ TEST(GapKernels, DispatchRule) {
   EXPECT_EQ(granular::parse_kernel("fma128"), GapKernel::fma128);
   EXPECT_EQ(granular::parse_kernel("avx2lut"), GapKernel::avx2lut);
   EXPECT_FALSE(granular::parse_kernel("auto").has_value());
-  EXPECT_FALSE(granular::parse_kernel("avx512").has_value());
+  EXPECT_EQ(granular::parse_kernel("avx512"), GapKernel::avx512);
+  EXPECT_FALSE(granular::parse_kernel("sse2").has_value());
   for (GapKernel k : granular::all_gap_kernels) EXPECT_EQ(granular::parse_kernel(granular::kernel_name(k)), k);
   granular::CpuInfo old_cpu;  // no FMA: generic alone
   EXPECT_EQ(granular::auto_candidates(old_cpu), std::vector<GapKernel>{GapKernel::generic});
@@ -299,6 +300,14 @@ TEST(GapKernels, DispatchRule) {
   EXPECT_EQ(granular::fastest(all, std::vector<double>{3.0, 2.0, 1.0}), GapKernel::fma128);
   EXPECT_EQ(granular::fastest(all, std::vector<double>{1.0, 2.0, 1.0}), GapKernel::avx2);
   EXPECT_EQ(granular::fastest(all, std::vector<double>{2.0, 1.5, 3.0}), GapKernel::avx2lut);
+  EXPECT_FALSE(granular::kernel_supported(GapKernel::avx512, zen));
+  granular::CpuInfo zen4;  // AMD family 25 model 17 and later, Intel Skylake-SP and later: AVX-512 too
+  zen4.avx2 = zen4.fma = zen4.bmi2 = zen4.avx512 = true;
+  EXPECT_EQ(granular::auto_candidates(zen4),
+            (std::vector<GapKernel>{GapKernel::avx2, GapKernel::avx2lut, GapKernel::fma128, GapKernel::avx512}));
+  granular::CpuInfo avx512_no_bmi2 = zen4;
+  avx512_no_bmi2.bmi2 = false;
+  EXPECT_FALSE(granular::kernel_supported(GapKernel::avx512, avx512_no_bmi2));
 }
 
 // The measured choice leaves the state alone and takes one of the candidates it timed.

@@ -8,8 +8,10 @@
 //            with BMI2 pext/pdep
 //   avx2lut  as avx2, the flags through the table of fma128 (pext/pdep are microcoded on AMD
 //            family 23)
+//   avx512   eight entries at a time in 512-bit registers (rows of four inserted in pairs and
+//            permuted to columns), FMA; the touching entries listed with one compress
 //
-// fma128, avx2 and avx2lut do the same operations in the same order on every entry, so they
+// fma128, avx2, avx2lut and avx512 do the same operations in the same order on every entry, so they
 // give the same gaps, flags and contacts to the bit: the choice among them changes the speed,
 // never the trajectory (sim/tests/test_force_kernel.cpp). generic is the compiler's own rounding
 // of the same formula and may differ in the last bit of a gap.
@@ -25,12 +27,12 @@
 
 namespace granular {
 
-enum class GapKernel { generic, fma128, avx2, avx2lut };
-inline constexpr std::array<GapKernel, 4> all_gap_kernels = {GapKernel::generic, GapKernel::fma128, GapKernel::avx2,
-                                                             GapKernel::avx2lut};
+enum class GapKernel { generic, fma128, avx2, avx2lut, avx512 };
+inline constexpr std::array<GapKernel, 5> all_gap_kernels = {GapKernel::generic, GapKernel::fma128, GapKernel::avx2,
+                                                             GapKernel::avx2lut, GapKernel::avx512};
 
 std::string_view kernel_name(GapKernel k);
-// "generic", "fma128", "avx2", "avx2lut"; nullopt for anything else ("auto" is the caller's).
+// "generic", "fma128", "avx2", "avx2lut", "avx512"; nullopt for anything else ("auto" is the caller's).
 std::optional<GapKernel> parse_kernel(std::string_view name);
 
 // What the CPU can run (cpuid through the compiler's builtins).
@@ -38,6 +40,7 @@ struct CpuInfo {
   std::string vendor;  // "amd", "intel", or "other"
   int family = 0, model = 0;
   bool avx2 = false, fma = false, bmi2 = false;
+  bool avx512 = false;  // AVX-512 F, VL and BW
 };
 CpuInfo cpu_info();
 bool kernel_supported(GapKernel k, const CpuInfo& cpu);
