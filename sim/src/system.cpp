@@ -57,14 +57,14 @@ void System::kick_pass() {
   const double* inv_m = p.inv_mass.data();
   const double* inv_i = p.inv_inertia.data();
   if constexpr (!Stress) {
-    for_chunk_ranges(p.n, threads, [=](int, std::size_t begin, std::size_t end) {
+    for_particle_ranges([=](int, std::size_t begin, std::size_t end) {
 #pragma omp simd
       for (std::size_t i = begin; i < end; ++i) half_kick(i, h, v, w, f, t, inv_m, inv_i);
     });
     return;
   }
   partials_.resize(static_cast<std::size_t>(threads));
-  for_chunk_ranges(p.n, threads, [&](int c, std::size_t begin, std::size_t end) {
+  for_particle_ranges([&](int c, std::size_t begin, std::size_t end) {
     const double* __restrict x = p.x.data();
     const double* __restrict mass = p.mass.data();
     const std::int64_t* __restrict species = p.species.data();
@@ -91,7 +91,7 @@ void System::kick_drift() {
   const std::size_t n = p.n;
   partials_.resize(static_cast<std::size_t>(threads));
   packed_.resize(4 * n);
-  for_chunk_ranges(n, threads, [&](int c, std::size_t begin, std::size_t end) {
+  for_particle_ranges([&](int c, std::size_t begin, std::size_t end) {
     // Local copies: the compiler cannot tell that the stores below leave them alone.
     const double hk = 0.5 * dt, ht = dt, gdot = cell.shear_rate, Lx = cell.L[0], Ly = cell.L[1], Lz = cell.L[2];
     const double zm = 0.5 * Lz, offset = cell.offset;
@@ -297,7 +297,7 @@ void System::update_ranges() {
     ranges_[c] = i;
   }
   // Each range's neighbours j beyond it (the list has j > i), one spill slot per distinct j,
-  // in order of first appearance; entries with such a j record their slot.
+  // in ascending order of j; entries with such a j record their slot.
   partials_.resize(chunks);
   spill_slot_.assign(neighbours.entries(), 0);
   constexpr std::uint32_t none = 0xffffffffu;
@@ -307,16 +307,27 @@ void System::update_ranges() {
     std::vector<std::uint32_t>& spill_j = partials_[c].spill_j;
     spill_j.clear();
     const std::size_t end = ranges_[c + 1];
-    for (std::size_t k = neighbours.begin(ranges_[c]); k < neighbours.begin(end); ++k) {
+    const std::size_t k_begin = neighbours.begin(ranges_[c]), k_end = neighbours.begin(end);
+    for (std::size_t k = k_begin; k < k_end; ++k) {
       const std::uint32_t j = neighbours.neighbour(k);
-      if (j < end) continue;
-      if (slot_of[j] == none) {
-        slot_of[j] = static_cast<std::uint32_t>(spill_j.size());
+      if (j >= end && slot_of[j] == none) {
+        slot_of[j] = 0;
         spill_j.push_back(j);
       }
-      spill_slot_[k] = slot_of[j];
+    }
+    std::sort(spill_j.begin(), spill_j.end());
+    for (std::size_t u = 0; u < spill_j.size(); ++u) slot_of[spill_j[u]] = static_cast<std::uint32_t>(u);
+    for (std::size_t k = k_begin; k < k_end; ++k) {
+      const std::uint32_t j = neighbours.neighbour(k);
+      if (j >= end) spill_slot_[k] = slot_of[j];
     }
     for (const std::uint32_t j : spill_j) slot_of[j] = none;
+    // The slots whose j lies in range t, for t > c: [spill_split[t], spill_split[t + 1]).
+    std::vector<std::size_t>& split = partials_[c].spill_split;
+    split.assign(chunks + 1, spill_j.size());
+    for (std::size_t t = 0; t <= c; ++t) split[t] = 0;
+    for (std::size_t t = c + 1; t < chunks; ++t)
+      split[t] = static_cast<std::size_t>(std::lower_bound(spill_j.begin(), spill_j.end(), ranges_[t]) - spill_j.begin());
   }
   ranges_build_ = neighbours.builds();
 }
@@ -695,20 +706,22 @@ void System::forces() {
     part.pairs.clear();
     (this->*kernel)(b, e, U, part);
   });
-  // The spills, in range order (deterministic for a fixed number of threads).
-  // The slots of one range are distinct particles, so each range's are added in parallel.
-  for (std::size_t c = 0; c + 1 < chunks; ++c) {
-    const Partial& part = partials_[c];
-    for_chunk_ranges(part.spill_j.size(), threads, [&](int, std::size_t begin, std::size_t end) {
-      for (std::size_t u = begin; u < end; ++u) {
-        const std::size_t j3 = 3 * static_cast<std::size_t>(part.spill_j[u]);
-        for (std::size_t d = 0; d < 3; ++d) {
-          p.f[j3 + d] += part.f[3 * u + d];
-          p.torque[j3 + d] += part.torque[3 * u + d];
+  // The spills, each by the thread of the range its particle lies in (whose cache holds it for
+  // the kicks), in range order for every particle (deterministic for a fixed number of threads).
+  if (chunks > 1)
+    for_chunks(threads, [&](int t) {
+      const auto tu = static_cast<std::size_t>(t);
+      for (std::size_t c = 0; c < tu; ++c) {
+        const Partial& part = partials_[c];
+        for (std::size_t u = part.spill_split[tu]; u < part.spill_split[tu + 1]; ++u) {
+          const std::size_t j3 = 3 * static_cast<std::size_t>(part.spill_j[u]);
+          for (std::size_t d = 0; d < 3; ++d) {
+            p.f[j3 + d] += part.f[3 * u + d];
+            p.torque[j3 + d] += part.torque[3 * u + d];
+          }
         }
       }
     });
-  }
 
   double elastic = 0.0, work = 0.0, max_ov = 0.0, released = 0.0;
   std::array<double, 9> virial{};

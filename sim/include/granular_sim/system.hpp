@@ -15,6 +15,7 @@
 #include "granular_sim/cell.hpp"
 #include "granular_sim/contact_law.hpp"
 #include "granular_sim/neighbours.hpp"
+#include "granular_sim/parallel.hpp"
 #include "granular_sim/particles.hpp"
 
 namespace granular {
@@ -177,6 +178,7 @@ class System {
     // Spill arrays: forces and torques of the neighbours j beyond the range, one slot per
     // particle of spill_j.
     std::vector<std::uint32_t> spill_j;
+    std::vector<std::size_t> spill_split;  // threads + 1: the first slot in each range
     std::vector<double> f, torque;
     std::vector<std::uint32_t> contact_entries;  // scratch of the force loop: touching entries
     // The contacts of the last step whose work is held (above): their entries, then a sentinel
@@ -190,6 +192,17 @@ class System {
   void pair_forces(std::size_t i_begin, std::size_t i_end, double U, Partial& out);
   // Splits the particles into `threads` ranges of about equal neighbour-list length.
   void update_ranges();
+  // fn(c, begin, end) over the particles in `threads` ranges: the force loop's ranges where they
+  // are current (each thread then kicks and drifts the particles whose forces it summed, in its
+  // own cache), else equal pieces.
+  template <class F>
+  void for_particle_ranges(F&& fn) {
+    const auto chunks = static_cast<std::size_t>(threads);
+    if (ranges_.size() != chunks + 1 || ranges_.back() != p.n) return for_chunk_ranges(p.n, threads, fn);
+    for_chunks(threads, [&](int c) {
+      fn(c, ranges_[static_cast<std::size_t>(c)], ranges_[static_cast<std::size_t>(c) + 1]);
+    });
+  }
   std::vector<Partial> partials_;
   std::vector<double> packed_;  // x, y, z, R per particle (compute_forces)
   bool packed_current_ = false;  // packed_ written by the drift of this step (kick_drift)
