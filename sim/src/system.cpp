@@ -26,6 +26,19 @@ inline void half_kick(std::size_t i, double h, double* __restrict v, double* __r
   w[3 * i + 1] += b * t[3 * i + 1];
   w[3 * i + 2] += b * t[3 * i + 2];
 }
+// Half the work of one contact's dissipative terms (System::held_fields: n, m_eff gamma_n v_n,
+// F_t on the tangent plane, 1 if it slides) at the relative velocity v (image shift included)
+// and the spin sum o = R_i w_i + R_j w_j, without the factor dt / 2: the normal dashpot's, and
+// F_t.v minus the power of its torques, o . (n x F_t), for all contacts and for sliding ones.
+struct HalfWork {
+  double normal, tangential, sliding;
+};
+inline HalfWork half_work(double n0, double n1, double n2, double d, double p0, double p1, double p2, double slides,
+                          double v0, double v1, double v2, double o0, double o1, double o2) {
+  const double t = p0 * v0 + p1 * v1 + p2 * v2 -
+                   (o0 * (n1 * p2 - n2 * p1) + o1 * (n2 * p0 - n0 * p2) + o2 * (n0 * p1 - n1 * p0));
+  return {d * (n0 * v0 + n1 * v1 + n2 * v2), t, slides * t};
+}
 // Wall seconds of fn().
 template <class F>
 double seconds_of(F&& fn) {
@@ -253,12 +266,10 @@ void System::settle_held(bool kicked) {
                q.radius[j] * velocity(q.w, q.torque, q.inv_inertia, j, d);
       }
       vr[0] -= s * U;
-      const double h_t = r[4] * vr[0] + r[5] * vr[1] + r[6] * vr[2] -
-                         (o[0] * (r[1] * r[6] - r[2] * r[5]) + o[1] * (r[2] * r[4] - r[0] * r[6]) +
-                          o[2] * (r[0] * r[5] - r[1] * r[4]));
-      power[0] += r[3] * (r[0] * vr[0] + r[1] * vr[1] + r[2] * vr[2]);
-      power[1] += h_t;
-      power[2] += r[7] * h_t;
+      const HalfWork hw = half_work(r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], vr[0], vr[1], vr[2], o[0], o[1], o[2]);
+      power[0] += hw.normal;
+      power[1] += hw.tangential;
+      power[2] += hw.sliding;
     }
   }
   hold_none();
@@ -497,25 +508,20 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, Parti
         const double was = static_cast<double>(held_k[hq] == kk[q]);
         const double hr0 = held[hq], hr1 = held[HC + hq], hr2 = held[2 * HC + hq], hr3 = held[3 * HC + hq],
                      hr4 = held[4 * HC + hq], hr5 = held[5 * HC + hq], hr6 = held[6 * HC + hq], hr7 = held[7 * HC + hq];
-        const double h_n = hr3 * (hr0 * vr0 + hr1 * vr1 + hr2 * vr2);
-        // F_t.v_rel minus its torques' power: (R_i w_i + R_j w_j) . (n x F_t).
-        const double h_t = hr4 * vr0 + hr5 * vr1 + hr6 * vr2 - (o0 * (hr1 * hr6 - hr2 * hr5) +
-                                                                o1 * (hr2 * hr4 - hr0 * hr6) +
-                                                                o2 * (hr0 * hr5 - hr1 * hr4));
-        power_n += was * h_n;
-        power_t += was * h_t;
-        power_s += was * hr7 * h_t;
+        const HalfWork held_half = half_work(hr0, hr1, hr2, hr3, hr4, hr5, hr6, hr7, vr0, vr1, vr2, o0, o1, o2);
+        power_n += was * held_half.normal;
+        power_t += was * held_half.tangential;
+        power_s += was * held_half.sliding;
         // The first half of this step's: with the velocities the forces came from.
         const double d = c_n * vn;  // dashpot force along n
         // F_t without the rounding residue along n, so that F_t.v_rel = F_t.v_slip + spin terms.
         const double ftn = ft0 * n0 + ft1 * n1 + ft2 * n2;
         const double p0 = ft0 - ftn * n0, p1 = ft1 - ftn * n1, p2 = ft2 - ftn * n2;
         const double slides = sliding ? 1.0 : 0.0;
-        const double f_t = p0 * vr0 + p1 * vr1 + p2 * vr2 - (o0 * (n1 * p2 - n2 * p1) + o1 * (n2 * p0 - n0 * p2) +
-                                                            o2 * (n0 * p1 - n1 * p0));
-        power_n += d * vn;
-        power_t += f_t;
-        power_s += slides * f_t;
+        const HalfWork own_half = half_work(n0, n1, n2, d, p0, p1, p2, slides, vr0, vr1, vr2, o0, o1, o2);
+        power_n += own_half.normal;
+        power_t += own_half.tangential;
+        power_s += own_half.sliding;
         const double gain = 0.5 * k_t * (e_new - (x0 * x0 + x1 * x1 + x2 * x2));
         gain_t += gain;
         gain_s += slides * gain;
@@ -578,12 +584,10 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, Parti
       const double o0 = radius[i] * w[3 * i] + radius[j] * w[3 * j],
                    o1 = radius[i] * w[3 * i + 1] + radius[j] * w[3 * j + 1],
                    o2 = radius[i] * w[3 * i + 2] + radius[j] * w[3 * j + 2];
-      const double h_t = r[4] * vr0 + r[5] * vr1 + r[6] * vr2 - (o0 * (r[1] * r[6] - r[2] * r[5]) +
-                                                                 o1 * (r[2] * r[4] - r[0] * r[6]) +
-                                                                 o2 * (r[0] * r[5] - r[1] * r[4]));
-      power_n += r[3] * (r[0] * vr0 + r[1] * vr1 + r[2] * vr2);
-      power_t += h_t;
-      power_s += r[7] * h_t;
+      const HalfWork hw = half_work(r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], vr0, vr1, vr2, o0, o1, o2);
+      power_n += hw.normal;
+      power_t += hw.tangential;
+      power_s += hw.sliding;
     }
     // This step's contacts are held in turn; the sentinel and the slot of zeros end the lists.
     contact_k[contacts] = no_entry;
