@@ -237,41 +237,39 @@ void System::hold_none() {
   }
 }
 
+void System::add_held_work(const Partial& part, std::size_t hq, double h, std::array<double, 3>& power) const {
+  const std::size_t k = part.held_entries[hq];
+  const std::size_t i = neighbours.owners()[k], j = neighbours.neighbour(k);
+  double dx, dy, dz;
+  const double s = min_image_separation(gap_input(), &p.x[3 * i], &p.x[3 * j], dx, dy, dz);
+  const std::size_t hc = part.held + 1;
+  double r[held_fields];
+  for (std::size_t e = 0; e < held_fields; ++e) r[e] = part.held_terms[e * hc + hq];
+  // Velocity of particle i after a half kick of h from the current forces, as half_kick does it.
+  const auto velocity = [&](const std::vector<double>& v, const std::vector<double>& rate,
+                            const std::vector<double>& inv, std::size_t a, int d) {
+    return v[3 * a + d] + h * inv[a] * rate[3 * a + d];
+  };
+  double vr[3], o[3];
+  for (int d = 0; d < 3; ++d) {
+    vr[d] = velocity(p.v, p.f, p.inv_mass, i, d) - velocity(p.v, p.f, p.inv_mass, j, d);
+    o[d] = p.radius[i] * velocity(p.w, p.torque, p.inv_inertia, i, d) +
+           p.radius[j] * velocity(p.w, p.torque, p.inv_inertia, j, d);
+  }
+  vr[0] -= s * cell.image_velocity();
+  const HalfWork hw = half_work(r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], vr[0], vr[1], vr[2], o[0], o[1], o[2]);
+  power[0] += hw.normal;
+  power[1] += hw.tangential;
+  power[2] += hw.sliding;
+}
+
 void System::settle_held(bool kicked) {
   if (std::all_of(partials_.begin(), partials_.end(), [](const Partial& part) { return part.held == 0; })) return;
   // Held entries of another list (built outside compute_forces) cannot be read.
   if (held_build_ != neighbours.builds()) return hold_none();
-  const double h = kicked ? 0.5 * dt : 0.0, U = cell.image_velocity();
-  const GapInput c = gap_input();
-  const Particles& q = p;
-  // Velocity of particle i after the next half kick (or now), as half_kick computes it.
-  const auto velocity = [&](const std::vector<double>& v, const std::vector<double>& rate,
-                            const std::vector<double>& inv, std::size_t i, int d) {
-    return v[3 * i + d] + h * inv[i] * rate[3 * i + d];
-  };
   std::array<double, 3> power{};
-  for (Partial& part : partials_) {
-    for (std::size_t hq = 0; hq < part.held; ++hq) {
-      const std::size_t k = part.held_entries[hq];
-      const std::size_t i = neighbours.owners()[k], j = neighbours.neighbour(k);
-      double dx, dy, dz;
-      const double s = min_image_separation(c, &q.x[3 * i], &q.x[3 * j], dx, dy, dz);
-      const std::size_t HC = part.held + 1;
-      double r[held_fields];
-      for (std::size_t e = 0; e < held_fields; ++e) r[e] = part.held_terms[e * HC + hq];
-      double vr[3], o[3];
-      for (int d = 0; d < 3; ++d) {
-        vr[d] = velocity(q.v, q.f, q.inv_mass, i, d) - velocity(q.v, q.f, q.inv_mass, j, d);
-        o[d] = q.radius[i] * velocity(q.w, q.torque, q.inv_inertia, i, d) +
-               q.radius[j] * velocity(q.w, q.torque, q.inv_inertia, j, d);
-      }
-      vr[0] -= s * U;
-      const HalfWork hw = half_work(r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], vr[0], vr[1], vr[2], o[0], o[1], o[2]);
-      power[0] += hw.normal;
-      power[1] += hw.tangential;
-      power[2] += hw.sliding;
-    }
-  }
+  for (const Partial& part : partials_)
+    for (std::size_t hq = 0; hq < part.held; ++hq) add_held_work(part, hq, kicked ? 0.5 * dt : 0.0, power);
   hold_none();
   add_half_works(power, 0.0, 0.0);
 }
@@ -335,9 +333,8 @@ void System::update_ranges() {
     for (const std::uint32_t j : spill_j) slot_of[j] = none;
     // The slots whose j lies in range t, for t > c: [spill_split[t], spill_split[t + 1]).
     std::vector<std::size_t>& split = partials_[c].spill_split;
-    split.assign(chunks + 1, spill_j.size());
-    for (std::size_t t = 0; t <= c; ++t) split[t] = 0;
-    for (std::size_t t = c + 1; t < chunks; ++t)
+    split.resize(chunks + 1);
+    for (std::size_t t = 0; t <= chunks; ++t)  // 0 up to range c + 1, all slots at the end
       split[t] = static_cast<std::size_t>(std::lower_bound(spill_j.begin(), spill_j.end(), ranges_[t]) - spill_j.begin());
   }
   ranges_build_ = neighbours.builds();
@@ -571,24 +568,12 @@ void System::pair_forces(std::size_t i_begin, std::size_t i_end, double U, Parti
   }
   if constexpr (Energy) {
     // The held contacts that no longer touch: the second half of their work at these velocities.
-    for (std::uint32_t hq = 0; hq < held_count; ++hq) {
-      const std::size_t k = held_k[hq];
-      if (touch[k]) continue;
-      const std::size_t i = owner[k], j = jl[k];
-      double dx, dy, dz;
-      const double s = separation(i, j, dx, dy, dz);
-      const double r[HF] = {held[hq], held[HC + hq], held[2 * HC + hq], held[3 * HC + hq],
-                            held[4 * HC + hq], held[5 * HC + hq], held[6 * HC + hq], held[7 * HC + hq]};
-      const double vr0 = v[3 * i] - v[3 * j] - s * U, vr1 = v[3 * i + 1] - v[3 * j + 1],
-                   vr2 = v[3 * i + 2] - v[3 * j + 2];
-      const double o0 = radius[i] * w[3 * i] + radius[j] * w[3 * j],
-                   o1 = radius[i] * w[3 * i + 1] + radius[j] * w[3 * j + 1],
-                   o2 = radius[i] * w[3 * i + 2] + radius[j] * w[3 * j + 2];
-      const HalfWork hw = half_work(r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], vr0, vr1, vr2, o0, o1, o2);
-      power_n += hw.normal;
-      power_t += hw.tangential;
-      power_s += hw.sliding;
-    }
+    std::array<double, 3> separated{};
+    for (std::uint32_t hq = 0; hq < held_count; ++hq)
+      if (!touch[held_k[hq]]) add_held_work(out, hq, 0.0, separated);
+    power_n += separated[0];
+    power_t += separated[1];
+    power_s += separated[2];
     // This step's contacts are held in turn; the sentinel and the slot of zeros end the lists.
     contact_k[contacts] = no_entry;
     for (std::size_t c = 0; c < HF; ++c) next[c * NC + contacts] = 0.0;

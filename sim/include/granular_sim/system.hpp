@@ -149,6 +149,10 @@ class System {
   // Adds the second half of the held contacts' work at the current velocities (or, with
   // `kicked`, at those the next half kick will give from the current forces) and holds none.
   void settle_held(bool kicked);
+  // Adds to `power` the second half of the work of held contact hq of `part`, at the velocities
+  // after a half kick of h from the current forces (h = 0: the current velocities).
+  struct Partial;
+  void add_held_work(const Partial& part, std::size_t hq, double h, std::array<double, 3>& power) const;
   void hold_none();
   std::int64_t held_build_ = -1;  // the neighbour-list build the held entries belong to
   // The forces of a step (compute_forces without its settling of the held work).
