@@ -336,6 +336,7 @@ set(fig_basis_args)
 set(basis_steps)
 if(GRANULAR_TIER STREQUAL "resolved")
   include(${CMAKE_CURRENT_SOURCE_DIR}/resolved_basis.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/resolved_replicates.cmake)
 endif()
 
 # Fig. 1 snapshots: the homogeneous initial state at phi 0.55 (a 20 d tall cell, like the
