@@ -8,6 +8,7 @@
 # estimators, one file per figure with exactly that figure's claims, kinetic theory, the tables,
 # what the verdicts rest on).
 set(granular_analysis_sources
+  src/core/cluster_robust.cpp
   src/core/fit.cpp
   src/core/green_kubo.cpp
   src/core/msd.cpp
@@ -44,6 +45,8 @@ set(granular_analysis_sources
   src/claims/kinetic_theory.cpp
   src/claims/regime_claims.cpp
   src/claims/scaling_claims.cpp
+  src/claims/slope_claims.cpp
+  src/claims/power.cpp
   src/claims/tables.cpp
   src/claims/verdict.cpp)
 
@@ -54,7 +57,7 @@ set_target_properties(granular_analysis PROPERTIES UNITY_BUILD ${GRANULAR_UNITY_
 target_include_directories(granular_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_definitions(granular_analysis PUBLIC GRANULAR_VERSION="${PROJECT_VERSION}")
 target_link_libraries(granular_analysis PUBLIC
-  Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+  Eigen3::Eigen Boost::headers fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 # ParaView output (profiles.vtp, particle snapshots) through VTK's own XML writers.
 target_link_libraries(granular_analysis PRIVATE VTK::IOXML VTK::CommonCore VTK::CommonDataModel)
 # The HDF5 layer (trajectory/); not the engine.

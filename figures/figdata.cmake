@@ -334,6 +334,8 @@ endif()
 # cells, the size study, the like-for-like reference, g -> 0; resolved_basis.cmake).
 set(fig_basis_args)
 set(basis_steps)
+set(fig_replicate_args)
+set(replicate_steps)
 if(GRANULAR_TIER STREQUAL "resolved")
   include(${CMAKE_CURRENT_SOURCE_DIR}/resolved_basis.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/resolved_replicates.cmake)
@@ -351,14 +353,15 @@ if(fig_archive_mode)
   set(fig_scaling_inputs restore)
   set(fig_snapshots)
 else()
-  set(fig_scaling_inputs ${fig_hom_steps} ${fig_concave_steps} ${basis_steps})
+  set(fig_scaling_inputs ${fig_hom_steps} ${fig_concave_steps} ${basis_steps} ${replicate_steps})
   set(fig_snapshots --snapshot-homogeneous ${fig1_homogeneous}/trajectory.h5
                     --snapshot-concave ${fig1_concave}/trajectory.h5)
 endif()
 granular_add_step(CHAIN figdata STEP scaling OUTPUT_DIR ${fig_scaling_dir}
                   REQUIRES ${fig_scaling_inputs} TIMEOUT 600
   COMMAND ${fig_analysis} scaling --out . --layers ${fig_layers} --tier ${GRANULAR_TIER}
-          --homogeneous ${fig_hom_dirs} --concave ${fig_concave_dirs} ${fig_basis_args} ${fig_snapshots})
+          --homogeneous ${fig_hom_dirs} --concave ${fig_concave_dirs} ${fig_basis_args} ${fig_replicate_args}
+          ${fig_snapshots})
 
 # The archive refresh (GRANULAR_STORE_ARCHIVE): the scaling's outputs stored with the cases, and
 # the resolved tier's regression references written from them (make_references.cmake).

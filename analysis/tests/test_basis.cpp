@@ -502,51 +502,6 @@ TEST(BasisExcessTerms, NoOffsetGivesADifferenceWhoseIntervalHoldsZero) {
   EXPECT_TRUE(std::isnan(difference_of_terms(PointTerms{}, PointTerms{}).value));
 }
 
-TEST(BasisWithinFlow, PerRunStrongMinusWeakByHand) {
-  // ln S: run a strong 0.5, 0.7 / weak 0.1 -> 0.5; run b strong 0.4 / weak 0.0, 0.2 -> 0.3;
-  // run c strong 1.0 / weak 0.3 -> 0.7; run d has no weak layer (left out); the point marked
-  // neither is not counted.
-  struct Row {
-    const char* run;
-    double lnS;
-    bool strong, weak;
-  };
-  const std::vector<Row> rows{{"a", 0.5, true, false}, {"a", 0.7, true, false}, {"a", 0.1, false, true},
-                              {"b", 0.4, true, false}, {"b", 0.0, false, true}, {"b", 0.2, false, true},
-                              {"c", 1.0, true, false}, {"c", 0.3, false, true}, {"c", 5.0, false, false},
-                              {"d", 2.0, true, false}};
-  std::vector<ScaledPoint> pts;
-  std::vector<bool> strong, weak;
-  for (const Row& r : rows) {
-    pts.push_back(basis_point(r.run, 0.55, std::exp(r.lnS), 0.05));
-    strong.push_back(r.strong);
-    weak.push_back(r.weak);
-  }
-  const WithinFlow w = within_flow(pts, Quantity::yy_gdot, FitForm::origin, strong, weak);
-  ASSERT_EQ(w.per_run.size(), 3u);
-  ASSERT_EQ(w.runs, (std::vector<std::string>{"a", "b", "c"}));
-  EXPECT_NEAR(w.per_run[0], 0.5, 1e-12);
-  EXPECT_NEAR(w.per_run[1], 0.3, 1e-12);
-  EXPECT_NEAR(w.per_run[2], 0.7, 1e-12);
-  EXPECT_NEAR(w.estimate.value, 0.5, 1e-12);
-  // sd 0.2 over 3 runs: t_{2,0.975} 0.2 / sqrt(3) (t tabulated as 4.3027).
-  EXPECT_NEAR(w.estimate.ci95, 4.3027 * 0.2 / std::sqrt(3.0), 1e-9);
-
-  // The intercept form scales every value by D_intercept / D of its point: a factor 1.5 on the
-  // strong layers of run a moves its difference by ln 1.5.
-  for (std::size_t i = 0; i < 2; ++i) pts[i].D_yy_intercept = {1.5, 0.1};
-  const WithinFlow wi = within_flow(pts, Quantity::yy_gdot, FitForm::intercept, strong, weak);
-  ASSERT_EQ(wi.per_run.size(), 3u);
-  EXPECT_NEAR(wi.per_run[0], 0.5 + std::log(1.5), 1e-12);
-  EXPECT_NEAR(wi.per_run[1], 0.3, 1e-12);
-
-  // A single run: the value without an interval.
-  const WithinFlow one = within_flow(std::vector<ScaledPoint>(pts.begin(), pts.begin() + 3), Quantity::yy_gdot,
-                                     FitForm::origin, strong, weak);
-  EXPECT_NEAR(one.estimate.value, 0.5, 1e-12);
-  EXPECT_TRUE(std::isnan(one.estimate.ci95));
-}
-
 TEST(BasisScaledValue, InterceptFormScalesByTheRatioOfTheFits) {
   ScaledPoint p;
   p.yy_gdot = {2.0, 0.2};

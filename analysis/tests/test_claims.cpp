@@ -38,26 +38,18 @@ TEST(Verdict, IntervalThresholds) {
   EXPECT_EQ(verdict({1.0, 0.2}, near_one), "unresolved");  // wider than the range itself
 }
 
-TEST(Verdict, DataNeededScalesWithTheSquareOfTheIntervalOverTheDistance) {
-  // 0.05 +- 0.1 against 0: a 4x longer window halves the interval to 0.05, 16x... the value
-  // must be 1 interval away: (0.1 / 0.05)^2 = 4.
-  EXPECT_DOUBLE_EQ(data_factor_needed({0.05, 0.1}, Threshold::greater_than(0.0)), 4.0);
-  // Inside a range: the nearer edge.
-  EXPECT_NEAR(data_factor_needed({1.08, 0.05}, Threshold::between(0.9, 1.1)), 6.25, 1e-12);
-  // Outside: the edge to be shown beyond.
-  EXPECT_NEAR(data_factor_needed({1.15, 0.1}, Threshold::between(0.9, 1.1)), 4.0, 1e-12);
-  EXPECT_TRUE(std::isnan(data_factor_needed({0.0, 0.1}, Threshold::greater_than(0.0))));
-  EXPECT_LT(data_factor_needed({0.3, 0.1}, Threshold::greater_than(0.0)), 1.0);
-}
-
 TEST(ClusterMean, IntervalFromTheClustersNotThePoints) {
-  // Two clusters of identical points: the interval reflects two independent values, not eight.
-  const std::vector<double> v{1, 1, 1, 1, 3, 3, 3, 3};
-  const std::vector<std::string> c{"a", "a", "a", "a", "b", "b", "b", "b"};
+  // Three clusters of identical points: the interval reflects three independent values, not twelve.
+  const std::vector<double> v{1, 1, 1, 1, 3, 3, 3, 3, 5, 5, 5, 5};
+  const std::vector<std::string> c{"a", "a", "a", "a", "b", "b", "b", "b", "c", "c", "c", "c"};
   const ClaimEstimate m = cluster_mean(v, c);
-  EXPECT_DOUBLE_EQ(m.value, 2.0);
-  // sum_c (sum (x - 2))^2 = 16 + 16; * G/(G-1) = 2 -> 64; / n^2 = 1; t_1 = 12.7062.
-  EXPECT_NEAR(m.ci95, 12.7062 * 1.0, 1e-9);
+  EXPECT_DOUBLE_EQ(m.value, 3.0);
+  // CR2: sum_c (sum (x - 3))^2 / (1 - n_c/n) = (64 + 0 + 64) / (2/3) = 192; / n^2 -> 4/3; the
+  // Bell-McCaffrey dof of three equal clusters is 2, t_2 = 4.3027.
+  EXPECT_NEAR(m.dof, 2.0, 1e-9);
+  EXPECT_NEAR(m.ci95, 4.3027 * std::sqrt(4.0 / 3.0), 1e-3);
+  // Two clusters give no interval (core/cluster_robust.hpp, min_clusters).
+  EXPECT_TRUE(std::isnan(cluster_mean({1.0, 1.0, 3.0, 3.0}, {"a", "a", "b", "b"}).ci95));
   EXPECT_TRUE(std::isnan(cluster_mean({1.0, 2.0}, {"a", "a"}).ci95));
 }
 
@@ -224,7 +216,7 @@ TEST(ClaimVerdictFormulaOnly, WrongSideOfItsThresholdIsInconsistent) {
   const nlohmann::json bad = claim_json(claims_text, {outside}, "small", 10.0);
   EXPECT_EQ(bad["verdict"], "inconsistent");
   EXPECT_EQ(bad["statistic"]["name"], "formula");
-  EXPECT_TRUE(bad["needed"].is_null());
+  EXPECT_TRUE(bad["power"].is_null());
   EXPECT_EQ(claim_json(claims_text, {inside}, "small", 10.0)["verdict"], "reproduced");
 }
 
@@ -356,25 +348,36 @@ TEST(ScalingClaims, ShearScalingFailsWhenTheStrongGradientRunsDepart) {
   EXPECT_EQ(details["points_other_group"], 48);
   EXPECT_EQ(details["runs"], 12);
 
-  // Without a basis: the other grouping, the window temperature, the intercept form and the
-  // within-flow statistic; every one departs too.
+  // Without a basis: the other grouping, the intercept form and the chains as clusters (here the
+  // runs: the synthetic runs have no chain); every one departs too. The claim takes no
+  // temperature, so it has no window-T alternative.
   ASSERT_TRUE(j["robustness"].is_array());
-  ASSERT_EQ(j["robustness"].size(), 4u) << j["robustness"].dump(2);
+  ASSERT_EQ(j["robustness"].size(), 3u) << j["robustness"].dump(2);
   std::vector<std::string> dimensions;
   for (const nlohmann::json& v : j["robustness"]) {
     dimensions.push_back(v["dimension"]);
     EXPECT_EQ(v["verdict"], "reproduced") << v.dump(2);
   }
-  EXPECT_EQ(dimensions, (std::vector<std::string>{"grouping", "T", "fit", "statistic"}));
+  EXPECT_EQ(dimensions, (std::vector<std::string>{"grouping", "fit", "clusters"}));
   // layer_gradient grouping: the departing layers against all the others, 0.4^2.
   EXPECT_EQ(j["robustness"][0]["choice"]["grouping"], "layer_gradient");
   EXPECT_NEAR(j["robustness"][0]["value"].get<double>(), 0.16, 0.03);
-  // Within flow: ln S of the strong layers minus the weak ones of the same (strong) run, 0.4.
-  EXPECT_EQ(j["robustness"][3]["statistic"], "within_flow_abs_strong_minus_weak_L10");
-  EXPECT_NEAR(j["robustness"][3]["value"].get<double>(), 0.4, 0.03);
-  EXPECT_EQ(j["robustness"][3]["runs"], 6);
   ASSERT_TRUE(j["robustness_summary"]["summary"].is_string());
   EXPECT_EQ(j["robustness_summary"]["summary"], "holds under every alternative");
+  EXPECT_TRUE(j["power"].is_null());
+}
+
+// The other side: the nearly homogeneous runs depart and the strong-gradient ones do not.
+TEST(ScalingClaims, ShearScalingNotReproducedWhenTheWeakRunsDepartMore) {
+  ClaimInputs in = claims_scaling_inputs(0.0, 7);
+  for (ScaledPoint& p : in.concave)
+    if (p.g <= 1e-6) {
+      p.yy_gdot.value *= std::exp(0.4);
+      p.yy_gdot.ci95 *= std::exp(0.4);
+    }
+  const nlohmann::json j = shear_scaling_fails_with_gradient_claim(in);
+  EXPECT_EQ(j["verdict"], "not reproduced") << j["statistic"].dump(2);
+  EXPECT_LT(j["statistic"]["value"].get<double>(), 0.0);
 }
 
 TEST(ScalingClaims, ShearScalingNotReproducedWithoutADeparture) {
@@ -384,7 +387,7 @@ TEST(ScalingClaims, ShearScalingNotReproducedWithoutADeparture) {
   const double v = j["statistic"]["value"].get<double>(), ci = j["statistic"]["ci95"].get<double>();
   EXPECT_LE(std::abs(v), ci) << v << " +- " << ci;
   ASSERT_TRUE(j["robustness"].is_array());
-  EXPECT_EQ(j["robustness"].size(), 4u);
+  EXPECT_EQ(j["robustness"].size(), 3u);
   ASSERT_TRUE(j["robustness_summary"]["summary"].is_string());
 }
 
@@ -398,7 +401,7 @@ TEST(ScalingClaims, TemperatureScalingBetterWhenOnlyTheShearRateScalingDeparts) 
     EXPECT_NEAR(j["statistic"]["value"].get<double>(), 0.04, 0.015) << component;
     EXPECT_EQ(j["details"]["headline_choice"]["grouping"], "all");
     EXPECT_EQ(j["details"]["points"], 96);
-    // grouping run_g and layer_gradient, T, fit, and the within-flow statistic.
+    // grouping run_g and layer_gradient, T, fit, and the clusters.
     ASSERT_EQ(j["robustness"].size(), 5u) << j["robustness"].dump(2);
     EXPECT_EQ(j["robustness_summary"]["summary"], "holds under every alternative") << j["robustness"].dump(2);
   }

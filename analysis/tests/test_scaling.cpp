@@ -152,7 +152,7 @@ TEST(Scaling, CollectsRunsAndQuantifiesTheClaims) {
               std::log(2.0) * std::log(2.0) - var_point - var_curve, 1e-9);
   EXPECT_EQ(yy["temperature_scaling"]["points"].get<int>(), 1);
   EXPECT_EQ(s["claims"]["anisotropy_xx_gt_yy"]["id"], "anisotropy_xx_gt_yy");
-  EXPECT_EQ(s["claims"].size(), 20u);  // the paper's 18 and two beyond it
+  EXPECT_EQ(s["claims"].size(), 22u);  // the paper's 20 and two beyond it
   for (const auto& [id, claim] : s["claims"].items()) {
     const std::string v = claim["verdict"];
     EXPECT_TRUE(v == "reproduced" || v == "not reproduced" || v == "unresolved" || v == "inconsistent") << id;

@@ -227,6 +227,10 @@ void add_scaling(CLI::App& app, Cli& c) {
                       "concave-geometry runs at g = 0 (where the concave flow meets homogeneous shear)");
   c.scaling->add_option("--concave-L20", c.scaling_options.concave_L20,
                       "concave-flow runs in the paper's 20 x 20 x 20 d cell");
+  c.scaling->add_option("--replicates", c.scaling_options.replicates,
+                      "second seeds of runs given above (folder <twin>_s<seed>), compared with their twins");
+  c.scaling->add_option("--paper-protocol", c.scaling_options.paper_protocol,
+                      "concave runs prepared over the paper's 1e4 strain (the claim stationarity)");
   c.scaling->add_option("--out", c.scaling_options.out_dir, "output directory")->required();
   c.scaling->add_option("--snapshot-homogeneous", c.scaling_options.snapshot_homogeneous,
                       "trajectory.h5 whose last frame is written as snapshot_homogeneous.dat");

@@ -48,7 +48,7 @@ end
 
 -- The long table of the claims in full (columns claim, paper, ..., verdict): too many columns of
 -- prose for a page, so each row becomes a block of its own: the claim, where the paper makes it,
--- and its statistic with interval, threshold, verdict and what would decide it.
+-- and its statistic with interval, threshold, verdict and what would decide it (the power rule).
 local function claims_as_blocks(tbl)
   local head = tbl.head.rows[1]
   if not head then return nil end
@@ -69,9 +69,9 @@ local function claims_as_blocks(tbl)
       line:extend({pandoc.Str(" = "), pandoc.Str(pandoc.utils.stringify(cell(row, "95% interval"))),
                    pandoc.Str("; threshold "), pandoc.Str(pandoc.utils.stringify(cell(row, "threshold"))),
                    pandoc.Str("; "), badge(verdict)})
-      local needed = cell(row, "would decide it")
+      local needed = cell(row, "what would decide it (80% power)")
       if #needed > 0 then
-        line:extend({pandoc.Str("; would decide it: ")})
+        line:extend({pandoc.Str("; what would decide it (80% power): ")})
         line:extend(needed)
       end
       local paper = pandoc.List({pandoc.Strong({pandoc.Str("In the paper:")}), pandoc.Space()})

@@ -10,6 +10,8 @@
 #include <regex>
 #include <sstream>
 
+#include "granular_analysis/claims/estimators.hpp"
+#include "granular_analysis/core/cluster_robust.hpp"
 #include "granular_analysis/core/error.hpp"
 #include "granular_analysis/core/fit.hpp"
 #include "granular_analysis/core/output.hpp"
@@ -254,6 +256,7 @@ std::vector<ReferenceNode> read_reference_nodes(const std::vector<fs::path>& dir
     n.run = dir.filename().string();
     n.phi = json_number(doc, {"phi"});
     n.T = json_number(doc, {"T"});
+    n.T_ci95 = json_number(doc, {"T_ci95"});
     n.shear_rate = json_number(doc, {"shear_rate"});
     n.student_t = json_number(doc, {"statistics", "student_t"});
     n.D_yy = json_estimate(doc, {"D", "yy"});
@@ -343,7 +346,9 @@ PointTerms excess_terms(const Reference& ref, const std::vector<ScaledPoint>& po
     }
     const double se = standard_error(e, p.student_t);
     const double r = std::log(e.value / at.H);
-    t.value.push_back(r * r - (se * se / (e.value * e.value) + at.var_lnH));
+    const double v = se * se / (e.value * e.value);
+    t.value.push_back(r * r - (v + at.var_lnH));
+    t.noise_var.push_back(4.0 * r * r * v + 2.0 * v * v);
     t.cluster.push_back(p.cluster);
     std::vector<double> g(ref.sources(), 0.0);
     for (std::size_t s = 0; s < at.source.size(); ++s) g[at.source[s]] += -2.0 * r * at.weight[s] * at.se_rel[s];
@@ -370,6 +375,12 @@ PointTerms collapse_terms(const Reference& ref, const std::vector<ScaledPoint>& 
     const double xg = rg * rg - (seg * seg / (eg.value * eg.value) + ag.var_lnH);
     const double xT = rT * rT - (seT * seT / (eT.value * eT.value) + aT.var_lnH);
     t.value.push_back(xg - xT);
+    // The two scalings share the layer's D: their errors in ln are taken as fully correlated up to
+    // the smaller variance (first order).
+    const double vg = seg * seg / (eg.value * eg.value), vT = seT * seT / (eT.value * eT.value);
+    const double c = std::min(vg, vT);
+    t.noise_var.push_back(std::max(0.0, 4.0 * rg * rg * vg + 4.0 * rT * rT * vT - 8.0 * rg * rT * c +
+                                            2.0 * vg * vg + 2.0 * vT * vT - 4.0 * c * c));
     t.cluster.push_back(p.cluster);
     // Both curves come from the same runs' D: one error per source, moving both together.
     std::vector<double> gg(ref.sources(), 0.0), gT(ref.sources(), 0.0), se(ref.sources(), 0.0);
@@ -390,7 +401,6 @@ PointTerms collapse_terms(const Reference& ref, const std::vector<ScaledPoint>& 
 
 ClaimEstimate mean_of_terms(const PointTerms& t) {
   if (t.value.empty()) return {};
-  const ClaimEstimate c = cluster_mean(t.value, t.cluster);
   double shared = 0.0;
   for (std::size_t s = 0; s < t.grad_se.front().size(); ++s) {
     double m = 0.0;
@@ -398,12 +408,12 @@ ClaimEstimate mean_of_terms(const PointTerms& t) {
     m /= static_cast<double>(t.value.size());
     shared += m * m;
   }
-  return {c.value, std::hypot(c.ci95, basis_z975 * std::sqrt(shared))};
+  return estimators::estimate_of(with_shared_noise(cr2_mean(t.value, t.cluster), std::sqrt(shared)));
 }
 
 ClaimEstimate difference_of_terms(const PointTerms& a, const PointTerms& b) {
   if (a.value.empty() || b.value.empty()) return {};
-  const ClaimEstimate c = cluster_difference(a.value, a.cluster, b.value, b.cluster);
+  const RobustEstimate c = cr2_difference(a.value, a.cluster, b.value, b.cluster);
   double shared = 0.0;
   const std::size_t S = a.grad_se.front().size();
   for (std::size_t s = 0; s < S; ++s) {
@@ -413,35 +423,19 @@ ClaimEstimate difference_of_terms(const PointTerms& a, const PointTerms& b) {
     const double diff = ma / static_cast<double>(a.value.size()) - mb / static_cast<double>(b.value.size());
     shared += diff * diff;
   }
-  return {c.value, std::hypot(c.ci95, basis_z975 * std::sqrt(shared))};
+  return estimators::estimate_of(with_shared_noise(c, std::sqrt(shared)));
 }
 
-WithinFlow within_flow(const std::vector<ScaledPoint>& points, Quantity q, FitForm f,
-                       const std::vector<bool>& strong, const std::vector<bool>& weak) {
-  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> by_run;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const ClaimEstimate e = scaled_value(points[i], q, f);
-    if (!(e.value > 0.0)) continue;
-    if (strong[i]) by_run[points[i].cluster].first.push_back(std::log(e.value));
-    if (weak[i]) by_run[points[i].cluster].second.push_back(std::log(e.value));
-  }
-  WithinFlow w;
-  for (const auto& [run, groups] : by_run) {
-    if (groups.first.empty() || groups.second.empty()) continue;
-    w.per_run.push_back(mean(groups.first) - mean(groups.second));
-    w.runs.push_back(run);
-  }
-  const std::size_t R = w.per_run.size();
-  if (R == 0) return w;
-  const double m = mean(w.per_run);
-  if (R < 2) {
-    w.estimate = {m, nan};
-    return w;
-  }
-  double ss = 0.0;
-  for (const double x : w.per_run) ss += (x - m) * (x - m);
-  w.estimate = {m, student_t_975(R - 1) * std::sqrt(ss / static_cast<double>(R - 1) / static_cast<double>(R))};
-  return w;
+double noise_variance_of_mean(const PointTerms& t) {
+  if (t.value.empty()) return nan;
+  double v = 0.0;
+  for (const double x : t.noise_var) v += x;
+  const double n = static_cast<double>(t.value.size());
+  return v / (n * n);
+}
+
+double noise_variance_of_difference(const PointTerms& a, const PointTerms& b) {
+  return noise_variance_of_mean(a) + noise_variance_of_mean(b);
 }
 
 }  // namespace granular_analysis

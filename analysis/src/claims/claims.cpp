@@ -15,6 +15,8 @@ nlohmann::json evaluate_claims(const ClaimInputs& in) {
   list.push_back(k_homogeneous(in));
   list.push_back(anisotropy_xx_gt_yy(in));
   list.push_back(dilute_growth(in));
+  list.push_back(temperature_slope_claim(in, "yy"));
+  list.push_back(temperature_slope_claim(in, "xx"));
   list.push_back(shear_scaling_fails_with_gradient_claim(in));
   list.push_back(temperature_scaling_better_claim(in, "yy"));
   list.push_back(temperature_scaling_better_claim(in, "xx"));

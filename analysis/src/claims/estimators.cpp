@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 
+#include "granular_analysis/core/cluster_robust.hpp"
 #include "granular_analysis/core/statistics.hpp"
 
 namespace granular_analysis {
@@ -81,11 +82,10 @@ Excess excess_of(const Curve& curve, const ScaledPoint& p, ScaledComponent c) {
 // Interval of a mean of point values from clusters and a shared curve (delta method).
 double combined_ci95(const std::vector<double>& values, const std::vector<std::string>& clusters,
                      const std::vector<double>& mean_gradient, const std::vector<double>& curve_se_rel) {
-  const ClaimEstimate c = cluster_mean(values, clusters);
   double shared = 0.0;
   for (std::size_t j = 0; j < mean_gradient.size(); ++j)
     shared += mean_gradient[j] * mean_gradient[j] * curve_se_rel[j] * curve_se_rel[j];
-  return std::hypot(c.ci95, z975 * std::sqrt(shared));
+  return with_shared_noise(cr2_mean(values, clusters), std::sqrt(shared)).ci95;
 }
 
 std::vector<double> relative_se(const Curve& curve) {
@@ -136,37 +136,16 @@ nlohmann::json homogeneous_mean(const std::vector<ScaledPoint>& points, double (
 
 using namespace estimators;
 
-// Mean over group A minus mean over group B, cluster-robust (influence of each point).
+ClaimEstimate estimators::estimate_of(const RobustEstimate& r) { return {r.value, r.ci95, r.dof}; }
+
 ClaimEstimate cluster_difference(const std::vector<double>& a, const std::vector<std::string>& ca,
                                  const std::vector<double>& b, const std::vector<std::string>& cb) {
-  if (a.empty() || b.empty()) return {};
-  const double ma = mean(a), mb = mean(b);
-  std::map<std::string, double> influence;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    influence[ca[i]] += (a[i] - ma) / static_cast<double>(a.size());
-  for (std::size_t i = 0; i < b.size(); ++i)
-    influence[cb[i]] -= (b[i] - mb) / static_cast<double>(b.size());
-  const double G = static_cast<double>(influence.size());
-  if (influence.size() < 2) return {ma - mb, nan};
-  double var = 0.0;
-  for (const auto& [key, v] : influence) var += v * v;
-  var *= G / (G - 1.0);
-  return {ma - mb, student_t_975(influence.size() - 1) * std::sqrt(var)};
+  return estimate_of(cr2_difference(a, ca, b, cb));
 }
 
 ClaimEstimate cluster_mean(const std::vector<double>& values,
                            const std::vector<std::string>& clusters) {
-  if (values.empty()) return {};
-  const double m = mean(values);
-  std::map<std::string, double> sums;
-  for (std::size_t i = 0; i < values.size(); ++i) sums[clusters[i]] += values[i] - m;
-  if (sums.size() < 2) return {m, nan};
-  const double G = static_cast<double>(sums.size());
-  const double n = static_cast<double>(values.size());
-  double var = 0.0;
-  for (const auto& [key, s] : sums) var += s * s;
-  var *= G / (G - 1.0) / (n * n);
-  return {m, student_t_975(sums.size() - 1) * std::sqrt(var)};
+  return estimate_of(cr2_mean(values, clusters));
 }
 
 CollapseStatistic collapse_statistic(const std::vector<ScaledPoint>& homogeneous,

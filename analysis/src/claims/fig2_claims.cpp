@@ -145,17 +145,51 @@ json stationarity(const ClaimInputs& in) {
       failing.push_back({{"run", r.key}, {"worst", r.stationarity}});
     }
   }
+  // The paper's statement is about its protocol (a preparation of about 1e4 strain): where the tier
+  // holds runs prepared that way, they decide the claim; the tier's own protocol (20 to 80 strain per
+  // g, continued in g, extended when a window fails) is reported beside it.
+  json protocol = json::array();
+  std::size_t protocol_unsplit = 0, protocol_failing = 0;
+  if (in.basis)
+    for (const ConcaveRun& r : in.basis->protocol_runs) {
+      // The local strain of the preparation in the slowest-sheared flowing layer (the paper: > 1e3).
+      double slowest = nan;
+      for (const ProfileLayer& l : r.layers)
+        if (std::isfinite(l.shear_rate.value) && !(std::abs(l.shear_rate.value) >= slowest))
+          slowest = std::abs(l.shear_rate.value);
+      const double global_rate = 2.0 * r.wall_velocity / r.flow_height;
+      protocol.push_back({{"run", r.key}, {"split_into_blocks", r.split}, {"stationary", r.stationary},
+                          {"worst", r.stationarity}, {"windows_turned_into_preparation", r.extensions},
+                          {"preparation_strain", finite_or_null(r.prepare_strain)},
+                          {"smallest_local_preparation_strain", finite_or_null(r.prepare_strain * slowest / global_rate)}});
+      if (r.split) continue;
+      ++protocol_unsplit;
+      if (!r.stationary) ++protocol_failing;
+    }
   std::vector<ClaimPart> parts;
-  if (unsplit > 0)
+  const bool paper_protocol = protocol_unsplit > 0;
+  if (paper_protocol)
+    parts.push_back({"paper_protocol_runs_not_stationary", {static_cast<double>(protocol_failing), 0.0},
+                     Threshold::less_than(0.5),
+                     fmt::format("of {} unsplit run(s) prepared over the paper's global strain of 1e4 at their g "
+                                 "(the tier's runs that failed its own protocol), those whose profiles fail the "
+                                 "stationarity rules",
+                                 protocol_unsplit)});
+  else if (unsplit > 0)
     parts.push_back({"runs_not_stationary", {static_cast<double>(not_stationary), 0.0},
                      Threshold::less_than(0.5),
-                     fmt::format("unsplit concave runs whose profiles fail the stationarity rules, "
-                                 "of {}",
+                     fmt::format("unsplit concave runs whose profiles fail the stationarity rules, of {}; this "
+                                 "tier has no run prepared as the paper prepared its states, so the count tests "
+                                 "the package's protocol (20 to 80 strain per g), not the paper's (1e4)",
                                  unsplit)});
   return claim_json(text, parts, in.tier, in.concave_measure_strain,
                     {{"not_stationary", failing},
                      {"unsplit_runs", unsplit},
                      {"prepared_longer", extended},
+                     {"reading", paper_protocol ? "the paper's protocol decides; the package's is reported apart"
+                                                : "the package's protocol (no run of the paper's)"},
+                     {"package_protocol", {{"unsplit_runs", unsplit}, {"not_stationary", not_stationary}}},
+                     {"paper_protocol", protocol},
                      {"rule", "a run whose window fails the rules is prepared longer: the window becomes "
                               "preparation and a new one is measured (figures/run_case.cmake; up to 3 times in "
                               "the resolved tier, none in the small tier, whose budget is the test time)"}});

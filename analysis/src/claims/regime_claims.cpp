@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "granular_analysis/claims/estimators.hpp"
 #include "granular_analysis/core/statistics.hpp"
@@ -50,14 +51,40 @@ json local_inertial_numbers(const ClaimInputs& in) {
   std::vector<ClaimPart> parts;
   const ProfileLayer* lo = nullptr;
   const ProfileLayer* hi = nullptr;
+  // Per mean phi: the largest local I of each stationary unsplit run, and the smallest g that split.
+  std::map<double, json> per_phi;
+  std::map<double, double> split_g;
+  for (const ConcaveRun& r : in.runs)
+    if (r.split && (!split_g.contains(r.phi_mean) || r.g < split_g[r.phi_mean])) split_g[r.phi_mean] = r.g;
   for (const ConcaveRun& r : in.runs) {
     if (!r.measured()) continue;
+    const ProfileLayer* run_hi = nullptr;
     for (const ProfileLayer& l : r.layers) {
       if (!(l.inertial_number.value > 0.0)) continue;
       if (!lo || l.inertial_number.value < lo->inertial_number.value) lo = &l;
       if (!hi || l.inertial_number.value > hi->inertial_number.value) hi = &l;
+      if (!run_hi || l.inertial_number.value > run_hi->inertial_number.value) run_hi = &l;
     }
+    if (!run_hi) continue;
+    const auto split = split_g.find(r.phi_mean);
+    per_phi[r.phi_mean].push_back(
+        {{"run", r.key},
+         {"g", r.g},
+         {"largest_I", run_hi->inertial_number.value},
+         {"ln_g_split_over_g",
+          split != split_g.end() ? json(std::log(split->second / r.g)) : json("no split at the sampled g")}});
   }
+  // The paper's own numbers: its stated I_glob is this factor times its formula with its
+  // parameters (inertial_number_ranges). If its local I carried the same convention, the measured
+  // I in the paper's units is the factor times ours.
+  double convention = nan;
+  for (const ConcaveRun& r : in.runs)
+    if (r.g > 0.0 && std::isfinite(r.wall_velocity) && std::isfinite(r.flow_height)) {
+      const double formula = r.wall_velocity / (r.flow_height * std::sqrt(r.g * r.flow_height));
+      convention = 1.4 * std::sqrt(1e-7 / r.g) / formula;
+      break;
+    }
+  json alternative = nullptr;
   if (lo && hi) {
     parts.push_back({"I_loc_min_over_4e-2",
                      {lo->inertial_number.value / 4e-2, lo->inertial_number.ci95 / 4e-2},
@@ -66,8 +93,34 @@ json local_inertial_numbers(const ClaimInputs& in) {
                      "to a wall of the stationary unsplit runs, over the stated 4e-2"});
     parts.push_back({"I_loc_max_over_5", {hi->inertial_number.value / 5.0, hi->inertial_number.ci95 / 5.0},
                      Threshold::between(0.5, 2.0), "largest local I over the stated 5"});
+    if (std::isfinite(convention)) {
+      const std::vector<ClaimPart> conv = {
+          {"I_loc_min_paper_convention_over_4e-2",
+           {convention * lo->inertial_number.value / 4e-2, convention * lo->inertial_number.ci95 / 4e-2},
+           Threshold::between(0.5, 2.0), "the smallest local I times the paper's convention factor"},
+          {"I_loc_max_paper_convention_over_5",
+           {convention * hi->inertial_number.value / 5.0, convention * hi->inertial_number.ci95 / 5.0},
+           Threshold::between(0.5, 2.0), "the largest local I times the paper's convention factor"}};
+      alternative = claim_json({"local_inertial_numbers_paper_convention", text.claim, text.paper}, conv, in.tier,
+                               in.concave_measure_strain);
+      alternative["variant"] = fmt::format("the paper's convention: I times {:.3g}, the factor by which its stated "
+                                           "I_glob exceeds its own formula",
+                                           convention);
+    }
   }
-  return claim_json(text, parts, in.tier, in.concave_measure_strain);
+  json by_phi = json::object();
+  for (const auto& [phi, runs] : per_phi) by_phi[fmt::format("{:.3f}", phi)] = runs;
+  json j = claim_json(text, parts, in.tier, in.concave_measure_strain,
+                      {{"largest_I_by_run", by_phi},
+                       {"paper_convention_factor", finite_or_null(convention)},
+                       {"readings",
+                        "headline: I = gdot_l d / sqrt(p_l / rho), the package's and the paper's stated definition; "
+                        "alternative: the paper's convention, the factor by which its stated I_glob exceeds its own "
+                        "formula with its parameters (alternatives.local_inertial_numbers_paper_convention). The "
+                        "largest I grows without bound as g nears the split (the centre's pressure falls), so the "
+                        "upper end tests how close to the split the sampled g come, not the flows' regime"}});
+  if (!alternative.is_null()) j["alternatives"] = json::array({alternative});
+  return j;
 }
 
 json time_scale_separation(const ClaimInputs& in) {

@@ -31,6 +31,22 @@ std::string cell(std::string s) {
   return s;
 }
 
+// An unresolved claim's power statement in words (power.hpp).
+std::string power_text(const json& p) {
+  if (!p.value("available", false)) return "no estimate to project";
+  std::string out = fmt::format("points to {}", p["direction"].get<std::string>());
+  if (p["flows_needed"].is_number())
+    out += fmt::format("; 80%: {} flows", number(p["flows_needed"]));
+  if (p["flows"].is_number()) out += fmt::format(" (now {})", number(p["flows"]));
+  if (p.value("strain_can_decide", false))
+    out += fmt::format("; or {}x the strain per flow", number(p["strain_factor_needed"]));
+  else
+    out += "; more strain alone cannot";
+  if (p["noise_share"].is_number())
+    out += fmt::format(" (measurement noise {:.0f}% of the variance)", 100.0 * p["noise_share"].get<double>());
+  return out;
+}
+
 }  // namespace
 
 namespace {
@@ -44,14 +60,7 @@ std::vector<ClaimRow> claim_rows(const nlohmann::json& claims) {
   std::vector<ClaimRow> rows;
   const auto row = [](const json& c, const std::string& parent, const std::string& claim) {
     const json& s = c["statistic"];
-    std::string needed = "";
-    if (c["needed"].is_object()) {
-      const json& n = c["needed"];
-      needed = n["data_factor"].is_number()
-                   ? fmt::format("{}x the data (measuring strain {} per run)", number(n["data_factor"]),
-                                 number(n["measure_strain"]))
-                   : cell(n["basis"].get<std::string>());
-    }
+    const std::string needed = c["power"].is_object() ? power_text(c["power"]) : "";
     const std::string interval =
         s["value"].is_number() && s["ci95"].is_number()
             ? fmt::format("{} +- {}", number(s["value"]), number(s["ci95"]))
@@ -66,7 +75,8 @@ std::vector<ClaimRow> claim_rows(const nlohmann::json& claims) {
     rows.push_back(row(c, id, c["claim"].get<std::string>()));
     if (c.contains("alternatives"))
       for (const json& a : c["alternatives"])
-        rows.push_back(row(a, id, fmt::format("the same with {}", a["g0"].get<std::string>())));
+        rows.push_back(row(a, id, fmt::format("the same with {}", a.contains("g0") ? a["g0"].get<std::string>()
+                                                                                   : a.value("variant", std::string()))));
   }
   return rows;
 }
@@ -74,7 +84,7 @@ std::vector<ClaimRow> claim_rows(const nlohmann::json& claims) {
 
 std::string claims_table(const nlohmann::json& claims) {
   std::string out =
-      "| claim | paper | statistic | 95% interval | threshold | verdict | would decide it |\n"
+      "| claim | paper | statistic | 95% interval | threshold | verdict | what would decide it (80% power) |\n"
       "|---|---|---|---|---|---|---|\n";
   for (const ClaimRow& r : claim_rows(claims))
     out += fmt::format("| `{}`: {} | {} | {} | {} | {} | **{}** | {} |\n", r.id, r.claim, r.paper, r.statistic,
@@ -84,7 +94,7 @@ std::string claims_table(const nlohmann::json& claims) {
 
 std::string verdict_table(const nlohmann::json& claims) {
   std::string out =
-      "| claim | verdict | statistic | 95% interval | threshold | would decide it |\n"
+      "| claim | verdict | statistic | 95% interval | threshold | what would decide it (80% power) |\n"
       "|---|---|---|---|---|---|\n";
   for (const ClaimRow& r : claim_rows(claims))
     out += fmt::format("| [`{}`](#claim-{}){} | **{}** | {} | {} | {} | {} |\n", r.id, r.parent, r.scope, r.verdict,

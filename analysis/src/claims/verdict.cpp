@@ -1,6 +1,6 @@
 // The verdict rule of every claim (analysis/README.md, paper/methods.md section 9): a statistic's
 // 95% interval against its threshold, the verdict of a claim from those of its parts, the claim
-// object of claims.json and the data that would decide an unresolved claim.
+// object of claims.json and the power statement of an unresolved claim (power.hpp).
 #include "granular_analysis/claims/claims.hpp"
 #include "granular_analysis/core/common.hpp"
 
@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "granular_analysis/claims/estimators.hpp"
+#include "granular_analysis/claims/power.hpp"
 
 namespace granular_analysis {
 
@@ -36,13 +37,15 @@ double margin(double value, const Threshold& t) {
   return nan;
 }
 
-json part_json(const ClaimPart& p) {
+json part_json(const ClaimPart& p, double measure_strain) {
   json j = {{"name", p.name},
             {"value", finite_or_null(p.statistic.value)},
             {"ci95", finite_or_null(p.statistic.ci95)},
+            {"dof", finite_or_null(p.statistic.dof)},
             {"method", p.method},
             {"threshold", threshold_json(p.threshold)},
             {"verdict", part_verdict(p)}};
+  if (part_verdict(p) == "unresolved") j["power"] = power_json(power_of(p), measure_strain);
   if (p.formula_only) j["formula_only"] = true;
   if (!p.details.empty()) j["details"] = p.details;
   return j;
@@ -56,7 +59,7 @@ std::string part_verdict(const ClaimPart& p) {
 }
 
 // The claim object: the verdict of its parts (all reproduced / any not reproduced / else
-// unresolved), the part that decides it as `statistic`, and `needed` for an unresolved claim.
+// unresolved), the part that decides it as `statistic`, and `power` for an unresolved claim.
 json claim_json(const ClaimText& text, const std::vector<ClaimPart>& parts, const std::string& tier,
                 double measure_strain, json details) {
   std::vector<std::string> verdicts;
@@ -79,8 +82,8 @@ json claim_json(const ClaimText& text, const std::vector<ClaimPart>& parts, cons
       break;
     }
     if (overall == "unresolved") {
-      const double f = data_factor_needed(parts[k].statistic, parts[k].threshold);
-      score = std::isfinite(f) ? f : 1e300;
+      const PowerStatement p = power_of(parts[k]);
+      score = p.available ? 1.0 - p.probability_now : 2.0;
     } else {
       const double m = margin(parts[k].statistic.value, parts[k].threshold);
       score = parts[k].statistic.ci95 > 0.0 ? parts[k].statistic.ci95 / m : 0.0;
@@ -96,6 +99,7 @@ json claim_json(const ClaimText& text, const std::vector<ClaimPart>& parts, cons
     j["statistic"] = {{"name", p.name},
                       {"value", finite_or_null(p.statistic.value)},
                       {"ci95", finite_or_null(p.statistic.ci95)},
+                      {"dof", finite_or_null(p.statistic.dof)},
                       {"method", p.method}};
     j["threshold"] = threshold_json(p.threshold);
   } else {
@@ -107,30 +111,14 @@ json claim_json(const ClaimText& text, const std::vector<ClaimPart>& parts, cons
   j["tier"] = tier;
   if (parts.size() > 1) {
     j["parts"] = json::array();
-    for (const ClaimPart& p : parts) j["parts"].push_back(part_json(p));
+    for (const ClaimPart& p : parts) j["parts"].push_back(part_json(p, measure_strain));
   }
-  if (overall == "unresolved" && !parts.empty()) {
-    double factor = 0.0;
-    for (std::size_t k = 0; k < parts.size(); ++k)
-      if (verdicts[k] == "unresolved")
-        factor = std::max(factor, data_factor_needed(parts[k].statistic, parts[k].threshold));
-    if (std::isfinite(factor) && factor > 0.0) {
-      j["needed"] = {
-          {"data_factor", factor},
-          {"measure_strain", finite_or_null(measure_strain * factor)},
-          {"current_measure_strain", finite_or_null(measure_strain)},
-          {"basis",
-           "the 95% interval shrinks as 1/sqrt(independent data): a measuring window this many "
-           "times longer (or a cross-section this many times larger) would decide the claim if "
-           "the value stayed where it is"}};
-    } else {
-      j["needed"] = {{"data_factor", nullptr},
-                     {"basis", "the value is not finite or sits on the threshold: more data of "
-                               "the same kind cannot be estimated to decide it"}};
-    }
-  } else {
-    j["needed"] = nullptr;
-  }
+  // An unresolved claim: the power rule for its deciding part (power.hpp); every part's own in
+  // `parts`.
+  if (overall == "unresolved" && !parts.empty())
+    j["power"] = power_json(power_of(parts[decide]), measure_strain);
+  else
+    j["power"] = nullptr;
   if (!details.empty()) j["details"] = details;
   return j;
 }
@@ -153,22 +141,6 @@ std::string verdict(const ClaimEstimate& s, const Threshold& t) {
       return "unresolved";
   }
   return "unresolved";
-}
-
-double data_factor_needed(const ClaimEstimate& s, const Threshold& t) {
-  if (!std::isfinite(s.value) || !std::isfinite(s.ci95)) return nan;
-  double distance = 0.0;
-  if (t.kind == Threshold::Kind::inside) {
-    // Inside: the nearer edge; outside: the edge it must be shown to lie beyond.
-    distance = (s.value > t.lo && s.value < t.hi) ? std::min(s.value - t.lo, t.hi - s.value)
-                                                  : std::min(std::abs(s.value - t.lo),
-                                                             std::abs(s.value - t.hi));
-  } else {
-    distance = std::abs(s.value - t.value);
-  }
-  if (!(distance > 0.0)) return nan;
-  const double f = s.ci95 / distance;
-  return f * f;
 }
 
 nlohmann::json threshold_json(const Threshold& t) {

@@ -5,9 +5,11 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <cmath>
+#include <functional>
 #include <map>
 #include <memory>
-#include <cmath>
+#include <regex>
 #include <ostream>
 #include <sstream>
 #include <string>
@@ -138,7 +140,12 @@ ConcaveCase read_case(const fs::path& dir, const std::string& rule, bool require
   c.phi_mean = scene_number(scene, SceneKey::particles_phi);
   c.g = c.diffusion.contains("g") && c.diffusion["g"].is_number() ? c.diffusion["g"].get<double>()
                                                                   : scene_number(scene, SceneKey::flow_g);
-  c.key = phi_key(c.phi_mean) + "_" + g_key(c.g);
+  // A second seed of a case is its own run (replicates of the resolved tier): the seed joins its key.
+  const double seed = number_or_nan(c.diffusion.value("seed", json()));
+  const std::string seed_suffix = std::isfinite(seed) && seed != 1.0 ? fmt::format("_s{:.0f}", seed) : "";
+  c.key = phi_key(c.phi_mean) + "_" + g_key(c.g) + seed_suffix;
+  c.context.chain = phi_key(c.phi_mean) + seed_suffix;
+  c.context.flow_height = number_or_nan(c.diffusion.value("flow_height", json()));
   // The engine's verdict (granular-sim exits 4, and the pipeline leaves the split_into_blocks
   // marker) or the analysis's own.
   c.split = c.diffusion.value("split_into_blocks", false) || fs::exists(dir / "split_into_blocks");
@@ -172,6 +179,7 @@ ConcaveRun claim_run(const ConcaveCase& c) {
   r.split = c.split;
   r.stationary = c.stationary;
   r.measure_strain = at_path(c.diffusion, "window.window_strain");
+  r.prepare_strain = scene_number(scene_of(c.diffusion), SceneKey::run_strain_prepare);
   if (c.prepared_longer.is_object()) {
     r.extensions = c.prepared_longer.value("extensions", 0);
     r.extension_strain = number_or_nan(c.prepared_longer.value("extension_strain_each", json()));
@@ -662,6 +670,174 @@ json g0_study(const std::vector<G0Run>& runs, const ScalingBasis& basis, const f
   return out;
 }
 
+// ---- replicates: a second seed of runs of the inputs -----------------------------------------
+
+// The centre layers (|z - z0| <= 4 d) of a case as points.
+std::vector<ScaledPoint> centre_points(const ConcaveCase& c) {
+  std::vector<ScaledPoint> out;
+  const double t = at_path(c.diffusion, "statistics.student_t");
+  for (const json& layer : c.used_layers) {
+    const ScaledPoint p = concave_point(layer, c.key, t, c.context);
+    if (std::abs(p.z - p.z0) <= 4.0) out.push_back(p);
+  }
+  return out;
+}
+
+// Mean over the layers both seeds hold (matched by height) of ln(a / b) of one value, with the
+// interval of mean_offset: the larger of the layers' errors combined and their scatter, 1.96 se.
+json seed_difference(const std::vector<ScaledPoint>& a, const std::vector<ScaledPoint>& b,
+                     const std::function<ClaimEstimate(const ScaledPoint&)>& value) {
+  std::vector<double> r, var;
+  for (const ScaledPoint& pa : a)
+    for (const ScaledPoint& pb : b) {
+      if (std::abs(pa.z - pb.z) > 1e-6) continue;
+      const ClaimEstimate va = value(pa), vb = value(pb);
+      if (!(va.value > 0.0) || !(vb.value > 0.0)) continue;
+      r.push_back(std::log(va.value / vb.value));
+      const double sa = standard_error(va, pa.student_t) / va.value, sb = standard_error(vb, pb.student_t) / vb.value;
+      var.push_back(sa * sa + sb * sb);
+    }
+  if (r.empty()) return nullptr;
+  const double n = static_cast<double>(r.size());
+  double own = 0.0;
+  for (const double v : var) own += v / (n * n);
+  const double scatter = r.size() > 1 ? standard_deviation(r) * standard_deviation(r) / n : 0.0;
+  return {{"mean_ln_ratio", mean(r)}, {"ci95", 1.959963984540054 * std::sqrt(std::max(own, scatter))}, {"layers", r.size()}};
+}
+
+struct ReplicateStudy {
+  json report = json::object();
+  std::string markdown;
+  std::string headline_clusters = "runs";
+};
+
+// Each replicate against its twin (the run of the same folder name without _s<seed>): the centre
+// layers' D and T between the seeds, both seeds' offsets from the references; and over the 10 d
+// concave chains run with both seeds, the correlation between neighbouring g of the seed-to-seed
+// differences of each run's departure (mean y and slope of the slope statistic), which decides
+// the clusters of the headline intervals (paper/methods.md, section 9, "Clusters").
+ReplicateStudy replicate_study(const ScalingOptions& options, const ScalingBasis& basis) {
+  ReplicateStudy out;
+  if (options.replicates.empty()) return out;
+  std::map<std::string, fs::path> twins;
+  for (const auto* list : {&options.concave, &options.concave_L20, &options.g0})
+    for (const fs::path& d : *list) twins[d.filename().string()] = d;
+  const Reference* ref = nullptr;
+  std::string ref_id;
+  for (const char* id : {"lfl20", "lfl10", "wc20", "wc10"})
+    if ((ref = basis.find(id))) {
+      ref_id = id;
+      break;
+    }
+  const std::regex seed_re(R"(^(.*)_s([0-9]+)$)");
+  json pairs = json::object();
+  struct ChainPoint {
+    std::string chain;
+    double g;
+    double d_mean, d_slope;
+  };
+  std::vector<ChainPoint> chain_points;
+  out.markdown += "| replicate | twin | layers | ln ratio D_yy/(gdot d^2) | D_xx/(gdot d^2) | T | offset from " + ref_id +
+                  " (D_yy/(gdot d^2)): seed 1 | seed 2 |\n|---|---|---|---|---|---|---|---|\n";
+  for (const fs::path& dir : options.replicates) {
+    std::smatch m;
+    const std::string name = dir.filename().string();
+    if (!std::regex_match(name, m, seed_re) || !twins.contains(m[1].str()))
+      throw InputError(dir, "a replicate folder is named <twin>_s<seed> after a run folder given to the scaling");
+    const ConcaveCase a = read_case(dir, options.layers, options.require_stationary);
+    const ConcaveCase b = read_case(twins[m[1].str()], options.layers, options.require_stationary);
+    const std::vector<ScaledPoint> ca = centre_points(a), cb = centre_points(b);
+    json e = {{"twin", m[1].str()},
+              {"seed", std::stoi(m[2].str())},
+              {"split_into_blocks", {a.split, b.split}},
+              {"stationary", {a.stationary, b.stationary}},
+              {"centre_layers", {ca.size(), cb.size()}},
+              {"D_yy_over_gdot_d2", seed_difference(ca, cb, [](const ScaledPoint& p) { return p.yy_gdot; })},
+              {"D_xx_over_gdot_d2", seed_difference(ca, cb, [](const ScaledPoint& p) { return p.xx_gdot; })},
+              {"T", seed_difference(ca, cb, [](const ScaledPoint& p) { return p.T; })}};
+    json offsets = json::object();
+    std::string off_text[2] = {"n/a", "n/a"};
+    if (ref) {
+      int k = 0;
+      for (const auto* pts : {&cb, &ca}) {
+        const Offset o = mean_offset(*ref, *pts, Quantity::yy_gdot, FitForm::origin);
+        offsets[k == 0 ? "seed_1" : "seed_2"] = {{"mean_ln_ratio", finite_or_null(o.estimate.value)},
+                                                {"ci95", finite_or_null(o.estimate.ci95)}};
+        off_text[k] = fmt::format("{:+.3f} +- {:.3f}", o.estimate.value, o.estimate.ci95);
+        ++k;
+      }
+    }
+    e["offset_from_" + ref_id] = offsets;
+    const auto cell_of = [](const json& j) {
+      return j.is_object() ? fmt::format("{:+.3f} +- {:.3f}", j["mean_ln_ratio"].get<double>(), j["ci95"].get<double>())
+                           : std::string("n/a");
+    };
+    out.markdown += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} |\n", name, m[1].str(), ca.size(),
+                                cell_of(e["D_yy_over_gdot_d2"]), cell_of(e["D_xx_over_gdot_d2"]), cell_of(e["T"]),
+                                off_text[0], off_text[1]);
+    pairs[name] = e;
+    // A concave run of the tier's 10 d chains: its departure for the chain correlation.
+    if (ref && std::isfinite(a.g) && a.g > 0.0 && std::abs(a.cell_x - 10.0) < 1e-9 && !a.split && a.stationary &&
+        !b.split && b.stationary) {
+      std::vector<ScaledPoint> pa, pb;
+      const double ta = at_path(a.diffusion, "statistics.student_t"), tb = at_path(b.diffusion, "statistics.student_t");
+      for (const json& l : a.used_layers) pa.push_back(concave_point(l, a.key, ta, a.context));
+      for (const json& l : b.used_layers) pb.push_back(concave_point(l, b.key, tb, b.context));
+      const auto da = run_departures(*ref, pa, Quantity::yy_gdot), db = run_departures(*ref, pb, Quantity::yy_gdot);
+      if (da.contains(a.key) && db.contains(b.key))
+        chain_points.push_back({phi_key(b.phi_mean), b.g, da.at(a.key).mean_y - db.at(b.key).mean_y,
+                                da.at(a.key).slope - db.at(b.key).slope});
+    }
+  }
+  out.report["pairs"] = pairs;
+  out.report["reference"] = ref_id;
+  // Neighbouring g of one chain: corr(delta_k, delta_{k+1}), uncentred (delta has mean 0 when the
+  // seeds are independent), Fisher's interval.
+  std::ranges::sort(chain_points, [](const ChainPoint& x, const ChainPoint& y) {
+    return x.chain != y.chain ? x.chain < y.chain : x.g < y.g;
+  });
+  json corr = json::object();
+  bool correlated = false;
+  for (const auto& [name, member] : {std::pair{"mean_y", &ChainPoint::d_mean}, std::pair{"slope", &ChainPoint::d_slope}}) {
+    double sab = 0.0, saa = 0.0, sbb = 0.0;
+    std::size_t n = 0;
+    for (std::size_t k = 0; k + 1 < chain_points.size(); ++k) {
+      if (chain_points[k].chain != chain_points[k + 1].chain) continue;
+      const double x = chain_points[k].*member, y = chain_points[k + 1].*member;
+      if (!std::isfinite(x) || !std::isfinite(y)) continue;
+      sab += x * y;
+      saa += x * x;
+      sbb += y * y;
+      ++n;
+    }
+    const double rho = n > 0 && saa > 0.0 && sbb > 0.0 ? sab / std::sqrt(saa * sbb) : nan;
+    double lo = nan, hi = nan;
+    if (n > 3 && std::abs(rho) < 1.0) {
+      const double z = std::atanh(rho), w = 1.959963984540054 / std::sqrt(static_cast<double>(n) - 3.0);
+      lo = std::tanh(z - w);
+      hi = std::tanh(z + w);
+    }
+    correlated = correlated || lo > 0.0;
+    corr[name] = {{"rho", finite_or_null(rho)}, {"ci95_lo", finite_or_null(lo)}, {"ci95_hi", finite_or_null(hi)},
+                  {"neighbour_pairs", n}};
+  }
+  out.headline_clusters = correlated ? "chains" : "runs";
+  corr["runs_compared"] = chain_points.size();
+  corr["rule"] = "the headline intervals take the chains of preparation as clusters when the 95% interval of either "
+                 "correlation lies above 0, the runs otherwise (chains as an alternative); fewer than 4 neighbour pairs "
+                 "give no interval and leave the runs";
+  corr["headline_clusters"] = out.headline_clusters;
+  out.report["chain_correlation"] = corr;
+  out.markdown += fmt::format(
+      "\nCentre layers (|z - z0| <= 4 d), matched by height: mean ln(seed 2 / seed 1), 95% interval. Chains of "
+      "preparation (10 d cells, {} runs with both seeds): correlation between neighbouring g of the seed-to-seed "
+      "difference of a run's mean departure {} and of its slope {}; headline clusters: {}.\n\n",
+      chain_points.size(), corr["mean_y"]["rho"].is_number() ? fmt::format("{:.2f}", corr["mean_y"]["rho"].get<double>()) : "n/a",
+      corr["slope"]["rho"].is_number() ? fmt::format("{:.2f}", corr["slope"]["rho"].get<double>()) : "n/a",
+      out.headline_clusters);
+  return out;
+}
+
 // The g = 0 level of a reference: one factor per quantity and fit form from the centre layers of
 // the g = 0 runs of one cross-section.
 std::shared_ptr<Reference> level_reference(const std::string& id, const std::shared_ptr<const Reference>& base,
@@ -839,7 +1015,9 @@ BasisResult build_basis(const ScalingOptions& options, const HomogeneousPoints& 
     wide_docs.push_back(c.diffusion);
     b.basis.runs_L20.push_back(claim_run(c));
     const double t = at_path(c.diffusion, "statistics.student_t");
-    for (const json& layer : c.used_layers) b.basis.concave_L20.push_back(concave_point(layer, c.key, t, c.context));
+    // Labelled apart from the 10 d run of the same case (its chain, the phi and seed, is shared).
+    for (const json& layer : c.used_layers)
+      b.basis.concave_L20.push_back(concave_point(layer, "L20_" + c.key, t, c.context));
   }
   b.basis.concave_L20_measure_strain = mean_window_strain(wide_docs);
   if (!wide.empty()) {
@@ -886,10 +1064,16 @@ BasisResult build_basis(const ScalingOptions& options, const HomogeneousPoints& 
   b.report["size_study"] = size_study(options, std::isfinite(tau_hi) ? tau_hi : 3.0, size_md);
   if (!b.report["size_study"].empty()) write_size_table(options.out_dir, b.report["size_study"]);
   b.report["g0"] = g0_study(g0, b.basis, options.out_dir, g0_md);
+  for (const fs::path& dir : options.paper_protocol)
+    b.basis.protocol_runs.push_back(claim_run(read_case(dir, options.layers, options.require_stationary)));
+  const ReplicateStudy replicates = replicate_study(options, b.basis);
+  b.report["replicates"] = replicates.report;
+  b.basis.headline_clusters = replicates.headline_clusters;
   b.report["cross_section"] = cross_section(wide, cases, options.out_dir, cross_md);
   if (!size_md.empty()) b.markdown += "### The size of the homogeneous cell\n\n" + size_md;
   if (!g0_md.empty()) b.markdown += "### Where the concave geometry meets homogeneous shear (g = 0)\n\n" + g0_md;
   if (!cross_md.empty()) b.markdown += "### The paper's 20 x 20 x 20 d cell against the 10 x 10 x 20 d one\n\n" + cross_md;
+  if (!replicates.markdown.empty()) b.markdown += "### A second seed\n\n" + replicates.markdown;
   (void)hom;
   return b;
 }
@@ -903,16 +1087,17 @@ std::string robustness_markdown(const json& claims) {
     if (!c.contains("robustness")) continue;
     const json& h = c["details"]["headline_choice"];
     const json& s = c["statistic"];
-    md += fmt::format("| `{}` | reference {}, cell {}, grouping {}, T {}, fit {} | {} | {} | {} |\n", c["id"].get<std::string>(),
-                      h["reference"].get<std::string>(), h["cell"].get<std::string>(), h["grouping"].get<std::string>(),
-                      h["T"].get<std::string>(), h["fit"].get<std::string>(),
+    std::string choice;
+    for (const auto& [key, value] : h.items())
+      if (value.is_string()) choice += (choice.empty() ? "" : ", ") + key + " " + value.get<std::string>();
+    md += fmt::format("| `{}` | {} | {} | {} | {} |\n", c["id"].get<std::string>(), choice,
                       s["value"].is_number() ? fmt::format("{:.4g} +- {:.2g}", s["value"].get<double>(), s["ci95"].is_number() ? s["ci95"].get<double>() : nan) : "n/a",
                       c["verdict"].get<std::string>(), c["robustness_summary"]["summary"].get<std::string>());
     detail += fmt::format("\n`{}`:\n\n| changed | to | statistic | value | verdict | layers (other group) | runs |\n|---|---|---|---|---|---|---|\n",
                           c["id"].get<std::string>());
     for (const json& v : c["robustness"]) {
       const std::string dim = v["dimension"];
-      const std::string to = dim == "statistic" ? v["statistic"].get<std::string>() : v["choice"][dim].get<std::string>();
+      const std::string to = v["choice"][dim].get<std::string>();
       detail += fmt::format("| {} | {} | {} | {} | {} | {} ({}) | {} |\n", dim, to, v["statistic"].get<std::string>(),
                             v["value"].is_number() ? fmt::format("{:.4g} +- {:.2g}", v["value"].get<double>(), v["ci95"].is_number() ? v["ci95"].get<double>() : nan) : "n/a",
                             v["verdict"].get<std::string>(), v["points"].get<std::size_t>(), v["points_other_group"].get<std::size_t>(),
@@ -1019,6 +1204,8 @@ json run_scaling(const ScalingOptions& given) {
   for (const auto& dir : options.size_study) result["inputs"]["size_study"].push_back(dir.string());
   for (const auto& dir : options.g0) result["inputs"]["g0"].push_back(dir.string());
   for (const auto& dir : options.concave_L20) result["inputs"]["concave_L20"].push_back(dir.string());
+  for (const auto& dir : options.replicates) result["inputs"]["replicates"].push_back(dir.string());
+  for (const auto& dir : options.paper_protocol) result["inputs"]["paper_protocol"].push_back(dir.string());
   write_atomically(out / "claims.md", [&](std::ostream& o) { o << claims_table(claims); });
   write_atomically(out / "verdicts.md", [&](std::ostream& o) { o << verdict_table(claims); });
   write_atomically(out / "basis.md", [&](std::ostream& o) { o << basis.markdown << robustness_markdown(claims); });

@@ -65,6 +65,13 @@ ScaledPoint concave_point(const json& layer, const std::string& run, double stud
   p.xi_reaches_half_cell = xi_reaches_half_cell(layer);
   p.half_cell = at_path(layer, "eddies.half_cell");
   p.inertial_number = number_or_nan(layer.value("inertial_number", json()));
+  p.T = {T, number_or_nan(layer.value("T_ci95", json()))};
+  p.T_window = {T_window, p.T.ci95 / p.T.value * T_window};
+  p.shear_rate = estimate_at(layer, "shear_rate");
+  if (!std::isfinite(p.shear_rate.ci95))
+    p.shear_rate = {number_or_nan(layer.value("shear_rate", json())), number_or_nan(layer.value("shear_rate_ci95", json()))};
+  p.wall_distance = context.flow_height / 2.0 - std::abs(p.z - p.z0);
+  p.chain = context.chain;
   return p;
 }
 

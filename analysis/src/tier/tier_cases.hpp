@@ -38,7 +38,8 @@ inline constexpr const char* concave_xx = "xx_instantaneous";
 // What a concave layer's point needs from its run: g, the mid-plane and d grad(T)/T of the
 // window-mean temperature per layer.
 struct RunContext {
-  double g = nan, z0 = nan;
+  double g = nan, z0 = nan, flow_height = nan;
+  std::string chain;
   std::map<int, double> dgradT_window;
 };
 

@@ -58,7 +58,7 @@ LagTable read_lag_table(const std::filesystem::path& file);
 // One homogeneous run as a node of the references.
 struct ReferenceNode {
   std::string run;
-  double phi = claim_nan, T = claim_nan, shear_rate = claim_nan, student_t = claim_nan;
+  double phi = claim_nan, T = claim_nan, T_ci95 = claim_nan, shear_rate = claim_nan, student_t = claim_nan;
   // Whole cell: D_yy, D_xx and their intercept forms (value, ci95).
   ClaimEstimate D_yy, D_xx, D_yy_intercept, D_xx_intercept;
   // The whole-cell D/(d sqrt T) of diffusion.json: its interval comes from per-block ratios, so it
@@ -129,6 +129,9 @@ Offset mean_offset(const Reference& ref, const std::vector<ScaledPoint>& points,
 struct PointTerms {
   std::vector<double> value;
   std::vector<std::string> cluster;
+  // The measurement noise of each value (first order, from the blocks of its run): var(e_i) of
+  // e_i = r^2 - v is 4 r^2 v + 2 v^2 (the power rule's noise share).
+  std::vector<double> noise_var;
   std::vector<std::vector<double>> grad_se;  // [point][source]: d value / d ln source * se_rel
   std::size_t outside_range = 0;
 };
@@ -143,15 +146,9 @@ ClaimEstimate mean_of_terms(const PointTerms& t);
 // Mean of a minus mean of b, cluster-robust, plus the shared noise of the difference.
 ClaimEstimate difference_of_terms(const PointTerms& a, const PointTerms& b);
 
-// The within-flow statistic, no reference involved: per run with both groups, the mean of
-// ln S over its strong-gradient layers minus that over its weak-gradient ones; value the mean
-// over the runs, interval t_{R-1} sd / sqrt(R) over the R runs.
-struct WithinFlow {
-  ClaimEstimate estimate;
-  std::vector<double> per_run;
-  std::vector<std::string> runs;
-};
-WithinFlow within_flow(const std::vector<ScaledPoint>& points, Quantity q, FitForm f,
-                       const std::vector<bool>& strong, const std::vector<bool>& weak);
+// The measurement-noise variance of mean_of_terms (of difference_of_terms: a and b), and
+// its share of the statistic's variance.
+double noise_variance_of_mean(const PointTerms& t);
+double noise_variance_of_difference(const PointTerms& a, const PointTerms& b);
 
 }  // namespace granular_analysis

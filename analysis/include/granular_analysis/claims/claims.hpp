@@ -5,8 +5,9 @@
 // "Claims and verdicts"):
 //   reproduced      the whole interval is on the paper's side of the threshold;
 //   not reproduced  the whole interval is on the other side;
-//   unresolved      the interval contains the threshold: `needed` estimates how much longer the
-//                   measuring window would have to be (intervals shrink as 1/sqrt(strain)).
+//   unresolved      the interval contains the threshold: `power` (power.hpp) says which verdict the
+//                   estimate points to and how many flows, or how much more strain per flow, would
+//                   decide it with 80% probability.
 // A claim with several parts (e.g. "D and the xx-yy gap both grow") is reproduced when every
 // part is, not reproduced when any part is not, unresolved otherwise.
 #include <cstddef>
@@ -24,6 +25,7 @@ inline constexpr double claim_nan = std::numeric_limits<double>::quiet_NaN();
 struct ClaimEstimate {
   double value = claim_nan;
   double ci95 = claim_nan;  // half-width; 0 for a quantity without noise (a formula, a count)
+  double dof = claim_nan;   // degrees of freedom of a clustered interval (Bell-McCaffrey); NaN: none
 };
 
 // above: the paper's side is value > threshold; below: value < threshold; inside: lo < value < hi.
@@ -40,18 +42,12 @@ struct Threshold {
 // "reproduced", "not reproduced" or "unresolved" (also for a non-finite value or interval).
 std::string verdict(const ClaimEstimate& statistic, const Threshold& threshold);
 
-// For an unresolved statistic: the factor by which its interval must shrink squared, i.e. how
-// many times more independent data (strain of the measuring window, or cross-section) would
-// decide it at the present value: (ci95 / distance to the nearest threshold)^2. NaN when the
-// value sits on a threshold or is not finite; 1 or less when already decided.
-double data_factor_needed(const ClaimEstimate& statistic, const Threshold& threshold);
-
 nlohmann::json threshold_json(const Threshold& threshold);
 
 // A mean over points grouped in clusters (the layers of one run are correlated; runs are
 // independent): the value is the plain mean of the point values, the interval the
-// cluster-robust one, t_{G-1, 0.975} sqrt(G/(G-1) sum_c (sum_{i in c} (x_i - mean))^2) / n with
-// G clusters. NaN interval with fewer than 2 clusters.
+// cluster-robust CR2 one with Bell-McCaffrey degrees of freedom (core/cluster_robust.hpp).
+// NaN interval with fewer than 2 clusters.
 ClaimEstimate cluster_mean(const std::vector<double>& values,
                            const std::vector<std::string>& clusters);
 
@@ -61,6 +57,15 @@ ClaimEstimate cluster_mean(const std::vector<double>& values,
 // paper's own statements imply (its formula with its stated parameters), not a measurement: when
 // it lies on the wrong side of the threshold the paper's statements contradict each other, and
 // its verdict is "inconsistent" instead of "not reproduced" (paper/methods.md, section 9).
+// How a statistic's variance splits, for the power rule (power.hpp): the share that is the
+// measurement noise of each flow (shrinks with strain) and the number of independent flows
+// (clusters) it rests on. NaN noise share: the whole variance taken as measurement noise (a
+// statistic of single runs with block intervals); NaN flows: the flows are not counted.
+struct VarianceSplit {
+  double noise_share = claim_nan;
+  double flows = claim_nan;
+};
+
 struct ClaimPart {
   std::string name;
   ClaimEstimate statistic;
@@ -68,6 +73,7 @@ struct ClaimPart {
   std::string method;
   nlohmann::json details = nlohmann::json::object();
   bool formula_only = false;
+  VarianceSplit variance = {};
 };
 
 // "reproduced", "not reproduced", "unresolved", or "inconsistent" for a formula_only part.
@@ -82,7 +88,7 @@ struct ClaimText {
 
 // The claim object of claims.json: the verdict of its parts (any not reproduced: not reproduced;
 // else any inconsistent: inconsistent; else any unresolved: unresolved; else reproduced), the part
-// that decides it as `statistic`, `needed` for an unresolved claim, and `details`.
+// that decides it as `statistic`, `power` for an unresolved claim, and `details`.
 nlohmann::json claim_json(const ClaimText& text, const std::vector<ClaimPart>& parts,
                           const std::string& tier, double measure_strain,
                           nlohmann::json details = nlohmann::json::object());
@@ -91,8 +97,8 @@ nlohmann::json claim_json(const ClaimText& text, const std::vector<ClaimPart>& p
 // quantile when t is not known).
 double standard_error(const ClaimEstimate& e, double t);
 
-// Mean over group A minus mean over group B, with a cluster-robust interval (the influence of
-// each cluster on the difference; t_{G-1}).
+// Mean over group A minus mean over group B, with the cluster-robust CR2 interval and its
+// Bell-McCaffrey degrees of freedom (Welch-Satterthwaite where each cluster lies in one group).
 ClaimEstimate cluster_difference(const std::vector<double>& a, const std::vector<std::string>& ca,
                                  const std::vector<double>& b, const std::vector<std::string>& cb);
 
@@ -122,6 +128,13 @@ struct ScaledPoint {
   bool xi_reaches_half_cell = false;
   double half_cell = claim_nan;
   double inertial_number = claim_nan;  // the layer's local I (concave layers)
+  // Concave layers: the layer's temperature (frame-local and window mean) and local shear rate
+  // with their intervals, its distance from the nearer wall plane (H/2 - |z - z0|), and the chain
+  // of preparation its run belongs to (the runs continued from one homogeneous state: the mean
+  // phi and the seed).
+  ClaimEstimate T, T_window, shear_rate;
+  double wall_distance = claim_nan;
+  std::string chain;
 };
 
 // Which scaled diffusivity of a point.
@@ -174,6 +187,7 @@ struct ConcaveRun {
   int extensions = 0;
   double extension_strain = claim_nan;
   double measure_strain = claim_nan;
+  double prepare_strain = claim_nan;  // run.strain_prepare of its scene (global strain 2V/H t)
   double wall_velocity = claim_nan;
   double flow_height = claim_nan;
   // Flowing layers not adjacent to a wall, bottom to top (none when split).

@@ -11,10 +11,14 @@
 #include <vector>
 
 #include "granular_analysis/claims/claims.hpp"
+#include "granular_analysis/core/cluster_robust.hpp"
 
 namespace granular_analysis::estimators {
 
 inline constexpr double z975 = 1.959963984540054;  // the standard normal's 97.5% point
+
+// The claims' form of a clustered estimate (value, 95% half-width, degrees of freedom).
+ClaimEstimate estimate_of(const RobustEstimate& r);
 
 inline bool usable(const ClaimEstimate& e) { return std::isfinite(e.value) && std::isfinite(e.ci95); }
 

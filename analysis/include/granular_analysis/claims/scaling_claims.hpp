@@ -19,6 +19,7 @@
 // and by the within-flow statistic, which involves no homogeneous curve. `robustness` lists each
 // variant's value, interval and verdict; `robustness_summary` says whether the headline verdict
 // holds under all of them.
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -35,6 +36,11 @@ struct ScalingBasis {
   std::vector<ScaledPoint> concave_L20;  // layers of the 20 d concave runs (the tier's selection rule)
   std::vector<ConcaveRun> runs_L20;
   double concave_L20_measure_strain = claim_nan;
+  // Runs prepared as the paper prepared its states (a global strain of 1e4 at their g).
+  std::vector<ConcaveRun> protocol_runs;
+  // The clusters of the headline intervals: runs, or the chains of preparation where the replicate
+  // study finds their departures correlated (basis.replicates.chain_correlation).
+  std::string headline_clusters = "runs";
   const Reference* find(std::string_view id) const;  // nullptr when absent or not usable
 };
 
@@ -45,5 +51,18 @@ std::shared_ptr<const Reference> whole_cell_reference(const std::vector<ScaledPo
 
 nlohmann::json shear_scaling_fails_with_gradient_claim(const ClaimInputs& in);
 nlohmann::json temperature_scaling_better_claim(const ClaimInputs& in, const std::string& component);
+// diffusivity_follows_temperature_yy, _xx (slope_claims.cpp): the within-run slope b of a layer's
+// departure from the shear-rate scaling against its temperature excess over homogeneous shear.
+nlohmann::json temperature_slope_claim(const ClaimInputs& in, const std::string& component);
+
+// Per run, over its bulk layers (more than 2 d from the wall plane) against a reference: the mean
+// departure y from the shear-rate scaling and the slope of y against the temperature excess x
+// (slope_claims.cpp; the replicate study compares them between seeds).
+struct RunDeparture {
+  double mean_y = claim_nan, slope = claim_nan;
+  std::size_t layers = 0;
+};
+std::map<std::string, RunDeparture> run_departures(const Reference& ref, const std::vector<ScaledPoint>& points,
+                                                   Quantity q);
 
 }  // namespace granular_analysis

@@ -30,6 +30,11 @@ struct ScalingOptions {
   std::vector<std::filesystem::path> size_study;
   std::vector<std::filesystem::path> g0;
   std::vector<std::filesystem::path> concave_L20;
+  // A second seed of runs the inputs hold (folder name <twin>_s<seed>): compared with their twins
+  // (basis.replicates), never part of the headline statistics; and the runs prepared as the paper
+  // prepared its states (1e4 strain), whose stationarity the claim `stationarity` tests.
+  std::vector<std::filesystem::path> replicates;
+  std::vector<std::filesystem::path> paper_protocol;
   std::filesystem::path out_dir;
   // Optional trajectory.h5 files whose last frame becomes the particle table of Fig. 1.
   std::filesystem::path snapshot_homogeneous;
