@@ -339,6 +339,7 @@ set(replicate_steps)
 if(GRANULAR_TIER STREQUAL "resolved")
   include(${CMAKE_CURRENT_SOURCE_DIR}/resolved_basis.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/resolved_replicates.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/design/design.cmake)
 endif()
 
 # Fig. 1 snapshots: the homogeneous initial state at phi 0.55 (a 20 d tall cell, like the

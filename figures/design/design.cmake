@@ -1,0 +1,54 @@
+# The design study of the slope claims (resolved tier; figures/design/README.md): short pilots of
+# candidate concave flows of the paper's family, from which `granular-analysis scaling
+# --design-pilots` measures each candidate's leverage in the bulk layers and chooses the flows that
+# decide the claims diffusivity_follows_temperature_yy/_xx (design.json, design.md, Fig. D). The
+# candidates and the rule were fixed before any pilot ran (the commit that added this file).
+#
+#   pilot_phi<phi>_H<H>_g<g>   10 x 10 x (H + 4) d, flow height H, the homogeneous state of its cell
+#                              (5 strain, its own seed), then 40 strain of concave flow at g and a
+#                              window of 10 strain (a frame every 0.05)
+set(design_phis 0.52 0.55 0.58)
+set(design_heights 16 24 32)
+set(design_gs 1e-06 3e-06 1e-05)
+set(design_pilot_prepare 40)
+set(design_pilot_measure 10)
+
+set(fig_design_pilot_dirs)
+set(design_steps)
+set(design_seed 100)
+foreach(phi IN LISTS design_phis)
+  fig_phi_key(key ${phi})
+  foreach(H IN LISTS design_heights)
+    math(EXPR Lz "${H} + 4")
+    foreach(g IN LISTS design_gs)
+      math(EXPR design_seed "${design_seed} + 1")
+      set(name pilot_${key}_H${H}_g${g})
+      granular_chain_dir(dir figdata ${name})
+      if(NOT fig_archive_mode OR EXISTS ${GRANULAR_FROM_ARCHIVE}/figdata/${name}/profiles.json)
+        list(APPEND fig_design_pilot_dirs ${dir})
+      endif()
+      if(fig_archive_mode)
+        continue()
+      endif()
+      granular_chain_dir(init_dir figdata init_${name})
+      granular_add_step(CHAIN figdata STEP init_${name}.run OUTPUT_DIR ${init_dir} TIMEOUT ${fig_init_timeout}
+                        COST 10000
+        COMMAND ${fig_run_plain} -- ${fig_sim} run ${fig_scenes}/homogeneous_shear.toml --out . --quiet --overwrite
+                --set "cell.size=[10,10,${Lz}]" --set particles.phi=${phi} --set particles.seed=${design_seed}
+                --set run.dt_over_tc=${fig_dt_over_tc} --set run.strain_prepare=${fig_init_prepare}
+                --set run.strain_measure=0.5 --set run.sample_every=0.5)
+      granular_add_step(CHAIN figdata STEP ${name}.run OUTPUT_DIR ${dir} REQUIRES init_${name}.run
+                        TIMEOUT ${fig_concave_timeout} COST 1000
+        COMMAND ${fig_run_case_once} -- ${fig_sim} run ${fig_scenes}/concave_flow.toml --out . --quiet --overwrite
+                --set "cell.size=[10,10,${Lz}]" --set "initial.from=${init_dir}/trajectory.h5"
+                --set flow.g=${g} --set particles.phi=${phi} --set particles.seed=${design_seed}
+                --set run.dt_over_tc=${fig_dt_over_tc} --set run.strain_prepare=${design_pilot_prepare}
+                --set run.strain_measure=${design_pilot_measure} --set run.sample_every=${fig_concave_sample})
+      granular_add_step(CHAIN figdata STEP ${name}.profiles OUTPUT_DIR ${dir} REQUIRES ${name}.run
+                        TIMEOUT ${fig_analysis_timeout}
+        COMMAND ${CMAKE_COMMAND} -P ${fig_allow_split} -- ${fig_analysis} profiles trajectory.h5 --out .)
+      fig_store_case(${name} ${dir} ${name}.profiles)
+      list(APPEND design_steps ${name}.profiles)
+    endforeach()
+  endforeach()
+endforeach()
