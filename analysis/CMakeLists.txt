@@ -26,6 +26,7 @@ set(granular_analysis_sources
   src/concave/layer_green_kubo.cpp
   src/concave/profiles.cpp
   src/concave/profiles_output.cpp
+  src/tier/design.cpp
   src/tier/fig1_tables.cpp
   src/tier/fig2_tables.cpp
   src/tier/fig3_fig4_tables.cpp

@@ -336,10 +336,25 @@ set(fig_basis_args)
 set(basis_steps)
 set(fig_replicate_args)
 set(replicate_steps)
+set(fig_design_args)
+set(design_steps)
 if(GRANULAR_TIER STREQUAL "resolved")
   include(${CMAKE_CURRENT_SOURCE_DIR}/resolved_basis.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/resolved_replicates.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/design/design.cmake)
+endif()
+
+# The package's answer leads every document's verdict table: the archived resolved tier at the
+# paper's cell (data-resolved/), beside this build's tier.
+set(fig_answer_args)
+set(fig_answer_claims ${PROJECT_SOURCE_DIR}/data-resolved/figdata/scaling/claims.json)
+if(NOT GRANULAR_TIER STREQUAL "resolved" AND EXISTS ${fig_answer_claims})
+  set(fig_answer_args --answer ${fig_answer_claims}
+      "--answer-label=the archived resolved tier (data-resolved/): the paper's 20 x 20 x 20 d concave cells and 20 d cubes with the 10 x 10 x 20 d cells, 25 and 100 strain windows"
+      "--tier-label=the ${GRANULAR_TIER} tier: 10 x 10 x 20 d concave cells and 10 d cubes, windows of ${fig_concave_measure} and ${fig_hom_measure} strain")
+elseif(GRANULAR_TIER STREQUAL "resolved")
+  set(fig_answer_args
+      "--answer-label=the resolved tier: the paper's 20 x 20 x 20 d concave cells and 20 d cubes with the 10 x 10 x 20 d cells, 25 and 100 strain windows")
 endif()
 
 # Fig. 1 snapshots: the homogeneous initial state at phi 0.55 (a 20 d tall cell, like the
@@ -354,21 +369,22 @@ if(fig_archive_mode)
   set(fig_scaling_inputs restore)
   set(fig_snapshots)
 else()
-  set(fig_scaling_inputs ${fig_hom_steps} ${fig_concave_steps} ${basis_steps} ${replicate_steps})
+  set(fig_scaling_inputs ${fig_hom_steps} ${fig_concave_steps} ${basis_steps} ${replicate_steps} ${design_steps})
   set(fig_snapshots --snapshot-homogeneous ${fig1_homogeneous}/trajectory.h5
                     --snapshot-concave ${fig1_concave}/trajectory.h5)
 endif()
 granular_add_step(CHAIN figdata STEP scaling OUTPUT_DIR ${fig_scaling_dir}
                   REQUIRES ${fig_scaling_inputs} TIMEOUT 600
-  COMMAND ${fig_analysis} scaling --out . --layers ${fig_layers} --tier ${GRANULAR_TIER}
+  COMMAND ${fig_analysis} scaling --out . --layers ${fig_layers} --tier ${GRANULAR_TIER} ${fig_answer_args}
           --homogeneous ${fig_hom_dirs} --concave ${fig_concave_dirs} ${fig_basis_args} ${fig_replicate_args}
-          ${fig_snapshots})
+          ${fig_design_args} ${fig_snapshots})
 
 # The archive refresh (GRANULAR_STORE_ARCHIVE): the scaling's outputs stored with the cases, and
 # the resolved tier's regression references written from them (make_references.cmake).
 if(GRANULAR_STORE_ARCHIVE AND NOT fig_archive_mode)
   set(fig_scaling_files claims.json claims.md verdicts.md scaling.json basis.md snapshot_homogeneous.dat
-      snapshot_concave.dat reference_curves.dat reference_curves.gp cross_section.dat cross_section.gp)
+      snapshot_concave.dat reference_curves.dat reference_curves.gp cross_section.dat cross_section.gp design.json
+      design.md design_chosen.cmake)
   string(REPLACE ";" "," fig_scaling_files_arg "${fig_scaling_files}")
   granular_add_step(CHAIN figdata STEP scaling.store OUTPUT_DIR ${fig_scaling_dir} REQUIRES scaling TIMEOUT 120
     COMMAND ${CMAKE_COMMAND} -DFROM=${fig_scaling_dir} -DTO=${fig_store_dir}/figdata/scaling

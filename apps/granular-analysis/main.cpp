@@ -231,6 +231,16 @@ void add_scaling(CLI::App& app, Cli& c) {
                       "second seeds of runs given above (folder <twin>_s<seed>), compared with their twins");
   c.scaling->add_option("--paper-protocol", c.scaling_options.paper_protocol,
                       "concave runs prepared over the paper's 1e4 strain (the claim stationarity)");
+  c.scaling->add_option("--answer", c.scaling_options.answer,
+                      "claims.json of the package's answer (the archived resolved tier), to lead verdicts.md with");
+  c.scaling->add_option("--answer-label", c.scaling_options.answer_label, "what the answer's column rests on");
+  c.scaling->add_option("--tier-label", c.scaling_options.tier_label, "what this tier's column rests on");
+  c.scaling->add_option("--design-pilots", c.scaling_options.design_pilots,
+                      "pilot runs of the design study (profiles.json, timing.txt; figures/design/README.md)");
+  c.scaling->add_option("--design-budget", c.scaling_options.design_budget_core_hours,
+                      "core-hours of this machine the design study may spend on its flows")
+      ->check(CLI::Range(0.0, 1e4))
+      ->capture_default_str();
   c.scaling->add_option("--out", c.scaling_options.out_dir, "output directory")->required();
   c.scaling->add_option("--snapshot-homogeneous", c.scaling_options.snapshot_homogeneous,
                       "trajectory.h5 whose last frame is written as snapshot_homogeneous.dat");

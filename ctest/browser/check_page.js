@@ -47,7 +47,7 @@
     }
     // 3. Every claim: a row of the verdict table linking to it, a marked verdict, and its section.
     const table = Array.from(document.querySelectorAll("table")).find((t) =>
-        Array.from(t.querySelectorAll("thead th")).some((th) => th.textContent.trim() === "verdict") &&
+        Array.from(t.querySelectorAll("thead th")).some((th) => th.textContent.trim().startsWith("verdict")) &&
         t.querySelector('tbody a[href^="#claim-"]'));
     if (!table) fails.push("no verdict table (a table with a verdict column and claim links)");
     const rows = table ? Array.from(table.querySelectorAll("tbody tr")) : [];

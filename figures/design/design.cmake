@@ -52,3 +52,12 @@ foreach(phi IN LISTS design_phis)
     endforeach()
   endforeach()
 endforeach()
+
+# The budget of the chosen 10 d flows, in core-hours of this machine: the study's 4 core-hours where
+# make bench's LAMMPS serial row takes 1.7 s, scaled to this machine's row (1.56 s on the machine
+# that ran it: 3.67), less the pilots (about 0.4) and the six 20 d replications (about 0.6).
+set(design_budget 2.6)
+set(fig_design_args)
+if(fig_design_pilot_dirs)
+  set(fig_design_args --design-pilots ${fig_design_pilot_dirs} --design-budget ${design_budget})
+endif()

@@ -83,16 +83,19 @@ local function claims_as_blocks(tbl)
   return blocks
 end
 
--- A table's verdict column: the cell's text, if it is one verdict word, becomes its badge.
+-- A table's verdict columns (headers starting with "verdict"): the cell's text, if it is one verdict word,
+-- becomes its badge.
 local function mark_table(tbl)
   local as_blocks = claims_as_blocks(tbl)
   if as_blocks then return as_blocks end
   local column = nil
   local head = tbl.head.rows[1]
   if not head then return nil end
+  local columns = {}
   for i, c in ipairs(head.cells) do
-    if pandoc.utils.stringify(c.contents) == "verdict" then column = i end
+    if pandoc.utils.stringify(c.contents):sub(1, 7) == "verdict" then table.insert(columns, i) end
   end
+  column = columns[1]
   for _, body in ipairs(tbl.bodies) do
     for _, row in ipairs(body.body) do
       for _, c in ipairs(row.cells) do
@@ -103,9 +106,11 @@ local function mark_table(tbl)
   if not column then return tbl end
   for _, body in ipairs(tbl.bodies) do
     for _, row in ipairs(body.body) do
-      local c = row.cells[column]
-      local text = pandoc.utils.stringify(c.contents)
-      if words[text] then c.contents = {pandoc.Plain({badge(text)})} end
+      for _, k in ipairs(columns) do
+        local c = row.cells[k]
+        local text = pandoc.utils.stringify(c.contents)
+        if words[text] then c.contents = {pandoc.Plain({badge(text)})} end
+      end
     end
   end
   return tbl

@@ -283,6 +283,48 @@ std::map<std::string, RunDeparture> run_departures(const Reference& ref, const s
   return out;
 }
 
+double reference_theta(const Reference& ref, double phi) { return theta_at(ref, phi).theta; }
+
+SlopeScores slope_run_scores(const ClaimInputs& in, Quantity q) {
+  SlopeScores out;
+  ScalingChoice h = headline_choice(in, "all");
+  if (has_cell(in, "both")) h.cell = "both";
+  h.clusters = "runs";
+  out.reference = h.reference;
+  const ReferenceHolder ref = reference_of(in, h.reference);
+  if (!ref.ref) return out;
+  std::size_t outside = 0;
+  const std::vector<SlopePoint> sp = slope_points(*ref.ref, points_of(in, h), q, h, outside);
+  std::map<std::string, std::vector<const SlopePoint*>> by_run;
+  for (const SlopePoint& s : sp) by_run[s.run].push_back(&s);
+  std::map<std::string, std::pair<double, double>> mean_of;
+  double Sxx = 0.0, Sxy = 0.0;
+  for (const auto& [run, v] : by_run) {
+    double mx = 0.0, my = 0.0;
+    for (const SlopePoint* s : v) {
+      mx += s->x / static_cast<double>(v.size());
+      my += s->y / static_cast<double>(v.size());
+    }
+    mean_of[run] = {mx, my};
+    for (const SlopePoint* s : v) {
+      Sxx += (s->x - mx) * (s->x - mx);
+      Sxy += (s->x - mx) * (s->y - my);
+    }
+  }
+  if (!(Sxx > 0.0)) return out;
+  out.slope = Sxy / Sxx;
+  for (const auto& [run, v] : by_run) {
+    SlopeRunScore r{run, 0.0, 0.0};
+    for (const SlopePoint* s : v) {
+      const double xt = s->x - mean_of[run].first, yt = s->y - mean_of[run].second;
+      r.leverage += xt * xt;
+      r.score += xt * (yt - out.slope * xt);
+    }
+    out.runs.push_back(r);
+  }
+  return out;
+}
+
 json temperature_slope_claim(const ClaimInputs& in, const std::string& component) {
   const bool yy = component == "yy";
   const ClaimText text{

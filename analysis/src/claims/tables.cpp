@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -89,6 +90,29 @@ std::string claims_table(const nlohmann::json& claims) {
   for (const ClaimRow& r : claim_rows(claims))
     out += fmt::format("| `{}`: {} | {} | {} | {} | {} | **{}** | {} |\n", r.id, r.claim, r.paper, r.statistic,
                        r.interval, r.threshold, r.verdict, r.needed);
+  return out;
+}
+
+std::string verdict_table(const nlohmann::json& claims, const nlohmann::json& answer, const std::string& answer_label,
+                          const std::string& tier_label) {
+  if (!answer.is_array() || answer.empty()) return verdict_table(claims);
+  std::map<std::string, ClaimRow> answer_rows;
+  for (const ClaimRow& r : claim_rows(answer)) answer_rows.emplace(r.id, r);
+  std::string out = fmt::format(
+      "The package's answer: {}. This build: {}. A claim whose verdicts differ is marked.\n\n"
+      "| claim | verdict: the package's answer | statistic (95% interval) | verdict: this build | statistic (95% "
+      "interval) | what would decide it (80% power) |\n"
+      "|---|---|---|---|---|---|\n",
+      answer_label, tier_label);
+  for (const ClaimRow& r : claim_rows(claims)) {
+    const auto a = answer_rows.find(r.id);
+    const bool in_answer = a != answer_rows.end();
+    const bool differs = in_answer && a->second.verdict != r.verdict;
+    out += fmt::format("| [`{}`](#claim-{}){}{} | {} | {} = {} | {} | {} = {} | {} |\n", r.id, r.parent, r.scope,
+                       differs ? ", verdicts differ" : "", in_answer ? a->second.verdict : "n/a",
+                       in_answer ? a->second.statistic : "", in_answer ? a->second.interval : "", r.verdict,
+                       r.statistic, r.interval, in_answer && !a->second.needed.empty() ? a->second.needed : r.needed);
+  }
   return out;
 }
 

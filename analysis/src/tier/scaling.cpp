@@ -22,6 +22,7 @@
 #include "granular_analysis/core/scene_values.hpp"
 #include "granular_analysis/core/statistics.hpp"
 #include "granular_analysis/core/trajectory.hpp"
+#include "design.hpp"
 #include "figure_tables.hpp"
 #include "tier_cases.hpp"
 
@@ -1200,6 +1201,14 @@ json run_scaling(const ScalingOptions& given) {
   const json claims = evaluate_claims(inputs);
   json result = scaling_json(options, hom, concave, cases, claims);
   result["basis"] = basis.report;
+  if (!options.design_pilots.empty()) {
+    std::string design_md;
+    const json design = design_study(options.design_pilots, inputs, claims, options.design_budget_core_hours, out, design_md);
+    write_json(out / "design.json", design);
+    write_atomically(out / "design.md", [&](std::ostream& o) { o << design_md; });
+    result["design"] = {{"new_flows", design["new_flows"]}, {"spent_core_hours", design["spent_core_hours"]}};
+    for (const auto& dir : options.design_pilots) result["inputs"]["design_pilots"].push_back(dir.string());
+  }
   for (const auto& dir : options.homogeneous_L20) result["inputs"]["homogeneous_L20"].push_back(dir.string());
   for (const auto& dir : options.size_study) result["inputs"]["size_study"].push_back(dir.string());
   for (const auto& dir : options.g0) result["inputs"]["g0"].push_back(dir.string());
@@ -1207,7 +1216,15 @@ json run_scaling(const ScalingOptions& given) {
   for (const auto& dir : options.replicates) result["inputs"]["replicates"].push_back(dir.string());
   for (const auto& dir : options.paper_protocol) result["inputs"]["paper_protocol"].push_back(dir.string());
   write_atomically(out / "claims.md", [&](std::ostream& o) { o << claims_table(claims); });
-  write_atomically(out / "verdicts.md", [&](std::ostream& o) { o << verdict_table(claims); });
+  if (!options.answer.empty() && fs::exists(options.answer)) {
+    const json answer = read_json(options.answer);
+    write_atomically(out / "verdicts.md", [&](std::ostream& o) {
+      o << verdict_table(claims, answer, options.answer_label, options.tier_label);
+    });
+    result["answer"] = {{"claims", options.answer.string()}, {"label", options.answer_label}};
+  } else {
+    write_atomically(out / "verdicts.md", [&](std::ostream& o) { o << verdict_table(claims); });
+  }
   write_atomically(out / "basis.md", [&](std::ostream& o) { o << basis.markdown << robustness_markdown(claims); });
   write_json(out / "claims.json", claims);
   // Written last: its presence means every table above is complete.

@@ -223,5 +223,9 @@ std::string claims_table(const nlohmann::json& claims);
 // verdicts.md: the same rows in short (claim id linked to #claim-<id> of the reproduction
 // document, verdict, statistic with interval, threshold, what would decide it).
 std::string verdict_table(const nlohmann::json& claims);
+// The same led by another tier's claims (the package's answer: the archived resolved tier at the
+// paper's cell), this build's beside them, a claim whose verdicts differ marked.
+std::string verdict_table(const nlohmann::json& claims, const nlohmann::json& answer, const std::string& answer_label,
+                          const std::string& tier_label);
 
 }  // namespace granular_analysis

@@ -35,6 +35,14 @@ struct ScalingOptions {
   // prepared its states (1e4 strain), whose stationarity the claim `stationarity` tests.
   std::vector<std::filesystem::path> replicates;
   std::vector<std::filesystem::path> paper_protocol;
+  // The design study's pilots (profiles.json and timing.txt each; figures/design/README.md) and
+  // its budget in core-hours on this machine: design.json, design.md, the design tables.
+  std::vector<std::filesystem::path> design_pilots;
+  double design_budget_core_hours = 4.0;
+  // The package's answer (the archived resolved tier's claims.json) to lead verdicts.md with, and
+  // the labels of both columns (cells and strains).
+  std::filesystem::path answer;
+  std::string answer_label, tier_label;
   std::filesystem::path out_dir;
   // Optional trajectory.h5 files whose last frame becomes the particle table of Fig. 1.
   std::filesystem::path snapshot_homogeneous;
