@@ -3,7 +3,7 @@ target_include_directories(granular_analysis_synthetic PUBLIC ${CMAKE_CURRENT_SO
 target_link_libraries(granular_analysis_synthetic PUBLIC granular_analysis)
 
 add_executable(granular_analysis_tests
-  test_bad_values.cpp test_basis.cpp test_claims.cpp test_cluster_robust.cpp test_concave_diffusion.cpp test_diffusion.cpp test_fit.cpp test_green_kubo.cpp test_profiles.cpp
+  test_bad_values.cpp test_basis.cpp test_claims.cpp test_claims_both_ways.cpp test_cluster_robust.cpp test_concave_diffusion.cpp test_diffusion.cpp test_fit.cpp test_green_kubo.cpp test_profiles.cpp
   test_power.cpp test_profiles_output.cpp test_scaling.cpp test_slope_claims.cpp test_statistics.cpp test_trajectory.cpp)
 target_link_libraries(granular_analysis_tests PRIVATE granular_analysis_synthetic GTest::gtest_main
   VTK::IOXML VTK::IOXMLParser VTK::CommonCore VTK::CommonDataModel)
