@@ -769,6 +769,20 @@ ReplicateStudy replicate_study(const ScalingOptions& options, const ScalingBasis
       }
     }
     e["offset_from_" + ref_id] = offsets;
+    // Both seeds' offsets from every reference (the g = 0 statement compares with each).
+    json all = json::object();
+    for (const char* id : {"wc10", "wc20", "lfl10", "lfl20"}) {
+      const Reference* r = basis.find(id);
+      if (!r) continue;
+      json o = json::object();
+      for (const Quantity q : all_quantities) {
+        const Offset o1 = mean_offset(*r, cb, q, FitForm::origin), o2 = mean_offset(*r, ca, q, FitForm::origin);
+        o[quantity_name(q)] = {{"seed_1", {{"mean_ln_ratio", finite_or_null(o1.estimate.value)}, {"ci95", finite_or_null(o1.estimate.ci95)}}},
+                               {"seed_2", {{"mean_ln_ratio", finite_or_null(o2.estimate.value)}, {"ci95", finite_or_null(o2.estimate.ci95)}}}};
+      }
+      all[id] = o;
+    }
+    e["offsets"] = all;
     const auto cell_of = [](const json& j) {
       return j.is_object() ? fmt::format("{:+.3f} +- {:.3f}", j["mean_ln_ratio"].get<double>(), j["ci95"].get<double>())
                            : std::string("n/a");
