@@ -237,6 +237,10 @@ void add_scaling(CLI::App& app, Cli& c) {
   c.scaling->add_option("--tier-label", c.scaling_options.tier_label, "what this tier's column rests on");
   c.scaling->add_option("--design-pilots", c.scaling_options.design_pilots,
                       "pilot runs of the design study (profiles.json, timing.txt; figures/design/README.md)");
+  c.scaling->add_option("--design-flows", c.scaling_options.design_flows,
+                      "the flows the design study chose (their layers join the claims of Figs. 3, 4 and S)");
+  c.scaling->add_option("--design-flows-L20", c.scaling_options.design_flows_L20,
+                      "the 20 d replications of design flows (folder names as their 10 d twins')");
   c.scaling->add_option("--design-budget", c.scaling_options.design_budget_core_hours,
                       "core-hours of this machine the design study may spend on its flows")
       ->check(CLI::Range(0.0, 1e4))

@@ -28,6 +28,9 @@ struct ScalingChoice {
   std::string clusters = "runs";   // runs | chains (the runs continued from one homogeneous state)
   std::string layers = "bulk";     // slope claims: bulk | all (with the wall-side layers) | wall_side
   std::string estimator = "within";  // slope claims: within | pooled | corrected (errors in x removed)
+  // all | tier (the paper's cases) | design (the design study's flows alone) | design_L20 (their 20 d
+  // replications alone) | design_L20_twins (the 10 d runs those replicate)
+  std::string flows = "all";
 };
 
 nlohmann::json choice_json(const ScalingChoice& c, bool slope = false);

@@ -24,6 +24,7 @@ json choice_json(const ScalingChoice& c, bool slope) {
             {"T", c.window_T ? "window" : "frame"},
             {"fit", c.fit == FitForm::origin ? "origin" : "intercept"},
             {"clusters", c.clusters}};
+  j["flows"] = c.flows;
   if (slope) {
     j["layers"] = c.layers;
     j["estimator"] = c.estimator;
@@ -52,6 +53,15 @@ std::vector<bool> grouping_mask(const std::vector<ScaledPoint>& pts, const std::
 std::vector<ScaledPoint> points_of(const ClaimInputs& in, const ScalingChoice& c) {
   std::vector<ScaledPoint> pts = c.cell == "L20" && in.basis ? in.basis->concave_L20 : in.concave;
   if (c.cell == "both" && in.basis) pts.insert(pts.end(), in.basis->concave_L20.begin(), in.basis->concave_L20.end());
+  if (c.flows != "all") {
+    std::erase_if(pts, [&](const ScaledPoint& p) {
+      if (c.flows == "tier") return p.flows != "tier";
+      if (c.flows == "design") return p.flows != "design";
+      // The design flows run in both cells: the 20 d replications, or their 10 d twins.
+      const bool wide = p.cluster.rfind("L20_", 0) == 0;
+      return p.flows != "design" || p.twin.empty() || (c.flows == "design_L20") != wide;
+    });
+  }
   if (c.clusters == "chains")
     for (ScaledPoint& p : pts)
       if (!p.chain.empty()) p.cluster = p.chain;
@@ -166,6 +176,24 @@ std::vector<std::pair<std::string, ScalingChoice>> alternatives(const ClaimInput
       c.layers = l;
       if (l != h.layers) out.emplace_back("layers", c);
     }
+  // flows: the paper's cases alone, the design study's flows alone (a replication), and for the
+  // slope the design flows' 20 d replications and their 10 d twins (the lateral size).
+  if (wants("flows")) {
+    const auto has = [&](const std::string& f) {
+      ScalingChoice c = h;
+      c.flows = f;
+      if (f.rfind("design_L20", 0) == 0) c.cell = "both";
+      return !points_of(in, c).empty();
+    };
+    if (has("design"))
+      for (const std::string f : {"tier", "design", "design_L20", "design_L20_twins"}) {
+        if (f.rfind("design_L20", 0) == 0 && (!wants("flows_L20") || !has(f))) continue;
+        ScalingChoice c = h;
+        c.flows = f;
+        if (f.rfind("design_L20", 0) == 0) c.cell = "both";
+        out.emplace_back("flows", c);
+      }
+  }
   if (wants("estimator"))
     for (const std::string e : {"pooled", "corrected"}) {
       ScalingChoice c = h;
@@ -449,7 +477,7 @@ json temperature_scaling_better_claim(const ClaimInputs& in, const std::string& 
       {"shear_rate_reference", level_sensitivity(in, h, {qg}, headline_statistic)},
       {"temperature_reference", level_sensitivity(in, h, {qT}, headline_statistic)}};
   json j = decide(in, text, h, Threshold::greater_than(0.0), "excess_shear_minus_temperature", method, evaluate,
-                  {"all", "run_g", "layer_gradient"}, {"reference", "cell", "grouping", "T", "fit", "clusters"},
+                  {"all", "run_g", "layer_gradient"}, {"reference", "cell", "grouping", "T", "fit", "clusters", "flows"},
                   statistics);
   // The headline's two scalings on their own: mean excess e_i of each, and the rms departure beyond
   // the noise in % (exp(sqrt(mean excess)) - 1).

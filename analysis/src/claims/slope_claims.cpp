@@ -369,7 +369,8 @@ json temperature_slope_claim(const ClaimInputs& in, const std::string& component
       "of both cells; CR2 interval with runs as clusters (Bell-McCaffrey degrees of freedom) plus the reference's "
       "shared noise";
   json j = decide(in, text, h, Threshold::greater_than(0.5), "slope_b", method, evaluate, {},
-                  {"reference_shape", "cell_both", "T", "fit", "clusters", "layers", "estimator"}, statistics, true);
+                  {"reference_shape", "cell_both", "T", "fit", "clusters", "layers", "estimator", "flows", "flows_L20"},
+                  statistics, true);
   j["details"]["layers_used"] =
       "bulk: the layers of the scalings more than 2 d from the wall plane; the outermost layer of the scalings "
       "on each side (1.5 d from it) carries a temperature excess at g = 0 as well (statistics.wall_side_layers) "

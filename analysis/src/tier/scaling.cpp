@@ -1093,6 +1093,37 @@ BasisResult build_basis(const ScalingOptions& options, const HomogeneousPoints& 
   return b;
 }
 
+// The design study's flows (figures/design/README.md): their layers join the scaled points of the
+// claims (flows "design"), the 20 d replications those of the 20 d cell, each marked with its twin.
+json add_design_flows(const ScalingOptions& options, ClaimInputs& inputs, ScalingBasis& basis) {
+  json out = json::object();
+  std::vector<ConcaveCase> narrow, wide;
+  for (const fs::path& dir : options.design_flows) narrow.push_back(read_case(dir, options.layers, options.require_stationary));
+  for (const fs::path& dir : options.design_flows_L20) wide.push_back(read_case(dir, options.layers, options.require_stationary));
+  const auto has = [](const std::vector<ConcaveCase>& v, const std::string& key) {
+    return std::ranges::any_of(v, [&](const ConcaveCase& c) { return c.key == key; });
+  };
+  for (auto* list : {&narrow, &wide}) {
+    const bool is_wide = list == &wide;
+    for (const ConcaveCase& c : *list) {
+      const double t = at_path(c.diffusion, "statistics.student_t");
+      const bool twinned = is_wide ? has(narrow, c.key) : has(wide, c.key);
+      for (const json& layer : c.used_layers) {
+        ScaledPoint p = concave_point(layer, (is_wide ? "L20_" : "") + c.key, t, c.context);
+        p.flows = "design";
+        if (twinned) p.twin = (is_wide ? "" : "L20_") + c.key;
+        (is_wide ? basis.concave_L20 : inputs.concave).push_back(p);
+      }
+      out[(is_wide ? "L20_" : "") + c.key] = {{"dir", c.dir.string()},
+                                             {"cell", {c.cell_x, c.cell_x, c.cell_z}},
+                                             {"stationary", c.stationary},
+                                             {"split_into_blocks", c.split},
+                                             {"layers_used", c.used_layers.size()}};
+    }
+  }
+  return out;
+}
+
 // The robustness table of the claims of Figs. 3 and 4 (basis.md).
 std::string robustness_markdown(const json& claims) {
   std::string md = "### What each verdict of Figs. 3 and 4 rests on\n\n"
@@ -1209,12 +1240,14 @@ json run_scaling(const ScalingOptions& given) {
   const ConcavePoints concave = collect_concave_points(cases);
   write_scaling_tables(options, hom, cases);
 
-  const BasisResult basis = build_basis(options, hom, cases, concave);
+  BasisResult basis = build_basis(options, hom, cases, concave);
   ClaimInputs inputs = claim_inputs(options, hom, concave, cases);
+  json design_flows = add_design_flows(options, inputs, basis.basis);
   inputs.basis = &basis.basis;
   const json claims = evaluate_claims(inputs);
   json result = scaling_json(options, hom, concave, cases, claims);
   result["basis"] = basis.report;
+  if (!design_flows.empty()) result["design_flows"] = design_flows;
   if (!options.design_pilots.empty()) {
     std::string design_md;
     const json design = design_study(options.design_pilots, inputs, claims, options.design_budget_core_hours, out, design_md);

@@ -38,6 +38,10 @@ struct ScalingOptions {
   // The design study's pilots (profiles.json and timing.txt each; figures/design/README.md) and
   // its budget in core-hours on this machine: design.json, design.md, the design tables.
   std::vector<std::filesystem::path> design_pilots;
+  // The flows the design study chose (10 x 10 x (H + 4) d) and their 20 d replications: their
+  // layers join the claims of Figs. 3, 4 and S (flows "design"), not the profile claims of Fig. 2.
+  std::vector<std::filesystem::path> design_flows;
+  std::vector<std::filesystem::path> design_flows_L20;
   double design_budget_core_hours = 4.0;
   // The package's answer (the archived resolved tier's claims.json) to lead verdicts.md with, and
   // the labels of both columns (cells and strains).
