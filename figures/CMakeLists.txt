@@ -101,6 +101,8 @@ add_subdirectory(figE)
 # resolved tier's (resolved_basis.cmake).
 if(GRANULAR_TIER STREQUAL "resolved")
   add_subdirectory(figB)
+  # Fig. D (the reproduction's own): the design study of the slope claims (figD/design.cmake).
+  add_subdirectory(figD)
 endif()
 # The speed-against-error study: the small tier's set that tier's timestep; the resolved tier's
 # is the longer one of figures/speed_vs_error/README.md (stored in data-resolved/speed_vs_error/).

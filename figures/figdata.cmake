@@ -341,7 +341,7 @@ set(design_steps)
 if(GRANULAR_TIER STREQUAL "resolved")
   include(${CMAKE_CURRENT_SOURCE_DIR}/resolved_basis.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/resolved_replicates.cmake)
-  include(${CMAKE_CURRENT_SOURCE_DIR}/design/design.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/figD/design.cmake)
 endif()
 
 # The package's answer leads every document's verdict table: the archived resolved tier at the

@@ -1,4 +1,4 @@
-// The design study of the slope claims (figures/design/README.md): the pilots' leverage in the
+// The design study of the slope claims (figures/figD/README.md): the pilots' leverage in the
 // bulk layers, the variance of the slope from the tier's flows, and the flows that decide the
 // claims with 80% probability, chosen by the rule fixed before the pilots ran.
 #include "design.hpp"
@@ -29,7 +29,7 @@ namespace fs = std::filesystem;
 constexpr double production_prepare = 60.0, production_measure = 60.0;
 constexpr std::size_t minimum_new_flows = 30;
 constexpr double target_distance = 0.5;  // |b - 1/2| of either physical hypothesis (b = 0 or 1)
-constexpr double pilot_prepare = 40.0;    // figures/design/design.cmake
+constexpr double pilot_prepare = 40.0;    // figures/figD/design.cmake
 
 struct Candidate {
   std::string name;
@@ -207,7 +207,7 @@ json design_study(const std::vector<fs::path>& pilots, const ClaimInputs& in, co
   std::vector<Candidate> cands;
   for (const fs::path& dir : pilots) cands.push_back(read_pilot(dir, *ref));
   const double flows_now = static_cast<double>(model[0].leverage.size());
-  // Greedy choice (figures/design/README.md, the rule).
+  // Greedy choice (figures/figD/README.md, the rule).
   std::vector<double> S[2] = {model[0].leverage, model[1].leverage};
   double spent = 0.0;
   const double budget_s = budget_core_hours * 3600.0;
@@ -290,7 +290,7 @@ json design_study(const std::vector<fs::path>& pilots, const ClaimInputs& in, co
                          decision_power(model[k], model[k].leverage, target_distance, dof_now[k], flows_now)}};
   }
   const json out = {{"reference", ref_id},
-                    {"rule", "figures/design/README.md: flows added one at a time, each the candidate with the largest "
+                    {"rule", "figures/figD/README.md: flows added one at a time, each the candidate with the largest "
                              "reduction of the larger component's var(b) per core-hour, until both components reach 80% "
                              "probability of a decided interval if b were 0 or 1, with at least 30 flows, within the budget"},
                     {"budget_core_hours", budget_core_hours},
@@ -301,7 +301,7 @@ json design_study(const std::vector<fs::path>& pilots, const ClaimInputs& in, co
                     {"order", order},
                     {"replicated_in_20d", wide}};
   // Tables: candidates, x against height, power against the number of new flows; the chosen flows
-  // as CMake for figures/design/chosen.cmake.
+  // as CMake for figures/figD/chosen.cmake.
   write_atomically(out_dir / "design_candidates.dat", [&](std::ostream& o) {
     o << "# design study: index phi H g leverage production_core_hours chosen mean_x split\n";
     int k = 0;
@@ -332,6 +332,16 @@ json design_study(const std::vector<fs::path>& pilots, const ClaimInputs& in, co
                        r["power_either_hypothesis"]["yy"].get<double>(), r["power_either_hypothesis"]["xx"].get<double>(),
                        r["power_at_present_estimate"]["yy"].get<double>(), r["power_at_present_estimate"]["xx"].get<double>());
   });
+  write_atomically(out_dir / "design.gp", [&](std::ostream& o) {
+    o << "# granular-analysis scaling --design-pilots: the blocks of design_x.dat\n";
+    o << fmt::format("n_design = {}\narray design_name[{}]\narray design_chosen[{}]\narray design_split[{}]\n", cands.size(),
+                     std::max<std::size_t>(cands.size(), 1), std::max<std::size_t>(cands.size(), 1),
+                     std::max<std::size_t>(cands.size(), 1));
+    for (std::size_t k = 0; k < cands.size(); ++k)
+      o << fmt::format("design_name[{0}] = \"{1}\"\ndesign_chosen[{0}] = {2}\ndesign_split[{0}] = {3}\n", k + 1,
+                       cands[k].name, cands[k].chosen, cands[k].split ? 1 : 0);
+    o << fmt::format("design_new_flows = {}\n", added);
+  });
   write_atomically(out_dir / "design_chosen.cmake", [&](std::ostream& o) {
     o << "# Written by granular-analysis scaling --design-pilots (design.json): the flows the design rule chose,\n"
          "# <phi>:<H>:<g>:<seed>, and the six run again in the 20 d cell.\nset(design_chosen\n";
@@ -342,7 +352,7 @@ json design_study(const std::vector<fs::path>& pilots, const ClaimInputs& in, co
     for (const std::string& w : wide) o << "    " << w << '\n';
     o << ")\n";
   });
-  markdown += fmt::format("### The design study (figures/design/README.md)\n\nReference {}; variance of the slope from the "
+  markdown += fmt::format("### The design study (figures/figD/README.md)\n\nReference {}; variance of the slope from the "
                           "tier's {} runs: yy a = {:.3g}, c = {:.3g}; xx a = {:.3g}, c = {:.3g}.\n\n",
                           ref_id, model[0].leverage.size(), model[0].a, model[0].c, model[1].a, model[1].c);
   markdown += "| candidate | phi | H | g | bulk layers | mean x | leverage | core-hours | chosen |\n|---|---|---|---|---|---|---|---|---|\n";

@@ -1,5 +1,5 @@
 #pragma once
-// Private to tier/: the design study of the slope claims (figures/design/README.md).
+// Private to tier/: the design study of the slope claims (figures/figD/README.md).
 #include <nlohmann/json.hpp>
 
 #include <filesystem>

@@ -1093,7 +1093,7 @@ BasisResult build_basis(const ScalingOptions& options, const HomogeneousPoints& 
   return b;
 }
 
-// The design study's flows (figures/design/README.md): their layers join the scaled points of the
+// The design study's flows (figures/figD/README.md): their layers join the scaled points of the
 // claims (flows "design"), the 20 d replications those of the 20 d cell, each marked with its twin.
 json add_design_flows(const ScalingOptions& options, ClaimInputs& inputs, ScalingBasis& basis) {
   json out = json::object();
@@ -1253,7 +1253,12 @@ json run_scaling(const ScalingOptions& given) {
     const json design = design_study(options.design_pilots, inputs, claims, options.design_budget_core_hours, out, design_md);
     write_json(out / "design.json", design);
     write_atomically(out / "design.md", [&](std::ostream& o) { o << design_md; });
-    result["design"] = {{"new_flows", design["new_flows"]}, {"spent_core_hours", design["spent_core_hours"]}};
+    const json last = design["order"].empty() ? json(nullptr) : design["order"].back();
+    result["design"] = {{"new_flows", design["new_flows"]},
+                        {"spent_core_hours", design["spent_core_hours"]},
+                        {"budget_core_hours", design["budget_core_hours"]},
+                        {"candidates", design["candidates"].size()},
+                        {"power_either_hypothesis", last.is_null() ? json(nullptr) : last["power_either_hypothesis"]}};
     for (const auto& dir : options.design_pilots) result["inputs"]["design_pilots"].push_back(dir.string());
   }
   for (const auto& dir : options.homogeneous_L20) result["inputs"]["homogeneous_L20"].push_back(dir.string());

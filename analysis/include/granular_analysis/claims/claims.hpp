@@ -136,7 +136,7 @@ struct ScaledPoint {
   double wall_distance = claim_nan;
   std::string chain;
   // Which flows the layer's run belongs to: "tier" (the paper's cases and the basis), or "design"
-  // (the flows the design study chose, figures/design/README.md); `twin` names the 20 d replication
+  // (the flows the design study chose, figures/figD/README.md); `twin` names the 20 d replication
   // of a design flow's run, or the 10 d run it replicates.
   std::string flows = "tier";
   std::string twin;

@@ -68,7 +68,7 @@ std::map<std::string, RunDeparture> run_departures(const Reference& ref, const s
 // theta(phi) = T / (gdot d)^2 of a reference's nodes, linear in phi (NaN outside its nodes).
 double reference_theta(const Reference& ref, double phi);
 
-// What the design study takes from the headline slope (figures/design/README.md): the headline
+// What the design study takes from the headline slope (figures/figD/README.md): the headline
 // reference, and per run its leverage S_r = sum (x - mean_r x)^2 over its bulk layers and its
 // score u_r = sum (x - mean_r x) e (e: the residuals of the within-run fit).
 struct SlopeRunScore {

@@ -35,7 +35,7 @@ struct ScalingOptions {
   // prepared its states (1e4 strain), whose stationarity the claim `stationarity` tests.
   std::vector<std::filesystem::path> replicates;
   std::vector<std::filesystem::path> paper_protocol;
-  // The design study's pilots (profiles.json and timing.txt each; figures/design/README.md) and
+  // The design study's pilots (profiles.json and timing.txt each; figures/figD/README.md) and
   // its budget in core-hours on this machine: design.json, design.md, the design tables.
   std::vector<std::filesystem::path> design_pilots;
   // The flows the design study chose (10 x 10 x (H + 4) d) and their 20 d replications: their
