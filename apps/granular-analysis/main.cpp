@@ -236,7 +236,7 @@ void add_scaling(CLI::App& app, Cli& c) {
   c.scaling->add_option("--answer-label", c.scaling_options.answer_label, "what the answer's column rests on");
   c.scaling->add_option("--tier-label", c.scaling_options.tier_label, "what this tier's column rests on");
   c.scaling->add_option("--design-pilots", c.scaling_options.design_pilots,
-                      "pilot runs of the design study (profiles.json, timing.txt; figures/design/README.md)");
+                      "pilot runs of the design study (profiles.json, timing.txt; figures/figD/README.md)");
   c.scaling->add_option("--design-flows", c.scaling_options.design_flows,
                       "the flows the design study chose (their layers join the claims of Figs. 3, 4 and S)");
   c.scaling->add_option("--design-flows-L20", c.scaling_options.design_flows_L20,
