@@ -126,9 +126,10 @@ void write_synthetic_trajectory(const std::filesystem::path& path, const Synthet
     const std::int64_t n = static_cast<std::int64_t>(N);
     attribute(parameters, "N", H5T_NATIVE_INT64, &n);
     attribute(parameters, "shear_rate", H5T_NATIVE_DOUBLE, &gdot);
-    const double step_dt = dt / 10.0;
+    const double step_dt = dt / static_cast<double>(spec.steps_per_frame);
     attribute(parameters, "dt", H5T_NATIVE_DOUBLE, &step_dt);
-    const double phi = 0.55;
+    // The particles' own solid fraction (unit spheres), as the readers require.
+    const double phi = static_cast<double>(N) * std::numbers::pi / 6.0 / (L * L * L);
     attribute(parameters, "phi", H5T_NATIVE_DOUBLE, &phi);
     text_attribute(parameters, "engine", "synthetic");
     attribute(parameters, "complete", H5T_NATIVE_INT, &spec.complete);
@@ -148,7 +149,7 @@ void write_synthetic_trajectory(const std::filesystem::path& path, const Synthet
   std::vector<std::int64_t> step(F);
   std::vector<double> time(F);
   for (std::size_t f = 0; f < F; ++f) {
-    step[f] = static_cast<std::int64_t>(10 * f);
+    step[f] = static_cast<std::int64_t>(spec.steps_per_frame * f);
     time[f] = static_cast<double>(f) * dt;
   }
 
@@ -230,7 +231,8 @@ double ConcaveSpec::u_of(double z) const {
 namespace {
 
 // /h5md and /parameters of the synthetic concave flow.
-void write_concave_header(File& file, const ConcaveSpec& spec, std::size_t N, double shear_rate, double step_dt) {
+void write_concave_header(File& file, const ConcaveSpec& spec, std::size_t N, double shear_rate,
+                          double step_dt, double phi) {
   write_h5md_version(file);
   {
     const hid_t parameters = file.group("/parameters");
@@ -244,7 +246,6 @@ void write_concave_header(File& file, const ConcaveSpec& spec, std::size_t N, do
     attribute(parameters, "N", H5T_NATIVE_INT64, &n);
     attribute(parameters, "shear_rate", H5T_NATIVE_DOUBLE, &shear_rate);
     attribute(parameters, "dt", H5T_NATIVE_DOUBLE, &step_dt);
-    const double phi = 0.55;
     attribute(parameters, "phi", H5T_NATIVE_DOUBLE, &phi);
     text_attribute(parameters, "engine", "synthetic");
     attribute(parameters, "complete", H5T_NATIVE_INT, &spec.complete);
@@ -342,7 +343,9 @@ void write_synthetic_concave_trajectory(const std::filesystem::path& path,
 
   File file(path, spec.omit);
   const double shear_rate = 2.0 * spec.wall_velocity / spec.H();
-  write_concave_header(file, spec, N, shear_rate, dt / 10.0);
+  double solid = 0.0;
+  for (const double d : diameter) solid += std::numbers::pi / 6.0 * d * d * d;
+  write_concave_header(file, spec, N, shear_rate, dt / 10.0, solid / (spec.Lx * spec.Ly * spec.Lz));
   const double edges[3] = {spec.Lx, spec.Ly, spec.Lz};
   file.dataset("/particles/all/box/edges", {3}, H5T_NATIVE_DOUBLE, edges);
   file.dataset("/particles/all/id", {N}, H5T_NATIVE_INT64, id.data());

@@ -14,6 +14,7 @@ struct SyntheticSpec {
   std::size_t N = 200;
   std::size_t frames = 400;
   double frame_interval = 1.0;
+  std::size_t steps_per_frame = 10;  // the timestep is frame_interval / steps_per_frame
   double L = 10.0;  // cubic cell
   double shear_rate = 0.05;
   // Brownian displacements: x_na, y, z each with diffusivity D; x_na correlated with z so that

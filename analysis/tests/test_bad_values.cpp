@@ -146,9 +146,8 @@ TEST(BadValues, NonFinitePositionIsNotBinned) {
     set_dataset_element(file.path(), position, {5, 2, 2}, infinity);
     EXPECT_EQ(homogeneous_diffusion(file.path()),
               refusal(file.path(), std::string(position) + ": frame 5, particle 2: not finite (inf)"));
-    // The whole-series read (the displacements) refuses it as well.
-    const Trajectory trajectory(file.path());
-    EXPECT_EQ(outcome_of([&] { trajectory.vector_component("position", 2); }),
+    // Refused at opening, before any analysis reads it.
+    EXPECT_EQ(opening(file.path()),
               refusal(file.path(), std::string(position) + ": frame 5, particle 2: not finite (inf)"));
   }
 }
@@ -161,10 +160,7 @@ TEST(BadValues, FrameWithEveryParticleAtOnePointIsDegenerate) {
       file.path(), std::string(position) +
                        ": frame 4: every particle is at the same position (0, 0, 0); degenerate frame");
   EXPECT_EQ(homogeneous_diffusion(file.path()), expected);
-  const Trajectory trajectory(file.path());
-  EXPECT_EQ(outcome_of([&] { trajectory.frame_vectors("position", 4); }), expected);
-  for (const int axis : {0, 1, 2})
-    EXPECT_EQ(outcome_of([&] { trajectory.vector_component("position", axis); }), expected);
+  EXPECT_EQ(opening(file.path()), expected);  // refused at opening, whatever reads it later
 }
 
 TEST(BadValues, ParticlesSharingOneCoordinateAreNotDegenerate) {
@@ -250,11 +246,10 @@ TEST(BadValues, NonFiniteDisplacementIsAnInputErrorNotAFitFailure) {
 TEST(BadValues, NonFiniteAngularVelocity) {
   const File file("angular.h5", concave_spec());
   set_dataset_element(file.path(), "/particles/all/angular_velocity/value", {2, 8, 1}, infinity);
-  const Trajectory trajectory(file.path());
-  EXPECT_EQ(outcome_of([&] { trajectory.frame_vectors("angular_velocity", 2); }),
-            refusal(file.path(),
-                    "/particles/all/angular_velocity/value: frame 2, particle 8: not "
-                    "finite (inf)"));
+  // Refused at opening, although the analyses read it only for the snapshots.
+  EXPECT_EQ(opening(file.path()), refusal(file.path(),
+                                          "/particles/all/angular_velocity/value: frame 2, particle 8: not "
+                                          "finite (inf)"));
 }
 
 TEST(BadValues, DeclaredSizeBeyondStorageIsRefusedBeforeAllocating) {
@@ -276,20 +271,14 @@ TEST(BadValues, DeclaredSizeBeyondStorageIsRefusedBeforeAllocating) {
     const std::uint64_t F = homogeneous_spec().frames;
     const File file("particles.h5");
     set_integer_attribute(file.path(), "/parameters", "N", static_cast<std::int64_t>(N));
+    declare_larger_dataset(file.path(), "/particles/all/diameter", {N});
     declare_larger_dataset(file.path(), "/particles/all/mass", {N});
     declare_larger_dataset(file.path(), position, {F, N, 3});
-    const Trajectory trajectory(file.path());
-    EXPECT_EQ(outcome_of([&] { trajectory.particle_reals("mass"); }),
-              refusal(file.path(),
-                      "/particles/all/mass: declares shape [268435456] (2.15 GB) but "
-                      "stores 80 bytes; the data is missing (truncated or never "
-                      "written)"));
-    const std::string expected = refusal(file.path(), std::string(position) +
-                                                          ": declares shape [40][268435456][3] (258 GB) but "
-                                                          "stores 9.6 kB; the data is missing (truncated or "
-                                                          "never written)");
-    EXPECT_EQ(outcome_of([&] { trajectory.vector_component("position", 2); }), expected);
-    EXPECT_EQ(outcome_of([&] { trajectory.frame_vectors("position", 0); }), expected);
+    // The opening reads the diameters first (their solid fraction against phi).
+    const std::string expected = refusal(file.path(),
+                                         "/particles/all/diameter: declares shape [268435456] (2.15 GB) but "
+                                         "stores 80 bytes; the data is missing (truncated or never written)");
+    EXPECT_EQ(opening(file.path()), expected);
     EXPECT_EQ(homogeneous_diffusion(file.path()), expected);
   }
 }

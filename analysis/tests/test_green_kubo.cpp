@@ -124,11 +124,11 @@ TEST(GreenKubo, VelocityFramesOfAnotherFlowAreRefused) {
   write_synthetic_trajectory(run_path, run_spec);
   const Trajectory run(run_path);
   // The synthetic writer gives a timestep of a tenth of the frame interval: the fine runs take
-  // the run's, as a run of the same flow with denser frames has.
+  // the run's (a frame every timestep), as a run of the same flow with denser frames has.
   const auto message = [&](SyntheticSpec spec) {
     const auto path = temporary_path("gk_fine.h5");
+    spec.steps_per_frame = 1;
     write_synthetic_trajectory(path, spec);
-    granular_analysis::testing::set_real_attribute(path, "/parameters", "dt", run_spec.frame_interval / 10.0);
     std::string what;
     try {
       check_fine_frames(run, Trajectory(path));

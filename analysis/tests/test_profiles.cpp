@@ -310,8 +310,8 @@ TEST(ConcaveProfiles, MissingDatasetsAreNamed) {
     spec.omit = missing;
     const auto path = temporary_path("missing.h5");
     write_synthetic_concave_trajectory(path, spec);
-    const Trajectory trajectory(path);
     try {
+      const Trajectory trajectory(path);  // the particles' datasets are refused at opening
       sample_layers(trajectory);
       ADD_FAILURE() << "no error without " << missing;
     } catch (const InputError& e) {

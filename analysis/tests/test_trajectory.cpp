@@ -77,8 +77,9 @@ TEST(Trajectory, NamesAMissingDataset) {
     spec.omit = missing;
     const auto path = temporary_path("missing.h5");
     granular_analysis::testing::write_synthetic_trajectory(path, spec);
-    const Trajectory trajectory(path);
+    // The velocities are checked at opening, the other two when read.
     const std::string message = input_error_of([&] {
+      const Trajectory trajectory(path);
       trajectory.scalar_series("nonaffine_displacement");
       trajectory.observable_tensor("stress_contact");
       trajectory.frame_vectors("velocity", 0);

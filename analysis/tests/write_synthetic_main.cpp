@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
   granular_analysis::testing::repeat_first_frame(dir / "frozen.h5", "/particles/all/position/value");
   granular_analysis::testing::repeat_first_frame(dir / "frozen.h5",
                                                  "/particles/all/nonaffine_displacement/value");
-  // Read only by the particle snapshots, after the analysis.
+  // Read only by the particle snapshots, but refused at opening (every frame is read there once).
   write_synthetic_concave_trajectory(dir / "concave_nan_angular_velocity.h5", small);
   set_dataset_element(dir / "concave_nan_angular_velocity.h5",
                       "/particles/all/angular_velocity/value", {0, 3, 1}, nan);

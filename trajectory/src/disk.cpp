@@ -11,6 +11,8 @@
 #include <cstring>
 #include <string>
 
+#include "granular_trajectory/input_error.hpp"
+
 namespace granular {
 
 namespace {
@@ -35,6 +37,14 @@ WriteError::WriteError(const std::filesystem::path& file, const std::string& mes
 
 WriteError WriteError::with_note(const std::string& note) const {
   return WriteError(file_, std::string(what()) + "; " + note, 0);
+}
+
+bool WriteError::out_of_space() const {
+  const std::string m = what();
+  for (const char* sign : {"no space left", "No space left", "file-size limit", "File too large",
+                           "Disk quota", "errno = 28", "errno = 27", "errno = 122", "is the disk full"})
+    if (m.find(sign) != std::string::npos) return true;
+  return false;
 }
 
 std::string byte_text(double bytes) {
@@ -100,5 +110,15 @@ void commit_file(const std::filesystem::path& tmp, const std::filesystem::path& 
 }
 
 void ignore_file_size_signal() { std::signal(SIGXFSZ, SIG_IGN); }
+
+void require_open_files() {
+  struct rlimit limit {};
+  if (getrlimit(RLIMIT_NOFILE, &limit) != 0 || limit.rlim_cur == RLIM_INFINITY) return;
+  if (limit.rlim_cur < static_cast<rlim_t>(min_open_files))
+    throw InputError("ulimit -n",
+                     "the limit of open files is " + std::to_string(limit.rlim_cur) + ", fewer than the " +
+                         std::to_string(min_open_files) +
+                         " a command needs (its HDF5 files, the folder lock, timing.txt): raise it");
+}
 
 }  // namespace granular

@@ -1,13 +1,13 @@
 #include "granular_trajectory/h5md.hpp"
 
-#include "granular_trajectory/disk.hpp"
-
 #include <array>
 #include <cmath>
 #include <stdexcept>
 #include <vector>
 
+#include "granular_trajectory/disk.hpp"
 #include "granular_trajectory/hdf5_util.hpp"
+#include "granular_trajectory/input_error.hpp"
 
 namespace granular::h5md {
 
@@ -50,6 +50,33 @@ std::vector<Element> elements(std::size_t n, std::size_t layers) {
 
 hid_t as_file(std::int64_t id) { return static_cast<hid_t>(id); }
 
+// Reads the first `frames` frames of a dataset growing along its first dimension, a frame at a
+// time (their checksums are verified by the read); the frames after them are not touched.
+void read_leading_frames(hid_t f, const std::string& path, std::int64_t frames) {
+  if (!hdf5::exists(f, path)) throw std::runtime_error("HDF5: missing dataset " + path);
+  const hdf5::Handle ds{H5Dopen2(f, path.c_str(), H5P_DEFAULT), H5Dclose};
+  const hdf5::Handle space{H5Dget_space(ds.get()), H5Sclose};
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (ds.get() < 0 || rank < 1) throw std::runtime_error("HDF5: cannot open " + path);
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+  H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  if (static_cast<std::int64_t>(dims[0]) < frames)
+    throw std::runtime_error(path + " holds " + std::to_string(dims[0]) + " frames, fewer than " +
+                             std::to_string(frames));
+  std::vector<hsize_t> start(dims.size(), 0), count = dims;
+  count[0] = 1;
+  hsize_t per_frame = 1;
+  for (std::size_t d = 1; d < dims.size(); ++d) per_frame *= dims[d];
+  std::vector<double> buffer(per_frame);
+  const hdf5::Handle memory{H5Screate_simple(rank, count.data(), nullptr), H5Sclose};
+  for (std::int64_t k = 0; k < frames; ++k) {
+    start[0] = static_cast<hsize_t>(k);
+    H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
+    if (H5Dread(ds.get(), H5T_NATIVE_DOUBLE, memory.get(), space.get(), H5P_DEFAULT, buffer.data()) < 0)
+      throw std::runtime_error("frame " + std::to_string(k) + " of " + path + ": " + hdf5::failure_cause());
+  }
+}
+
 }  // namespace
 
 Writer::Writer(const std::filesystem::path& path, const RunInfo& info, std::span<const std::int64_t> id,
@@ -57,8 +84,10 @@ Writer::Writer(const std::filesystem::path& path, const RunInfo& info, std::span
                std::span<const std::int64_t> species)
     : path_(path), n_(id.size()), layers_(static_cast<std::size_t>(info.layers)) {
   require_space(path, 8 * 4 * n_ + info.scene_toml.size() + 64 * 1024, "the run description");
-  const hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (f < 0) throw WriteError(path, "the run description", "cannot create the file");
+  hdf5::Handle created = hdf5::create_file(path.string());
+  if (created.get() < 0)
+    throw WriteError(path, "the run description", "cannot create the file: " + hdf5::failure_cause());
+  const hid_t f = created.release();
   file_ = f;
   try {
     write_header(info, id, diameter, mass, species);
@@ -135,8 +164,9 @@ void Writer::write_header(const RunInfo& info, std::span<const std::int64_t> id,
 }
 
 Writer::Writer(const std::filesystem::path& path, std::int64_t frames_to_keep) : path_(path) {
-  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-  if (f < 0) throw std::runtime_error(path.string() + ": cannot open for resuming");
+  const hdf5::Handle fapl = hdf5::file_access();
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, fapl.get());
+  if (f < 0) throw std::runtime_error(path.string() + ": cannot open for resuming: " + hdf5::failure_cause());
   file_ = f;
   try {
     reopen(frames_to_keep);
@@ -246,6 +276,71 @@ void Writer::mark_complete() {
     throw WriteError(path_, "the mark of a complete run", e.what());
   }
   sync();
+}
+
+void check_resumable(const std::filesystem::path& trajectory, const ResumeIdentity& expected) {
+  const auto refuse = [&](const std::string& what) {
+    throw InputError(trajectory,
+                     "cannot resume: " + what + "; it is not the trajectory the checkpoint continues");
+  };
+  hdf5::Handle file = hdf5::open_file_readonly(trajectory.string());
+  if (file.get() < 0)
+    throw InputError(trajectory, "cannot resume, the trajectory is unreadable (truncated or damaged): " +
+                                     hdf5::failure_cause());
+  const hid_t f = file.get();
+  try {
+    const hdf5::Handle par = hdf5::open_group(f, "/parameters");
+    if (hdf5::read_attr_string(par.get(), "scene") != expected.scene_toml)
+      refuse("its scene (/parameters/scene) differs from the checkpoint's");
+    const std::int64_t n = hdf5::read_attr_int(par.get(), "N");
+    if (n != static_cast<std::int64_t>(expected.particles))
+      refuse("it holds N = " + std::to_string(n) + " particles, the checkpoint " +
+             std::to_string(expected.particles));
+    const std::int64_t seed = hdf5::read_attr_int(par.get(), "seed");
+    if (seed != expected.seed)
+      refuse("its seed is " + std::to_string(seed) + ", the checkpoint's " + std::to_string(expected.seed));
+    if (expected.threads > 0 && hdf5::has_attr(par.get(), "threads")) {
+      const std::int64_t threads = hdf5::read_attr_int(par.get(), "threads");
+      if (threads != expected.threads)
+        refuse("it was written on " + std::to_string(threads) + " threads, the checkpoint on " +
+               std::to_string(expected.threads));
+    }
+    std::size_t layers = 0;
+    if (hdf5::exists(f, "/observables/layer_stress_contact/value")) {
+      const hdf5::Handle ds{H5Dopen2(f, "/observables/layer_stress_contact/value", H5P_DEFAULT), H5Dclose};
+      const hdf5::Handle space{H5Dget_space(ds.get()), H5Sclose};
+      hsize_t dims[4] = {0, 0, 0, 0};
+      if (H5Sget_simple_extent_ndims(space.get()) == 4) H5Sget_simple_extent_dims(space.get(), dims, nullptr);
+      layers = static_cast<std::size_t>(dims[1]);
+    }
+    const std::vector<double> time = hdf5::read_doubles(f, "/particles/all/position/time");
+    if (static_cast<std::int64_t>(time.size()) < expected.frames)
+      refuse("it holds " + std::to_string(time.size()) + " frames, the checkpoint counts " +
+             std::to_string(expected.frames));
+    if (expected.frames > 0 && std::isfinite(expected.last_frame_time) &&
+        time[static_cast<std::size_t>(expected.frames - 1)] != expected.last_frame_time)
+      refuse("its frame " + std::to_string(expected.frames - 1) + " is at time " +
+             std::to_string(time[static_cast<std::size_t>(expected.frames - 1)]) +
+             ", the checkpoint's last frame at " + std::to_string(expected.last_frame_time));
+    // Every kept value read back once: a damaged frame fails its checksum here, not after the
+    // resumed run has appended to it.
+    for (const char* fixed : {"/particles/all/id", "/particles/all/species"})
+      (void)hdf5::read_int64s(f, fixed);
+    for (const char* fixed : {"/particles/all/diameter", "/particles/all/mass", "/particles/all/box/edges"})
+      (void)hdf5::read_doubles(f, fixed);
+    for (const auto& e : elements(expected.particles, layers)) {
+      const std::string p = e.path;
+      read_leading_frames(f, p + "/step", expected.frames);
+      read_leading_frames(f, p + "/time", expected.frames);
+      read_leading_frames(f, p + "/value", expected.frames);
+    }
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    throw InputError(
+        trajectory,
+        std::string("cannot resume, the trajectory is unreadable (truncated or damaged): ") + e.what());
+  }
 }
 
 Reader::Reader(const std::filesystem::path& path) {

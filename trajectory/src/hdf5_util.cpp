@@ -1,5 +1,6 @@
 #include "granular_trajectory/hdf5_util.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace granular::hdf5 {
@@ -34,6 +35,24 @@ void write_attr_raw(hid_t obj, const std::string& name, hid_t type, const std::v
   if (H5Awrite(attr.get(), type, data) < 0) fail("writing attribute " + name);
 }
 
+// Chunked with the Fletcher32 checksum, so that a damaged dataset fails to read instead of
+// returning wrong values: one chunk, or slabs along the first dimension of at most 16 MB.
+// An empty dataset has nothing to check and stays contiguous.
+Handle checked_layout(const std::vector<hsize_t>& dims, std::size_t element_size) {
+  Handle dcpl{H5Pcreate(H5P_DATASET_CREATE), H5Pclose};
+  hsize_t elements = 1;
+  for (hsize_t d : dims) elements *= d;
+  if (dims.empty() || elements == 0) return dcpl;
+  std::vector<hsize_t> chunk = dims;
+  const hsize_t per_row = elements / dims[0];
+  const hsize_t max_rows = std::max<hsize_t>(1, (hsize_t{16} << 20) / (per_row * element_size));
+  chunk[0] = std::min(dims[0], max_rows);
+  if (H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()) < 0 ||
+      H5Pset_fletcher32(dcpl.get()) < 0)
+    fail("dataset creation properties");
+  return dcpl;
+}
+
 template <class T>
 void write_dataset_raw(hid_t loc, const std::string& path, hid_t type, std::span<const T> data,
                        const std::vector<hsize_t>& dims) {
@@ -41,7 +60,8 @@ void write_dataset_raw(hid_t loc, const std::string& path, hid_t type, std::span
   Handle space = make_dataspace(dims);
   Handle lcpl{H5Pcreate(H5P_LINK_CREATE), H5Pclose};
   H5Pset_create_intermediate_group(lcpl.get(), 1);
-  Handle ds{check(H5Dcreate2(loc, path.c_str(), type, space.get(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT),
+  Handle dcpl = checked_layout(dims, sizeof(T));
+  Handle ds{check(H5Dcreate2(loc, path.c_str(), type, space.get(), lcpl.get(), dcpl.get(), H5P_DEFAULT),
                   "dataset " + path),
             H5Dclose};
   if (!data.empty() && H5Dwrite(ds.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
@@ -56,10 +76,27 @@ std::vector<T> read_raw(hid_t loc, const std::string& path, hid_t type) {
   const hssize_t count = H5Sget_simple_extent_npoints(space.get());
   std::vector<T> out(static_cast<std::size_t>(count));
   if (count > 0 && H5Dread(ds.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
-    fail("reading " + path);
+    fail("reading " + path + ": " + failure_cause());
   return out;
 }
 }  // namespace
+
+namespace {
+herr_t innermost_error(unsigned n, const H5E_error2_t* e, void* data) {
+  if (n == 0 && e->desc) *static_cast<std::string*>(data) = e->desc;
+  return 0;
+}
+}  // namespace
+
+std::string failure_cause() {
+  std::string desc;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, innermost_error, &desc);
+  if (desc.find("checksum") != std::string::npos)
+    return "a checksum does not match (" + desc + "): the file is damaged";
+  return desc.empty() ? "the HDF5 library gives no reason" : desc;
+}
+
+bool checksum_failure() { return failure_cause().find("checksum") != std::string::npos; }
 
 bool exists(hid_t loc, const std::string& path) {
   // Check each component so that a missing parent is not an HDF5 error.
@@ -72,8 +109,19 @@ bool exists(hid_t loc, const std::string& path) {
   }
 }
 
+Handle file_access() {
+  // The 1.8 file format: checksums on the superblock, the object headers (and with them the
+  // attributes), the heaps and the other metadata, besides the Fletcher32 of the data. (The 1.10
+  // format would mark a file whose writer was killed as still open, and no reader would open it
+  // without h5clear.)
+  Handle fapl{H5Pcreate(H5P_FILE_ACCESS), H5Pclose};
+  if (H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V18) < 0) fail("file access properties");
+  return fapl;
+}
+
 Handle create_file(const std::string& path) {
-  return {H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose};
+  const Handle fapl = file_access();
+  return {H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose};
 }
 
 Handle open_file_readonly(const std::string& path) { return {H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose}; }
@@ -169,7 +217,7 @@ std::vector<double> read_frame(hid_t loc, const std::string& path, std::size_t f
   for (std::size_t d = 1; d < dims.size(); ++d) size *= dims[d];
   std::vector<double> out(size);
   if (H5Dread(ds.get(), H5T_NATIVE_DOUBLE, mem.get(), space.get(), H5P_DEFAULT, out.data()) < 0)
-    fail("reading " + path);
+    fail("reading " + path + ": " + failure_cause());
   return out;
 }
 
@@ -232,6 +280,7 @@ void create_extendible(hid_t loc, const std::string& path, hid_t type,
                H5Sclose};
   Handle dcpl{H5Pcreate(H5P_DATASET_CREATE), H5Pclose};
   H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data());
+  H5Pset_fletcher32(dcpl.get());  // each chunk (a frame of particle data) checked on every read
   Handle lcpl{H5Pcreate(H5P_LINK_CREATE), H5Pclose};
   H5Pset_create_intermediate_group(lcpl.get(), 1);
   Handle ds{check(H5Dcreate2(loc, path.c_str(), type, space.get(), lcpl.get(), dcpl.get(), H5P_DEFAULT),

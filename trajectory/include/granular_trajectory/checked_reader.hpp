@@ -73,6 +73,16 @@ class CheckedReader {
   // Refuses a dataset that stores less than its declared shape holds (checked once per path).
   void check_stored(std::int64_t dataset, const std::string& path,
                     const std::vector<std::size_t>& shape) const;
+  // The checks of opening beyond the run description (TRAJECTORY.md, "What readers refuse"):
+  // the particles' diameters, masses, ids and species and the recorded phi; every time axis
+  // against the frame axis; every observable; every frame of every per-particle element (so
+  // every checksum of the file is verified once).
+  void validate_particles();
+  void validate_time_axes() const;
+  void validate_observables() const;
+  void validate_frames() const;
+  // Refuses a dataset whose values are not stored as `expected` (H5T_FLOAT or H5T_INTEGER).
+  void check_class(std::int64_t dataset, const std::string& path, int expected) const;
   // Refuses a read of `elements` values of `element_size` bytes beyond memory_limit().
   void check_allocation(const std::string& path, std::uint64_t elements,
                         std::uint64_t element_size) const;
@@ -83,6 +93,7 @@ class CheckedReader {
   std::size_t particles_ = 0;
   std::vector<double> time_;
   double frame_interval_ = 0.0;
+  double largest_diameter_ = 0.0;
   std::uint64_t memory_limit_ = 0;
   mutable std::set<std::string> stored_;  // datasets whose storage has been checked
 };

@@ -16,6 +16,8 @@ class WriteError : public std::runtime_error {
   const std::filesystem::path& file() const { return file_; }
   // The same error with a sentence added (e.g. the space the rest of a run needs).
   WriteError with_note(const std::string& note) const;
+  // Whether the cause is a full disk or the file-size limit (and not, say, too many open files).
+  bool out_of_space() const;
 
  private:
   WriteError(const std::filesystem::path& file, const std::string& message, int);
@@ -38,6 +40,11 @@ void sync_directory(const std::filesystem::path& dir, const std::string& what);
 // A complete temporary file in the place of `file`: tmp fsync'ed, renamed over file, the folder
 // fsync'ed (WriteError on failure; the caller removes tmp).
 void commit_file(const std::filesystem::path& tmp, const std::filesystem::path& file, const std::string& what);
+
+// Refuses (InputError naming "ulimit -n") a limit of open files below min_open_files: a command
+// would otherwise fail on its first file and could blame the disk.
+inline constexpr long min_open_files = 16;
+void require_open_files();
 
 // Writes past the file-size limit fail with EFBIG instead of killing the process (SIGXFSZ).
 void ignore_file_size_signal();

@@ -107,6 +107,22 @@ class Writer {
   std::int64_t frames_ = 0;
 };
 
+// What a checkpoint says about the trajectory it continues.
+struct ResumeIdentity {
+  std::string scene_toml;
+  std::size_t particles = 0;
+  std::int64_t seed = 0;
+  std::int64_t threads = 0;      // 0: not recorded
+  std::int64_t frames = 0;       // the frames the checkpoint counts
+  double last_frame_time = 0.0;  // the time of its last frame (NaN: not recorded)
+};
+
+// Refuses (InputError naming the file and what differs) a trajectory that is not the one a
+// checkpoint continues (another scene, N, seed or thread count, fewer frames than it counts,
+// another time at its last frame), and one whose kept frames do not read back (a checksum fails):
+// before anything is written to it.
+void check_resumable(const std::filesystem::path& trajectory, const ResumeIdentity& expected);
+
 // Read access to the run description and the frames of a trajectory.h5, for the readers that
 // start from a state of it (initial.from, export-lammps) and for the tests. Every failure throws
 // std::runtime_error naming the HDF5 object; nothing is validated beyond the shapes.

@@ -47,11 +47,18 @@ class Handle {
 // Stops the library printing its error stack: failures are reported by the callers' exceptions,
 // which name the file, instead.
 void quiet_error_stack();
+// Why the last failing HDF5 call failed: the innermost description on the library's error stack
+// (a checksum failure is named as such: the file is damaged).
+std::string failure_cause();
+bool checksum_failure();
 
 // Files: the handle's id is negative when the file cannot be created or opened (the caller names
 // the file in its error); close_file reports whether the close, which writes what is still
 // buffered, succeeded; flush_file hands the buffered data to the operating system.
+// Files are created in the HDF5 1.8 format (metadata checksums) and every dataset with data is
+// chunked with the Fletcher32 filter: a damaged file fails to read instead of giving wrong values.
 Handle create_file(const std::string& path);     // truncates an existing file
+Handle file_access();                            // the access properties of create_file (the format bounds)
 Handle open_file_readonly(const std::string& path);
 bool close_file(Handle& file);
 bool flush_file(hid_t file);
