@@ -16,7 +16,11 @@
 #                     [LABELS <label>...]            added to the chain's labels
 #                     [TIMEOUT <s>]                  default 1800
 #                     [PROCESSORS <n>]               default 1
-#                     [RESOURCE_LOCK <name>...]
+#                     [RESOURCE_LOCK <name>...]      besides folder:<OUTPUT_DIR>, which a step of
+#                                                    granular-sim or granular-analysis takes unless
+#                                                    READS_ONLY (the programs hold the folder they
+#                                                    write into: one at a time)
+#                     [READS_ONLY]                   the step writes nothing into OUTPUT_DIR
 #                     [COST <n>]                     CTest starts the costliest ready tests first
 #                     [WILL_FAIL] [PASS_REGULAR_EXPRESSION <re>] [FAIL_REGULAR_EXPRESSION <re>]
 #                     [SKIP_REGULAR_EXPRESSION <re>])
@@ -68,7 +72,7 @@ function(granular_chain chain)
 endfunction()
 
 function(granular_add_step)
-  cmake_parse_arguments(PARSE_ARGV 0 arg "WILL_FAIL"
+  cmake_parse_arguments(PARSE_ARGV 0 arg "WILL_FAIL;READS_ONLY"
                         "CHAIN;STEP;OUTPUT_DIR;LOG;TIMEOUT;PROCESSORS;COST;PASS_REGULAR_EXPRESSION;FAIL_REGULAR_EXPRESSION;SKIP_REGULAR_EXPRESSION"
                         "COMMAND;REQUIRES;LABELS;RESOURCE_LOCK")
   if("${arg_CHAIN}" STREQUAL "" OR "${arg_STEP}" STREQUAL "" OR "${arg_COMMAND}" STREQUAL "")
@@ -105,6 +109,13 @@ function(granular_add_step)
   endif()
   if(required)
     set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED "${required}")
+  endif()
+  # One process per folder (granular-sim and granular-analysis hold a lock on the folder they
+  # write into and refuse a second process): their steps that write into the same folder, and are
+  # not ordered by their fixtures, take turns instead of refusing each other. The checks only read.
+  string(REGEX MATCH "granular-(sim|analysis)" runs_a_program "${arg_COMMAND}")
+  if(runs_a_program AND NOT arg_READS_ONLY)
+    list(APPEND arg_RESOURCE_LOCK "folder:${arg_OUTPUT_DIR}")
   endif()
   if(arg_RESOURCE_LOCK)
     set_tests_properties(${name} PROPERTIES RESOURCE_LOCK "${arg_RESOURCE_LOCK}")
@@ -157,10 +168,10 @@ function(granular_add_check)
   endif()
   set(command ${arg_LAUNCHER} $<TARGET_FILE:granular-check> ${arg_MODE} ${arg_JSON}
               --tolerances ${arg_TOLERANCES})
-  granular_add_step(CHAIN ${arg_CHAIN} STEP ${arg_STEP} ${common} LABELS ${arg_LABELS}
+  granular_add_step(CHAIN ${arg_CHAIN} STEP ${arg_STEP} ${common} LABELS ${arg_LABELS} READS_ONLY
                     COMMAND ${command})
   granular_add_step(CHAIN ${arg_CHAIN} STEP ${arg_STEP}.mutation ${common}
-                    LABELS ${arg_LABELS} mutation WILL_FAIL
+                    LABELS ${arg_LABELS} mutation WILL_FAIL READS_ONLY
                     COMMAND ${command} --mutate)
   if(arg_MUTATION_SKIP_REGULAR_EXPRESSION)
     set_tests_properties(${name}.mutation PROPERTIES

@@ -2,28 +2,32 @@
 // Exit codes: 0 success, 2 bad input (file, option), 1 internal failure, 4 concave flow split
 // into two solid blocks (profiles and diffusion; the JSON is written with split_into_blocks).
 #include <fmt/format.h>
+#include <hdf5.h>
 
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <iostream>
 #include <limits>
+#include <new>
 #include <optional>
 #include <string>
+#include <vector>
 
-#include <hdf5.h>
-
-#include "granular_trajectory/disk.hpp"
 #include "granular_analysis/concave/concave_diffusion.hpp"
-#include "granular_analysis/homogeneous/diffusion.hpp"
-#include "granular_analysis/core/error.hpp"
-#include "granular_analysis/homogeneous/layer_control.hpp"
-#include "granular_analysis/core/output.hpp"
 #include "granular_analysis/concave/profiles.hpp"
 #include "granular_analysis/concave/profiles_output.hpp"
+#include "granular_analysis/core/error.hpp"
+#include "granular_analysis/core/output.hpp"
+#include "granular_analysis/core/trajectory.hpp"
+#include "granular_analysis/homogeneous/diffusion.hpp"
+#include "granular_analysis/homogeneous/layer_control.hpp"
 #include "granular_analysis/tier/scaling.hpp"
 #include "granular_analysis/tier/speed_error.hpp"
-#include "granular_analysis/core/trajectory.hpp"
 #include "granular_lammps/import.hpp"
+#include "granular_trajectory/disk.hpp"
+#include "granular_trajectory/folder_lock.hpp"
+#include "granular_trajectory/hdf5_util.hpp"
+#include "granular_trajectory/output_set.hpp"
 
 namespace fs = std::filesystem;
 using namespace granular_analysis;
@@ -49,9 +53,19 @@ void warn_not_stationary(const fs::path& trajectory_path, const std::string& wor
             << ": warning: not stationary (" << worst << "); see stationarity in the JSON\n";
 }
 
+// The folder of a subcommand's outputs: its lock, held before anything there is read, and the
+// set of files it writes, put in place together at the commit (analysis/README.md, "Output sets").
+struct OutputFolder {
+  OutputFolder(const fs::path& dir, const std::string& name, std::vector<std::string> members)
+      : lock(dir), set(dir, name, std::move(members)) {}
+  granular::FolderLock lock;
+  granular::OutputSet set;
+};
+
 int run_diffusion(const fs::path& trajectory_path, const fs::path& out_dir,
                   const DiffusionOptions& options, const ConcaveDiffusionOptions& concave_options,
                   bool from_strain_given) {
+  OutputFolder folder(out_dir, "diffusion", {"diffusion.json", "msd.dat", "msd_layers.dat"});
   const Trajectory trajectory(trajectory_path);
   if (trajectory.parameters().flow == "concave") {
     ConcaveDiffusionOptions with_frames = concave_options;
@@ -63,6 +77,7 @@ int run_diffusion(const fs::path& trajectory_path, const fs::path& out_dir,
         write_layer_msd_table(out, result.msd, trajectory_path.string());
       });
     write_json(out_dir / "diffusion.json", result.summary);
+    folder.set.commit();
     if (result.split_into_blocks)
       return fail(split_message(trajectory_path, result.centre_phi), exit_split);
     if (!result.stationary) warn_not_stationary(trajectory_path, result.stationarity_summary);
@@ -75,27 +90,24 @@ int run_diffusion(const fs::path& trajectory_path, const fs::path& out_dir,
     throw InputError(trajectory_path, "--from-strain applies to the concave flow only");
   const HomogeneousDiffusion result = analyse_homogeneous_diffusion(trajectory, options);
   create_output_directory(out_dir);
-  write_atomically(out_dir / "msd.dat", [&](std::ostream& out) {
-    write_msd_table(out, result.msd, trajectory_path.string());
-  });
-  // Written last: its presence means the whole analysis succeeded.
+  write_atomically(out_dir / "msd.dat",
+                   [&](std::ostream& out) { write_msd_table(out, result.msd, trajectory_path.string()); });
   write_json(out_dir / "diffusion.json", result.summary);
+  folder.set.commit();
   return 0;
 }
 
 int run_profiles(const fs::path& trajectory_path, const fs::path& out_dir, double from_strain,
                  const ProfilesOptions& options, std::optional<std::size_t> snapshot_every) {
+  OutputFolder folder(
+      out_dir, "profiles",
+      {"profiles.json", "profiles.dat", "profiles.h5", "profiles.vtp", "snapshots.pvd", "snapshots"});
   const Trajectory trajectory(trajectory_path);
   const LayerSamples samples = sample_layers(trajectory, from_strain);
   ProfilesResult result = analyse_profiles(trajectory, samples, options);
   const std::size_t every = snapshot_every.value_or(default_snapshot_every(samples.size()));
-  // The snapshots read what nothing before them does (angular velocities, ids): read here so
-  // that a refused input leaves no output behind.
-  if (every > 0) {
-    trajectory.particle_integers("id");
-    for (std::size_t k = 0; k < samples.size(); k += every)
-      trajectory.frame_vectors("angular_velocity", samples.first_frame + k);
-  }
+  // (The opening has read and checked every frame the snapshots use, and a refusal while they
+  // are written leaves the earlier set in place.)
   create_output_directory(out_dir);
   if (every > 0) {
     const std::vector<SnapshotEntry> snapshots =
@@ -111,8 +123,8 @@ int run_profiles(const fs::path& trajectory_path, const fs::path& out_dir, doubl
   });
   write_profiles_h5(out_dir / "profiles.h5", result.columns, result.summary);
   write_profiles_vtp(out_dir / "profiles.vtp", result.columns, samples.geometry);
-  // Written last: its presence means every other output is complete.
   write_json(out_dir / "profiles.json", result.summary);
+  folder.set.commit();
   if (result.split_into_blocks)
     return fail(split_message(trajectory_path, result.centre_phi), exit_split);
   if (!result.stationary) warn_not_stationary(trajectory_path, result.stationarity_summary);
@@ -292,29 +304,39 @@ int run_parsed(Cli& c) {
                          c.diffusion->count("--from-strain") > 0);
   }
   if (c.control->parsed()) {
+    OutputFolder folder(c.out_dir, "layer-control", {"layer_control.json", "layer_control_msd.dat"});
     const Trajectory trajectory(c.trajectory_path);
     create_output_directory(c.out_dir);
     c.control_options.lag_table = c.out_dir / "layer_control_msd.dat";
     const nlohmann::json summary = analyse_layer_control(trajectory, c.control_options);
     write_json(c.out_dir / "layer_control.json", summary);
+    folder.set.commit();
     return 0;
   }
   if (c.scaling->parsed()) {
+    // Its files are the tables of the figures: the set is what it wrote last time (its manifest).
+    OutputFolder folder(c.scaling_options.out_dir, "scaling", {});
     run_scaling(c.scaling_options);
+    folder.set.commit();
     return 0;
   }
   if (c.speed->parsed()) {
+    OutputFolder folder(c.speed_options.out_dir, "speed-error",
+                        {"speed_vs_error.dat", "speed_vs_error.json"});
     try {
       run_speed_error(c.speed_options);
     } catch (const std::invalid_argument& e) {
       return fail(e.what(), 2);
     }
+    folder.set.commit();
     return 0;
   }
   if (c.profiles->parsed())
     return run_profiles(c.trajectory_path, c.out_dir, c.profiles_from_strain, c.profiles_options,
                         c.snapshot_every);
   if (c.import->parsed()) {
+    // One file, written under a temporary name and renamed; the folder held meanwhile.
+    const granular::FolderLock lock(c.import_options.out_dir);
     // The importer reports malformed input as std::runtime_error naming the file.
     try {
       granular_lammps::import_lammps(c.import_options);
@@ -331,6 +353,7 @@ int main(int argc, char** argv) {
   // As granular-sim: no HDF5 clean-up at exit (a file whose close failed on a full disk would
   // crash it), and writes past the file-size limit fail with EFBIG instead of killing the process.
   H5dont_atexit();
+  granular::hdf5::quiet_error_stack();  // every failure is reported in the package's one line
   granular::ignore_file_size_signal();
   CLI::App app{"Analysis of granular shear trajectories (trajectory.h5, see trajectory/TRAJECTORY.md)"};
   app.set_version_flag("--version", std::string(GRANULAR_VERSION));
@@ -351,9 +374,20 @@ int main(int argc, char** argv) {
   }
 
   try {
+    granular::require_open_files();
     return run_parsed(c);
   } catch (const InputError& e) {
     return fail(e.what(), 2);
+  } catch (const granular::WriteError& e) {
+    // A full disk or the file-size limit while the set was put in place.
+    return fail(e.what(), 2);
+  } catch (const std::bad_alloc&) {
+    return fail(c.trajectory_path.empty() ? std::string("out of memory (std::bad_alloc)")
+                                          : InputError(c.trajectory_path,
+                                                       "reading it needs more memory than this "
+                                                       "machine has (std::bad_alloc)")
+                                                .what(),
+                2);
   } catch (const std::invalid_argument& e) {
     // The fits and block statistics refuse values they cannot use (e.g. an MSD that is zero);
     // on a trajectory those values come from the file, so the file is named.

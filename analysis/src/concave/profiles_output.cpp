@@ -3,22 +3,29 @@
 #include <fmt/format.h>
 #include <vtkCellArray.h>
 #include <vtkDoubleArray.h>
+#include <vtkErrorCode.h>
 #include <vtkIntArray.h>
+#include <vtkLogger.h>
 #include <vtkNew.h>
+#include <vtkOutputWindow.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyLine.h>
+#include <vtkStringOutputWindow.h>
 #include <vtkTypeInt64Array.h>
 #include <vtkXMLPolyDataWriter.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <ostream>
 #include <span>
+#include <sstream>
 
-#include "granular_trajectory/hdf5_util.hpp"
 #include "granular_analysis/core/error.hpp"
 #include "granular_analysis/core/output.hpp"
+#include "granular_trajectory/hdf5_util.hpp"
 
 namespace fs = std::filesystem;
 
@@ -26,14 +33,89 @@ namespace granular_analysis {
 
 namespace {
 
+// VTK reports its errors on its output window, many lines each: for the time of a write they
+// go to a string instead, and the first of them becomes the package's one line.
+class VtkErrors {
+ public:
+  VtkErrors()
+      : previous_(vtkOutputWindow::GetInstance()), verbosity_(vtkLogger::GetCurrentVerbosityCutoff()) {
+    previous_->Register(nullptr);
+    vtkOutputWindow::SetInstance(capture_);
+    vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);  // VTK 9 logs its errors there too
+  }
+  ~VtkErrors() {
+    vtkLogger::SetStderrVerbosity(verbosity_);
+    vtkOutputWindow::SetInstance(previous_);
+    previous_->UnRegister(nullptr);
+  }
+  VtkErrors(const VtkErrors&) = delete;
+  VtkErrors& operator=(const VtkErrors&) = delete;
+
+  // The first error VTK gave (the line after its "ERROR: In <source>, line <n>"), without the
+  // object's address; "" when it gave none.
+  std::string first() const {
+    std::istringstream in(capture_->GetOutput());
+    std::string line;
+    bool error = false;
+    while (std::getline(in, line)) {
+      if (line.starts_with("ERROR: In")) {
+        error = true;
+        continue;
+      }
+      if (!error || line.empty()) continue;
+      // Object addresses ("(0x55...)") mean nothing to a reader.
+      for (auto at = line.find("(0x"); at != std::string::npos; at = line.find("(0x", at)) {
+        const auto close = line.find(')', at);
+        if (close == std::string::npos) break;
+        line.erase(at > 0 && line[at - 1] == ' ' ? at - 1 : at,
+                   close + 1 - (at > 0 && line[at - 1] == ' ' ? at - 1 : at));
+      }
+      return line.size() > 240 ? line.substr(0, 237) + "..." : line;
+    }
+    return "";
+  }
+
+ private:
+  vtkOutputWindow* previous_;
+  vtkLogger::Verbosity verbosity_;
+  vtkNew<vtkStringOutputWindow> capture_;
+};
+
 void write_vtp(const fs::path& target, vtkPolyData* data) {
   write_file_atomically(target, [&](const fs::path& partial) {
+    const VtkErrors errors;
     vtkNew<vtkXMLPolyDataWriter> writer;
     writer->SetFileName(partial.c_str());
     writer->SetInputData(data);
     writer->SetDataModeToAppended();
     writer->EncodeAppendedDataOff();
-    if (writer->Write() != 1) throw InputError(partial, "VTK writer failed");
+    errno = 0;
+    const int written = writer->Write();
+    const int system_error = errno;
+    const unsigned long code = writer->GetErrorCode();
+    if (written != 1 || code != 0 || !errors.first().empty()) {
+      // The writer's own error code says most (a full disk, the file-size limit); VTK's log
+      // often holds only its pipeline's "returned failure".
+      std::string why;
+      switch (code) {
+        case vtkErrorCode::OutOfDiskSpaceError:
+          why = "out of disk space or beyond the file-size limit";
+          break;
+        case vtkErrorCode::CannotOpenFileError:
+          why = "cannot open the file";
+          break;
+        case vtkErrorCode::NoError:
+          why = errors.first();
+          break;
+        default:
+          why = fmt::format("VTK error code {}", code);
+          break;
+      }
+      if (system_error != 0) why += fmt::format("{}{}", why.empty() ? "" : ": ", std::strerror(system_error));
+      if (why.empty()) why = "the writer failed";
+      throw InputError(target,
+                       "VTK could not write it (" + why + "); nothing of this analysis was put in place");
+    }
   });
 }
 

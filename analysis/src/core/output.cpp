@@ -1,17 +1,28 @@
 #include "granular_analysis/core/output.hpp"
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <system_error>
 
 #include "granular_analysis/core/common.hpp"
 #include "granular_analysis/core/error.hpp"
+#include "granular_trajectory/folder_lock.hpp"
+#include "granular_trajectory/output_set.hpp"
 
 namespace fs = std::filesystem;
 
 namespace granular_analysis {
 
 namespace {
+
+// Inside the output set being written (OutputSet::active()) a file goes to the set's staging
+// folder, put in place with the rest of the set at its commit.
+fs::path destination(const fs::path& target) {
+  const granular::OutputSet* set = granular::OutputSet::active();
+  return set && set->contains(target) ? set->staged(target) : target;
+}
 
 fs::path partial_name(const fs::path& target) { return target.string() + ".tmp"; }
 
@@ -26,7 +37,8 @@ void commit(const fs::path& partial, const fs::path& target) {
 
 }  // namespace
 
-void write_atomically(const fs::path& target, const std::function<void(std::ostream&)>& write) {
+void write_atomically(const fs::path& given, const std::function<void(std::ostream&)>& write) {
+  const fs::path target = destination(given);
   const fs::path partial = partial_name(target);
   {
     std::ofstream out(partial);
@@ -34,15 +46,19 @@ void write_atomically(const fs::path& target, const std::function<void(std::ostr
     write(out);
     out.close();
     if (!out) {
-      fs::remove(partial);
-      throw InputError(partial, "write failed");
+      const int e = errno;
+      std::error_code ignored;
+      fs::remove(partial, ignored);
+      throw InputError(given, std::string("cannot be written (") +
+                                  (e ? std::strerror(e) : "the write failed") +
+                                  "); nothing of this analysis was put in place");
     }
   }
   commit(partial, target);
 }
 
-void write_file_atomically(const fs::path& target,
-                           const std::function<void(const fs::path&)>& write) {
+void write_file_atomically(const fs::path& given, const std::function<void(const fs::path&)>& write) {
+  const fs::path target = destination(given);
   const fs::path partial = partial_name(target);
   try {
     write(partial);
@@ -55,7 +71,8 @@ void write_file_atomically(const fs::path& target,
   commit(partial, target);
 }
 
-void create_output_directory(const fs::path& dir) {
+void create_output_directory(const fs::path& given) {
+  const fs::path dir = destination(given);
   std::error_code error;
   fs::create_directories(dir, error);
   if (error || !fs::is_directory(dir))
@@ -63,6 +80,13 @@ void create_output_directory(const fs::path& dir) {
 }
 
 nlohmann::json read_json(const fs::path& file) {
+  // Outputs an interrupted analysis had begun to put in place are completed first (never a mix
+  // of two sets), unless another process holds the folder.
+  const fs::path dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
+  if (granular::commit_pending(dir)) {
+    const granular::FolderLock lock(dir);
+    granular::complete_pending_commit(dir);
+  }
   std::ifstream in(file);
   if (!in) throw InputError(file, "no such file");
   try {

@@ -1,6 +1,9 @@
 #pragma once
 // Output files appear only once complete: everything is written under a temporary name
-// (target + ".tmp") and renamed, so a reader never takes a half-written file for a result.
+// (target + ".tmp") and renamed, so a reader never takes a half-written file for a result. While
+// an output set is being written (granular::OutputSet, taken by granular-analysis for every
+// subcommand that writes into a folder), the files of its folder go to its staging folder and
+// appear together at its commit, or not at all (analysis/README.md, "Output sets").
 #include <filesystem>
 #include <functional>
 #include <iosfwd>
@@ -24,7 +27,7 @@ void write_json(const std::filesystem::path& target, const nlohmann::json& doc);
 void create_output_directory(const std::filesystem::path& dir);
 
 // Reads back a JSON output of an earlier step; InputError naming the file if it is missing or
-// not valid JSON.
+// not valid JSON. A set whose commit was interrupted in its folder is completed first.
 nlohmann::json read_json(const std::filesystem::path& file);
 
 }  // namespace granular_analysis
