@@ -10,6 +10,11 @@ add_executable(granular-check src/check.cpp)
 target_link_libraries(granular-check PRIVATE
   CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus granular_input_error)
 
+# Two trajectories bit for bit, for the resume tests (sim/tests): the trajectory library's
+# comparison (its HDF5 layer), nothing of the engine or the analysis.
+add_executable(granular-trajectory-compare src/trajectory_compare.cpp)
+target_link_libraries(granular-trajectory-compare PRIVATE granular_trajectory)
+
 set(GRANULAR_LAMMPS_DECK ${granular_root}/lammps/decks/homogeneous_shear.lmp)
 set(check_data ${CMAKE_CURRENT_SOURCE_DIR}/data/check)
 set(import_data ${CMAKE_CURRENT_SOURCE_DIR}/data/import_lammps)
@@ -282,7 +287,7 @@ if(LAMMPS_EXECUTABLE AND GRANULAR_MPIRUN AND TARGET granular-analysis)
     COMMAND ${granular_analysis_exe} diffusion trajectory.h5 --out .)
   granular_add_step(CHAIN validation_export STEP homogeneous.lammps.export OUTPUT_DIR ${hom_lmp}
                     TIMEOUT 60
-    COMMAND ${granular_sim_exe} export-lammps ${hom_scene} --out . ${hom_set} --set particles.seed=2)
+    COMMAND ${granular_sim_exe} export-lammps ${hom_scene} --out . ${hom_set} --set particles.seed=2 --overwrite)
   granular_add_step(CHAIN validation_export STEP homogeneous.lammps.run OUTPUT_DIR ${hom_lmp}
                     REQUIRES homogeneous.lammps.export LOG log.lammps TIMEOUT 1800 PROCESSORS 2
     COMMAND ${lammps_mpi})
@@ -314,7 +319,7 @@ if(LAMMPS_EXECUTABLE AND GRANULAR_MPIRUN AND TARGET granular-analysis)
     COMMAND ${granular_sim_exe} run ${con_scene} --out . --quiet --overwrite ${con_set})
   granular_add_step(CHAIN validation_export STEP concave.lammps.export OUTPUT_DIR ${con_lmp}
                     REQUIRES concave.initial TIMEOUT 60
-    COMMAND ${granular_sim_exe} export-lammps ${con_scene} --out . ${con_set})
+    COMMAND ${granular_sim_exe} export-lammps ${con_scene} --out . ${con_set} --overwrite)
   granular_add_step(CHAIN validation_export STEP concave.lammps.run OUTPUT_DIR ${con_lmp}
                     REQUIRES concave.lammps.export LOG log.lammps TIMEOUT 1800 PROCESSORS 2
     COMMAND ${lammps_mpi})

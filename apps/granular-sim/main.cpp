@@ -1,20 +1,25 @@
 // granular-sim: runs a scene file and writes its trajectory (see sim/README.md).
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <hdf5.h>
 
+#include <CLI/CLI.hpp>
 #include <charconv>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
+#include <new>
 #include <string>
 #include <vector>
 
-#include <hdf5.h>
-
 #include "granular_lammps/export.hpp"
-#include "granular_trajectory/disk.hpp"
 #include "granular_sim/gap_kernels.hpp"
 #include "granular_sim/run.hpp"
 #include "granular_sim/scene.hpp"
+#include "granular_trajectory/disk.hpp"
+#include "granular_trajectory/folder_lock.hpp"
+#include "granular_trajectory/hdf5_util.hpp"
+#include "granular_trajectory/input_error.hpp"
+#include "granular_trajectory/output_set.hpp"
 
 namespace {
 // The values of --kernel: auto and every variant's name.
@@ -30,6 +35,7 @@ int main(int argc, char** argv) {
   // clean-up there. Every file is closed by its owner; a write past the file-size limit fails
   // with EFBIG instead of killing the process.
   H5dont_atexit();
+  granular::hdf5::quiet_error_stack();  // every failure is reported in the package's one line
   granular::ignore_file_size_signal();
   CLI::App app{"granular-sim: DEM simulation of sheared granular flows (homogeneous shear, concave flow)"};
   // A bad option is one line, like a bad scene key (the usage is in --help).
@@ -48,6 +54,8 @@ int main(int argc, char** argv) {
   run->add_flag("--overwrite", opt.overwrite,
                 "replace the run OUT holds (its files stay until the new run writes its first frame)");
   run->add_flag("--quiet", opt.quiet, "no progress output");
+  run->add_flag("--allow-long", opt.allow_long,
+                "run a scene of more than 1e12 particle-steps (about 14 h on one core), refused without it");
   run->add_option("--checkpoint-every", opt.checkpoint_seconds,
                   "wall-clock seconds between checkpoints, the most a resumed run repeats (0: at every frame)")
       ->check(CLI::Range(0.0, 86400.0))
@@ -80,6 +88,11 @@ int main(int argc, char** argv) {
   lammps->add_option("scene", scene_file, "scene file (TOML)")->required();
   lammps->add_option("--out", out, "output directory")->required();
   lammps->add_option("--set", overrides, "override a scene key: section.key=value (repeatable)");
+  bool overwrite_deck = false;
+  lammps->add_flag("--overwrite", overwrite_deck, "replace the deck OUT holds (in.lammps, data.lammps)");
+  bool long_deck = false;
+  lammps->add_flag("--allow-long", long_deck,
+                   "export a scene of more than 1e12 particle-steps, refused without it (as run)");
 
   try {
     app.parse(argc, argv);
@@ -92,10 +105,20 @@ int main(int argc, char** argv) {
     return 0;
   }
   try {
+    granular::require_open_files();
     const granular::Scene scene = granular::load_scene(scene_file, overrides);
     if (*lammps) {
+      granular::check_scene_feasible(scene, long_deck);
+      // One process per folder; an existing deck is replaced only when asked, as a whole.
+      const granular::FolderLock lock(out);
+      for (const char* name : {"in.lammps", "data.lammps"})
+        if (!overwrite_deck && std::filesystem::exists(std::filesystem::path(out) / name))
+          throw granular::SceneError(fmt::format(
+              "{}: holds a LAMMPS deck ({}); choose another --out or pass --overwrite", out, name));
       const granular_lammps::LammpsDeck deck = granular_lammps::make_lammps_deck(scene);
-      granular_lammps::write_lammps_deck(deck, out);
+      granular::OutputSet set(out, "export-lammps", {"in.lammps", "data.lammps"});
+      granular_lammps::write_lammps_deck(deck, set.staging());
+      set.commit();
       fmt::print("{}/in.lammps, {}/data.lammps: {} particles\n", out, out, deck.particles);
       return 0;
     }
@@ -116,6 +139,16 @@ int main(int argc, char** argv) {
   } catch (const granular::SceneError& e) {
     fmt::print(stderr, "granular-sim: {}\n", e.what());
     return 2;
+  } catch (const granular::InputError& e) {
+    // A folder in use by another process, a damaged file: one line, the folder untouched.
+    fmt::print(stderr, "granular-sim: {}\n", e.what());
+    return 2;
+  } catch (const std::bad_alloc&) {
+    fmt::print(stderr,
+               "granular-sim: {}: out of memory (std::bad_alloc): lower cell.size or raise "
+               "particles.phi_insert\n",
+               scene_file);
+    return 2;
   } catch (const granular::FlowSplit& e) {
     fmt::print(stderr, "granular-sim: {}\n", e.what());
     return 4;
@@ -126,8 +159,8 @@ int main(int argc, char** argv) {
     return 5;
   } catch (const granular::UnstableRun& e) {
     // Frames written before the stop stay readable; the file is marked incomplete (or absent
-    // when the measuring window had not started).
-    fmt::print(stderr, "granular-sim: stopped, {}/trajectory.h5 is not complete: {}\n", out, e.what());
+    // when the measuring window had not started): the message says which.
+    fmt::print(stderr, "granular-sim: {}\n", e.what());
     return 3;
   } catch (const std::exception& e) {
     fmt::print(stderr, "granular-sim: {}\n", e.what());

@@ -1,9 +1,12 @@
 #include "granular_sim/checkpoint.hpp"
 
-#include <array>
-#include <stdexcept>
-
 #include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <limits>
+#include <stdexcept>
+#include <tuple>
 
 #include "granular_trajectory/disk.hpp"
 #include "granular_trajectory/hdf5_util.hpp"
@@ -47,6 +50,7 @@ void write_checkpoint_file(hid_t id, const System& s, const CheckpointInfo& info
   hdf5::write_attr(root.get(), "scene", info.scene_toml);
   hdf5::write_attr(root.get(), "frames", info.frames);
   hdf5::write_attr(root.get(), "energy_reference", info.energy_reference);
+  hdf5::write_attr(root.get(), "last_frame_time", info.last_frame_time);
   hdf5::write_attr(root.get(), "step", s.step);
   hdf5::write_attr(root.get(), "threads", static_cast<std::int64_t>(s.threads));
   hdf5::write_attr(root.get(), "stress_steps", s.stress.steps);
@@ -112,26 +116,38 @@ std::int64_t checkpoint_frames(const std::filesystem::path& file) {
 
 CheckpointInfo read_checkpoint(const std::filesystem::path& file, System& s) {
   Handle f = hdf5::open_file_readonly(file.string());
-  if (f.get() < 0) throw std::runtime_error(file.string() + ": cannot open checkpoint");
+  if (f.get() < 0) throw std::runtime_error("cannot open it as HDF5: " + hdf5::failure_cause());
   const hid_t id = f.get();
   auto root = hdf5::open_group(id, "/");
   CheckpointInfo info;
   info.scene_toml = hdf5::read_attr_string(root.get(), "scene");
   info.frames = hdf5::read_attr_int(root.get(), "frames");
   info.energy_reference = hdf5::read_attr_double(root.get(), "energy_reference");
+  info.last_frame_time = hdf5::has_attr(root.get(), "last_frame_time")
+                             ? hdf5::read_attr_double(root.get(), "last_frame_time")
+                             : std::numeric_limits<double>::quiet_NaN();
   s.step = hdf5::read_attr_int(root.get(), "step");
   if (hdf5::has_attr(root.get(), "threads")) info.threads = hdf5::read_attr_int(root.get(), "threads");
   s.stress.steps = hdf5::read_attr_int(root.get(), "stress_steps");
   const auto radius = hdf5::read_doubles(id, "radius");
   s.p.resize(radius.size());
   for (std::size_t i = 0; i < radius.size(); ++i) s.p.set_radius(i, radius[i]);
+  const std::size_t n = radius.size();
+  const auto sized = [&](const char* name, std::size_t have, std::size_t want) {
+    if (have != want)
+      throw std::runtime_error("dataset " + std::string(name) + " holds " + std::to_string(have) +
+                               " values, " + std::to_string(want) + " expected for " + std::to_string(n) +
+                               " particles");
+  };
   const auto sc = hdf5::read_doubles(id, "scalars");
+  sized("scalars", sc.size(), 21);
   s.time = sc[0];
   s.cell.L = {sc[1], sc[2], sc[3]};
   s.cell.offset = sc[4];
   s.budget = {sc[5], sc[18], sc[6], sc[7], sc[8]};
   for (int c = 0; c < 9; ++c) s.stress.contact[c] = sc[9 + c];
   const auto sk = hdf5::read_doubles(id, "stress_kinetic");
+  sized("stress_kinetic", sk.size(), 9);
   std::copy(sk.begin(), sk.end(), s.stress.kinetic.begin());
   s.p.x = hdf5::read_doubles(id, "x");
   s.p.v = hdf5::read_doubles(id, "v");
@@ -142,13 +158,29 @@ CheckpointInfo read_checkpoint(const std::filesystem::path& file, System& s) {
   s.p.nonaffine_dx = hdf5::read_doubles(id, "nonaffine_dx");
   s.p.species = hdf5::read_int64s(id, "species");
   s.p.id = hdf5::read_uint32s(id, "id");
-  if (s.p.id.size() != s.p.n) throw std::runtime_error(file.string() + ": dataset id has the wrong length");
+  for (auto [name, have, per] : {std::tuple{"x", s.p.x.size(), 3},
+                                 {"v", s.p.v.size(), 3},
+                                 {"w", s.p.w.size(), 3},
+                                 {"f", s.p.f.size(), 3},
+                                 {"torque", s.p.torque.size(), 3},
+                                 {"image", s.p.image.size(), 3},
+                                 {"nonaffine_dx", s.p.nonaffine_dx.size(), 1},
+                                 {"species", s.p.species.size(), 1},
+                                 {"id", s.p.id.size(), 1}})
+    sized(name, have, static_cast<std::size_t>(per) * n);
   NeighbourList::State nl;
   nl.start = hdf5::read_uint32s(id, "neighbours/start");
   nl.j = hdf5::read_uint32s(id, "neighbours/j");
   nl.xi = hdf5::read_doubles(id, "neighbours/spring");
   nl.disp = hdf5::read_doubles(id, "neighbours/displacement");
+  if (!nl.start.empty()) sized("neighbours/start", nl.start.size(), n + 1);
+  if ((nl.start.empty() ? !nl.j.empty() : nl.start.back() != nl.j.size()) ||
+      !std::is_sorted(nl.start.begin(), nl.start.end()) ||
+      std::any_of(nl.j.begin(), nl.j.end(), [&](std::uint32_t j) { return j >= n; }))
+    throw std::runtime_error("the neighbour list (neighbours/start, neighbours/j) is not one of " +
+                             std::to_string(n) + " particles");
   const auto nls = hdf5::read_doubles(id, "neighbours/scalars");
+  sized("neighbours/scalars", nls.size(), 3);
   nl.affine_strain = nls[0];
   nl.max_cutoff = nls[1];
   nl.builds = static_cast<std::int64_t>(nls[2]);

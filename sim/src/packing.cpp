@@ -23,7 +23,38 @@ void sort_by_position(System& s) {
   std::iota(s.p.id.begin(), s.p.id.end(), 0U);
 }
 
+// Diameters drawn uniformly until their volume is the closest to phi of the target cell: each
+// drawn diameter is handed to `take`.
+template <class Take>
+void draw_diameters(std::mt19937_64& rng, const InsertionSpec& spec, const Take& take) {
+  const double target_volume = spec.phi * spec.target_cell[0] * spec.target_cell[1] * spec.target_cell[2];
+  double volume = 0.0;
+  while (true) {
+    const double d = spec.diameter_range[0] + (spec.diameter_range[1] - spec.diameter_range[0]) * uniform01(rng);
+    const double v = std::numbers::pi / 6.0 * d * d * d;
+    // Stop at the particle count whose volume is closest to the target.
+    if (volume + v > target_volume) {
+      if (volume + v - target_volume < target_volume - volume) take(d);
+      break;
+    }
+    take(d);
+    volume += v;
+  }
+}
+
 }  // namespace
+
+InsertionCount count_insertion(const InsertionSpec& spec) {
+  std::mt19937_64 rng(spec.seed);
+  InsertionCount c;
+  double volume = 0.0;
+  draw_diameters(rng, spec, [&](double d) {
+    ++c.particles;
+    volume += std::numbers::pi / 6.0 * d * d * d;
+  });
+  c.phi = volume / (spec.target_cell[0] * spec.target_cell[1] * spec.target_cell[2]);
+  return c;
+}
 
 double solid_fraction(const System& s) {
   double v = 0.0;
@@ -33,20 +64,8 @@ double solid_fraction(const System& s) {
 
 void insert_random(System& s, const InsertionSpec& spec) {
   std::mt19937_64 rng(spec.seed);
-  const double target_volume = spec.phi * spec.target_cell[0] * spec.target_cell[1] * spec.target_cell[2];
   std::vector<double> diameters;
-  double volume = 0.0;
-  while (true) {
-    const double d = spec.diameter_range[0] + (spec.diameter_range[1] - spec.diameter_range[0]) * uniform01(rng);
-    const double v = std::numbers::pi / 6.0 * d * d * d;
-    // Stop at the particle count whose volume is closest to the target.
-    if (volume + v > target_volume) {
-      if (volume + v - target_volume < target_volume - volume) diameters.push_back(d);
-      break;
-    }
-    diameters.push_back(d);
-    volume += v;
-  }
+  draw_diameters(rng, spec, [&](double d) { diameters.push_back(d); });
   const std::size_t n = diameters.size();
   s.p.resize(n);
   const double scale = std::cbrt(spec.phi / spec.phi_insert);

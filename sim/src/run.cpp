@@ -1,26 +1,31 @@
 #include "granular_sim/run.hpp"
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <numbers>
 #include <numeric>
 #include <optional>
+#include <string_view>
 
 #include "granular_sim/checkpoint.hpp"
 #include "granular_sim/concave.hpp"
-#include "granular_trajectory/disk.hpp"
-#include "granular_trajectory/h5md.hpp"
-#include "granular_trajectory/hdf5_util.hpp"
 #include "granular_sim/initial_state.hpp"
 #include "granular_sim/packing.hpp"
 #include "granular_sim/parallel.hpp"
 #include "granular_sim/progress.hpp"
 #include "granular_sim/system.hpp"
 #include "granular_sim/units.hpp"
+#include "granular_trajectory/disk.hpp"
+#include "granular_trajectory/folder_lock.hpp"
+#include "granular_trajectory/h5md.hpp"
+#include "granular_trajectory/hdf5_util.hpp"
+#include "granular_trajectory/input_error.hpp"
 #include "monitors.hpp"
 #include "run_folder.hpp"
 
@@ -143,6 +148,163 @@ Schedule make_schedule(const Scene& scene, double dt) {
   return sched;
 }
 
+double expected_particles(const Scene& scene) {
+  const double a = scene.diameter_range[0], b = scene.diameter_range[1];
+  const double mean_d3 = b > a ? (b * b * b * b - a * a * a * a) / (4.0 * (b - a)) : a * a * a;
+  const double volume = scene.cell_size[0] * scene.cell_size[1] * scene.cell_size[2];
+  return scene.phi * volume / (std::numbers::pi / 6.0 * mean_d3);
+}
+
+namespace {
+
+std::uint64_t machine_memory() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && page > 0 ? static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(page)
+                               : std::uint64_t{1} << 40;
+}
+
+// About the memory of a particle in the engine: its state, its entries in the neighbour list
+// (springs, held dissipation terms), the frame buffers; an upper estimate.
+constexpr double bytes_per_particle = 4096.0;
+
+std::string cell_text(const Scene& scene) {
+  return fmt::format("[{:g}, {:g}, {:g}]", scene.cell_size[0], scene.cell_size[1], scene.cell_size[2]);
+}
+
+}  // namespace
+
+void check_scene_feasible(const Scene& scene, bool allow_long) {
+  const auto err = [&](const std::string& what) { return SceneError(scene.file + ": " + what); };
+  const bool concave = is_concave(scene);
+  const bool inserts = !(concave && !scene.initial_from.empty());  // otherwise the state of initial.from
+  const double d_max = scene.diameter_range[1];
+  const double shortest = std::min({scene.cell_size[0], scene.cell_size[1], scene.cell_size[2]});
+
+  // A particle and its skin must fit in half the cell, or it meets its own periodic image.
+  if (inserts && d_max + scene.skin > 0.5 * shortest)
+    throw err(fmt::format(
+        "particles.diameter_range = [{:g}, {:g}] with neighbour.skin = {:g} in cell.size {}: a "
+        "particle of {:g} d with its skin spans more than half the smallest cell edge ({:g} d) and "
+        "would touch its own periodic image (allowed: particles.diameter_range up to {:g})",
+        scene.diameter_range[0], d_max, scene.skin, cell_text(scene), d_max, 0.5 * shortest,
+        0.5 * shortest - scene.skin));
+
+  // Step counts in floating point first: a count beyond 2^53 is neither counted nor rounded.
+  const double dt = scene_timestep(scene);
+  const double per_strain = 1.0 / (scene.shear_rate * dt);
+  struct Part {
+    const char* key;
+    double strain;
+  };
+  std::vector<Part> parts;
+  if (inserts) parts.push_back({"run.strain_compress", scene.strain_compress});
+  if (inserts && concave) parts.push_back({"run.strain_homogeneous", scene.strain_homogeneous});
+  parts.push_back({"run.strain_prepare", scene.strain_prepare});
+  parts.push_back({"run.strain_measure", scene.strain_measure});
+  parts.push_back({"run.sample_every", scene.sample_every});
+  double total = 0.0;
+  for (const Part& part : parts) {
+    const double steps = part.strain * per_strain;
+    if (!(steps < max_steps))
+      throw err(fmt::format(
+          "{} = {:g} is {:.3g} timesteps (dt = run.dt_over_tc t_c = {:.3g}, flow.shear_rate = {:g}), "
+          "more than the {:.3g} (2^53) the engine counts: raise run.dt_over_tc (now {:g}) or "
+          "flow.shear_rate, or lower {}",
+          part.key, part.strain, steps, dt, scene.shear_rate, max_steps, scene.dt_over_tc, part.key));
+    if (std::string_view(part.key) != "run.sample_every") total += steps;
+  }
+  if (!(total < max_steps))
+    throw err(
+        fmt::format("the run is {:.3g} timesteps, more than the {:.3g} (2^53) the engine counts: raise "
+                    "run.dt_over_tc (now {:g}) or lower the strains",
+                    total, max_steps, scene.dt_over_tc));
+
+  // The compression: at least one step, and slow enough that the affine rescaling does not push
+  // neighbouring particles into each other beyond the overlap limit within a contact time.
+  if (inserts) {
+    if (std::llround(scene.strain_compress * per_strain) < 1)
+      throw err(fmt::format(
+          "run.strain_compress = {:g} is {:.3g} timesteps: the compression from particles.phi_insert "
+          "= {:g} to particles.phi = {:g} must take at least one step (allowed: run.strain_compress "
+          ">= {:.3g})",
+          scene.strain_compress, scene.strain_compress * per_strain, scene.phi_insert, scene.phi,
+          0.5 / per_strain));
+    const ContactParams c =
+        make_contact_params(scene.k_n, scene.kt_over_kn, scene.friction, scene.restitution, scene.damping);
+    const double t_c = contact_time(scene.k_n, reference_m_eff, c.gamma_n_reference);
+    const double squeeze = std::cbrt(scene.phi / scene.phi_insert) - 1.0;  // relative change of the edges
+    const double closing = squeeze * scene.shear_rate / scene.strain_compress * t_c;  // d per contact time
+    if (closing > max_overlap)
+      throw err(
+          fmt::format("run.strain_compress = {:g} compresses the cell from particles.phi_insert = {:g} to "
+                      "particles.phi = {:g} so fast that neighbouring particles close by {:.3g} d within a "
+                      "contact time (t_c = {:.4g}), more than the overlap limit of {:g} d (allowed: "
+                      "run.strain_compress >= {:.3g}, or a larger particles.phi_insert)",
+                      scene.strain_compress, scene.phi_insert, scene.phi, closing, t_c, max_overlap,
+                      squeeze * scene.shear_rate * t_c / max_overlap));
+  }
+
+  // Memory, before anything is allocated: the particles, the grid of the enlarged insertion cell
+  // and its neighbour cells, the layers of the concave flow.
+  const double n = expected_particles(scene);
+  const double memory = static_cast<double>(machine_memory());
+  const double particle_bytes = n * bytes_per_particle;
+  if (particle_bytes > memory)
+    throw err(fmt::format(
+        "cell.size {} at particles.phi = {:g} holds about {:.3g} particles, which need about {} of "
+        "memory, more than this machine's {}: lower cell.size",
+        cell_text(scene), scene.phi, n, byte_text(particle_bytes), byte_text(memory)));
+  if (inserts) {
+    const double scale = std::cbrt(scene.phi / scene.phi_insert);
+    double bins = 1.0, cells = 1.0;
+    for (int d = 0; d < 3; ++d) {
+      bins *= std::max(1.0, std::floor(scene.cell_size[d] * scale / d_max));
+      cells *= std::max(1.0, std::floor(scene.cell_size[d] * scale / (d_max + scene.skin)));
+    }
+    const double grid_bytes = 24.0 * bins + 12.0 * cells;
+    if (particle_bytes + grid_bytes > memory || cells > 4e9)
+      throw err(fmt::format(
+          "particles.phi_insert = {:g} inserts the particles in a cell {:.3g} times cell.size ({:.3g} "
+          "d wide), whose grids of {:.3g} bins and {:.3g} neighbour cells need about {} of memory, "
+          "more than this machine's {}: raise particles.phi_insert",
+          scene.phi_insert, scale, scale * scene.cell_size[0], bins, cells, byte_text(grid_bytes),
+          byte_text(memory)));
+  }
+  if (concave) {
+    const double layers = scene.cell_size[2] / scene.layer_thickness;
+    const double layer_bytes = 8.0 * 9.0 * 8.0 * layers;  // the sums, their thread copies, a frame
+    if (particle_bytes + layer_bytes > memory)
+      throw err(fmt::format(
+          "flow.layer_thickness = {:g} makes {:.3g} layers of the cell height {:g}, whose stress "
+          "sums need about {} of memory, more than this machine's {}: raise flow.layer_thickness",
+          scene.layer_thickness, layers, scene.cell_size[2], byte_text(layer_bytes), byte_text(memory)));
+  }
+
+  // The solid fraction the particle count reaches (the same draws as the insertion).
+  if (inserts) {
+    const InsertionCount count =
+        count_insertion({scene.cell_size, scene.phi, scene.phi_insert, scene.diameter_range,
+                         static_cast<std::uint64_t>(scene.seed)});
+    if (!(std::abs(count.phi - scene.phi) <= 0.01 * scene.phi))
+      throw err(fmt::format(
+          "particles.phi = {:g} cannot be reached in cell.size {} with particles.diameter_range = "
+          "[{:g}, {:g}]: the nearest particle count ({}) gives phi = {:.4g}, {:.2g}% off (allowed: "
+          "within 1%); raise cell.size or lower the diameters",
+          scene.phi, cell_text(scene), scene.diameter_range[0], d_max, count.particles, count.phi,
+          100.0 * std::abs(count.phi - scene.phi) / scene.phi));
+  }
+
+  // Long runs are asked for, not stumbled into.
+  const double particle_steps = total * (inserts ? n : std::max(n, 1.0));
+  if (particle_steps > max_particle_steps && !allow_long)
+    throw err(fmt::format(
+        "the run takes {:.3g} timesteps of about {:.3g} particles ({:.3g} particle-steps, more than "
+        "the {:.0e}, about 14 h on one core, allowed without --allow-long; dt = {:.3g} from "
+        "run.dt_over_tc = {:g}): pass --allow-long to run it, or raise run.dt_over_tc or lower the "
+        "strains",
+        total, n, particle_steps, max_particle_steps, dt, scene.dt_over_tc));
+}
+
 void check_schedule(const Scene& scene, const Schedule& sched, double dt,
                     const std::filesystem::path& out_dir, std::int64_t frames_done) {
   const double strain_per_step = scene.shear_rate * dt;
@@ -161,14 +323,13 @@ void check_schedule(const Scene& scene, const Schedule& sched, double dt,
         scene.file, scene.strain_measure, scene.sample_every, frames, max_frames,
         scene.strain_measure / static_cast<double>(max_frames)));
   // Particles from the solid fraction (mean d^3 of the diameters, uniform in the range); per
-  // frame and particle 10 doubles (position, velocity, angular velocity, non-affine x).
-  const double a = scene.diameter_range[0], b = scene.diameter_range[1];
-  const double mean_d3 = b > a ? (b * b * b * b - a * a * a * a) / (4.0 * (b - a)) : a * a * a;
-  const double volume = scene.cell_size[0] * scene.cell_size[1] * scene.cell_size[2];
-  const double particles = scene.phi * volume / (std::numbers::pi / 6.0 * mean_d3);
+  // frame and particle 10 doubles (position, velocity, angular velocity, non-affine x), and the
+  // layer stresses of the concave flow.
+  const double particles = expected_particles(scene);
+  const double layers = is_concave(scene) ? scene.cell_size[2] / scene.layer_thickness : 0.0;
   // A resumed run writes only the frames its trajectory does not hold yet.
   const std::int64_t frames_left = std::max<std::int64_t>(0, frames - frames_done);
-  const double bytes = static_cast<double>(frames_left) * particles * 10.0 * 8.0;
+  const double bytes = static_cast<double>(frames_left) * (particles * 10.0 + layers * 9.0) * 8.0;
   // The folder may not exist yet: its nearest existing parent holds the space.
   const std::uintmax_t available = available_bytes(out_dir);
   if (bytes > 0.95 * static_cast<double>(available))
@@ -206,6 +367,12 @@ class SceneRun {
   void execute() {
     try {
       execute_phases();
+    } catch (const UnstableRun& e) {
+      // What the folder keeps: the frames written so far, or nothing of the window yet.
+      throw UnstableRun(
+          writer_ ? fmt::format("stopped, {} keeps its {} frames and is marked incomplete: {}",
+                                files_.trajectory.string(), writer_->frames(), e.what())
+                  : fmt::format("stopped before the measuring window (no trajectory written): {}", e.what()));
     } catch (const WriteError& e) {
       const std::int64_t frames_total = sched_.measure / sched_.sample + 1;
       const std::int64_t frames_written = writer_ ? writer_->frames() : 0;
@@ -213,6 +380,7 @@ class SceneRun {
                                    : 1.25 * 80.0 * static_cast<double>(s_.p.n);
       const double rest = static_cast<double>(std::max<std::int64_t>(0, frames_total - frames_written)) * frame +
                           2.0 * (200.0 * static_cast<double>(s_.p.n) + 64e3);
+      if (!e.out_of_space()) throw e.with_note("fix the cause and continue the run with --resume");
       throw e.with_note(fmt::format("the rest of the run ({} of {} frames) needs about {} in {}; free it and "
                                     "continue with --resume",
                                     frames_total - frames_written, frames_total, byte_text(rest),
@@ -222,8 +390,8 @@ class SceneRun {
 
  private:
   void execute_phases() {
-    if (opt_.resume && std::filesystem::exists(files_.checkpoint)) {
-      resume();
+    if (opt_.resume) {
+      resume();  // check_output_folder refused a folder without a checkpoint
     } else {
       start();
       if (opt_.threads == 0) choose_threads();
@@ -295,6 +463,10 @@ class SceneRun {
     CheckpointInfo info;
     try {
       info = read_checkpoint(files_.checkpoint, s_);
+    } catch (const std::bad_alloc&) {
+      throw SceneError(
+          fmt::format("{}: cannot resume, the checkpoint is unreadable (its sizes are not those of a run)",
+                      files_.checkpoint.string()));
     } catch (const std::runtime_error& e) {
       throw SceneError(fmt::format("{}: cannot resume, the checkpoint is unreadable (truncated or damaged): {}",
                                    files_.checkpoint.string(), e.what()));
@@ -315,6 +487,15 @@ class SceneRun {
     }
     if (concave_ && s_.step >= sched_.switch_step()) switch_to_concave(s_, scene_, false);
     if (info.frames > 0) {
+      // The trajectory beside the checkpoint must be the one it continues, and read back whole,
+      // before anything is written to it.
+      if (!std::filesystem::exists(files_.trajectory))
+        throw SceneError(
+            fmt::format("{}: cannot resume: the checkpoint counts {} frames of a trajectory that is not "
+                        "there; start the run again with --overwrite",
+                        files_.trajectory.string(), info.frames));
+      h5md::check_resumable(files_.trajectory, {info.scene_toml, s_.p.n, scene_.seed, info.threads,
+                                                info.frames, info.last_frame_time});
       try {
         writer_ = std::make_unique<h5md::Writer>(files_.trajectory, info.frames);
       } catch (const std::runtime_error& e) {
@@ -397,6 +578,7 @@ class SceneRun {
   h5md::ObservableSample write_frame(const StateSummary& sum) {
     const h5md::ObservableSample o = append_frame(*writer_, s_, sum, scene_, frame_buffers_);
     writer_->flush();
+    last_frame_time_ = s_.time;
     return o;
   }
 
@@ -409,7 +591,9 @@ class SceneRun {
     const auto t = std::chrono::steady_clock::now();
     if (!now && std::chrono::duration<double>(t - last_checkpoint_).count() < opt_.checkpoint_seconds) return;
     if (writer_) writer_->sync();
-    write_checkpoint(files_.checkpoint, s_, {scene_.resolved_toml, writer_ ? writer_->frames() : 0, energy_reference_});
+    write_checkpoint(
+        files_.checkpoint, s_,
+        {scene_.resolved_toml, writer_ ? writer_->frames() : 0, energy_reference_, 0, last_frame_time_});
     last_checkpoint_ = t;
   }
 
@@ -442,7 +626,16 @@ class SceneRun {
   void sample() {
     s_.settle_dissipation();  // the budget up to this step (the frame, the monitor, the checkpoint)
     const StateSummary sum = summarize(s_);
-    check_stability(s_, sum, scene_);
+    try {
+      check_stability(s_, sum, scene_);
+    } catch (const UnstableRun& e) {
+      if (s_.step > sched_.compress) throw;
+      // In the compression the cause may be the rate of the compression as well as the timestep.
+      throw UnstableRun(fmt::format(
+          "{} or compress more slowly (raise run.strain_compress, now {:g}); the compression "
+          "had reached phi = {:.4g} of the target particles.phi = {:g} at step {} of {}",
+          e.what(), scene_.strain_compress, solid_fraction(s_), scene_.phi, s_.step, sched_.compress));
+    }
     largest_overlap_ = std::max(largest_overlap_, s_.max_relative_overlap());
     if (s_.step == sched_.measure_start()) return;  // the first frame is written by the next phase
     if (s_.step > sched_.measure_start()) {
@@ -505,6 +698,7 @@ class SceneRun {
   std::chrono::steady_clock::time_point last_checkpoint_{};
   std::string threads_choice_;  // --threads auto: what the count rests on
   double energy_reference_ = 0.0;  // budget energy at the first frame
+  double last_frame_time_ = std::numeric_limits<double>::quiet_NaN();  // of the last frame written
   FrameBuffers frame_buffers_;
   double largest_overlap_ = 0.0, budget_residual_ = 0.0, largest_budget_residual_ = 0.0;
   RegimeSums regime_;
@@ -514,10 +708,24 @@ class SceneRun {
 
 void run_scene(const Scene& scene, const RunOptions& opt) {
   hdf5::quiet_error_stack();
+  check_scene_feasible(scene, opt.allow_long);
+  // One run per folder: held for the run's life, taken before anything there is read.
+  const FolderLock lock(opt.out_dir);
   const ExistingRun existing = existing_run(opt.out_dir);
   check_output_folder(opt, existing);
-  SceneRun run(scene, opt, opt.overwrite && existing.state != Existing::none);
-  run.execute();
+  try {
+    SceneRun run(scene, opt, opt.overwrite && existing.state != Existing::none);
+    run.execute();
+  } catch (const std::bad_alloc&) {
+    throw SceneError(
+        fmt::format("{}: out of memory (std::bad_alloc) for cell.size [{:g}, {:g}, {:g}] at particles.phi "
+                    "= {:g} (about {:.3g} particles, particles.phi_insert = {:g}{}): lower cell.size or "
+                    "raise particles.phi_insert",
+                    scene.file, scene.cell_size[0], scene.cell_size[1], scene.cell_size[2], scene.phi,
+                    expected_particles(scene), scene.phi_insert,
+                    is_concave(scene) ? fmt::format(", flow.layer_thickness = {:g}", scene.layer_thickness)
+                                      : std::string()));
+  }
 }
 
 }  // namespace granular

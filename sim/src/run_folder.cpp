@@ -46,6 +46,16 @@ void check_output_folder(const RunOptions& opt, const ExistingRun& existing) {
   if (opt.resume && opt.overwrite)
     throw SceneError("--resume and --overwrite exclude each other: continue the run in " + dir +
                      " or replace it, not both");
+  // --resume continues a run; it never starts one in its place.
+  if (opt.resume && !std::filesystem::exists(opt.out_dir / "checkpoint.h5"))
+    throw SceneError(
+        existing.state == Existing::none
+            ? fmt::format("--resume: {} holds no run to continue (no checkpoint.h5); start the run without "
+                          "--resume",
+                          dir)
+            : fmt::format("--resume: {} holds {} but no checkpoint.h5 to continue it from; replace the run "
+                          "with --overwrite",
+                          dir, existing.what));
   if (existing.state == Existing::finished && !opt.overwrite)
     throw SceneError(fmt::format("{} holds a finished run ({}); choose another --out or pass --overwrite",
                                  dir, existing.what));

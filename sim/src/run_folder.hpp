@@ -18,7 +18,8 @@ struct ExistingRun {
 
 ExistingRun existing_run(const std::filesystem::path& dir);
 
-// The refusals of run_scene before anything is touched.
+// The refusals of run_scene before anything is touched (the caller holds the folder's lock, so
+// an unfinished run found here is not one still running).
 void check_output_folder(const RunOptions& opt, const ExistingRun& existing);
 
 // The files of a run folder. With --overwrite over an existing run the new files take temporary

@@ -111,7 +111,7 @@ const std::vector<Key>& keys() {
       {"particles.seed", Kind::integer, 0, 9.0e15, false, false, "random seed", set_seed},
       {"particles.diameter_range", Kind::vec2, 0.1, 10, false, false,
        "[d_min, d_max], uniform number distribution", set_diameter_range},
-      {"contact.k_n", Kind::number, 0, inf, true, false, "normal stiffness", set_number<&Scene::k_n>},
+      {"contact.k_n", Kind::number, 0, inf, true, true, "normal stiffness", set_number<&Scene::k_n>},
       {"contact.kt_over_kn", Kind::number, 0, 10, false, false, "tangential over normal stiffness", set_number<&Scene::kt_over_kn>},
       {"contact.restitution", Kind::number, 0, 1, true, false, "normal restitution e_n", set_number<&Scene::restitution>},
       {"contact.friction", Kind::number, 0, 10, false, false, "sliding friction coefficient mu", set_number<&Scene::friction>},
@@ -210,6 +210,7 @@ Scene load_scene(const std::filesystem::path& file, const std::vector<std::strin
   const KeyReader reader{fname};
   const auto err = [&](const std::string& what) { return reader.error(what); };
   toml::table t;
+  if (std::filesystem::is_directory(file)) throw err("is a folder, not a scene file");
   try {
     t = toml::parse_file(fname);
   } catch (const toml::parse_error& e) {

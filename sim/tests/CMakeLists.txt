@@ -34,7 +34,7 @@ granular_bad_input(wrong_type "particles.phi must be a number in \\(0, 0.7\\]"
                    run ${scene} --out ${bad_out} --set particles.phi=\"dense\")
 granular_bad_input(restitution_range "contact.restitution = 1.5 is outside \\(0, 1\\]"
                    run ${scene} --out ${bad_out} --set contact.restitution=1.5)
-granular_bad_input(negative_stiffness "contact.k_n = -1 is outside \\(0, inf\\]"
+granular_bad_input(negative_stiffness "contact.k_n = -1 is outside \\(0, inf\\)"
                    run ${scene} --out ${bad_out} --set contact.k_n=-1)
 granular_bad_input(negative_friction "contact.friction = -0.1 is outside \\[0, 10\\]"
                    run ${scene} --out ${bad_out} --set contact.friction=-0.1)
@@ -58,7 +58,7 @@ granular_bad_input(too_many_frames "gives 2000001 frames, more than 1000000: run
                    run ${scene} --out ${bad_out} --set run.strain_measure=1000 --set run.sample_every=0.0005)
 granular_bad_input(disk_space "the trajectory's 980001 frames of about 28081 particles need about 2.2e\\+03 GB, .* has .* GB free"
                    run ${scene} --out ${bad_out} --set cell.size=[30,30,30] --set run.strain_measure=49000
-                   --set run.sample_every=0.05)
+                   --set run.sample_every=0.05 --allow-long)
 
 # A folder holding a run: refused without --overwrite or --resume; --overwrite replaces it only
 # once the new run has written its first frame.
@@ -92,7 +92,7 @@ granular_bad_input(concave_walls_too_thick "leaves a flow height 0 < 4 d"
                    run ${concave_scene} --out ${bad_out} --set flow.wall_thickness=10)
 
 # Hard cases (label stability): see the "Hard cases" section of sim/README.md.
-add_executable(sim_stability_tests test_initial_state.cpp)
+add_executable(sim_stability_tests test_initial_state.cpp test_checkpoint_damage.cpp)
 target_link_libraries(sim_stability_tests PRIVATE granular_sim GTest::gtest_main)
 target_compile_definitions(sim_stability_tests PRIVATE GRANULAR_SCENES="${CMAKE_CURRENT_SOURCE_DIR}/../scenes"
                                                        GRANULAR_TEST_OUT="${CMAKE_BINARY_DIR}/test-out/sim/stability")
@@ -103,7 +103,7 @@ function(granular_bad_contact name regex)
   granular_bad_input(${name} "${regex}" ${ARGN})
   set_tests_properties(sim.bad_input.${name} PROPERTIES LABELS "quick;stability")
 endfunction()
-granular_bad_contact(zero_stiffness "homogeneous_shear.toml: contact.k_n = 0 is outside \\(0, inf\\]"
+granular_bad_contact(zero_stiffness "homogeneous_shear.toml: contact.k_n = 0 is outside \\(0, inf\\)"
                      run ${scene} --out ${bad_out} --set contact.k_n=0)
 granular_bad_contact(zero_restitution "homogeneous_shear.toml: contact.restitution = 0 is outside \\(0, 1\\]"
                      run ${scene} --out ${bad_out} --set contact.restitution=0)
@@ -215,6 +215,81 @@ granular_bad_input(export_lammps_exact_damping
 granular_bad_input(export_lammps_concave_without_state
                    "concave_flow.toml: initial.from = \"\": export-lammps of a concave scene needs"
                    export-lammps ${concave_scene} --out ${bad_deck})
+
+# In-range values that cannot make a run, refused up front in one line naming the key and what
+# would work (check_scene_feasible, the same rules for run and export-lammps), and the messages
+# that misled (issue 34, items 3 and 7). Label stability: the fault-injection suite.
+function(granular_refused name regex)
+  granular_bad_input(${name} "${regex}" ${ARGN})
+  set_tests_properties(sim.bad_input.${name} PROPERTIES LABELS "quick;stability")
+endfunction()
+set(small_cell --set cell.size=[6,6,6])
+granular_refused(compression_without_a_step
+  "run.strain_compress = 1e-09 is 2.24e-05 timesteps: the compression .* must take at least one step"
+  run ${scene} --out ${bad_out}/c1 --set run.strain_compress=1e-9)
+granular_refused(compression_too_fast
+  "run.strain_compress = 0.0001 compresses the cell .* so fast that neighbouring particles close by 8.97 d within a contact time .*run.strain_compress >= 0.00448"
+  run ${scene} --out ${bad_out}/c2 --set run.strain_compress=1e-4)
+granular_refused(step_count_overflow
+  "run.strain_compress = 0.5 is 2.24e\\+19 timesteps .*more than the 9.01e\\+15 \\(2\\^53\\) the engine counts: raise run.dt_over_tc \\(now 1e-17\\)"
+  run ${scene} --out ${bad_out}/c3 --set run.dt_over_tc=1e-17)
+granular_refused(tiny_timestep_message
+  "run.strain_compress = 0.5 is 2.24e\\+302 timesteps .*raise run.dt_over_tc \\(now 1e-300\\)"
+  run ${scene} --out ${bad_out}/c4 --set run.dt_over_tc=1e-300)
+granular_refused(long_run_needs_allow_long
+  "the run takes 2.26e\\+13 timesteps of about 225 particles .*more than the 1e\\+12, about 14 h on one core, allowed without --allow-long"
+  run ${scene} --out ${bad_out}/c5 ${small_cell} --set run.dt_over_tc=1e-9)
+granular_refused(insertion_too_loose
+  "particles.phi_insert = 1e-09 inserts the particles in a cell 819 times cell.size .*need about .* GB of memory, more than this machine's .*: raise particles.phi_insert"
+  run ${scene} --out ${bad_out}/c6 ${small_cell} --set particles.phi_insert=1e-9 --set run.strain_compress=1e4)
+granular_refused(insertion_too_loose_to_compress
+  "run.strain_compress = 0.5 compresses the cell from particles.phi_insert = 1e-09 .*or a larger particles.phi_insert"
+  run ${scene} --out ${bad_out}/c7 --set particles.phi_insert=1e-9)
+granular_refused(layers_too_thin
+  "flow.layer_thickness = 9.31323e-10 makes 2.15e\\+10 layers of the cell height 20, whose stress sums need about .* of memory, more than this machine's"
+  run ${concave_scene} --out ${bad_out}/c8 --set flow.layer_thickness=0.0000000009313225746154785)
+granular_refused(particle_larger_than_half_the_cell
+  "particles.diameter_range = \\[10, 10\\] with neighbour.skin = 0.2 in cell.size \\[10, 10, 10\\]: .*would touch its own periodic image \\(allowed: particles.diameter_range up to 4.8\\)"
+  run ${scene} --out ${bad_out}/c9 --set cell.size=[10,10,10] --set particles.diameter_range=[10,10])
+granular_refused(target_phi_out_of_reach
+  "particles.phi = 0.55 cannot be reached in cell.size \\[6.4, 6.4, 6.4\\] .*the nearest particle count \\(10\\) gives phi = 0.5393, 1.9% off"
+  run ${scene} --out ${bad_out}/c10 --set cell.size=[6.4,6.4,6.4] --set particles.diameter_range=[3,3])
+granular_refused(cell_beyond_memory
+  "cell.size \\[1000, 1000, 1000\\] at particles.phi = 0.55 holds about 1.04e\\+09 particles, which need about .* of memory, more than this machine's"
+  run ${scene} --out ${bad_out}/c11 --set cell.size=[1000,1000,1000])
+granular_refused(infinite_stiffness "contact.k_n = inf is outside \\(0, inf\\)$"
+  run ${scene} --out ${bad_out}/c12 --set contact.k_n=inf)
+granular_refused(folder_as_scene "tests/bad: is a folder, not a scene file"
+  run ${CMAKE_CURRENT_SOURCE_DIR}/bad --out ${bad_out}/c13)
+granular_refused(export_cell_beyond_memory
+  "cell.size \\[1000, 1000, 1000\\] at particles.phi = 0.55 holds about 1.04e\\+09 particles"
+  export-lammps ${scene} --out ${bad_out}/e1 --set cell.size=[1000,1000,1000])
+granular_refused(export_step_count_overflow "is 2.24e\\+19 timesteps .*more than the 9.01e\\+15 \\(2\\^53\\)"
+  export-lammps ${scene} --out ${bad_out}/e2 --set run.dt_over_tc=1e-17)
+granular_refused(export_long_run_needs_allow_long "allowed without --allow-long"
+  export-lammps ${scene} --out ${bad_out}/e3 ${small_cell} --set run.dt_over_tc=1e-9)
+add_test(NAME sim.bad_input.too_few_open_files
+         COMMAND ${CMAKE_COMMAND} "-DCMD=bash;-c;ulimit -n 6 && exec $0 run ${scene} --out ${bad_out}/c14;$<TARGET_FILE:granular-sim>"
+                 -DCODE=2 "-DREGEX=ulimit -n: the limit of open files is 6, fewer than the 16 a command needs"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_error.cmake)
+set_tests_properties(sim.bad_input.too_few_open_files PROPERTIES LABELS "quick;stability")
+
+# The fault-injection suite's runs (label stability, sim/README.md "Hard cases"): one run per
+# folder, whole analysis outputs or none, a resume continues its own run or nothing, an exported
+# deck is replaced only when asked.
+add_test(NAME sim.stability.one_run_per_folder
+         COMMAND ${stability_dir}/one_run_per_folder.sh $<TARGET_FILE:granular-sim> $<TARGET_FILE:granular-analysis>
+                 ${scene} ${stability_out}/one_run_per_folder $<TARGET_FILE:granular-trajectory-compare>)
+add_test(NAME sim.stability.analysis_output_set
+         COMMAND ${stability_dir}/analysis_output_set.sh $<TARGET_FILE:granular-analysis>
+                 ${CMAKE_BINARY_DIR}/analysis/tests/cli/concave.h5 ${stability_out}/analysis_output_set)
+set_tests_properties(sim.stability.analysis_output_set PROPERTIES FIXTURES_REQUIRED analysis_cli_files)
+add_test(NAME sim.stability.resume_foreign
+         COMMAND ${stability_dir}/resume_foreign.sh $<TARGET_FILE:granular-sim> ${scene} ${stability_out}/resume_foreign)
+add_test(NAME sim.stability.export_existing_deck
+         COMMAND ${stability_dir}/export_existing_deck.sh $<TARGET_FILE:granular-sim> ${scene} ${stability_out}/export_deck)
+set_tests_properties(sim.stability.one_run_per_folder sim.stability.analysis_output_set sim.stability.resume_foreign
+                     sim.stability.export_existing_deck PROPERTIES LABELS "quick;stability" TIMEOUT 120)
 
 # --threads auto: the count and its reason printed and recorded; a resume keeps the run's count.
 add_test(NAME sim.threads_auto

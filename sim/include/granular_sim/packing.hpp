@@ -18,6 +18,15 @@ struct InsertionSpec {
   std::uint64_t seed = 0;
 };
 
+// The particles insert_random draws for `spec` (the same draws), without placing them: their
+// count and their solid fraction in the target cell, which the count's rounding may keep off
+// the target (a few large particles in a small cell).
+struct InsertionCount {
+  std::size_t particles = 0;
+  double phi = 0.0;
+};
+InsertionCount count_insertion(const InsertionSpec& spec);
+
 // Fills s.p and s.cell.L (enlarged cell); velocities are the streaming profile of s.cell.
 // Throws std::runtime_error if the particles cannot be placed.
 void insert_random(System& s, const InsertionSpec& spec);

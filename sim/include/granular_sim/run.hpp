@@ -31,6 +31,8 @@ struct RunOptions {
   // measured on the run's own neighbour list at its start) or one by name. The variants other
   // than generic give the same trajectory to the bit.
   std::string kernel = "auto";
+  // Runs longer than max_particle_steps are refused without it (check_scene_feasible).
+  bool allow_long = false;
 };
 
 // A run that stopped because the dynamics became unphysical (e.g. timestep too large).
@@ -73,5 +75,24 @@ inline constexpr std::int64_t min_sample_steps = 10;
 inline constexpr std::int64_t max_frames = 1000000;
 void check_schedule(const Scene& scene, const Schedule& schedule, double dt,
                     const std::filesystem::path& out_dir, std::int64_t frames_done = 0);
+
+// Refuses, before anything is allocated or written, a scene whose values are each in range but
+// cannot make the run they describe (SceneError, one line naming the scene file, the keys and
+// what would work); granular-sim run and export-lammps apply the same rules:
+//  - step counts that do not fit the engine's count (max_steps), and a run of more than
+//    max_particle_steps particle-steps unless allow_long (--allow-long);
+//  - a compression (homogeneous preparation) of less than one step, or so fast that it closes
+//    neighbouring particles by more than the overlap limit within one contact time;
+//  - a target solid fraction the particle count cannot reach within 1%;
+//  - a particle (with its neighbour skin) larger than half the smallest cell edge;
+//  - more memory than the machine has (the particles, the insertion grid of the enlarged cell,
+//    the neighbour cells, the layers of the concave flow).
+inline constexpr double max_steps = 9007199254740992.0;  // 2^53: counted exactly in a double
+inline constexpr double max_particle_steps = 1e12;       // about 14 h on one core at 2e7 per second
+void check_scene_feasible(const Scene& scene, bool allow_long);
+
+// About the particles of a scene: its solid fraction of the cell over the mean volume of the
+// diameters (uniform in the range).
+double expected_particles(const Scene& scene);
 
 }  // namespace granular
