@@ -135,6 +135,15 @@ if(TARGET granular-analysis)
     set_tests_properties(import_lammps.${bad} PROPERTIES
       PASS_REGULAR_EXPRESSION "${expect_${bad}}" LABELS "quick;import_lammps" TIMEOUT 60)
   endforeach()
+  # Damaged inputs (import_faults.cmake, label stability): non-finite or impossible values, an atom
+  # count the file cannot hold, a deck of another run; each refused in one line, no trajectory.
+  foreach(case IN ITEMS stress_nan negative_mass zero_diameter huge_image fractional_image negative_gdot
+                        atom_count_beyond_file mass_not_of_its_diameter deck_of_another_run)
+    add_test(NAME import_lammps.refused.${case}
+             COMMAND ${CMAKE_COMMAND} -DPROGRAM=${granular_analysis_exe} -DDATA=${import_data}
+                     -DDIR=${dir}/refused_${case} -DCASE=${case} -P ${CMAKE_CURRENT_SOURCE_DIR}/import_faults.cmake)
+    set_tests_properties(import_lammps.refused.${case} PROPERTIES LABELS "quick;import_lammps;stability" TIMEOUT 60)
+  endforeach()
   # The folder form (the folder of an exported deck finds its own files; validation_export's
   # concave import uses it): a folder without the exported dump, and a dump file without --stress.
   add_test(NAME import_lammps.folder_without_dump

@@ -26,6 +26,8 @@
 //     compression), so strain = gdot * step * dt includes the preparation strain.
 #include "granular_lammps/import.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <charconv>
@@ -43,10 +45,9 @@
 #include <system_error>
 #include <vector>
 
-#include <fmt/format.h>
-
-#include "granular_trajectory/h5md.hpp"
 #include "granular_lammps/params.hpp"
+#include "granular_trajectory/checked_reader.hpp"
+#include "granular_trajectory/h5md.hpp"
 #include "granular_trajectory/input_error.hpp"
 
 namespace granular_lammps {
@@ -139,6 +140,9 @@ StressFile read_stress(const fs::path& path) {
         throw InputError(path,
                          fmt::format("line {}: malformed number '{}' in column {}", lineno,
                                      tok[k + 1], k + 2));
+      if (!std::isfinite(*v))
+        throw InputError(path, fmt::format("line {}: column {} is {}: a pressure component must be finite",
+                                           lineno, k + 2, tok[k + 1]));
       values[k] = *v;
     }
     if (!out.rows.emplace(*step, values).second)
@@ -158,6 +162,8 @@ double param_double(const StressFile& s, const fs::path& path, const std::string
     throw InputError(path, fmt::format("parameter line lacks '{}'", key));
   auto v = to_double(it->second);
   if (!v) throw InputError(path, fmt::format("parameter {}='{}' is not a number", key, it->second));
+  if (!std::isfinite(*v))
+    throw InputError(path, fmt::format("parameter {}={} is not finite", key, it->second));
   return *v;
 }
 
@@ -205,6 +211,7 @@ std::map<std::int64_t, std::vector<double>> read_layer_stress(const fs::path& pa
       for (std::size_t k = 0; k < 6; ++k) {
         auto v = to_double(tok[k + 3]);
         if (!v) fail(fmt::format("malformed number '{}'", tok[k + 3]));
+        if (!std::isfinite(*v)) fail(fmt::format("the stress component '{}' is not finite", tok[k + 3]));
         values[6 * r + k] = *v;
       }
     }
@@ -223,6 +230,9 @@ struct Box {
   double ly() const { return yhi - ylo; }
   double lz() const { return zhi - zlo; }
 };
+
+// The largest image flag taken (LAMMPS keeps them in 10 bits, 21 with -DLAMMPS_BIGBIG).
+constexpr double max_image = 1048576.0;
 
 // Columns the importer needs, in the order of `kColumns`.
 constexpr std::array<std::string_view, 16> kColumns = {
@@ -245,6 +255,9 @@ class DumpReader {
  public:
   DumpReader(const fs::path& path, bool fixed_z) : path_(path), in_(path), fixed_z_(fixed_z) {
     if (!in_) throw InputError(path, "cannot be opened");
+    std::error_code ec;
+    size_ = fs::file_size(path, ec);
+    if (ec) size_ = 0;
   }
 
   // Returns false at a clean end of file.
@@ -267,6 +280,13 @@ class DumpReader {
       if (item == "NUMBER OF ATOMS") {
         natoms = read_int_line("number of atoms");
         if (*natoms <= 0) fail(fmt::format("number of atoms {} is not positive", *natoms));
+        // Each atom is a line of at least 16 values and their separators: a count the rest of the
+        // file cannot hold is refused before anything is allocated for it.
+        const std::uint64_t left = size_ > bytes_read_ ? size_ - bytes_read_ : 0;
+        if (static_cast<std::uint64_t>(*natoms) > left / (2 * kColumns.size()))
+          fail(fmt::format(
+              "number of atoms {} cannot be in the {} bytes left of the file (at most {} atom lines)",
+              *natoms, left, left / (2 * kColumns.size())));
       } else if (item == "UNITS" || item == "TIME") {
         if (!getline(line)) fail("truncated frame");
       } else if (item.starts_with("BOX BOUNDS")) {
@@ -294,6 +314,7 @@ class DumpReader {
   bool getline(std::string& line) {
     if (!std::getline(in_, line)) return false;
     ++lineno_;
+    bytes_read_ += line.size() + 1;
     return true;
   }
 
@@ -404,6 +425,11 @@ class DumpReader {
           auto v = to_double(sv);
           if (!v || !std::isfinite(*v))
             fail(fmt::format("malformed value '{}' in column {}", sv, kColumns[k]));
+          if ((k == cMass || k == cDiam) && !(*v > 0.0))
+            fail(fmt::format("atom {}: {} {} is not positive", ids[i], kColumns[k], sv));
+          if ((k == cIx || k == cIy || k == cIz) && (*v != std::floor(*v) || std::abs(*v) > max_image))
+            fail(fmt::format("atom {}: image flag {} = {} is not a whole number of at most {} cells", ids[i],
+                             kColumns[k], sv, max_image));
           raw[i * nk + k] = *v;
         }
       }
@@ -429,6 +455,7 @@ class DumpReader {
   fs::path path_;
   std::ifstream in_;
   std::int64_t lineno_ = 0;
+  std::uint64_t size_ = 0, bytes_read_ = 0;
   // Header of the previous frame, so that an unchanged header is not resolved again.
   std::vector<std::string> cached_names_;
   std::array<std::size_t, kColumns.size()> index_{};
@@ -532,6 +559,12 @@ ImportedRun read_run(const ImportLammpsOptions& options) {
   r.nsample = param_int(r.stress, options.stress, "nsample");
   r.seed = param_int(r.stress, options.stress, "seed");
   if (!(r.dt > 0.0)) throw InputError(options.stress, fmt::format("parameter dt={} is not positive", r.dt));
+  if (!(r.gdot > 0.0))
+    throw InputError(options.stress,
+                     fmt::format("parameter gdot={} is not positive (the shear rate of the run)", r.gdot));
+  if (r.stress.params.values.contains("N") && param_int(r.stress, options.stress, "N") <= 0)
+    throw InputError(options.stress,
+                     fmt::format("parameter N={} is not positive", r.stress.params.values.at("N")));
   if (r.nsample <= 0)
     throw InputError(options.stress, fmt::format("parameter nsample={} is not positive", r.nsample));
   r.flow = param_text(r.stress, "flow", "homogeneous_shear");
@@ -543,6 +576,13 @@ ImportedRun read_run(const ImportLammpsOptions& options) {
       throw InputError(options.stress, "parameter flow=concave: the layer stress file is needed (--layer-stress)");
     const std::int64_t l = param_int(r.stress, options.stress, "layers");
     if (l <= 0) throw InputError(options.stress, fmt::format("parameter layers={} is not positive", l));
+    // A layer is a line of 9 values in every block: more layers than the file has room for is
+    // refused before a block is allocated.
+    std::error_code ec;
+    const auto bytes = std::filesystem::file_size(options.layer_stress, ec);
+    if (!ec && static_cast<std::uint64_t>(l) > bytes / 18)
+      throw InputError(options.stress, fmt::format("parameter layers={} cannot be in the {} bytes of {}", l,
+                                                   bytes, options.layer_stress.string()));
     r.layers = static_cast<std::size_t>(l);
     r.layer_rows = read_layer_stress(options.layer_stress, r.layers);
   } else if (!options.layer_stress.empty()) {
@@ -559,6 +599,38 @@ std::string read_deck(const fs::path& deck) {
   std::string text = ss.str();
   if (text.empty()) throw InputError(deck, "is empty");
   return text;
+}
+
+// An exported deck states its run parameters literally (the title of its stress file): they must
+// be the ones of the stress file the dumps came with, or the deck is another run's. (The
+// reference deck builds the line from its variables at run time: nothing to compare.)
+void check_deck_params(const fs::path& deck, const std::string& deck_text, const fs::path& stress_path,
+                       const StressFile& stress) {
+  // The line is the quoted title of the stress file's fix (the deck's comments mention it too).
+  const std::string tag = "\"#" + std::string(granular_lammps::params_tag);
+  std::size_t at = deck_text.find(tag);
+  if (at == std::string::npos) return;
+  ++at;
+  std::size_t end = deck_text.find_first_of("\"\n", at);
+  if (end == std::string::npos) end = deck_text.size();
+  const std::string line = deck_text.substr(at + tag.size(), end - at - tag.size());
+  if (line.find('$') != std::string::npos) return;
+  granular_lammps::ParsedParams deck_params;
+  std::string bad_item;
+  if (!granular_lammps::parse_params(line, deck_params, bad_item))
+    throw InputError(deck, fmt::format("its parameter item '{}' is not key=value", bad_item));
+  for (const std::string& key : deck_params.order) {
+    const auto it = stress.params.values.find(key);
+    if (it == stress.params.values.end()) continue;
+    const std::string& a = deck_params.values.at(key);
+    const auto da = to_double(a), db = to_double(it->second);
+    const bool same = da && db ? *da == *db : a == it->second;
+    if (!same)
+      throw InputError(
+          deck, fmt::format("its parameter line says {}={}, the stress file {} (the run of the dumps) says "
+                            "{}={}: the deck is not the one that wrote these outputs",
+                            key, a, stress_path.string(), key, it->second));
+  }
 }
 
 // /parameters of the imported trajectory, but for the box and phi (from the first frame).
@@ -658,6 +730,16 @@ class FrameConverter {
     if (run_.stress.params.values.contains("N") &&
         param_int(run_.stress, options_.stress, "N") != static_cast<std::int64_t>(n))
       fail(fmt::format("{} atoms, the stress file's parameter line says N={}", n, run_.stress.params.values.at("N")));
+    // An exported deck states its cell (Lx, Ly, Lz): the dumps' box must be it.
+    const std::array<double, 3> edges = {box.lx(), box.ly(), box.lz()};
+    for (int a = 0; a < 3; ++a) {
+      const std::string key = std::string("L") + "xyz"[a];
+      if (!run_.stress.params.values.contains(key)) continue;
+      const double stated = param_double(run_.stress, options_.stress, key);
+      if (!(std::abs(edges[a] - stated) <= 1e-9 * stated))
+        fail(fmt::format("box edge {} is {}, the stress file's parameter line says {}={}", "xyz"[a], edges[a],
+                         key, stated));
+    }
     if (run_.concave)
       writer_.emplace(out_path_, info_, id_out, diameter, mass, species);
     else
@@ -839,6 +921,7 @@ void import_lammps(const ImportLammpsOptions& given) {
   const ImportLammpsOptions options = with_folder_files(given);
   const ImportedRun run = read_run(options);
   const std::string deck_text = read_deck(options.deck);
+  check_deck_params(options.deck, deck_text, options.stress, run.stress);
 
   fs::create_directories(options.out_dir);
   const fs::path final_path = options.out_dir / "trajectory.h5";
@@ -857,6 +940,16 @@ void import_lammps(const ImportLammpsOptions& given) {
     }
     if (!converter.opened()) throw std::runtime_error("import-lammps: no frame in the dumps");
     converter.complete();
+    // The trajectory passes the analysis's reader before it is put in place: the physical
+    // checks of TRAJECTORY.md ("What readers refuse") on what the dumps say.
+    try {
+      const granular::h5md::CheckedReader check(tmp_path);
+    } catch (const InputError& e) {
+      std::string why = e.what();
+      const std::string prefix = tmp_path.string() + ": ";
+      if (why.starts_with(prefix)) why = why.substr(prefix.size());
+      throw InputError(options.dumps.front(), "the run these files describe is not physical: " + why);
+    }
     fs::rename(tmp_path, final_path);
   } catch (...) {
     converter.abandon();
