@@ -69,7 +69,8 @@ set_tests_properties(sim.run_folder PROPERTIES LABELS "quick;stability" TIMEOUT 
 
 add_test(NAME sim.resume_after_kill
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/resume_after_kill.sh $<TARGET_FILE:granular-sim>
-                 $<TARGET_FILE:granular-analysis> ${scene} ${CMAKE_BINARY_DIR}/test-out/sim/resume)
+                 $<TARGET_FILE:granular-analysis> ${scene} ${CMAKE_BINARY_DIR}/test-out/sim/resume
+                 $<TARGET_FILE:granular-trajectory-compare>)
 set_tests_properties(sim.resume_after_kill PROPERTIES LABELS "quick;stability" TIMEOUT 120)
 
 # A timestep far too large (t_c/2) blows up; the run must stop early with a clear message.
@@ -189,7 +190,8 @@ granular_bad_contact(phi_above_random_close_packing
 foreach(case IN ITEMS frame last_frame checkpoint analysis import export)
   add_test(NAME sim.stability.full_disk_${case}
            COMMAND ${stability_dir}/full_disk.sh ${case} $<TARGET_FILE:granular-sim> $<TARGET_FILE:granular-analysis>
-                   ${scene} ${stability_out}/full_disk_${case} ${PROJECT_SOURCE_DIR}/ctest/data/import_lammps)
+                   ${scene} ${stability_out}/full_disk_${case} ${PROJECT_SOURCE_DIR}/ctest/data/import_lammps
+                   $<TARGET_FILE:granular-trajectory-compare>)
   set_tests_properties(sim.stability.full_disk_${case} PROPERTIES LABELS stability TIMEOUT 300 SKIP_RETURN_CODE 77)
 endforeach()
 
@@ -294,5 +296,5 @@ set_tests_properties(sim.stability.one_run_per_folder sim.stability.analysis_out
 # --threads auto: the count and its reason printed and recorded; a resume keeps the run's count.
 add_test(NAME sim.threads_auto
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/threads_auto.sh $<TARGET_FILE:granular-sim> ${scene}
-                 ${CMAKE_BINARY_DIR}/test-out/sim/threads_auto)
+                 ${CMAKE_BINARY_DIR}/test-out/sim/threads_auto $<TARGET_FILE:granular-trajectory-compare>)
 set_tests_properties(sim.threads_auto PROPERTIES LABELS "quick;stability" TIMEOUT 180)

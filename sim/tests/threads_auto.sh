@@ -5,9 +5,10 @@
 #  2. a run made on 2 threads and killed is refused by --resume --threads 1 (one line naming the
 #     counts, exit 2, the checkpoint untouched), and continued by --resume --threads auto on the
 #     checkpoint's 2 threads, ending bit for bit as the uninterrupted 2-thread run.
-# usage: threads_auto.sh GRANULAR_SIM SCENE OUTDIR
+#     (granular-trajectory-compare: the same datasets, shapes, frames and bytes).
+# usage: threads_auto.sh GRANULAR_SIM SCENE OUTDIR GRANULAR_TRAJECTORY_COMPARE
 set -euo pipefail
-sim=$1 scene=$2 out=$3
+sim=$1 scene=$2 out=$3 compare=$4
 rm -rf "$out"
 mkdir -p "$out"
 fail() { echo "FAIL: $*"; exit 1; }
@@ -31,7 +32,7 @@ echo "auto chose $chosen: $line"
 # 2. Resume keeps the run's count.
 "$sim" run "$scene" --out "$out/whole" "${set_args[@]}" --threads 2 > "$out/whole.txt"
 . "$(dirname "$0")/kill_in_window.sh"
-kill_in_window "$out/killed" "$sim" run "$scene" --out "$out/killed" "${set_args[@]}" --threads 2
+kill_in_window "$out/killed" "$sim" run "$scene" --out "$out/killed" "${set_args[@]}" --threads 2 --checkpoint-every 0
 before=$(md5sum < "$out/killed/checkpoint.h5")
 status=0
 "$sim" run "$scene" --out "$out/killed" "${set_args[@]}" --threads 1 --resume 2> "$out/refused.txt" || status=$?
@@ -42,7 +43,5 @@ grep -q -- "--threads 1: the run in .* was made with --threads 2; resume needs t
 [[ $(md5sum < "$out/killed/checkpoint.h5") == "$before" ]] || fail "the refused resume changed the checkpoint"
 "$sim" run "$scene" --out "$out/killed" "${set_args[@]}" --threads auto --resume > "$out/resumed.txt"
 grep -q "^threads=2\|threads=2 " "$out/resumed.txt" || fail "the resumed run did not run on 2 threads: $(cat "$out/resumed.txt")"
-for group in /particles /observables; do
-  h5diff "$out/whole/trajectory.h5" "$out/killed/trajectory.h5" "$group" "$group"
-done
+"$compare" "$out/whole/trajectory.h5" "$out/killed/trajectory.h5" || fail "the resumed trajectory differs"
 echo "resumed on the checkpoint's 2 threads, identical to the uninterrupted run"

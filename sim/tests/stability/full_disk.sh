@@ -2,10 +2,11 @@
 # A full disk or a file-size limit in the middle of a run: the engine stops with one line naming
 # the file, what it was writing and the space the rest of the run needs (exit 5), the folder keeps
 # the last complete checkpoint and the trajectory up to its last flushed frame, and --resume once
-# the space is there ends with the trajectory of an uninterrupted run (h5diff, no tolerance).
+# the space is there ends with the trajectory of an uninterrupted run (granular-trajectory-compare:
+# the same datasets, shapes, frames and bytes).
 # The analysis and import-lammps on a full disk leave no half-written output.
 #
-# usage: full_disk.sh CASE GRANULAR_SIM GRANULAR_ANALYSIS SCENE OUTDIR [IMPORT_DATA]
+# usage: full_disk.sh CASE GRANULAR_SIM GRANULAR_ANALYSIS SCENE OUTDIR IMPORT_DATA GRANULAR_TRAJECTORY_COMPARE
 #   CASE frame       the file-size limit (ulimit -f) reached by the trajectory at a frame
 #        last_frame  the same at the last frame of the window (the limit found by bisection)
 #        checkpoint  a small tmpfs that fills up: the checkpoint is the first write that cannot
@@ -14,7 +15,7 @@
 #        import      granular-analysis import-lammps under a file-size limit: no trajectory.h5
 #        export      granular-sim export-lammps under a file-size limit: exit 5, no deck
 set -euo pipefail
-case=$1 sim=$2 analysis=$3 scene=$4 out=$5 import_data=${6:-}
+case=$1 sim=$2 analysis=$3 scene=$4 out=$5 import_data=$6 compare=$7
 rm -rf "$out"
 mkdir -p "$out"
 set_args=(--set cell.size=[6,6,6] --set run.strain_compress=0.2 --set run.strain_prepare=0.3
@@ -51,10 +52,8 @@ check_stopped() {
 resume_and_compare() {
   local dir=$1
   "$sim" run "$scene" --out "$dir" "${set_args[@]}" --quiet --resume > /dev/null
-  for group in /particles /observables; do
-    h5diff "$out/whole/trajectory.h5" "$dir/trajectory.h5" "$group" "$group" ||
-      fail "the resumed trajectory differs from the uninterrupted one in $group"
-  done
+  "$compare" "$out/whole/trajectory.h5" "$dir/trajectory.h5" ||
+    fail "the resumed trajectory differs from the uninterrupted one"
   echo "resumed trajectory identical to the uninterrupted one"
 }
 
