@@ -285,8 +285,10 @@ Scene load_scene(const std::filesystem::path& file, const std::vector<std::strin
     if (H < 4.0)
       throw err(fmt::format("cell.size z = {:g} leaves a flow height {:g} < 4 d between walls of flow.wall_thickness = {:g}",
                             s.cell_size[2], H, s.wall_thickness));
+    // A whole number of layers, to the rounding of the division (relative for many thin layers,
+    // which check_scene_feasible then weighs against the memory they need).
     const double layers = s.cell_size[2] / s.layer_thickness;
-    if (std::abs(layers - std::round(layers)) > 1e-9)
+    if (std::abs(layers - std::round(layers)) > 1e-9 * std::max(1.0, layers))
       throw err(fmt::format("flow.layer_thickness = {:g} must divide the cell height {:g}", s.layer_thickness,
                             s.cell_size[2]));
     if (!s.initial_from.empty() && !std::filesystem::exists(s.initial_from))

@@ -248,8 +248,8 @@ granular_refused(insertion_too_loose_to_compress
   "run.strain_compress = 0.5 compresses the cell from particles.phi_insert = 1e-09 .*or a larger particles.phi_insert"
   run ${scene} --out ${bad_out}/c7 --set particles.phi_insert=1e-9)
 granular_refused(layers_too_thin
-  "flow.layer_thickness = 9.31323e-10 makes 2.15e\\+10 layers of the cell height 20, whose stress sums need about .* of memory, more than this machine's"
-  run ${concave_scene} --out ${bad_out}/c8 --set flow.layer_thickness=0.0000000009313225746154785)
+  "flow.layer_thickness = 1e-09 makes 2e\\+10 layers of the cell height 20, whose stress sums need about .* of memory, more than this machine's"
+  run ${concave_scene} --out ${bad_out}/c8 --set flow.layer_thickness=1e-9)
 granular_refused(particle_larger_than_half_the_cell
   "particles.diameter_range = \\[10, 10\\] with neighbour.skin = 0.2 in cell.size \\[10, 10, 10\\]: .*would touch its own periodic image \\(allowed: particles.diameter_range up to 4.8\\)"
   run ${scene} --out ${bad_out}/c9 --set cell.size=[10,10,10] --set particles.diameter_range=[10,10])
