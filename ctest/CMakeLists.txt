@@ -10,6 +10,11 @@ add_executable(granular-check src/check.cpp)
 target_link_libraries(granular-check PRIVATE
   CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus granular_input_error)
 
+# Two trajectories bit for bit, for the resume tests (sim/tests): the trajectory library's
+# comparison (its HDF5 layer), nothing of the engine or the analysis.
+add_executable(granular-trajectory-compare src/trajectory_compare.cpp)
+target_link_libraries(granular-trajectory-compare PRIVATE granular_trajectory)
+
 set(GRANULAR_LAMMPS_DECK ${granular_root}/lammps/decks/homogeneous_shear.lmp)
 set(check_data ${CMAKE_CURRENT_SOURCE_DIR}/data/check)
 set(import_data ${CMAKE_CURRENT_SOURCE_DIR}/data/import_lammps)
@@ -129,6 +134,15 @@ if(TARGET granular-analysis)
                      --out ${dir}/${bad})
     set_tests_properties(import_lammps.${bad} PROPERTIES
       PASS_REGULAR_EXPRESSION "${expect_${bad}}" LABELS "quick;import_lammps" TIMEOUT 60)
+  endforeach()
+  # Damaged inputs (import_faults.cmake, label stability): non-finite or impossible values, an atom
+  # count the file cannot hold, a deck of another run; each refused in one line, no trajectory.
+  foreach(case IN ITEMS stress_nan negative_mass zero_diameter huge_image fractional_image negative_gdot
+                        atom_count_beyond_file mass_not_of_its_diameter deck_of_another_run)
+    add_test(NAME import_lammps.refused.${case}
+             COMMAND ${CMAKE_COMMAND} -DPROGRAM=${granular_analysis_exe} -DDATA=${import_data}
+                     -DDIR=${dir}/refused_${case} -DCASE=${case} -P ${CMAKE_CURRENT_SOURCE_DIR}/import_faults.cmake)
+    set_tests_properties(import_lammps.refused.${case} PROPERTIES LABELS "quick;import_lammps;stability" TIMEOUT 60)
   endforeach()
   # The folder form (the folder of an exported deck finds its own files; validation_export's
   # concave import uses it): a folder without the exported dump, and a dump file without --stress.
@@ -282,7 +296,7 @@ if(LAMMPS_EXECUTABLE AND GRANULAR_MPIRUN AND TARGET granular-analysis)
     COMMAND ${granular_analysis_exe} diffusion trajectory.h5 --out .)
   granular_add_step(CHAIN validation_export STEP homogeneous.lammps.export OUTPUT_DIR ${hom_lmp}
                     TIMEOUT 60
-    COMMAND ${granular_sim_exe} export-lammps ${hom_scene} --out . ${hom_set} --set particles.seed=2)
+    COMMAND ${granular_sim_exe} export-lammps ${hom_scene} --out . ${hom_set} --set particles.seed=2 --overwrite)
   granular_add_step(CHAIN validation_export STEP homogeneous.lammps.run OUTPUT_DIR ${hom_lmp}
                     REQUIRES homogeneous.lammps.export LOG log.lammps TIMEOUT 1800 PROCESSORS 2
     COMMAND ${lammps_mpi})
@@ -314,7 +328,7 @@ if(LAMMPS_EXECUTABLE AND GRANULAR_MPIRUN AND TARGET granular-analysis)
     COMMAND ${granular_sim_exe} run ${con_scene} --out . --quiet --overwrite ${con_set})
   granular_add_step(CHAIN validation_export STEP concave.lammps.export OUTPUT_DIR ${con_lmp}
                     REQUIRES concave.initial TIMEOUT 60
-    COMMAND ${granular_sim_exe} export-lammps ${con_scene} --out . ${con_set})
+    COMMAND ${granular_sim_exe} export-lammps ${con_scene} --out . ${con_set} --overwrite)
   granular_add_step(CHAIN validation_export STEP concave.lammps.run OUTPUT_DIR ${con_lmp}
                     REQUIRES concave.lammps.export LOG log.lammps TIMEOUT 1800 PROCESSORS 2
     COMMAND ${lammps_mpi})
