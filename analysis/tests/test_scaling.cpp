@@ -79,7 +79,8 @@ json homogeneous(double phi, double Dyy, double Dxx, double T, double restitutio
                 {"D_over_gdot_d2", estimate(D / gdot, 0.1 * D / gdot)},
                 {"D_over_d_sqrtT", estimate(D / std::sqrt(T), 0.1 * D / std::sqrt(T))}};
   };
-  return {{"flow", "homogeneous_shear"}, {"phi", phi}, {"T", T}, {"shear_rate", gdot},
+  return {{"flow", "homogeneous_shear"}, {"phi", phi}, {"T", T}, {"shear_rate", gdot}, {"seed", 1},
+          {"statistics", {{"student_t", 2.3646}}},
           {"scene", fmt::format("[contact]\nrestitution = {}\n", restitution)},
           {"D", {{"yy", component(Dyy)}, {"xx", component(Dxx)}}}};
 }
@@ -117,6 +118,8 @@ TEST(Scaling, CollectsRunsAndQuantifiesTheClaims) {
   // larger (sqrt 2x): then D/(d sqrt T) = 1.5e-3/1e-3 = 1.5, on the curve.
   json concave = {{"flow", "concave"},
                   {"scene", "[flow]\ng = 2e-06\n[particles]\nphi = 0.55\n"},
+                  {"phi", 0.55}, {"seed", 1}, {"flow_height", 16.0}, {"window", json::object()},
+                  {"statistics", {{"student_t", 2.3646}}},
                   {"split_into_blocks", false},
                   {"stationary", true},
                   {"layers", {concave_layer(9, 0.55, 3e-3, 4e-3, 4e-6, 1e-3, true),
@@ -124,6 +127,7 @@ TEST(Scaling, CollectsRunsAndQuantifiesTheClaims) {
   write(root / "c1/diffusion.json", concave);
   json split = {{"flow", "concave"},
                 {"scene", "[flow]\ng = 1e-05\n[particles]\nphi = 0.55\n"},
+                {"phi", 0.55}, {"seed", 1}, {"flow_height", 16.0}, {"window", json::object()},
                 {"split_into_blocks", true},
                 {"layers", json::array()}};
   write(root / "c2/diffusion.json", split);
@@ -143,9 +147,10 @@ TEST(Scaling, CollectsRunsAndQuantifiesTheClaims) {
   EXPECT_TRUE(s["concave"].contains("phi550_g2e-06"));
   // The concave layer is ln 2 off the shear-rate curve and on the temperature curve: the excess
   // (squared log deviation less its own noise variance) of the shear-rate scaling is
-  // ln(2)^2 - var, with var = (0.1/1.96)^2 from the layer plus that of the interpolated curve.
+  // ln(2)^2 - var, with var = (0.1/t)^2 from the layer plus that of the interpolated curve, t the
+  // Student quantile of the documents' blocks (statistics.student_t).
   const json& yy = s["claims"]["temperature_scaling_better_yy"]["details"];
-  const double z = 1.959963984540054;
+  const double z = 2.3646;
   const double var_point = std::pow(0.1 / z, 2);
   const double var_curve = (0.25 * std::pow(0.2 / z, 2) + 0.25 * std::pow(0.1 / z, 2)) / (1.5 * 1.5);
   EXPECT_NEAR(yy["shear_rate_scaling"]["mean_excess"].get<double>(),
@@ -191,6 +196,35 @@ TEST(Scaling, KineticTheoryRestitutionComesFromTheScenes) {
   given.homogeneous = options.homogeneous;
   EXPECT_NO_THROW(run_scaling(given));
   fs::remove_all(root);
+}
+
+// A document with a value missing or of another type is refused in one line naming the file and
+// the key, not read as NaN (a phi written as a string, a D without its value).
+TEST(Scaling, MistypedOrMissingValueIsAnInputError) {
+  const fs::path root = granular_analysis::testing::temporary_path("scaling_keys");
+  fs::remove_all(root);
+  write(root / "h1/diffusion.json", homogeneous(0.5, 2e-3, 3e-3, 1e-6));
+  json bad = homogeneous(0.6, 1e-3, 2e-3, 1e-6);
+  bad["phi"] = "0.6";
+  write(root / "h2/diffusion.json", bad);
+  ScalingOptions options;
+  options.homogeneous = {root / "h1", root / "h2"};
+  options.out_dir = root / "out";
+  try {
+    run_scaling(options);
+    ADD_FAILURE() << "a phi written as a string was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("phi is string"), std::string::npos) << e.what();
+  }
+  bad["phi"] = 0.6;
+  bad["D"]["yy"].erase("value");
+  write(root / "h2/diffusion.json", bad);
+  try {
+    run_scaling(options);
+    ADD_FAILURE() << "a D without its value was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no key D.yy.value"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Scaling, MissingRunFolderIsAnInputError) {

@@ -35,6 +35,54 @@ using namespace tier_cases;
 
 namespace {
 
+// The keys of an analysis's document the scaling reads, each with its type: a document without one
+// (or with another type) is refused in one line naming the file and the key, never read as NaN.
+enum class Type { number, string, array, object, boolean };
+void require_keys(const json& doc, const fs::path& file,
+                  std::initializer_list<std::pair<const char*, Type>> keys) {
+  for (const auto& [path, type] : keys) {
+    const json* node = &doc;
+    std::string walked;
+    std::stringstream parts(path);
+    std::string key;
+    while (std::getline(parts, key, '.')) {
+      walked += (walked.empty() ? "" : ".") + key;
+      if (!node->is_object() || !node->contains(key))
+        throw InputError(file, fmt::format("no key {} (the scaling reads {})", walked, path));
+      node = &(*node)[key];
+    }
+    const bool ok = type == Type::number ? node->is_number() : type == Type::string ? node->is_string()
+                    : type == Type::array  ? node->is_array()
+                    : type == Type::object ? node->is_object()
+                                           : node->is_boolean();
+    if (!ok) {
+      const char* want = type == Type::number ? "a number" : type == Type::string ? "a string"
+                         : type == Type::array ? "an array" : type == Type::object ? "an object" : "true or false";
+      throw InputError(file, fmt::format("{} is {} ({}), expected {}", path, std::string(node->type_name()),
+                                         node->dump().substr(0, 40), want));
+    }
+  }
+}
+
+void require_homogeneous(const json& d, const fs::path& file) {
+  require_keys(d, file,
+               {{"flow", Type::string}, {"phi", Type::number}, {"seed", Type::number}, {"scene", Type::string},
+                {"T", Type::number}, {"shear_rate", Type::number}, {"statistics.student_t", Type::number},
+                {"D.yy.value", Type::number}, {"D.yy.ci95", Type::number}, {"D.xx.value", Type::number},
+                {"D.xx.ci95", Type::number}, {"D.yy.D_over_gdot_d2.value", Type::number},
+                {"D.yy.D_over_d_sqrtT.value", Type::number}});
+}
+
+void require_concave(const json& d, const fs::path& file) {
+  require_keys(d, file,
+               {{"flow", Type::string}, {"phi", Type::number}, {"seed", Type::number}, {"scene", Type::string},
+                {"layers", Type::array}, {"window", Type::object}, {"flow_height", Type::number}});
+  // A run split into two blocks has no layer diffusivities, and so no block statistics.
+  if (!d.value("split_into_blocks", false)) require_keys(d, file, {{"statistics.student_t", Type::number}});
+  for (const json& layer : d["layers"])
+    require_keys(layer, file, {{"layer", Type::number}, {"z", Type::number}, {"wall", Type::boolean}});
+}
+
 ScaledPoint homogeneous_point(const json& d, const std::string& run) {
   ScaledPoint p;
   p.cluster = run;
@@ -137,6 +185,7 @@ ConcaveCase read_case(const fs::path& dir, const std::string& rule, bool require
   c.diffusion = read_json(dir / "diffusion.json");
   if (c.diffusion.value("flow", std::string()) != "concave")
     throw InputError(dir / "diffusion.json", "not a concave-flow analysis");
+  require_concave(c.diffusion, dir / "diffusion.json");
   const toml::table scene = scene_of(c.diffusion);
   c.phi_mean = scene_number(scene, SceneKey::particles_phi);
   c.g = c.diffusion.contains("g") && c.diffusion["g"].is_number() ? c.diffusion["g"].get<double>()
@@ -257,6 +306,7 @@ HomogeneousPoints collect_homogeneous_points(const std::vector<fs::path>& dirs) 
     const json doc = read_json(dir / "diffusion.json");
     if (doc.value("flow", std::string()) != "homogeneous_shear")
       throw InputError(dir / "diffusion.json", "not a homogeneous-shear analysis");
+    require_homogeneous(doc, dir / "diffusion.json");
     hom_runs.emplace_back(homogeneous_point(doc, dir.filename().string()), doc);
   }
   std::ranges::stable_sort(hom_runs, [](const auto& a, const auto& b) { return a.first.phi < b.first.phi; });
