@@ -193,13 +193,19 @@ TEST(ClusterRobustCoverage, MeanOverSevenAndTwelveUnequalRuns) {
 }
 
 TEST(ClusterRobustCoverage, DifferenceOfFourAndTwoRunsAndTheFormerRuleUndercovers) {
-  const Structure s = four_plus_two();
-  const double cr2 = coverage(s, Statistic::difference, false, replicates, 12);
-  const double former = coverage(s, Statistic::difference, true, replicates, 12);
-  std::cout << "difference 4 + 2 runs: CR2 coverage " << cr2 << ", former rule (CR1, t_{G-1}) " << former << '\n';
-  EXPECT_GE(cr2, 0.93);
-  EXPECT_LE(cr2, 0.97);
-  EXPECT_LT(former, 0.92);
+  // The archive's noise shares run from about 10% to 60% of a statistic's variance (claims.json,
+  // power.noise_share): a layer noise of 0.05 (about 10%) and of 0.2 (about 60%).
+  for (const double sigma : {0.05, 0.2}) {
+    Structure s = four_plus_two();
+    s.sigma = sigma;
+    const double cr2 = coverage(s, Statistic::difference, false, replicates, 12);
+    const double former = coverage(s, Statistic::difference, true, replicates, 12);
+    std::cout << "difference 4 + 2 runs, layer noise " << sigma << ": CR2 coverage " << cr2
+              << ", former rule (CR1, t_{G-1}) " << former << '\n';
+    EXPECT_GE(cr2, 0.93) << sigma;
+    EXPECT_LE(cr2, 0.97) << sigma;
+    EXPECT_LT(former, 0.92) << sigma;
+  }
 }
 
 TEST(ClusterRobustCoverage, WithinRunSlopeOverSevenAndTwelveRuns) {

@@ -66,8 +66,11 @@ double student_t_975_real(double dof) {
   return boost::math::quantile(boost::math::students_t_distribution<double>(dof), 0.975);
 }
 
-RobustEstimate cr2_contrast(const Eigen::MatrixXd& X, const Eigen::VectorXd& y,
-                            const std::vector<std::size_t>& cluster, const Eigen::VectorXd& contrast) {
+namespace {
+
+RobustEstimate cr2_with_terms(const Eigen::MatrixXd& X, const Eigen::VectorXd& y,
+                              const std::vector<std::size_t>& cluster, const Eigen::VectorXd& contrast,
+                              std::vector<std::pair<std::size_t, double>>* terms) {
   RobustEstimate r;
   r.points = static_cast<std::size_t>(X.rows());
   const OlsFit f = ols_fit(X, y, contrast);
@@ -92,6 +95,7 @@ RobustEstimate cr2_contrast(const Eigen::MatrixXd& X, const Eigen::VectorXd& y,
     const Eigen::VectorXd q = A * (cluster_rows(X, idx) * f.w);  // A_s X_s (X'X)^{-1} c
     const double v = q.dot(es);
     V += v * v;
+    if (terms) terms->emplace_back(static_cast<std::size_t>(idx.front()), v * v);
     // g_s = (I - H)[:, s] q: the linear map from the errors to this cluster's term.
     Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
     for (Eigen::Index a = 0; a < m; ++a) {
@@ -107,6 +111,13 @@ RobustEstimate cr2_contrast(const Eigen::MatrixXd& X, const Eigen::VectorXd& y,
   r.dof = tr2 > 0.0 ? tr * tr / tr2 : no_value;
   r.ci95 = student_t_975_real(r.dof) * r.se;
   return r;
+}
+
+}  // namespace
+
+RobustEstimate cr2_contrast(const Eigen::MatrixXd& X, const Eigen::VectorXd& y,
+                            const std::vector<std::size_t>& cluster, const Eigen::VectorXd& contrast) {
+  return cr2_with_terms(X, y, cluster, contrast, nullptr);
 }
 
 RobustEstimate cr1_contrast(const Eigen::MatrixXd& X, const Eigen::VectorXd& y,
@@ -165,7 +176,31 @@ RobustEstimate cr2_difference(const std::vector<double>& a, const std::vector<st
   }
   Eigen::VectorXd c(2);
   c << 0.0, 1.0;
-  RobustEstimate r = cr2_contrast(X, y, cluster_indices(labels), c);
+  std::vector<std::pair<std::size_t, double>> terms;
+  const std::vector<std::size_t> clusters = cluster_indices(labels);
+  RobustEstimate r = cr2_with_terms(X, y, clusters, c, &terms);
+  // Every cluster in one group: the CR2 variance is the sum of the two groups' parts, and its
+  // degrees of freedom Welch-Satterthwaite's from those parts and the groups' cluster counts.
+  std::map<std::size_t, int> group_of;
+  bool nested = true;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    const int gi = i < a.size() ? 1 : 0;
+    const auto [it, fresh] = group_of.emplace(clusters[i], gi);
+    if (!fresh && it->second != gi) nested = false;
+  }
+  if (nested && std::isfinite(r.se) && !terms.empty()) {
+    double V[2] = {0.0, 0.0};
+    double G[2] = {0.0, 0.0};
+    for (const auto& [first, v2] : terms) {
+      const int gi = group_of.at(clusters[first]);
+      V[gi] += v2;
+      G[gi] += 1.0;
+    }
+    if (G[0] >= 2.0 && G[1] >= 2.0 && V[0] + V[1] > 0.0) {
+      r.dof = (V[0] + V[1]) * (V[0] + V[1]) / (V[0] * V[0] / (G[0] - 1.0) + V[1] * V[1] / (G[1] - 1.0));
+      r.ci95 = student_t_975_real(r.dof) * r.se;
+    }
+  }
   if (!std::isfinite(r.value)) {
     double ma = 0.0, mb = 0.0;
     for (const double v : a) ma += v / static_cast<double>(a.size());

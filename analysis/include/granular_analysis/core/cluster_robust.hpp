@@ -3,7 +3,8 @@
 // linear contrast of ordinary least squares with the cluster-robust variance CR2 (Bell and
 // McCaffrey's bias-reduced sandwich: each cluster's residuals scaled by (I - H_cc)^{-1/2}) and
 // its Satterthwaite degrees of freedom under a working model of independent, equal-variance
-// errors (Bell and McCaffrey 2002; Imbens and Kolesar 2016; Pustejovsky and Tipton 2018). With
+// errors (Bell and McCaffrey 2002; Imbens and Kolesar 2016; Pustejovsky and Tipton 2018), or
+// Welch-Satterthwaite's for a difference of two groups of whole clusters. With
 // few, unequal clusters the classic CR1 variance with t_{G-1} undercovers (the coverage test in
 // analysis/tests/test_cluster_robust.cpp); CR2 with these degrees of freedom covers to within a
 // point of nominal on the archive's cluster structures.
@@ -47,7 +48,8 @@ std::vector<std::size_t> cluster_indices(const std::vector<std::string>& labels)
 
 // The mean of the values.
 RobustEstimate cr2_mean(const std::vector<double>& values, const std::vector<std::string>& clusters);
-// Mean of a minus mean of b (regression on a group indicator).
+// Mean of a minus mean of b (regression on a group indicator); where every cluster lies in one
+// group, the degrees of freedom are Welch-Satterthwaite's from the groups' parts of the CR2 variance.
 RobustEstimate cr2_difference(const std::vector<double>& a, const std::vector<std::string>& ca,
                               const std::vector<double>& b, const std::vector<std::string>& cb);
 // Slope of y against x: pooled (one intercept), or within (an intercept per `groups` label,
