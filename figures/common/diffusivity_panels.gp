@@ -38,7 +38,15 @@ eval "set yrange " . y_range
 set grid ytics mytics lc rgb "#EEEEEE"
 # The legend lives in the right-hand margin of the page, outside both panels.
 set key at screen 0.995, 0.93 right top vertical font ",9" spacing 1.05 samplen 2
-set multiplot layout 1, 2 margins 0.07, 0.79, 0.13, 0.90 spacing 0.07
+# With the slope panels (c) and (d) below (slope_block >= 0 and slope_layers.dat present), two rows.
+if (!exists("slope_block")) { slope_block = -1 }
+if (slope_block >= 0 && strlen(system("ls " . data . "/slope.gp 2>/dev/null")) == 0) { slope_block = -1 }
+if (slope_block >= 0) {
+  set key at screen 0.995, 0.96 right top vertical font ",9" spacing 1.05 samplen 2
+  set multiplot layout 2, 2 margins 0.07, 0.79, 0.07, 0.95 spacing 0.07, 0.11
+} else {
+  set multiplot layout 1, 2 margins 0.07, 0.79, 0.13, 0.90 spacing 0.07
+}
 hom_points = 'data . "/homogeneous.dat" using 1:hom:(lo(column(hom), column(hom + 1))):(hi(column(hom), column(hom + 1))) with yerrorbars lc rgb homogeneous_colour pt homogeneous_symbol ps 1.1 title "homogeneous shear, whole cell"'
 con_precise = 'for [k = 1:n_cases] data . "/concave.dat" index (k - 1) using 2:(precise(column(con), column(con + 1)) ? column(con) : NaN):(lo(column(con), column(con + 1))):(hi(column(con), column(con + 1))) with yerrorbars lc rgb phi_colour(case_phi[k]) pt g_symbol(case_g[k]) ps 0.9 lw 1 title sprintf("{/Symbol f} %.2f, g = %s", case_phi[k], g_label(case_g[k]))'
 con_faded = 'for [k = 1:n_cases] data . "/concave.dat" index (k - 1) using 2:(precise(column(con), column(con + 1)) ? NaN : column(con)) with points lc rgb faded pt g_symbol(case_g[k]) ps 0.7 notitle'
@@ -56,6 +64,11 @@ do for [panel = 1:2] {
   } else {
     if (kinetic_theory) { plot @con_faded, @con_precise, @hom_points, @theory } else { plot @con_faded, @con_precise, @hom_points }
   } }
+}
+if (slope_block >= 0) {
+  load here . "../common/slope_panels.gp"
+  set logscale y
+  set format y "10^{%L}"
 }
 unset multiplot
 set key default

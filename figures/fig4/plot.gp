@@ -8,9 +8,10 @@ scaling_label = "(d T^{1/2})"
 hom_yy = 8; hom_xx = 10; con_yy = 10; con_xx = 12; ref_yy = 6; ref_xx = 8
 y_range = "[0.01:0.4]"
 kinetic_theory = 1
-set terminal pdfcairo size 11in, 4.5in font "Helvetica,11"
+slope_block = 1
+set terminal pdfcairo size 11in, 8.5in font "Helvetica,11"
 set output "fig4.pdf"
 load here . "../common/diffusivity_panels.gp"
-set terminal pngcairo size 1400, 580 font "Helvetica,11"
+set terminal pngcairo size 1400, 1080 font "Helvetica,11"
 set output "fig4.png"
 load here . "../common/diffusivity_panels.gp"

@@ -325,6 +325,43 @@ SlopeScores slope_run_scores(const ClaimInputs& in, Quantity q) {
   return out;
 }
 
+std::vector<SlopeLayer> slope_layers(const ClaimInputs& in, Quantity q) {
+  ScalingChoice h = headline_choice(in, "all");
+  if (has_cell(in, "both")) h.cell = "both";
+  h.clusters = "runs";
+  const ReferenceHolder ref = reference_of(in, h.reference);
+  if (!ref.ref) return {};
+  ScalingChoice all = h;
+  all.layers = "all";
+  std::size_t outside = 0;
+  const std::vector<ScaledPoint> pts = points_of(in, all);
+  // The run means over the bulk layers (the headline's), then every layer against them.
+  std::map<std::string, std::pair<double, double>> sum;
+  std::map<std::string, double> count;
+  const std::vector<SlopePoint> bulk = slope_points(*ref.ref, points_of(in, h), q, h, outside);
+  for (const SlopePoint& s : bulk) {
+    sum[s.run].first += s.x;
+    sum[s.run].second += s.y;
+    count[s.run] += 1.0;
+  }
+  std::map<std::string, int> flows_of;
+  for (const ScaledPoint& p : pts)
+    flows_of[p.cluster] = p.flows == "design" ? 2 : (p.cluster.rfind("L20_", 0) == 0 ? 1 : 0);
+  std::vector<SlopeLayer> out;
+  for (const SlopePoint& s : slope_points(*ref.ref, pts, q, all, outside)) {
+    if (!count.contains(s.run)) continue;
+    SlopeLayer l;
+    l.x = s.x;
+    l.y = s.y;
+    l.x_in_run = s.x - sum[s.run].first / count[s.run];
+    l.y_in_run = s.y - sum[s.run].second / count[s.run];
+    l.flows = flows_of[s.run];
+    l.wall_side = std::isfinite(s.wall_distance) && s.wall_distance <= 2.0;
+    out.push_back(l);
+  }
+  return out;
+}
+
 json temperature_slope_claim(const ClaimInputs& in, const std::string& component) {
   const bool yy = component == "yy";
   const ClaimText text{

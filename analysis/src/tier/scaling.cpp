@@ -1317,6 +1317,34 @@ json run_scaling(const ScalingOptions& given) {
   for (const auto& dir : options.concave_L20) result["inputs"]["concave_L20"].push_back(dir.string());
   for (const auto& dir : options.replicates) result["inputs"]["replicates"].push_back(dir.string());
   for (const auto& dir : options.paper_protocol) result["inputs"]["paper_protocol"].push_back(dir.string());
+  // The slope of Figs. 3 and 4: every layer's departure from the shear-rate scaling against its
+  // temperature excess, both less the run's mean over its bulk layers (slope_layers.dat, slope.gp).
+  write_atomically(out / "slope_layers.dat", [&](std::ostream& o) {
+    o << "# granular-analysis scaling: the layers of the slope claims, block 0 D_yy, block 1 D_xx\n"
+         "# x y x_in_run y_in_run flows(0 tier 10 d, 1 tier 20 d, 2 design) wall_side(1: not in the headline)\n";
+    bool first = true;
+    for (const Quantity q : {Quantity::yy_gdot, Quantity::xx_gdot}) {
+      if (!first) o << "\n\n";
+      first = false;
+      const std::vector<SlopeLayer> layers = slope_layers(inputs, q);
+      for (const SlopeLayer& l : layers)
+        o << fmt::format("{:.6g} {:.6g} {:.6g} {:.6g} {} {}\n", l.x, l.y, l.x_in_run, l.y_in_run, l.flows,
+                         l.wall_side ? 1 : 0);
+      if (layers.empty()) o << "nan nan nan nan 0 0\n";
+    }
+  });
+  write_atomically(out / "slope.gp", [&](std::ostream& o) {
+    o << "# granular-analysis scaling: the headline slopes of diffusivity_follows_temperature_yy, _xx\n";
+    for (const json& c : claims) {
+      const std::string id = c["id"];
+      if (id.rfind("diffusivity_follows_temperature_", 0) != 0) continue;
+      const std::string comp = id.substr(id.size() - 2);
+      const json& st = c["statistic"];
+      o << fmt::format("slope_{0} = {1}\nslope_{0}_ci = {2}\nslope_{0}_verdict = \"{3}\"\n", comp,
+                       st["value"].is_number() ? st["value"].get<double>() : nan,
+                       st["ci95"].is_number() ? st["ci95"].get<double>() : nan, c["verdict"].get<std::string>());
+    }
+  });
   write_atomically(out / "claims.md", [&](std::ostream& o) { o << claims_table(claims); });
   if (!options.answer.empty() && fs::exists(options.answer)) {
     const json answer = read_json(options.answer);

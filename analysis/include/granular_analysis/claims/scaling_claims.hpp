@@ -82,4 +82,14 @@ struct SlopeScores {
 };
 SlopeScores slope_run_scores(const ClaimInputs& in, Quantity q);
 
+// The layers of the headline slope as Figs. 3 and 4 draw them: x and y, both less their run's mean
+// over its bulk layers, the run's flows (0: the tier's 10 d cells, 1: its 20 d cells, 2: the
+// design flows) and whether the layer is a wall-side one (not in the headline).
+struct SlopeLayer {
+  double x = claim_nan, y = claim_nan, x_in_run = claim_nan, y_in_run = claim_nan;
+  int flows = 0;
+  bool wall_side = false;
+};
+std::vector<SlopeLayer> slope_layers(const ClaimInputs& in, Quantity q);
+
 }  // namespace granular_analysis
