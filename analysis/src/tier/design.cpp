@@ -28,6 +28,10 @@ namespace fs = std::filesystem;
 // The production run of a chosen flow (the rule): preparation and window, in strain.
 constexpr double production_prepare = 60.0, production_measure = 60.0;
 constexpr std::size_t minimum_new_flows = 30;
+// The amendment (figures/figD/README.md), before any production flow ran: at most this many flows
+// per candidate, and no candidate with fewer bulk layers in its pilot (the edge of the split).
+constexpr std::size_t maximum_per_candidate = 3;
+constexpr std::size_t minimum_bulk_layers = 5;
 constexpr double target_distance = 0.5;  // |b - 1/2| of either physical hypothesis (b = 0 or 1)
 constexpr double pilot_prepare = 40.0;    // figures/figD/design.cmake
 
@@ -192,16 +196,25 @@ json design_study(const std::vector<fs::path>& pilots, const ClaimInputs& in, co
   VarianceModel model[2];
   double dof_now[2] = {nan, nan}, estimate[2] = {nan, nan};
   std::string ref_id;
+  // The design rests on the tier's own flows: once the chosen flows have run and joined the
+  // inputs, the study still makes the same choice.
+  ClaimInputs tier = in;
+  ScalingBasis tier_basis;
+  if (in.basis) {
+    tier_basis = *in.basis;
+    std::erase_if(tier_basis.concave_L20, [](const ScaledPoint& p) { return p.flows != "tier"; });
+    tier.basis = &tier_basis;
+  }
+  std::erase_if(tier.concave, [](const ScaledPoint& p) { return p.flows != "tier"; });
   for (int k = 0; k < 2; ++k) {
-    const SlopeScores sc = slope_run_scores(in, comps[k]);
+    const SlopeScores sc = slope_run_scores(tier, comps[k]);
     ref_id = sc.reference;
     model[k] = fit_model(sc);
-    for (const json& c : claims)
-      if (c["id"] == std::string("diffusivity_follows_temperature_") + names[k]) {
-        dof_now[k] = c["statistic"]["dof"].is_number() ? c["statistic"]["dof"].get<double>() : nan;
-        estimate[k] = c["statistic"]["value"].is_number() ? c["statistic"]["value"].get<double>() : nan;
-      }
+    const json c = temperature_slope_claim(tier, names[k]);
+    dof_now[k] = c["statistic"]["dof"].is_number() ? c["statistic"]["dof"].get<double>() : nan;
+    estimate[k] = c["statistic"]["value"].is_number() ? c["statistic"]["value"].get<double>() : nan;
   }
+  (void)claims;
   const Reference* ref = in.basis ? in.basis->find(ref_id) : nullptr;
   if (!ref) throw InputError(out_dir, "the design study needs the headline reference " + ref_id);
   std::vector<Candidate> cands;
@@ -227,6 +240,7 @@ json design_study(const std::vector<fs::path>& pilots, const ClaimInputs& in, co
     for (std::size_t c = 0; c < cands.size(); ++c) {
       const Candidate& cd = cands[c];
       if (cd.split || !(cd.leverage > 0.0) || !(cd.cost_s > 0.0) || spent + cd.cost_s > budget_s) continue;
+      if (cd.chosen >= maximum_per_candidate || cd.layers < minimum_bulk_layers) continue;
       double Jn = 0.0;
       for (int k = 0; k < 2; ++k) {
         std::vector<double> t = S[k];
@@ -292,7 +306,11 @@ json design_study(const std::vector<fs::path>& pilots, const ClaimInputs& in, co
   const json out = {{"reference", ref_id},
                     {"rule", "figures/figD/README.md: flows added one at a time, each the candidate with the largest "
                              "reduction of the larger component's var(b) per core-hour, until both components reach 80% "
-                             "probability of a decided interval if b were 0 or 1, with at least 30 flows, within the budget"},
+                             "probability of a decided interval if b were 0 or 1, with at least 30 flows, within the budget; "
+                             "amended before any production flow ran: at most 3 flows per candidate, candidates with 5 bulk "
+                             "layers or more in their pilot"},
+                    {"maximum_per_candidate", maximum_per_candidate},
+                    {"minimum_bulk_layers", minimum_bulk_layers},
                     {"budget_core_hours", budget_core_hours},
                     {"spent_core_hours", spent / 3600.0},
                     {"new_flows", added},
