@@ -18,6 +18,9 @@ set_property(TEST paper.build APPEND PROPERTY FIXTURES_REQUIRED
 if(TEST figB.plot)
   set_property(TEST paper.build APPEND PROPERTY FIXTURES_REQUIRED figB.plot)
 endif()
+if(TEST figD.plot)
+  set_property(TEST paper.build APPEND PROPERTY FIXTURES_REQUIRED figD.plot)
+endif()
 # `make paper` (top-level Makefile): ctest --test-dir $(BUILD) -j $(JOBS) -R '^paper\.build$$'
 add_custom_target(paper
   COMMAND ${CMAKE_CTEST_COMMAND} --test-dir ${CMAKE_BINARY_DIR} -R "^paper[.]build$" --output-on-failure

@@ -213,6 +213,32 @@ set(FIGB "")
 if(EXISTS ${RUNS}/figB/figB.png)
   set(FIGB "![Fig. B: what the verdicts rest on](figures/figB.png)")
 endif()
+# The design study of the slope claims (figures/figD/README.md), where the tier ran it.
+set(DESIGN "This tier ran no design study: the slope claims rest on the tier's own flows.")
+value(DESIGN_FLOWS design new_flows)
+if(NOT DESIGN_FLOWS STREQUAL "n/a")
+  value(DESIGN_HOURS design spent_core_hours)
+  value(DESIGN_POWER_YY design power_either_hypothesis yy)
+  value(DESIGN_POWER_XX design power_either_hypothesis xx)
+  string(JSON design_runs ERROR_VARIABLE err LENGTH "${doc}" design_flows)
+  if(err)
+    set(design_runs 0)
+  endif()
+  set(DESIGN "The statistics of the slope claims, their intervals, the clusters rule and the power rule were
+committed before any flow of the design study ran (commit 397805e), the candidates and the rule
+that chooses among them before any pilot ran (4ad528a), and the rule's one amendment (at most 3
+flows per candidate, at least 5 bulk layers in the pilot) before any chosen flow ran (b2078db).
+27 pilots measured each candidate's temperature excess across its bulk layers (Fig. D (a)); the
+rule chose ${DESIGN_FLOWS} flows (${DESIGN_HOURS} core-hours predicted), which it predicts decide the
+slope with probability ${DESIGN_POWER_YY} (D_yy) and ${DESIGN_POWER_XX} (D_xx) if b were 0 or 1
+(Fig. D (b)). This build's inputs hold ${design_runs} of those flows and their 20 d replications;
+the slope claims above take them with the tier's (the alternatives `flows tier` and `flows
+design` give each set alone, `flows design_L20` and `design_L20_twins` the lateral size).")
+endif()
+set(FIGD "")
+if(EXISTS ${RUNS}/figD/figD.png)
+  set(FIGD "![Fig. D: the design study: the pilots' temperature excess across their bulk layers, and the predicted power against the number of new flows](figures/figD.png)")
+endif()
 string(TIMESTAMP BUILT "%Y-%m-%d %H:%M UTC" UTC)
 
 # Speed against error (figures/speed_vs_error): the conclusion's numbers and one table row per
@@ -264,7 +290,7 @@ if(SPEED AND EXISTS ${SPEED})
 endif()
 
 file(MAKE_DIRECTORY ${OUT}/figures)
-foreach(fig fig1 fig2 fig3 fig4 figS figE figB)
+foreach(fig fig1 fig2 fig3 fig4 figS figE figB figD)
   foreach(ext png pdf)
     if(EXISTS ${RUNS}/${fig}/${fig}.${ext})
       file(COPY ${RUNS}/${fig}/${fig}.${ext} DESTINATION ${OUT}/figures)
