@@ -228,10 +228,10 @@ if(NOT DESIGN_FLOWS STREQUAL "n/a")
 committed before any flow of the design study ran (commit 397805e), the candidates and the rule
 that chooses among them before any pilot ran (4ad528a), and the rule's one amendment (at most 3
 flows per candidate, at least 5 bulk layers in the pilot) before any chosen flow ran (b2078db).
-27 pilots measured each candidate's temperature excess across its bulk layers (Fig. D (a)); the
+27 pilots measured each candidate's temperature excess across its bulk layers (Fig. D (a)-(c)); the
 rule chose ${DESIGN_FLOWS} flows (${DESIGN_HOURS} core-hours predicted), which it predicts decide the
 slope with probability ${DESIGN_POWER_YY} (D_yy) and ${DESIGN_POWER_XX} (D_xx) if b were 0 or 1
-(Fig. D (b)). This build's inputs hold ${design_runs} of those flows and their 20 d replications;
+(Fig. D (d)). This build's inputs hold ${design_runs} of those flows and their 20 d replications;
 the slope claims above take them with the tier's (the alternatives `flows tier` and `flows
 design` give each set alone, `flows design_L20` and `design_L20_twins` the lateral size).")
 endif()

@@ -1,8 +1,8 @@
 # Fig. D (the reproduction's own): the design study of the slope claims (README.md).
 #   gnuplot -c plot.gp <scaling folder>     writes figD.pdf and figD.png in the working directory
-# (a) the temperature excess x = 1/2 ln(T / (theta(phi) gdot^2 d^2)) of each pilot's bulk layers
+# (a)-(c) the temperature excess x = 1/2 ln(T / (theta(phi) gdot^2 d^2)) of each pilot's bulk layers
 # against the height (z - z0) / (H/2), one panel per flow height, colour by phi, filled symbols for
-# the candidates the rule chose; (b) the predicted probability that the slope's interval is decided
+# the candidates the rule chose; (d) the predicted probability that the slope's interval is decided
 # against the number of new flows, if b were 0 or 1 (solid) and at the present estimate (dashed).
 data = ARG1
 here = ARG0[1:strstrt(ARG0, "plot.gp") - 1]
@@ -23,19 +23,19 @@ do for [out = 1:2] {
   set autoscale y
   set key top center font ",8" maxrows 3 title "colour: {/Symbol f}; line: g = 1e-6 (solid), 3e-6 (dashed), 1e-5 (dotted); filled: chosen"
   do for [H in "16 24 32"] {
-    set title sprintf("(a) the pilots' temperature excess in the bulk layers, H = %s d", H)
+    set title sprintf("(%s) the pilots' temperature excess in the bulk layers, H = %s d", H eq "16" ? "a" : (H eq "24" ? "b" : "c"), H)
     plot 0 with lines lc rgb "#999999" notitle, \
          for [k = 1:n_design] data . "/design_x.dat" index (k - 1) \
            using 1:(height(k) == int(H) && !design_split[k] ? $2 : NaN) with linespoints \
            pt (design_chosen[k] > 0 ? 7 : 6) ps 0.9 dt dash_of(k) lc rgb design_colour(phi_of(k)) \
            title (height(k) == int(H) && !design_split[k] ? sprintf("{/Symbol f} %.2f, g %s", phi_of(k), word("1e-6 3e-6 1e-5", g_of(k))) : "")
   }
-  set title "(b) probability that the slope's 95% interval is decided"
+  set title "(d) predicted probability that the slope's 95% interval is decided"
   set xlabel "new flows"
   set ylabel "predicted probability"
   set xrange [0:*]
   set yrange [0:1.05]
-  set key bottom right font ",9" title ""
+  set key at graph 0.98, 0.45 right font ",9" title "" box opaque
   plot 0.8 with lines lc rgb "#999999" dt 2 title "80%", \
        data . "/design_power.dat" using 1:3 with lines lw 2 lc rgb "#1F77B4" title "D_{yy}, if b = 0 or 1", \
        data . "/design_power.dat" using 1:4 with lines lw 2 lc rgb "#D62728" title "D_{xx}, if b = 0 or 1", \
