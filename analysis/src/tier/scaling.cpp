@@ -1353,7 +1353,10 @@ json run_scaling(const ScalingOptions& given) {
     });
     result["answer"] = {{"claims", options.answer.string()}, {"label", options.answer_label}};
   } else {
-    write_atomically(out / "verdicts.md", [&](std::ostream& o) { o << verdict_table(claims); });
+    write_atomically(out / "verdicts.md", [&](std::ostream& o) {
+      if (!options.answer_label.empty()) o << "The package's answer: " << options.answer_label << ".\n\n";
+      o << verdict_table(claims);
+    });
   }
   write_atomically(out / "basis.md", [&](std::ostream& o) { o << basis.markdown << robustness_markdown(claims); });
   write_json(out / "claims.json", claims);
