@@ -72,6 +72,8 @@ json kinetic_theory_ratio(const ClaimInputs& in) {
                   : fmt::format("{}, phi_f = {}, phi_c = {} (Torquato's form diverging at the "
                                 "paper's phi_c instead of random close packing)",
                                 rdf_formula(rdf), in.kinetic_theory.phi_f, in.kinetic_theory.phi_c);
+    a["variant"] = rdf == ContactRdf::carnahan_starling ? "Carnahan-Starling's g0"
+                                                         : fmt::format("the g0 diverging at phi_c = {}", in.kinetic_theory.phi_c);
     j["alternatives"].push_back(a);
   }
   return j;

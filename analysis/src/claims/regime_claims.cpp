@@ -103,8 +103,7 @@ json local_inertial_numbers(const ClaimInputs& in) {
            Threshold::between(0.5, 2.0), "the largest local I times the paper's convention factor"}};
       alternative = claim_json({"local_inertial_numbers_paper_convention", text.claim, text.paper}, conv, in.tier,
                                in.concave_measure_strain);
-      alternative["variant"] = fmt::format("the paper's convention: I times {:.3g}, the factor by which its stated "
-                                           "I_glob exceeds its own formula",
+      alternative["variant"] = fmt::format("the paper's convention (I times {:.3g}, its stated I_glob over its formula)",
                                            convention);
     }
   }

@@ -51,9 +51,9 @@ std::string power_text(const json& p) {
 }  // namespace
 
 namespace {
-// One row of the tables: a claim, or an alternative of one (listed after it, under its id).
+// One row of the tables: a claim, its alternatives folded into its sensitivity.
 struct ClaimRow {
-  std::string id, parent, claim, paper, statistic, interval, threshold, verdict, needed;
+  std::string id, parent, claim, paper, statistic, interval, threshold, verdict, needed, sensitivity;
   std::string scope;  // " (beyond the paper)" for a claim the paper does not make or test
 };
 
@@ -68,16 +68,23 @@ std::vector<ClaimRow> claim_rows(const nlohmann::json& claims) {
             : "n/a";
     return ClaimRow{c["id"].get<std::string>(), parent, cell(claim), cell(c["paper"].get<std::string>()),
                     cell(s["name"].get<std::string>()), interval, threshold_text(c["threshold"]),
-                    c["verdict"].get<std::string>(), needed,
+                    c["verdict"].get<std::string>(), needed, "",
                     c.contains("scope") ? " (" + c["scope"].get<std::string>() + ")" : ""};
   };
+  // A claim is one row, counted once: its alternatives (another g0, another convention) are its
+  // sensitivity, said in its row, with their own verdicts in words, not as rows of their own.
   for (const json& c : claims) {
     const std::string id = c["id"].get<std::string>();
-    rows.push_back(row(c, id, c["claim"].get<std::string>()));
+    ClaimRow r = row(c, id, c["claim"].get<std::string>());
     if (c.contains("alternatives"))
-      for (const json& a : c["alternatives"])
-        rows.push_back(row(a, id, fmt::format("the same with {}", a.contains("g0") ? a["g0"].get<std::string>()
-                                                                                   : a.value("variant", std::string()))));
+      for (const json& a : c["alternatives"]) {
+        const json& s = a["statistic"];
+        const std::string what = a.contains("variant") ? a["variant"].get<std::string>() : a.value("g0", std::string());
+        r.sensitivity += fmt::format("{}with {}: {} = {} +- {} ({})", r.sensitivity.empty() ? "" : "; ", cell(what),
+                                     cell(s["name"].get<std::string>()), number(s["value"]), number(s["ci95"]),
+                                     a["verdict"].get<std::string>() == "not reproduced" ? "not met" : a["verdict"].get<std::string>() == "reproduced" ? "met" : "undecided");
+      }
+    rows.push_back(r);
   }
   return rows;
 }
@@ -85,11 +92,11 @@ std::vector<ClaimRow> claim_rows(const nlohmann::json& claims) {
 
 std::string claims_table(const nlohmann::json& claims) {
   std::string out =
-      "| claim | paper | statistic | 95% interval | threshold | verdict | what would decide it (80% power) |\n"
-      "|---|---|---|---|---|---|---|\n";
+      "| claim | paper | statistic | 95% interval | threshold | verdict | what would decide it (80% power) | sensitivity |\n"
+      "|---|---|---|---|---|---|---|---|\n";
   for (const ClaimRow& r : claim_rows(claims))
-    out += fmt::format("| `{}`: {} | {} | {} | {} | {} | **{}** | {} |\n", r.id, r.claim, r.paper, r.statistic,
-                       r.interval, r.threshold, r.verdict, r.needed);
+    out += fmt::format("| `{}`: {} | {} | {} | {} | {} | **{}** | {} | {} |\n", r.id, r.claim, r.paper, r.statistic,
+                       r.interval, r.threshold, r.verdict, r.needed, r.sensitivity);
   return out;
 }
 
@@ -101,28 +108,29 @@ std::string verdict_table(const nlohmann::json& claims, const nlohmann::json& an
   std::string out = fmt::format(
       "The package's answer: {}. This build: {}. A claim whose verdicts differ is marked.\n\n"
       "| claim | verdict: the package's answer | statistic (95% interval) | verdict: this build | statistic (95% "
-      "interval) | what would decide it (80% power) |\n"
-      "|---|---|---|---|---|---|\n",
+      "interval) | what would decide it (80% power) | sensitivity |\n"
+      "|---|---|---|---|---|---|---|\n",
       answer_label, tier_label);
   for (const ClaimRow& r : claim_rows(claims)) {
     const auto a = answer_rows.find(r.id);
     const bool in_answer = a != answer_rows.end();
     const bool differs = in_answer && a->second.verdict != r.verdict;
-    out += fmt::format("| [`{}`](#claim-{}){}{} | {} | {} = {} | {} | {} = {} | {} |\n", r.id, r.parent, r.scope,
+    out += fmt::format("| [`{}`](#claim-{}){}{} | {} | {} = {} | {} | {} = {} | {} | {} |\n", r.id, r.parent, r.scope,
                        differs ? ", verdicts differ" : "", in_answer ? a->second.verdict : "n/a",
                        in_answer ? a->second.statistic : "", in_answer ? a->second.interval : "", r.verdict,
-                       r.statistic, r.interval, in_answer && !a->second.needed.empty() ? a->second.needed : r.needed);
+                       r.statistic, r.interval, in_answer && !a->second.needed.empty() ? a->second.needed : r.needed,
+                       in_answer && !a->second.sensitivity.empty() ? a->second.sensitivity : r.sensitivity);
   }
   return out;
 }
 
 std::string verdict_table(const nlohmann::json& claims) {
   std::string out =
-      "| claim | verdict | statistic | 95% interval | threshold | what would decide it (80% power) |\n"
-      "|---|---|---|---|---|---|\n";
+      "| claim | verdict | statistic | 95% interval | threshold | what would decide it (80% power) | sensitivity |\n"
+      "|---|---|---|---|---|---|---|\n";
   for (const ClaimRow& r : claim_rows(claims))
-    out += fmt::format("| [`{}`](#claim-{}){} | **{}** | {} | {} | {} | {} |\n", r.id, r.parent, r.scope, r.verdict,
-                       r.statistic, r.interval, r.threshold, r.needed);
+    out += fmt::format("| [`{}`](#claim-{}){} | **{}** | {} | {} | {} | {} | {} |\n", r.id, r.parent, r.scope, r.verdict,
+                       r.statistic, r.interval, r.threshold, r.needed, r.sensitivity);
   return out;
 }
 
