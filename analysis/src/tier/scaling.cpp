@@ -856,6 +856,21 @@ ReplicateStudy replicate_study(const ScalingOptions& options, const ScalingBasis
   }
   out.report["pairs"] = pairs;
   out.report["reference"] = ref_id;
+  // The scatter of one run's centre layers from its history alone: the rms over the pairs of the
+  // seed-to-seed mean ln ratio of D_yy/(gdot d^2), over sqrt 2 (each seed carries half of it).
+  {
+    double ss = 0.0;
+    std::size_t n = 0;
+    for (const auto& [name, e] : pairs.items())
+      if (e["D_yy_over_gdot_d2"].is_object()) {
+        const double r = e["D_yy_over_gdot_d2"]["mean_ln_ratio"].get<double>();
+        ss += r * r;
+        ++n;
+      }
+    out.report["seed_scatter"] = {{"rms_ln_ratio_D_yy", n > 0 ? json(std::sqrt(ss / n)) : json(nullptr)},
+                                  {"per_run_ln_D_yy", n > 0 ? json(std::sqrt(ss / n / 2.0)) : json(nullptr)},
+                                  {"pairs", n}};
+  }
   // Neighbouring g of one chain: corr(delta_k, delta_{k+1}), uncentred (delta has mean 0 when the
   // seeds are independent), Fisher's interval.
   std::ranges::sort(chain_points, [](const ChainPoint& x, const ChainPoint& y) {
