@@ -219,6 +219,9 @@ json design_study(const std::vector<fs::path>& pilots, const ClaimInputs& in, co
   if (!ref) throw InputError(out_dir, "the design study needs the headline reference " + ref_id);
   std::vector<Candidate> cands;
   for (const fs::path& dir : pilots) cands.push_back(read_pilot(dir, *ref));
+  // By name, so that the choice and the seeds it gives the flows do not depend on the order in
+  // which the pilots are listed.
+  std::ranges::sort(cands, {}, &Candidate::name);
   const double flows_now = static_cast<double>(model[0].leverage.size());
   // Greedy choice (figures/figD/README.md, the rule).
   std::vector<double> S[2] = {model[0].leverage, model[1].leverage};
