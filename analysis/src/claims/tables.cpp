@@ -62,10 +62,14 @@ std::vector<ClaimRow> claim_rows(const nlohmann::json& claims) {
   const auto row = [](const json& c, const std::string& parent, const std::string& claim) {
     const json& s = c["statistic"];
     const std::string needed = c["power"].is_object() ? power_text(c["power"]) : "";
-    const std::string interval =
-        s["value"].is_number() && s["ci95"].is_number()
-            ? fmt::format("{} +- {}", number(s["value"]), number(s["ci95"]))
-            : "n/a";
+    // An exact number (a count, a ratio of stated parameters) has no interval; an estimate from
+    // fewer than 3 runs gets none (paper/methods.md, section 9).
+    std::string interval = "n/a";
+    if (s["value"].is_number() && s["ci95"].is_number())
+      interval = s["ci95"].get<double>() == 0.0 ? fmt::format("{} (exact)", number(s["value"]))
+                                                : fmt::format("{} +- {}", number(s["value"]), number(s["ci95"]));
+    else if (s["value"].is_number())
+      interval = fmt::format("{} (no interval: fewer than 3 runs)", number(s["value"]));
     return ClaimRow{c["id"].get<std::string>(), parent, cell(claim), cell(c["paper"].get<std::string>()),
                     cell(s["name"].get<std::string>()), interval, threshold_text(c["threshold"]),
                     c["verdict"].get<std::string>(), needed, "",
