@@ -47,22 +47,32 @@ if (slope_block >= 0) {
 } else {
   set multiplot layout 1, 2 margins 0.07, 0.79, 0.13, 0.90 spacing 0.07
 }
-hom_points = 'data . "/homogeneous.dat" using 1:hom:(lo(column(hom), column(hom + 1))):(hi(column(hom), column(hom + 1))) with yerrorbars lc rgb homogeneous_colour pt homogeneous_symbol ps 1.1 title "homogeneous shear, whole cell"'
-con_precise = 'for [k = 1:n_cases] data . "/concave.dat" index (k - 1) using 2:(precise(column(con), column(con + 1)) ? column(con) : NaN):(lo(column(con), column(con + 1))):(hi(column(con), column(con + 1))) with yerrorbars lc rgb phi_colour(case_phi[k]) pt g_symbol(case_g[k]) ps 0.9 lw 1 title sprintf("{/Symbol f} %.2f, g = %s", case_phi[k], g_label(case_g[k]))'
+hom_points = 'data . "/homogeneous.dat" using 1:hom:(lo(column(hom), column(hom + 1))):(hi(column(hom), column(hom + 1))) with yerrorbars lc rgb homogeneous_colour pt homogeneous_symbol ps 1.1 title (headline_ref > 0 ? "homogeneous shear, whole 10 d cube (an alternative reference)" : "homogeneous shear, whole 10 d cube (the reference of the verdicts)")'
+con_precise = 'for [k = 1:n_cases] data . "/concave.dat" index (k - 1) using 2:(precise(column(con), column(con + 1)) ? column(con) : NaN):(lo(column(con), column(con + 1))):(hi(column(con), column(con + 1))) with yerrorbars lc rgb phi_colour(case_phi[k]) pt g_symbol(case_g[k]) ps 0.9 lw 1 notitle'
+# The key of the concave layers: colour = phi, symbol = g (every case keeps both).
+array key_phis[3] = [0.53, 0.55, 0.57]
+array key_gs[6] = [1e-7, 1e-6, 2e-6, 3e-6, 5e-6, 1e-5]
+key_phi = 'for [i = 1:3] NaN with points pt 7 ps 1 lc rgb phi_colour(key_phis[i]) title sprintf("concave layers, {/Symbol f} %.2f", key_phis[i])'
+key_g = 'for [i = 1:6] NaN with points pt g_symbol(key_gs[i]) ps 1 lc rgb "black" title sprintf("g = %s", g_label(key_gs[i]))'
 con_faded = 'for [k = 1:n_cases] data . "/concave.dat" index (k - 1) using 2:(precise(column(con), column(con + 1)) ? NaN : column(con)) with points lc rgb faded pt g_symbol(case_g[k]) ps 0.7 notitle'
-ref_lines = 'for [k = 1:n_references] data . "/reference_curves.dat" index (k - 1) using 1:(reference_id[k] eq "wc10" ? NaN : column(ref)) with lines lw ref_width(reference_id[k]) dt ref_dash(reference_id[k]) lc rgb ref_colour(reference_id[k]) title (reference_id[k] eq "wc10" || reference_id[k] eq "wc20" ? "" : ref_title(reference_id[k]))'
-ref_points = 'for [k = 1:n_references] data . "/reference_curves.dat" index (k - 1) using 1:(reference_id[k] eq "wc20" ? column(ref) : NaN):(lo(column(ref), column(ref + 1))):(hi(column(ref), column(ref + 1))) with yerrorbars pt 7 ps 0.9 lc rgb ref_colour(reference_id[k]) title (reference_id[k] eq "wc20" ? ref_title(reference_id[k]) : "")'
+# Only the verdicts' reference is drawn as a line (the like-for-like curve of the 20 d cube, else
+# of the 10 d cube); the whole 10 d cube is the squares, the other references are in Fig. B.
+headline_ref = 0
+do for [k = 1:n_references] { if (reference_id[k] eq "lfl10" && headline_ref == 0) { headline_ref = k } }
+do for [k = 1:n_references] { if (reference_id[k] eq "lfl20") { headline_ref = k } }
+ref_lines = 'for [k = headline_ref:headline_ref] data . "/reference_curves.dat" index (k - 1) using 1:(column(ref)) with lines lw 2.5 dt 1 lc rgb "black" title ("reference of the verdicts: homogeneous shear, layer code, " . (reference_id[k] eq "lfl20" ? "20 d" : "10 d") . " cube")'
+ref_points = 'NaN notitle'
 con_L20 = 'for [k = 1:n_cases_L20] data . "/concave_L20.dat" index (k - 1) using 2:(precise(column(con), column(con + 1)) ? column(con) : NaN):(lo(column(con), column(con + 1))):(hi(column(con), column(con + 1))) with yerrorbars lc rgb "black" pt 6 ps 0.8 lw 0.8 title (k == 1 ? sprintf("concave, 20 x 20 x 20 d cell (%d cases)", n_cases_L20) : "")'
 theory = 'data . "/kinetic_theory.dat" using 1:4 with lines dt 1 lw 1.5 lc rgb "black" title "kinetic theory, Torquato g_0", data . "/kinetic_theory.dat" using 1:2 with lines dt 2 lw 1.5 lc rgb "black" title "kinetic theory, Carnahan-Starling g_0", data . "/kinetic_theory.dat" using 1:3 with lines dt 3 lw 1.5 lc rgb "black" title "kinetic theory, g_0 divergent at 0.587"'
 do for [panel = 1:2] {
   if (panel == 1) { hom = hom_yy; con = con_yy; ref = ref_yy; set ylabel "D_{yy} / " . scaling_label; set title "(a)" }
   if (panel == 2) { hom = hom_xx; con = con_xx; ref = ref_xx; set ylabel "D_{xx} / " . scaling_label; set title "(b)"; unset key }
-  if (n_references > 0 && n_cases_L20 > 0) {
-    if (kinetic_theory) { plot @con_faded, @con_precise, @con_L20, @hom_points, @ref_points, @ref_lines, @theory } else { plot @con_faded, @con_precise, @con_L20, @hom_points, @ref_points, @ref_lines }
-  } else { if (n_references > 0) {
-    if (kinetic_theory) { plot @con_faded, @con_precise, @hom_points, @ref_points, @ref_lines, @theory } else { plot @con_faded, @con_precise, @hom_points, @ref_points, @ref_lines }
+  if (headline_ref > 0 && n_cases_L20 > 0) {
+    if (kinetic_theory) { plot @con_faded, @con_precise, @con_L20, @hom_points, @ref_lines, @theory, @key_phi, @key_g } else { plot @con_faded, @con_precise, @con_L20, @hom_points, @ref_lines, @key_phi, @key_g }
+  } else { if (headline_ref > 0) {
+    if (kinetic_theory) { plot @con_faded, @con_precise, @hom_points, @ref_lines, @theory, @key_phi, @key_g } else { plot @con_faded, @con_precise, @hom_points, @ref_lines, @key_phi, @key_g }
   } else {
-    if (kinetic_theory) { plot @con_faded, @con_precise, @hom_points, @theory } else { plot @con_faded, @con_precise, @hom_points }
+    if (kinetic_theory) { plot @con_faded, @con_precise, @hom_points, @theory, @key_phi, @key_g } else { plot @con_faded, @con_precise, @hom_points, @key_phi, @key_g }
   } }
 }
 if (slope_block >= 0) {

@@ -16,6 +16,13 @@ unset logscale y
 set format y "%g"
 set xrange [*:*]
 set yrange [*:*]
+# The sets of flows that hold bulk layers: only those get a key entry.
+array flows_count[3]
+do for [f = 0:2] {
+  STATS_sum = 0
+  stats [*:*] data . "/slope_layers.dat" index slope_block using ($6 == 0 && $5 == f ? 1 : 0) nooutput
+  flows_count[f + 1] = STATS_sum
+}
 set xlabel "temperature excess x = ln(T^{1/2} / ({/Symbol q}^{1/2} @^{/Symbol \267}{/Symbol g} d)), less the run's mean"
 set key inside top left font ",9" samplen 2 spacing 1.0 box opaque
 do for [panel = 3:4] {
@@ -27,7 +34,7 @@ do for [panel = 3:4] {
          b_slope * x with lines lc rgb "#000000" lw 2 title "the within-run fit", \
          data . "/slope_layers.dat" index slope_block using 3:($6 == 1 ? $4 : NaN) with points pt 6 ps 0.6 lc rgb "#AAAAAA" title "wall-side layers (not in the fit)", \
          for [f = 0:2] data . "/slope_layers.dat" index slope_block using 3:($6 == 0 && $5 == f ? $4 : NaN) with points pt 7 ps 0.6 lc rgb flows_colour(f) \
-           title flows_title(f)
+           title (flows_count[f + 1] > 0 ? flows_title(f) : "")
   }
   if (panel == 4) {
     set title sprintf("(d) D_{%s}: departure from the temperature scaling; b - 1 = %.2f {/Symbol \261} %.2f", component, b_slope - 1.0, b_ci)
