@@ -6,6 +6,8 @@ set(case_tests_work ${CMAKE_CURRENT_BINARY_DIR}/work)
 configure_file(fake_sim.sh ${CMAKE_CURRENT_BINARY_DIR}/fake_sim.sh COPYONLY
   FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
 set(case_tests_fake_sim ${CMAKE_CURRENT_BINARY_DIR}/fake_sim.sh)
+configure_file(fake_analysis.sh ${CMAKE_CURRENT_BINARY_DIR}/fake_analysis.sh COPYONLY
+  FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
 
 add_test(NAME figures.run_case.allow_split
   COMMAND ${CMAKE_COMMAND} -DCASE=split -DWORK=${case_tests_work}/allow_split -DFAKE_SIM=${case_tests_fake_sim}
@@ -13,6 +15,9 @@ add_test(NAME figures.run_case.allow_split
 add_test(NAME figures.run_case.resume
   COMMAND ${CMAKE_COMMAND} -DCASE=resume -DWORK=${case_tests_work}/resume -DFAKE_SIM=${case_tests_fake_sim}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/run_case_test.cmake)
+add_test(NAME figures.run_case.extend
+  COMMAND ${CMAKE_COMMAND} -DCASE=extend -DWORK=${case_tests_work}/extend -DFAKE_SIM=${case_tests_fake_sim}
+          -DFAKE_ANALYSIS=${CMAKE_CURRENT_BINARY_DIR}/fake_analysis.sh -P ${CMAKE_CURRENT_SOURCE_DIR}/run_case_test.cmake)
 # Exit 4 without ALLOW_SPLIT is a failure of the step.
 file(MAKE_DIRECTORY ${case_tests_work}/split_not_allowed)
 add_test(NAME figures.run_case.split_not_allowed
@@ -23,5 +28,6 @@ set_tests_properties(figures.run_case.split_not_allowed PROPERTIES WILL_FAIL TRU
 add_test(NAME figures.store_case
   COMMAND ${CMAKE_COMMAND} -DWORK=${case_tests_work}/store_case -P ${CMAKE_CURRENT_SOURCE_DIR}/store_case_test.cmake)
 
-set_tests_properties(figures.run_case.allow_split figures.run_case.resume figures.run_case.split_not_allowed
+set_tests_properties(figures.run_case.allow_split figures.run_case.resume figures.run_case.extend
+                     figures.run_case.split_not_allowed
                      figures.store_case PROPERTIES LABELS quick TIMEOUT 60)

@@ -4,7 +4,10 @@
 #           run_case.json with "split_into_blocks": true; without ALLOW_SPLIT it fails and leaves
 #           neither;
 #   resume  with RESUME=1 a second identical call does not run the simulation again, a call with
-#           a changed argument does; without RESUME every call runs it.
+#           a changed argument does; without RESUME every call runs it;
+#   extend  with EXTEND=2 and windows that are never stationary (fake_analysis.sh), the run is
+#           continued twice, each time from the last frame of the window before and with one
+#           sampling interval of preparation (with none, the first frame's stresses would be NaN).
 cmake_minimum_required(VERSION 3.25)
 include(${CMAKE_CURRENT_LIST_DIR}/check_common.cmake)
 foreach(v CASE WORK FAKE_SIM)
@@ -92,6 +95,41 @@ if(CASE STREQUAL "split")
   endif()
   if(EXISTS ${WORK}/split_into_blocks)
     check_fail("ALLOW_SPLIT=1, exit 3: split_into_blocks is written")
+  endif()
+elseif(CASE STREQUAL "extend")
+  if(NOT FAKE_ANALYSIS)
+    message(FATAL_ERROR "run_case_test.cmake: CASE=extend needs FAKE_ANALYSIS")
+  endif()
+  run_case(-DEXTEND=2 -DANALYSIS=${FAKE_ANALYSIS} -- ${FAKE_SIM} ${sim_args} --set run.sample_every=0.05)
+  calls(n)
+  if(NOT run_rc STREQUAL "0" OR NOT n EQUAL 3)
+    check_fail("EXTEND=2, never stationary: exit ${run_rc} and ${n} runs, expected exit 0 and 3 runs")
+  endif()
+  file(STRINGS ${WORK}/calls.txt lines)
+  list(GET lines 1 second)
+  list(GET lines 2 third)
+  if(NOT second MATCHES "initial\\.from=attempt0/trajectory\\.h5 --set run\\.strain_prepare=0\\.05( |$)")
+    check_fail("EXTEND=2: the first extension is not prepared over one sampling interval from attempt0: ${second}")
+  endif()
+  if(NOT third MATCHES "initial\\.from=attempt1/trajectory\\.h5 --set run\\.strain_prepare=0\\.05( |$)")
+    check_fail("EXTEND=2: the second extension is not prepared over one sampling interval from attempt1: ${third}")
+  endif()
+  check_json_equal(${WORK}/run_case.json 2 "extend: the extensions" extensions)
+  # Resumed: the last attempt, recorded as finished by another command, is run again; the ones
+  # before it (kept in attempt0/, attempt1/) are not.
+  file(REMOVE ${WORK}/run_case.json)
+  file(WRITE ${WORK}/.run_case_attempt2_done "another command\n")
+  run_case(-DRESUME=1 -DEXTEND=2 -DANALYSIS=${FAKE_ANALYSIS} -- ${FAKE_SIM} ${sim_args} --set run.sample_every=0.05)
+  calls(n)
+  if(NOT run_rc STREQUAL "0" OR NOT n EQUAL 4)
+    check_fail("EXTEND=2, resumed with attempt 2 finished by another command: exit ${run_rc} and ${n} runs in all, expected exit 0 and 4")
+  endif()
+  # Resumed again: everything matches, nothing runs.
+  file(REMOVE ${WORK}/run_case.json)
+  run_case(-DRESUME=1 -DEXTEND=2 -DANALYSIS=${FAKE_ANALYSIS} -- ${FAKE_SIM} ${sim_args} --set run.sample_every=0.05)
+  calls(n)
+  if(NOT run_rc STREQUAL "0" OR NOT n EQUAL 4)
+    check_fail("EXTEND=2, resumed with every attempt finished by this command: exit ${run_rc} and ${n} runs in all, expected 4")
   endif()
 elseif(CASE STREQUAL "resume")
   # First call: runs.
