@@ -16,12 +16,16 @@ design_colour(phi) = abs(phi - 0.52) < 1e-3 ? "#8E44AD" : abs(phi - 0.55) < 1e-3
 do for [out = 1:2] {
   if (out == 1) { set terminal pdfcairo size 11in, 8in font "Helvetica,11"; set output "figD.pdf" }
   if (out == 2) { set terminal pngcairo size 1400, 1020 font "Helvetica,11"; set output "figD.png" }
-  set multiplot layout 2, 2 margins 0.07, 0.97, 0.07, 0.95 spacing 0.09, 0.12
+  set multiplot layout 2, 2 margins 0.07, 0.97, 0.07, 0.93 spacing 0.09, 0.12
   set xlabel "(z - z_0) / (H/2)"
   set ylabel "x = ln(T^{1/2} / ({/Symbol q}^{1/2} {@^{/Symbol \267}{/Symbol g}} d))"
   set xrange [-1:1]
   set autoscale y
-  set key top center font ",8" maxrows 3 title "colour: {/Symbol f}; line: g = 1e-6 (solid), 3e-6 (dashed), 1e-5 (dotted); filled: chosen"
+  # Each panel's key in a band kept free below its curves; what colour, line and fill mean, once
+  # at the top of the page.
+  set key inside bottom center horizontal maxrows 2 font ",8" samplen 2 title "" box opaque
+  set offsets 0, 0, 0, graph 0.3
+  set label 99 "colour: {/Symbol f}; line: g = 10^{-6} (solid), 3{/Symbol \264}10^{-6} (dashed), 10^{-5} (dotted); filled symbols: the candidates the rule chose" at screen 0.5, 0.985 center font ",10"
   do for [H in "16 24 32"] {
     set title sprintf("(%s) the pilots' temperature excess in the bulk layers, H = %s d", H eq "16" ? "a" : (H eq "24" ? "b" : "c"), H)
     plot 0 with lines lc rgb "#999999" notitle, \
@@ -35,7 +39,10 @@ do for [out = 1:2] {
   set ylabel "predicted probability"
   set xrange [0:*]
   set yrange [0:1.05]
-  set key at graph 0.98, 0.45 right font ",9" title "" box opaque
+  unset label 99
+  set key default
+  set offsets 0, 0, 0, 0
+  set key at graph 0.98, 0.62 right top font ",9" title "" box opaque
   plot 0.8 with lines lc rgb "#999999" dt 2 title "80%", \
        data . "/design_power.dat" using 1:3 with lines lw 2 lc rgb "#1F77B4" title "D_{yy}, if b = 0 or 1", \
        data . "/design_power.dat" using 1:4 with lines lw 2 lc rgb "#D62728" title "D_{xx}, if b = 0 or 1", \
