@@ -219,6 +219,15 @@ void check_scene_feasible(const Scene& scene, bool allow_long) {
                     "run.dt_over_tc (now {:g}) or lower the strains",
                     total, max_steps, scene.dt_over_tc));
 
+  // A concave run from initial.from has neither compression nor homogeneous phase: without a step
+  // of preparation the first frame's interval averages (the stresses) would average no step.
+  if (!inserts && std::llround(scene.strain_prepare * per_strain) < 1)
+    throw err(fmt::format(
+        "run.strain_prepare = {:g} is {:.3g} timesteps: a concave run from initial.from starts its "
+        "measuring window with it, and the first frame's stresses (interval averages) need at least "
+        "one step before it (allowed: run.strain_prepare >= {:.3g}; one run.sample_every, {:g}, is usual)",
+        scene.strain_prepare, scene.strain_prepare * per_strain, 0.5 / per_strain, scene.sample_every));
+
   // The compression: at least one step, and slow enough that the affine rescaling does not push
   // neighbouring particles into each other beyond the overlap limit within a contact time.
   if (inserts) {

@@ -67,6 +67,14 @@ add_test(NAME sim.run_folder
                  ${CMAKE_BINARY_DIR}/test-out/sim/run_folder)
 set_tests_properties(sim.run_folder PROPERTIES LABELS "quick;stability" TIMEOUT 120)
 
+# A concave run from initial.from with no preparation is refused (its first frame's stresses
+# would average no step); one sampling interval of preparation gives finite ones.
+add_test(NAME sim.bad_input.concave_no_preparation
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/concave_no_preparation.sh $<TARGET_FILE:granular-sim> ${scene}
+                 ${CMAKE_CURRENT_SOURCE_DIR}/../scenes/concave_flow.toml
+                 ${CMAKE_BINARY_DIR}/test-out/sim/concave_no_preparation)
+set_tests_properties(sim.bad_input.concave_no_preparation PROPERTIES LABELS "quick;stability" TIMEOUT 120)
+
 add_test(NAME sim.resume_after_kill
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/resume_after_kill.sh $<TARGET_FILE:granular-sim>
                  $<TARGET_FILE:granular-analysis> ${scene} ${CMAKE_BINARY_DIR}/test-out/sim/resume
