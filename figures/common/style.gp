@@ -1,7 +1,9 @@
 # Shared by the plot.gp of every figure: colours and symbols of the paper's Figs. 2-4.
 # Mean solid fraction of a concave run -> colour (the paper's 0.53, 0.55, 0.57).
+# The design study's flows (Fig. D) add 0.52 (dark violet) and 0.58 (red).
 phi_colour(phi) = abs(phi - 0.53) < 1e-3 ? "#8E44AD" : abs(phi - 0.55) < 1e-3 ? "#16A085" : \
-                  abs(phi - 0.57) < 1e-3 ? "#E67E22" : "#808080"
+                  abs(phi - 0.57) < 1e-3 ? "#E67E22" : abs(phi - 0.52) < 1e-3 ? "#4A235A" : \
+                  abs(phi - 0.58) < 1e-3 ? "#C0392B" : "#808080"
 # g -> open symbol (cairo point types): pentagon 1e-7, circle 1e-6, diamond 2e-6,
 # downward triangle 3e-6, star 5e-6, upward triangle 1e-5.
 near(a, b) = abs(a / b - 1.0) < 1e-3

@@ -23,7 +23,10 @@ wanted(k) = near(fluctuation_phi[k], 0.55) || near(fluctuation_phi[k], 0.57)
 # What each panel has to draw (gnuplot refuses a plot without a valid point): rows of the
 # phi 0.55 and 0.57 runs, layers with both excesses, with xi, with xi among the scalings' layers.
 wanted_rows = 0; wanted_eddies = 0; excess_rows = 0; eddies_used = 0
+array rows_of_phi[2] = [0, 0]
 do for [k = 1:n_fluctuation] {
+  if (near(fluctuation_phi[k], 0.55)) { rows_of_phi[1] = rows_of_phi[1] + fluctuation_rows[k] }
+  if (near(fluctuation_phi[k], 0.57)) { rows_of_phi[2] = rows_of_phi[2] + fluctuation_rows[k] }
   wanted_rows = wanted_rows + (wanted(k) ? fluctuation_rows[k] : 0)
   wanted_eddies = wanted_eddies + (wanted(k) ? fluctuation_eddies[k] : 0)
   excess_rows = excess_rows + fluctuation_excess[k]
@@ -50,8 +53,9 @@ do for [out = 1:2] {
     empty_text = "no layer of the {/Symbol f} 0.55 and 0.57 runs holds the measurement\n(analysed before it existed)"
     if (wanted_rows == 0) { eval empty_panel } else {
     plot for [k = 1:n_fluctuation] table index (k - 1) using 1:(wanted(k) ? $2 : NaN) with linespoints \
-         pt g_symbol(fluctuation_g[k]) lc rgb phi_colour(fluctuation_phi[k]) \
-         title (wanted(k) ? sprintf("{/Symbol f} %.2f, g %s", fluctuation_phi[k], g_label(fluctuation_g[k])) : "")
+         pt g_symbol(fluctuation_g[k]) lc rgb phi_colour(fluctuation_phi[k]) notitle, \
+         for [p = 1:2] NaN with points pt 7 lc rgb phi_colour(p == 1 ? 0.55 : 0.57) \
+           title (rows_of_phi[p] > 0 ? sprintf("{/Symbol f} %.2f (symbol: g, as in Fig. 3)", p == 1 ? 0.55 : 0.57) : "")
     }
     set title "(b) correlation time of {/Symbol d}u_l"
     set ylabel "{/Symbol g}_{glob} {/Symbol t}_u  (strain)"

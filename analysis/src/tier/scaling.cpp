@@ -382,7 +382,16 @@ void write_scaling_tables(const ScalingOptions& options, const HomogeneousPoints
   write_kinetic_theory_tables(out, hom.points, options.kinetic_theory);
   write_fig2_tables(out, fig2, options.profiles_phi);
   write_alpha_tables(out, cases);
-  write_layer_fluctuation_tables(out, cases);
+  // Fig. E: the tier's cases and the design study's flows, whose analyses carry its measurements
+  // (their layers enter its claims as they enter those of Figs. 3 and 4).
+  std::vector<ConcaveCase> figE_cases = cases;
+  for (const fs::path& dir : options.design_flows)
+    figE_cases.push_back(read_case(dir, options.layers, options.require_stationary));
+  for (const fs::path& dir : options.design_flows_L20) {
+    figE_cases.push_back(read_case(dir, options.layers, options.require_stationary));
+    figE_cases.back().key = "L20_" + figE_cases.back().key;
+  }
+  write_layer_fluctuation_tables(out, figE_cases);
   if (!options.snapshot_homogeneous.empty())
     write_snapshot(options.snapshot_homogeneous, out / "snapshot_homogeneous.dat");
   if (!options.snapshot_concave.empty())
@@ -867,8 +876,8 @@ ReplicateStudy replicate_study(const ScalingOptions& options, const ScalingBasis
         ss += r * r;
         ++n;
       }
-    out.report["seed_scatter"] = {{"rms_ln_ratio_D_yy", n > 0 ? json(std::sqrt(ss / n)) : json(nullptr)},
-                                  {"per_run_ln_D_yy", n > 0 ? json(std::sqrt(ss / n / 2.0)) : json(nullptr)},
+    out.report["seed_scatter"] = {{"rms_ln_ratio_D_yy", n > 0 ? json(std::sqrt(ss / static_cast<double>(n))) : json(nullptr)},
+                                  {"per_run_ln_D_yy", n > 0 ? json(std::sqrt(ss / static_cast<double>(n) / 2.0)) : json(nullptr)},
                                   {"pairs", n}};
   }
   // Neighbouring g of one chain: corr(delta_k, delta_{k+1}), uncentred (delta has mean 0 when the
