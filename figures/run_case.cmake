@@ -60,6 +60,18 @@ while(EXISTS attempt${attempt}/trajectory.h5)
   math(EXPR attempt "${attempt} + 1")
 endwhile()
 
+# The value of `--set <key>=<value>` in the command, or <default> where it sets none.
+function(command_setting var key default)
+  set(value ${default})
+  string(REPLACE "." "\\." pattern "${key}")
+  foreach(arg IN LISTS command)
+    if(arg MATCHES "^${pattern}=(.*)$")
+      set(value ${CMAKE_MATCH_1})
+    endif()
+  endforeach()
+  set(${var} ${value} PARENT_SCOPE)
+endfunction()
+
 # The command of attempt k: the first as given, the later ones from the last frame of the one
 # before.
 function(attempt_command var k)
@@ -69,12 +81,7 @@ function(attempt_command var k)
     # One sampling interval of preparation, so that the first frame's interval averages (the
     # stresses) have steps to average: with no preparation they would be NaN, which the analysis
     # refuses.
-    set(prepare 0.1)
-    foreach(arg IN LISTS command)
-      if(arg MATCHES "^run\\.sample_every=(.*)$")
-        set(prepare ${CMAKE_MATCH_1})
-      endif()
-    endforeach()
+    command_setting(prepare run.sample_every 0.1)
     list(APPEND cmd --set initial.from=attempt${previous}/trajectory.h5 --set run.strain_prepare=${prepare}
                     --set "initial.tile=[1,1]")
   endif()
@@ -159,11 +166,6 @@ while(TRUE)
 endwhile()
 
 # The strain that the failed windows added to the preparation.
-set(window 0)
-foreach(arg IN LISTS command)
-  if(arg MATCHES "^run\\.strain_measure=(.*)$")
-    set(window ${CMAKE_MATCH_1})
-  endif()
-endforeach()
+command_setting(window run.strain_measure 0)
 string(TIMESTAMP now "%Y-%m-%dT%H:%M:%SZ" UTC)
 file(WRITE run_case.json "{\n  \"signature\": \"${signature}\",\n  \"command\": \"${shown}\",\n  \"extensions\": ${attempt},\n  \"extension_strain_each\": ${window},\n  \"max_extensions\": ${EXTEND},\n  \"stationary\": \"${stationary}\",\n  \"split_into_blocks\": ${split},\n  \"finished\": \"${now}\"\n}\n")

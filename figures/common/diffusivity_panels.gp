@@ -18,14 +18,6 @@ if (strlen(system("ls " . data . "/reference_curves.gp 2>/dev/null")) > 0) { loa
 # verdicts of Figs. 3 and 4 are decided on: black open circles, the precise ones with their bars.
 n_cases_L20 = 0
 if (strlen(system("ls " . data . "/concave_L20_cases.gp 2>/dev/null")) > 0) { load data . "/concave_L20_cases.gp" }
-ref_colour(id) = id eq "wc20" ? "#000066" : id eq "lfl10" ? "#3366FF" : id eq "lfl20" ? "#000066" : "#777777"
-ref_dash(id) = id eq "lfl10" ? 2 : id eq "lfl20" ? 1 : id eq "wc20" ? 1 : 3
-ref_width(id) = id eq "wc20" ? 1.0 : 1.8
-ref_title(id) = id eq "wc20" ? "homogeneous, whole 20 d cube" : \
-                id eq "lfl10" ? "like for like: layer code, 10 d cube" : \
-                id eq "lfl20" ? "like for like: layer code, 20 d cube" : \
-                id eq "g0_L10" ? "20 d curve at the g = 0 level, 10 d cell" : \
-                id eq "g0_L20" ? "20 d curve at the g = 0 level, 20 d cell" : id
 lo(y, ci) = y / (1.0 + ci / y)
 hi(y, ci) = y * (1.0 + ci / y)
 precise(y, ci) = ci / y < 0.3
@@ -61,19 +53,16 @@ headline_ref = 0
 do for [k = 1:n_references] { if (reference_id[k] eq "lfl10" && headline_ref == 0) { headline_ref = k } }
 do for [k = 1:n_references] { if (reference_id[k] eq "lfl20") { headline_ref = k } }
 ref_lines = 'for [k = headline_ref:headline_ref] data . "/reference_curves.dat" index (k - 1) using 1:(column(ref)) with lines lw 2.5 dt 1 lc rgb "black" title ("reference of the verdicts: homogeneous shear, layer code, " . (reference_id[k] eq "lfl20" ? "20 d" : "10 d") . " cube")'
-ref_points = 'NaN notitle'
 con_L20 = 'for [k = 1:n_cases_L20] data . "/concave_L20.dat" index (k - 1) using 2:(precise(column(con), column(con + 1)) ? column(con) : NaN):(lo(column(con), column(con + 1))):(hi(column(con), column(con + 1))) with yerrorbars lc rgb "black" pt 6 ps 0.8 lw 0.8 title (k == 1 ? sprintf("concave, 20 x 20 x 20 d cell (%d cases)", n_cases_L20) : "")'
 theory = 'data . "/kinetic_theory.dat" using 1:4 with lines dt 1 lw 1.5 lc rgb "black" title "kinetic theory, Torquato g_0", data . "/kinetic_theory.dat" using 1:2 with lines dt 2 lw 1.5 lc rgb "black" title "kinetic theory, Carnahan-Starling g_0", data . "/kinetic_theory.dat" using 1:3 with lines dt 3 lw 1.5 lc rgb "black" title "kinetic theory, g_0 divergent at 0.587"'
 do for [panel = 1:2] {
   if (panel == 1) { hom = hom_yy; con = con_yy; ref = ref_yy; set ylabel "D_{yy} / " . scaling_label; set title "(a)" }
   if (panel == 2) { hom = hom_xx; con = con_xx; ref = ref_xx; set ylabel "D_{xx} / " . scaling_label; set title "(b)"; unset key }
-  if (headline_ref > 0 && n_cases_L20 > 0) {
-    if (kinetic_theory) { plot @con_faded, @con_precise, @con_L20, @hom_points, @ref_lines, @theory, @key_phi, @key_g } else { plot @con_faded, @con_precise, @con_L20, @hom_points, @ref_lines, @key_phi, @key_g }
-  } else { if (headline_ref > 0) {
-    if (kinetic_theory) { plot @con_faded, @con_precise, @hom_points, @ref_lines, @theory, @key_phi, @key_g } else { plot @con_faded, @con_precise, @hom_points, @ref_lines, @key_phi, @key_g }
-  } else {
-    if (kinetic_theory) { plot @con_faded, @con_precise, @hom_points, @theory, @key_phi, @key_g } else { plot @con_faded, @con_precise, @hom_points, @key_phi, @key_g }
-  } }
+  # The layers, the 20 d cells' layers and the verdicts' reference where the tier has them, the
+  # homogeneous points, kinetic theory (Fig. 4), the key.
+  layers = "@con_faded, @con_precise" . (headline_ref > 0 && n_cases_L20 > 0 ? ", @con_L20" : "")
+  eval "plot " . layers . ", @hom_points" . (headline_ref > 0 ? ", @ref_lines" : "") . \
+       (kinetic_theory ? ", @theory" : "") . ", @key_phi, @key_g"
 }
 if (slope_block >= 0) {
   load here . "../common/slope_panels.gp"

@@ -29,7 +29,7 @@ do for [panel = 3:4] {
   if (panel == 3) {
     set title sprintf("(c) D_{%s}: departure from the shear-rate scaling; slope b = %.2f {/Symbol \261} %.2f", component, b_slope, b_ci)
     set ylabel sprintf("y = ln(D_{%s} / (@^{/Symbol \267}{/Symbol g} d^2 k)), less the run's mean", component)
-    plot slope_block == 0 ? 0 : 0 with lines lc rgb "#777777" dt 2 title "D {/Symbol \265} @^{/Symbol \267}{/Symbol g} d^2 (b = 0)", \
+    plot 0 with lines lc rgb "#777777" dt 2 title "D {/Symbol \265} @^{/Symbol \267}{/Symbol g} d^2 (b = 0)", \
          x with lines lc rgb "#777777" dt 1 title "D {/Symbol \265} d T^{1/2} (b = 1)", \
          b_slope * x with lines lc rgb "#000000" lw 2 title "the within-run fit", \
          data . "/slope_layers.dat" index slope_block using 3:($6 == 1 ? $4 : NaN) with points pt 6 ps 0.6 lc rgb "#AAAAAA" title "wall-side layers (not in the fit)", \

@@ -24,7 +24,6 @@ namespace granular_analysis {
 
 namespace {
 
-constexpr double basis_z975 = 1.959963984540054;
 
 double json_number(const json& doc, std::initializer_list<const char*> path) {
   const json* node = &doc;
@@ -327,7 +326,7 @@ Offset mean_offset(const Reference& ref, const std::vector<ScaledPoint>& points,
   for (const double g : shared) shared_var += g * g;
   out.runs = by_run.size();
   out.own_se = std::sqrt(var / (R * R));
-  out.estimate = {sum / R, basis_z975 * std::sqrt(var / (R * R) + shared_var)};
+  out.estimate = {sum / R, estimators::z975 * std::sqrt(var / (R * R) + shared_var)};
   return out;
 }
 

@@ -179,19 +179,17 @@ std::vector<std::pair<std::string, ScalingChoice>> alternatives(const ClaimInput
   // flows: the paper's cases alone, the design study's flows alone (a replication), and for the
   // slope the design flows' 20 d replications and their 10 d twins (the lateral size).
   if (wants("flows")) {
-    const auto has = [&](const std::string& f) {
+    const auto flow_choice = [&](const std::string& f) {
       ScalingChoice c = h;
       c.flows = f;
       if (f.rfind("design_L20", 0) == 0) c.cell = "both";
-      return !points_of(in, c).empty();
+      return c;
     };
+    const auto has = [&](const std::string& f) { return !points_of(in, flow_choice(f)).empty(); };
     if (has("design"))
       for (const std::string f : {"tier", "design", "design_L20", "design_L20_twins"}) {
         if (f.rfind("design_L20", 0) == 0 && (!wants("flows_L20") || !has(f))) continue;
-        ScalingChoice c = h;
-        c.flows = f;
-        if (f.rfind("design_L20", 0) == 0) c.cell = "both";
-        out.emplace_back("flows", c);
+        out.emplace_back("flows", flow_choice(f));
       }
   }
   if (wants("estimator"))

@@ -123,9 +123,8 @@ std::vector<SlopePoint> slope_points(const Reference& ref, const std::vector<Sca
 // The slope and everything reported beside it.
 struct SlopeResult {
   Evaluated e;
-  double reliability = nan, corrected = nan, pooled = nan;
+  double reliability = nan, corrected = nan;
   json leverage = json::array();
-  json wall_side = json::object();
 };
 
 SlopeResult slope_of(const ClaimInputs& in, const ScalingChoice& c, Quantity q) {
@@ -265,7 +264,6 @@ std::map<std::string, RunDeparture> run_departures(const Reference& ref, const s
   std::map<std::string, RunDeparture> out;
   for (const auto& [run, v] : by_run) {
     RunDeparture dep;
-    dep.layers = v.size();
     double mx = 0.0, my = 0.0;
     for (const SlopePoint* s : v) {
       mx += s->x / static_cast<double>(v.size());

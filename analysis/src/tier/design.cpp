@@ -130,7 +130,6 @@ Candidate read_pilot(const fs::path& dir, const Reference& ref) {
 struct VarianceModel {
   double a = 0.0, c = 0.0;
   std::vector<double> leverage;  // the tier's runs
-  double slope = nan;
   double variance(const std::vector<double>& S) const {
     double num = 0.0, den = 0.0;
     for (const double s : S) {
@@ -143,7 +142,6 @@ struct VarianceModel {
 
 VarianceModel fit_model(const SlopeScores& scores) {
   VarianceModel m;
-  m.slope = scores.slope;
   double s11 = 0.0, s12 = 0.0, s22 = 0.0, b1 = 0.0, b2 = 0.0;
   for (const SlopeRunScore& r : scores.runs) {
     if (!(r.leverage > 0.0)) continue;
@@ -188,7 +186,7 @@ double decision_power(const VarianceModel& m, const std::vector<double>& S, doub
 
 }  // namespace
 
-json design_study(const std::vector<fs::path>& pilots, const ClaimInputs& in, const json& claims,
+json design_study(const std::vector<fs::path>& pilots, const ClaimInputs& in,
                   double budget_core_hours, const fs::path& out_dir, std::string& markdown) {
   if (pilots.empty()) return nullptr;
   const Quantity comps[2] = {Quantity::yy_gdot, Quantity::xx_gdot};
@@ -214,7 +212,6 @@ json design_study(const std::vector<fs::path>& pilots, const ClaimInputs& in, co
     dof_now[k] = c["statistic"]["dof"].is_number() ? c["statistic"]["dof"].get<double>() : nan;
     estimate[k] = c["statistic"]["value"].is_number() ? c["statistic"]["value"].get<double>() : nan;
   }
-  (void)claims;
   const Reference* ref = in.basis ? in.basis->find(ref_id) : nullptr;
   if (!ref) throw InputError(out_dir, "the design study needs the headline reference " + ref_id);
   std::vector<Candidate> cands;

@@ -14,7 +14,7 @@ namespace granular_analysis {
 // rule chooses (design.json's content); writes design_candidates.dat, design_x.dat,
 // design_power.dat and design_chosen.cmake into out_dir and adds design.md's text to markdown.
 nlohmann::json design_study(const std::vector<std::filesystem::path>& pilots, const ClaimInputs& in,
-                            const nlohmann::json& claims, double budget_core_hours,
+                            double budget_core_hours,
                             const std::filesystem::path& out_dir, std::string& markdown);
 
 }  // namespace granular_analysis

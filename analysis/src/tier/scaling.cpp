@@ -16,6 +16,7 @@
 
 #include "granular_analysis/claims/basis.hpp"
 #include "granular_analysis/claims/claims.hpp"
+#include "granular_analysis/claims/estimators.hpp"
 #include "granular_analysis/claims/scaling_claims.hpp"
 #include "granular_analysis/core/error.hpp"
 #include "granular_analysis/core/output.hpp"
@@ -369,8 +370,21 @@ ConcavePoints collect_concave_points(const std::vector<ConcaveCase>& cases) {
 }
 
 // ---- tables ----
+// The design study's flows (figures/figD/README.md), read once: the 10 d flows and their 20 d
+// replications.
+struct DesignCases {
+  std::vector<ConcaveCase> narrow, wide;
+};
+
+DesignCases read_design_cases(const ScalingOptions& options) {
+  DesignCases d;
+  for (const fs::path& dir : options.design_flows) d.narrow.push_back(read_case(dir, options.layers, options.require_stationary));
+  for (const fs::path& dir : options.design_flows_L20) d.wide.push_back(read_case(dir, options.layers, options.require_stationary));
+  return d;
+}
+
 void write_scaling_tables(const ScalingOptions& options, const HomogeneousPoints& hom,
-                          const std::vector<ConcaveCase>& cases) {
+                          const std::vector<ConcaveCase>& cases, const DesignCases& design) {
   const fs::path& out = options.out_dir;
   write_homogeneous_table(out, hom.points, hom.docs);
   std::vector<const ConcaveCase*> plotted, fig2;
@@ -385,11 +399,10 @@ void write_scaling_tables(const ScalingOptions& options, const HomogeneousPoints
   // Fig. E: the tier's cases and the design study's flows, whose analyses carry its measurements
   // (their layers enter its claims as they enter those of Figs. 3 and 4).
   std::vector<ConcaveCase> figE_cases = cases;
-  for (const fs::path& dir : options.design_flows)
-    figE_cases.push_back(read_case(dir, options.layers, options.require_stationary));
-  for (const fs::path& dir : options.design_flows_L20) {
-    figE_cases.push_back(read_case(dir, options.layers, options.require_stationary));
-    figE_cases.back().key = "L20_" + figE_cases.back().key;
+  figE_cases.insert(figE_cases.end(), design.narrow.begin(), design.narrow.end());
+  for (const ConcaveCase& c : design.wide) {
+    figE_cases.push_back(c);
+    figE_cases.back().key = "L20_" + c.key;
   }
   write_layer_fluctuation_tables(out, figE_cases);
   if (!options.snapshot_homogeneous.empty())
@@ -440,7 +453,7 @@ double median_tau_hi(const std::vector<ScaledPoint>& points) {
 
 json reference_at_json(const ReferenceAt& at) {
   if (!at.ok) return {{"value", nullptr}, {"ci95", nullptr}};
-  return {{"value", at.H}, {"ci95", 1.959963984540054 * std::sqrt(at.var_lnH) * at.H}};
+  return {{"value", at.H}, {"ci95", estimators::z975 * std::sqrt(at.var_lnH) * at.H}};
 }
 
 // A reference's values at its own nodes (a level reference: at its base's nodes).
@@ -475,7 +488,7 @@ void write_reference_curves(const fs::path& out, const ScalingBasis& basis, doub
         for (const Quantity q : all_quantities) {
           const ReferenceAt at = drawn[k]->at_phi(n.phi, tau_lo, tau_hi, q, FitForm::origin);
           o << fmt::format(" {:.6g} {:.6g}", at.ok ? at.H : nan,
-                           at.ok ? 1.959963984540054 * std::sqrt(at.var_lnH) * at.H : nan);
+                           at.ok ? estimators::z975 * std::sqrt(at.var_lnH) * at.H : nan);
         }
         o << '\n';
       }
@@ -502,7 +515,7 @@ json extrapolate_in_size(const std::vector<double>& L, const std::vector<ClaimEs
   double S = 0, Sx = 0, Sxx = 0, Sy = 0, Sxy = 0, n = 0;
   for (std::size_t i = 0; i < L.size(); ++i) {
     if (!std::isfinite(v[i].value) || !(v[i].ci95 > 0.0)) continue;
-    const double x = 1.0 / L[i], se = v[i].ci95 / 1.959963984540054, w = 1.0 / (se * se);
+    const double x = 1.0 / L[i], se = v[i].ci95 / estimators::z975, w = 1.0 / (se * se);
     S += w;
     Sx += w * x;
     Sxx += w * x * x;
@@ -513,8 +526,8 @@ json extrapolate_in_size(const std::vector<double>& L, const std::vector<ClaimEs
   const double det = S * Sxx - Sx * Sx;
   if (n < 2 || !(det > 0.0)) return nullptr;
   const double a = (S * Sxy - Sx * Sy) / det, v_inf = (Sxx * Sy - Sx * Sxy) / det;
-  return {{"infinite_cell", estimate(v_inf, 1.959963984540054 * std::sqrt(Sxx / det))},
-          {"slope_in_inverse_L", estimate(a, 1.959963984540054 * std::sqrt(S / det))},
+  return {{"infinite_cell", estimate(v_inf, estimators::z975 * std::sqrt(Sxx / det))},
+          {"slope_in_inverse_L", estimate(a, estimators::z975 * std::sqrt(S / det))},
           {"sizes", n}};
 }
 
@@ -762,7 +775,7 @@ json seed_difference(const std::vector<ScaledPoint>& a, const std::vector<Scaled
   double own = 0.0;
   for (const double v : var) own += v / (n * n);
   const double scatter = r.size() > 1 ? standard_deviation(r) * standard_deviation(r) / n : 0.0;
-  return {{"mean_ln_ratio", mean(r)}, {"ci95", 1.959963984540054 * std::sqrt(std::max(own, scatter))}, {"layers", r.size()}};
+  return {{"mean_ln_ratio", mean(r)}, {"ci95", estimators::z975 * std::sqrt(std::max(own, scatter))}, {"layers", r.size()}};
 }
 
 struct ReplicateStudy {
@@ -902,7 +915,7 @@ ReplicateStudy replicate_study(const ScalingOptions& options, const ScalingBasis
     const double rho = n > 0 && saa > 0.0 && sbb > 0.0 ? sab / std::sqrt(saa * sbb) : nan;
     double lo = nan, hi = nan;
     if (n > 3 && std::abs(rho) < 1.0) {
-      const double z = std::atanh(rho), w = 1.959963984540054 / std::sqrt(static_cast<double>(n) - 3.0);
+      const double z = std::atanh(rho), w = estimators::z975 / std::sqrt(static_cast<double>(n) - 3.0);
       lo = std::tanh(z - w);
       hi = std::tanh(z + w);
     }
@@ -1008,7 +1021,7 @@ json cross_section(const std::vector<ConcaveCase>& wide, const std::vector<Conca
         table << fmt::format(" {:.6g} {:.6g} {:.6g} {:.6g}", eb.value, eb.ci95, ea.value, ea.ci95);
         const bool both = ea.value > 0.0 && eb.value > 0.0 && std::isfinite(ea.ci95) && std::isfinite(eb.ci95);
         if (both && !next_to_wall) {
-          const double se = std::hypot(ea.ci95 / ea.value, eb.ci95 / eb.value) / 1.959963984540054;
+          const double se = std::hypot(ea.ci95 / ea.value, eb.ci95 / eb.value) / estimators::z975;
           logs[name].emplace_back(std::log(ea.value / eb.value), se);
         }
       }
@@ -1018,8 +1031,8 @@ json cross_section(const std::vector<ConcaveCase>& wide, const std::vector<Conca
         const double cb = number_or_nan(b.value(std::string(key) + "_ci95", json()));
         if (next_to_wall || !std::isfinite(va) || !std::isfinite(vb)) continue;
         if (std::string(key) == "T" && va > 0.0 && vb > 0.0)
-          logs["T"].emplace_back(std::log(va / vb), std::hypot(ca / va, cb / vb) / 1.959963984540054);
-        if (std::string(key) == "phi") logs["phi"].emplace_back(va - vb, std::hypot(ca, cb) / 1.959963984540054);
+          logs["T"].emplace_back(std::log(va / vb), std::hypot(ca / va, cb / vb) / estimators::z975);
+        if (std::string(key) == "phi") logs["phi"].emplace_back(va - vb, std::hypot(ca, cb) / estimators::z975);
       }
       for (const char* comp : {"yy", "xx_instantaneous"})
         layer[std::string("alpha_") + comp] = {
@@ -1046,7 +1059,7 @@ json cross_section(const std::vector<ConcaveCase>& wide, const std::vector<Conca
         own += se * se / (n * n);
       }
       for (const auto& [x, se] : v) scatter += (x - m) * (x - m) / ((n - 1.0) * n);
-      const double ci = 1.959963984540054 * std::sqrt(std::max(own, v.size() > 1 ? scatter : 0.0));
+      const double ci = estimators::z975 * std::sqrt(std::max(own, v.size() > 1 ? scatter : 0.0));
       summary[name] = {{"mean", m}, {"ci95", ci}, {"layers", v.size()}};
       cells += fmt::format(" {:+.3f} +- {:.3f} |", m, ci);
     }
@@ -1136,7 +1149,7 @@ BasisResult build_basis(const ScalingOptions& options, const HomogeneousPoints& 
       json f = json::object();
       for (const Quantity q : all_quantities)
         f[quantity_name(q)] = {{"ln_factor", finite_or_null(r->ln_factor[static_cast<int>(q)][0])},
-                               {"ci95", finite_or_null(1.959963984540054 * r->ln_factor_se[static_cast<int>(q)][0])}};
+                               {"ci95", finite_or_null(estimators::z975 * r->ln_factor_se[static_cast<int>(q)][0])}};
       e["level"] = f;
     }
     e["curve"] = reference_curve_json(*r, 1.0, tau_hi);
@@ -1169,11 +1182,10 @@ BasisResult build_basis(const ScalingOptions& options, const HomogeneousPoints& 
 
 // The design study's flows (figures/figD/README.md): their layers join the scaled points of the
 // claims (flows "design"), the 20 d replications those of the 20 d cell, each marked with its twin.
-json add_design_flows(const ScalingOptions& options, ClaimInputs& inputs, ScalingBasis& basis) {
+json add_design_flows(const DesignCases& design, ClaimInputs& inputs, ScalingBasis& basis) {
   json out = json::object();
-  std::vector<ConcaveCase> narrow, wide;
-  for (const fs::path& dir : options.design_flows) narrow.push_back(read_case(dir, options.layers, options.require_stationary));
-  for (const fs::path& dir : options.design_flows_L20) wide.push_back(read_case(dir, options.layers, options.require_stationary));
+  const std::vector<ConcaveCase>& narrow = design.narrow;
+  const std::vector<ConcaveCase>& wide = design.wide;
   const auto has = [](const std::vector<ConcaveCase>& v, const std::string& key) {
     return std::ranges::any_of(v, [&](const ConcaveCase& c) { return c.key == key; });
   };
@@ -1312,11 +1324,12 @@ json run_scaling(const ScalingOptions& given) {
   options.kinetic_theory.restitution = kinetic_theory_restitution(options, hom);
   const std::vector<ConcaveCase> cases = read_concave_cases(options);
   const ConcavePoints concave = collect_concave_points(cases);
-  write_scaling_tables(options, hom, cases);
+  const DesignCases design_cases = read_design_cases(options);
+  write_scaling_tables(options, hom, cases, design_cases);
 
   BasisResult basis = build_basis(options, hom, cases, concave);
   ClaimInputs inputs = claim_inputs(options, hom, concave, cases);
-  json design_flows = add_design_flows(options, inputs, basis.basis);
+  json design_flows = add_design_flows(design_cases, inputs, basis.basis);
   inputs.basis = &basis.basis;
   const json claims = evaluate_claims(inputs);
   json result = scaling_json(options, hom, concave, cases, claims);
@@ -1324,7 +1337,7 @@ json run_scaling(const ScalingOptions& given) {
   if (!design_flows.empty()) result["design_flows"] = design_flows;
   if (!options.design_pilots.empty()) {
     std::string design_md;
-    const json design = design_study(options.design_pilots, inputs, claims, options.design_budget_core_hours, out, design_md);
+    const json design = design_study(options.design_pilots, inputs, options.design_budget_core_hours, out, design_md);
     write_json(out / "design.json", design);
     write_atomically(out / "design.md", [&](std::ostream& o) { o << design_md; });
     const json last = design["order"].empty() ? json(nullptr) : design["order"].back();

@@ -60,7 +60,6 @@ nlohmann::json temperature_slope_claim(const ClaimInputs& in, const std::string&
 // (slope_claims.cpp; the replicate study compares them between seeds).
 struct RunDeparture {
   double mean_y = claim_nan, slope = claim_nan;
-  std::size_t layers = 0;
 };
 std::map<std::string, RunDeparture> run_departures(const Reference& ref, const std::vector<ScaledPoint>& points,
                                                    Quantity q);
