@@ -51,7 +51,18 @@ set(granular_analysis_sources
   src/claims/tables.cpp
   src/claims/verdict.cpp)
 
-add_library(granular_analysis STATIC ${granular_analysis_sources})
+# analysis_commit(): the commit of the analysis sources, regenerated at every build
+# (analysis_commit.cmake); the file changes, and the library relinks, only when the commit does.
+set(analysis_commit_cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/analysis_commit.cpp)
+add_custom_target(granular_analysis_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR} -DOUT=${analysis_commit_cpp}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/analysis_commit.cmake
+  BYPRODUCTS ${analysis_commit_cpp}
+  COMMENT "analysis_commit: the commit of the analysis sources"
+  VERBATIM)
+add_library(granular_analysis STATIC ${granular_analysis_sources} ${analysis_commit_cpp})
+add_dependencies(granular_analysis granular_analysis_commit)
+set_source_files_properties(${analysis_commit_cpp} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 # One compiler run per batch of sources: the JSON, Eigen and fmt headers are parsed once per
 # batch instead of once per file (GRANULAR_UNITY_BUILD, top-level CMakeLists.txt).
 set_target_properties(granular_analysis PROPERTIES UNITY_BUILD ${GRANULAR_UNITY_BUILD})

@@ -7,7 +7,8 @@
 # split and of the runs that had to be prepared longer (run_case.json, and the profiles and
 # timing of each window that was not stationary, attempt<k>_profiles.json and
 # attempt<k>_timing.txt). Paths inside the repository are written relative to it, so that the
-# archive means the same on every machine. provenance.json names the commit, the date, the
+# archive means the same on every machine. provenance.json names the commit (at storing), the
+# analysis_commit of the case's documents, the date, the
 # machine (lscpu model name, family, model) and the wall time of the case's runs.
 cmake_minimum_required(VERSION 3.25)
 if(NOT FROM OR NOT TO OR NOT SOURCE)
@@ -83,8 +84,9 @@ string(SUBSTRING "${wall_ms}" 1 3 wall_ms)
 
 execute_process(COMMAND git -C ${SOURCE} rev-parse HEAD OUTPUT_VARIABLE commit OUTPUT_STRIP_TRAILING_WHITESPACE
                 ERROR_QUIET)
-execute_process(COMMAND git -C ${SOURCE} status --porcelain --untracked-files=no OUTPUT_VARIABLE dirty
-                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+# The archive itself (data-resolved/, which the cases stored before this one change) is not code.
+execute_process(COMMAND git -C ${SOURCE} status --porcelain --untracked-files=no -- . ":(exclude)data-resolved"
+                OUTPUT_VARIABLE dirty OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 if(dirty)
   set(commit "${commit} (with uncommitted changes)")
 endif()
@@ -105,6 +107,19 @@ if(m)
   set(cpu_model "${CMAKE_MATCH_1}")
 endif()
 cmake_host_system_information(RESULT cores QUERY NUMBER_OF_LOGICAL_CORES)
+# The analysis that wrote the case's documents (their analysis_commit), "none recorded" before
+# the documents carried it.
+set(analysis_commit "none recorded")
+foreach(f diffusion.json profiles.json layer_control.json)
+  if(EXISTS ${staging}/${f})
+    file(READ ${staging}/${f} text)
+    string(JSON found ERROR_VARIABLE err GET "${text}" analysis_commit)
+    if(NOT err)
+      set(analysis_commit "${found}")
+      break()
+    endif()
+  endif()
+endforeach()
 string(TIMESTAMP now "%Y-%m-%dT%H:%M:%SZ" UTC)
 get_filename_component(case ${TO} NAME)
 list(JOIN copied "\", \"" copied_json)
@@ -112,6 +127,7 @@ file(WRITE ${staging}/provenance.json
 "{
   \"case\": \"${case}\",
   \"commit\": \"${commit}\",
+  \"analysis_commit\": \"${analysis_commit}\",
   \"stored\": \"${now}\",
   \"machine\": \"${model}, cpu family ${family}, model ${cpu_model}, ${cores} cores\",
   \"run_wall_s\": ${wall_s}.${wall_ms},

@@ -16,6 +16,7 @@
 #include "granular_analysis/concave/concave_diffusion.hpp"
 #include "granular_analysis/concave/profiles.hpp"
 #include "granular_analysis/concave/profiles_output.hpp"
+#include "granular_analysis/core/provenance.hpp"
 #include "granular_analysis/core/error.hpp"
 #include "granular_analysis/core/output.hpp"
 #include "granular_analysis/core/trajectory.hpp"
@@ -374,7 +375,8 @@ int main(int argc, char** argv) {
   granular::hdf5::quiet_error_stack();  // every failure is reported in the package's one line
   granular::ignore_file_size_signal();
   CLI::App app{"Analysis of granular shear trajectories (trajectory.h5, see trajectory/TRAJECTORY.md)"};
-  app.set_version_flag("--version", std::string(GRANULAR_VERSION));
+  app.set_version_flag("--version", std::string(GRANULAR_VERSION) + " (analysis commit " +
+                                         granular_analysis::analysis_commit() + ")");
   app.require_subcommand(1);
   Cli c;
   add_diffusion(app, c);

@@ -1,4 +1,5 @@
 #include "granular_analysis/concave/profiles_output.hpp"
+#include "granular_analysis/core/provenance.hpp"
 
 #include <fmt/format.h>
 #include <vtkCellArray.h>
@@ -172,6 +173,7 @@ void write_profiles_h5(const fs::path& target, const std::vector<ProfileColumn>&
     try {
       granular::hdf5::write_attr_text(file, "trajectory", summary.value("trajectory", ""));
       granular::hdf5::write_attr_text(file, "analysis_version", GRANULAR_VERSION);
+      granular::hdf5::write_attr_text(file, "analysis_commit", analysis_commit());
       granular::hdf5::write_attr_text(file, "summary_json", summary.dump());
       for (const ProfileColumn& column : columns) {
         double_dataset(file, column.name, column.values, column.description);

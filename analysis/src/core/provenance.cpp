@@ -9,6 +9,7 @@ nlohmann::json provenance(const Trajectory& trajectory) {
   s["scene"] = run.scene_toml;
   s["version"] = run.version;
   s["analysis_version"] = GRANULAR_VERSION;
+  s["analysis_commit"] = analysis_commit();
   s["seed"] = run.seed;
   s["engine"] = run.engine;
   s["flow"] = run.flow;

@@ -1,5 +1,6 @@
 #include "granular_analysis/tier/scaling.hpp"
 #include "granular_analysis/core/common.hpp"
+#include "granular_analysis/core/provenance.hpp"
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
@@ -1258,6 +1259,7 @@ json scaling_json(const ScalingOptions& options, const HomogeneousPoints& hom,
   for (const auto& dir : options.homogeneous) result["inputs"]["homogeneous"].push_back(dir.string());
   for (const auto& dir : options.concave) result["inputs"]["concave"].push_back(dir.string());
   result["analysis_version"] = GRANULAR_VERSION;
+  result["analysis_commit"] = analysis_commit();
   result["tier"] = options.tier;
   result["concave_xx_component"] = concave_xx;
   result["layer_selection"] =
