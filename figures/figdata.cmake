@@ -379,11 +379,21 @@ granular_add_step(CHAIN figdata STEP scaling OUTPUT_DIR ${fig_scaling_dir}
           --homogeneous ${fig_hom_dirs} --concave ${fig_concave_dirs} ${fig_basis_args} ${fig_replicate_args}
           ${fig_design_args} ${fig_snapshots})
 
+# The scaling refuses runs of different analysis versions (figures/one_analysis_check.cmake): two
+# of the tier's homogeneous runs pass together, and fail once one's analysis_commit is changed or
+# removed.
+list(GET fig_hom_dirs 0 fig_one_a)
+list(GET fig_hom_dirs 1 fig_one_b)
+granular_add_step(CHAIN figdata STEP scaling.one_analysis OUTPUT_DIR ${fig_scaling_dir}_one_analysis
+                  REQUIRES ${fig_scaling_inputs} TIMEOUT 300 LABELS stability
+  COMMAND ${CMAKE_COMMAND} -DANALYSIS=${fig_analysis} -DWORK=${fig_scaling_dir}_one_analysis/work
+          -DRUNS=${fig_one_a},${fig_one_b} -P ${CMAKE_CURRENT_SOURCE_DIR}/one_analysis_check.cmake)
+
 # The archive refresh (GRANULAR_STORE_ARCHIVE): the scaling's outputs stored with the cases, and
 # the resolved tier's regression references written from them (make_references.cmake).
 if(GRANULAR_STORE_ARCHIVE AND NOT fig_archive_mode)
   set(fig_scaling_files claims.json claims.md verdicts.md scaling.json basis.md snapshot_homogeneous.dat
-      snapshot_concave.dat reference_curves.dat reference_curves.gp cross_section.dat cross_section.gp design.json
+      snapshot_concave.dat reference_curves.dat reference_curves.gp cross_section.dat cross_section.gp cross_section_summary.dat design.json
       design.md design_chosen.cmake)
   string(REPLACE ";" "," fig_scaling_files_arg "${fig_scaling_files}")
   granular_add_step(CHAIN figdata STEP scaling.store OUTPUT_DIR ${fig_scaling_dir} REQUIRES scaling TIMEOUT 120

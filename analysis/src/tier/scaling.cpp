@@ -1,6 +1,7 @@
 #include "granular_analysis/tier/scaling.hpp"
 #include "granular_analysis/core/common.hpp"
 #include "granular_analysis/core/provenance.hpp"
+#include "granular_analysis/tier/tier_commit.hpp"
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
@@ -1259,7 +1260,7 @@ json scaling_json(const ScalingOptions& options, const HomogeneousPoints& hom,
   for (const auto& dir : options.homogeneous) result["inputs"]["homogeneous"].push_back(dir.string());
   for (const auto& dir : options.concave) result["inputs"]["concave"].push_back(dir.string());
   result["analysis_version"] = GRANULAR_VERSION;
-  result["analysis_commit"] = analysis_commit();
+  result["analysis_commit"] = tier_analysis_commit();
   result["tier"] = options.tier;
   result["concave_xx_component"] = concave_xx;
   result["layer_selection"] =
@@ -1313,12 +1314,44 @@ double kinetic_theory_restitution(const ScalingOptions& options, const Homogeneo
 
 }  // namespace
 
+// Every run the scaling reads must have been analysed by one version of the analysis: the
+// analysis_commit of each of its documents (diffusion.json, profiles.json, layer_control.json),
+// the same for all, or the scaling refuses. Returns that commit.
+std::string one_analysis(const ScalingOptions& options) {
+  std::string commit;
+  fs::path first;
+  const auto check = [&](const fs::path& file) {
+    if (!fs::exists(file)) return;
+    const json doc = read_json(file);
+    const auto found = doc.find("analysis_commit");
+    if (found == doc.end() || !found->is_string())
+      throw InputError(file, "analysis_commit: missing (analysed before the documents recorded the analysis); "
+                             "every run of a tier must be analysed by one version: analyse it again");
+    const std::string c = found->get<std::string>();
+    if (first.empty()) {
+      commit = c;
+      first = file;
+    } else if (c != commit) {
+      throw InputError(file, fmt::format("analysis_commit {} differs from {} of {}: every run of a tier must be "
+                                         "analysed by one version: analyse it again",
+                                         c, commit, first.string()));
+    }
+  };
+  for (const auto* list : {&options.homogeneous, &options.concave, &options.homogeneous_L20, &options.size_study,
+                           &options.g0, &options.concave_L20, &options.replicates, &options.paper_protocol,
+                           &options.design_pilots, &options.design_flows, &options.design_flows_L20})
+    for (const fs::path& dir : *list)
+      for (const char* name : {"diffusion.json", "profiles.json", "layer_control.json"}) check(dir / name);
+  return commit;
+}
+
 json run_scaling(const ScalingOptions& given) {
   ScalingOptions options = given;
   if (options.homogeneous.empty())
     throw InputError(options.out_dir, "scaling needs at least one --homogeneous run folder");
   if (options.layers != "analysis" && options.layers != "fitted")
     throw InputError(options.out_dir, "--layers must be analysis or fitted, not '" + options.layers + "'");
+  const std::string case_commit = one_analysis(options);
   create_output_directory(options.out_dir);
   const fs::path& out = options.out_dir;
 
@@ -1335,6 +1368,7 @@ json run_scaling(const ScalingOptions& given) {
   inputs.basis = &basis.basis;
   const json claims = evaluate_claims(inputs);
   json result = scaling_json(options, hom, concave, cases, claims);
+  result["case_analysis_commit"] = case_commit;
   result["basis"] = basis.report;
   if (!design_flows.empty()) result["design_flows"] = design_flows;
   if (!options.design_pilots.empty()) {
