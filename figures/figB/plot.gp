@@ -4,8 +4,9 @@
 # and layer pieces over the concave layers' median window (open), phi 0.55 and 0.57;
 # (c) the g -> 0 meeting point: ln(D/D_ref) of the centre layers of the concave geometry at g = 0
 # against each homogeneous reference, D_yy (circles) and D_xx (squares) over gdot d^2;
-# (d) the paper's cross-section: ln(D_yy(20 d)/D_yy(10 d)) of every layer of the concave runs in
-# 20 x 20 x 20 d cells against their 10 x 10 x 20 d twins.
+# (d) the paper's cross-section: per concave case run in the 20 x 20 x 20 d cell, the mean over its
+# flowing layers not next to a wall of ln(D(20 d)/D(10 d)) against its 10 x 10 x 20 d twin, D_yy
+# (circles) and D_xx (squares), with 95% intervals (cross_section_summary.dat).
 data = ARG1
 here = ARG0[1:strstrt(ARG0, "plot.gp") - 1]
 load here . "../common/style.gp"
@@ -43,14 +44,17 @@ do for [out = 1:2] {
   unset xtics
   set key notitle
   set xtics
-  # (d): 20 d against 10 d, layer by layer
-  set title "(d) concave layers, 20 x 20 x 20 d cell against 10 x 10 x 20 d"
-  set xlabel "z (d)"
-  set ylabel "ln(D_{yy}(20 d) / D_{yy}(10 d))"
-  set xrange [0:20]
-  set yrange [-0.8:1.1]
-  set key top center horizontal maxrows 2 font ",9"
+  # (d): 20 d against 10 d, one mean per case and component
+  set title "(d) concave cases, 20 x 20 x 20 d cell against 10 x 10 x 20 d: mean over the layers"
+  set xlabel ""
+  set ylabel "mean ln(D(20 d) / D(10 d))"
+  set xrange [0.4:n_cross + 0.6]
+  set autoscale y
+  set xtics rotate by -30 font ",9" noenhanced
+  set key top left horizontal font ",9"
   plot 0 with lines lc rgb "#999999" notitle, \
-       for [k = 1:n_cross] data . "/cross_section.dat" index (k - 1) using ($1 + 0.06 * (k - 4)):(log($16 / $14)):(ratio_ci($16, $17, $14, $15)) with yerrorbars pt 7 ps 0.8 lc rgb run_colour(k) title cross_case[k] noenhanced
+       data . "/cross_section_summary.dat" using ($1 - 0.12):2:3:xtic(7) with yerrorbars pt 7 ps 1.2 lc rgb "#1F77B4" title "D_{yy}", \
+       data . "/cross_section_summary.dat" using ($1 + 0.12):4:5 with yerrorbars pt 5 ps 1.1 lc rgb "#D62728" title "D_{xx} (instantaneous)"
+  set xtics norotate
   unset multiplot
 }

@@ -17,23 +17,35 @@ stats msd using 1 nooutput
 n_layers = STATS_blocks
 block = 0
 do for [k = 1:n_alpha] { if (near(alpha_phi[k], case_phi_wanted) && near(alpha_g[k], case_g_wanted)) { block = k } }
+# Each layer's fitted lags (alpha_layers.dat columns 12-13, by layer index int(z) + 1): panels (a)
+# and (b) draw the MSD thick over them.
+array fit_lo[400]
+array fit_hi[400]
+do for [i = 1:400] { fit_lo[i] = NaN; fit_hi[i] = NaN }
+if (block > 0) { stats alpha index (block - 1) using (zi = int($1) + 1, fit_lo[zi] = $12, fit_hi[zi] = $13, 0) nooutput }
+fitted(z, tau, y) = (tau >= fit_lo[int(z) + 1] && tau <= fit_hi[int(z) + 1]) ? y : NaN
 
 do for [out = 1:2] {
   if (out == 1) { set terminal pdfcairo size 10in, 8in font "Helvetica,11"; set output "figS.pdf" }
   if (out == 2) { set terminal pngcairo size 1300, 1040 font "Helvetica,11"; set output "figS.png" }
-  set multiplot layout 2, 2 title sprintf("concave flow, {/Symbol f} = %.2f, g = %.0e", case_phi_wanted, case_g_wanted)
+  set multiplot layout 2, 2 margins 0.07, 0.92, 0.07, 0.92 spacing 0.1, 0.1 title sprintf("concave flow, {/Symbol f} = %.2f, g = %.0e", case_phi_wanted, case_g_wanted)
   set logscale xy
   set format y "10^{%L}"
   set xlabel "{/Symbol D}t T^{1/2} / d"
-  set cblabel "z / d"
-  set title "(a)"
+  set cblabel "layer height z / d"
+  set key top left font ",9"
+  unset colorbox
+  set title "(a) thick: each layer's fitted lags"
   set ylabel "<{/Symbol D}y^2> / d^2"
   plot for [l = 0:n_layers - 1] msd index l using 3:6:1 with lines lc palette notitle, \
+       for [l = 0:n_layers - 1] msd index l using 3:(fitted($1, $3, $6)):1 with lines lw 4 lc palette notitle, \
        x * x / 10 with lines dt 3 lc rgb "grey" title "slope 2", x / 5 with lines dt 2 lc rgb "black" title "slope 1"
-  set title "(b)"
+  set colorbox vertical user origin graph 1.03, graph 0.0 size character 1.5, graph 1.0
+  set title "(b) solid: instantaneous, dashed: time-averaged mean flow; thick: fitted lags"
   set ylabel "<{/Symbol D}x^2> / d^2"
   plot for [l = 0:n_layers - 1] msd index l using 3:4:1 with lines lc palette notitle, \
        for [l = 0:n_layers - 1] msd index l using 3:5:1 with lines dt 2 lc palette notitle, \
+       for [l = 0:n_layers - 1] msd index l using 3:(fitted($1, $3, $4)):1 with lines lw 4 lc palette notitle, \
        x / 5 with lines dt 2 lc rgb "black" title "slope 1"
   unset logscale
   set format y "%g"

@@ -48,6 +48,20 @@ std::string power_text(const json& p) {
   return out;
 }
 
+// The runs and layers a claim decided over layers rests on (its details' runs and points, with the
+// other group's points of a two-group statistic); empty for the others.
+std::string rests_on(const json& c) {
+  const auto details = c.find("details");
+  if (details == c.end() || !details->is_object()) return "";
+  const auto runs = details->find("runs");
+  const auto points = details->find("points");
+  if (runs == details->end() || !runs->is_number() || points == details->end() || !points->is_number()) return "";
+  double layers = points->get<double>();
+  const auto other = details->find("points_other_group");
+  if (other != details->end() && other->is_number()) layers += other->get<double>();
+  return fmt::format("{:.0f} runs, {:.0f} layers", runs->get<double>(), layers);
+}
+
 }  // namespace
 
 namespace {
@@ -55,6 +69,7 @@ namespace {
 struct ClaimRow {
   std::string id, parent, claim, paper, statistic, interval, threshold, verdict, needed, sensitivity;
   std::string scope;  // " (beyond the paper)" for a claim the paper does not make or test
+  std::string rests_on;  // the runs and layers of a claim decided over layers (details.runs, .points)
 };
 
 std::vector<ClaimRow> claim_rows(const nlohmann::json& claims) {
@@ -73,7 +88,7 @@ std::vector<ClaimRow> claim_rows(const nlohmann::json& claims) {
     return ClaimRow{c["id"].get<std::string>(), parent, cell(claim), cell(c["paper"].get<std::string>()),
                     cell(s["name"].get<std::string>()), interval, threshold_text(c["threshold"]),
                     c["verdict"].get<std::string>(), needed, "",
-                    c.contains("scope") ? " (" + c["scope"].get<std::string>() + ")" : ""};
+                    c.contains("scope") ? " (" + c["scope"].get<std::string>() + ")" : "", rests_on(c)};
   };
   // A claim is one row, counted once: its alternatives (another g0, another convention) are its
   // sensitivity, said in its row, with their own verdicts in words, not as rows of their own.
@@ -112,17 +127,17 @@ std::string verdict_table(const nlohmann::json& claims, const nlohmann::json& an
   std::string out = fmt::format(
       "The package's answer: {}. This build: {}. A claim whose verdicts differ is marked.\n\n"
       "| claim | verdict: the package's answer | statistic (95% interval) | verdict: this build | statistic (95% "
-      "interval) | what would decide it (80% power) | sensitivity |\n"
-      "|---|---|---|---|---|---|---|\n",
+      "interval) | rests on (this build) | what would decide it (80% power) | sensitivity |\n"
+      "|------|-----|-------|-----|-------|-----|----------|----------|\n",
       answer_label, tier_label);
   for (const ClaimRow& r : claim_rows(claims)) {
     const auto a = answer_rows.find(r.id);
     const bool in_answer = a != answer_rows.end();
     const bool differs = in_answer && a->second.verdict != r.verdict;
-    out += fmt::format("| [`{}`](#claim-{}){}{} | {} | {} = {} | {} | {} = {} | {} | {} |\n", r.id, r.parent, r.scope,
-                       differs ? ", verdicts differ" : "", in_answer ? a->second.verdict : "n/a",
+    out += fmt::format("| [`{}`](#claim-{}){}{} | {} | {} = {} | {} | {} = {} | {} | {} | {} |\n", r.id, r.parent,
+                       r.scope, differs ? ", verdicts differ" : "", in_answer ? a->second.verdict : "n/a",
                        in_answer ? a->second.statistic : "", in_answer ? a->second.interval : "", r.verdict,
-                       r.statistic, r.interval, in_answer && !a->second.needed.empty() ? a->second.needed : r.needed,
+                       r.statistic, r.interval, r.rests_on, in_answer && !a->second.needed.empty() ? a->second.needed : r.needed,
                        in_answer && !a->second.sensitivity.empty() ? a->second.sensitivity : r.sensitivity);
   }
   return out;
@@ -130,11 +145,12 @@ std::string verdict_table(const nlohmann::json& claims, const nlohmann::json& an
 
 std::string verdict_table(const nlohmann::json& claims) {
   std::string out =
-      "| claim | verdict | statistic | 95% interval | threshold | what would decide it (80% power) | sensitivity |\n"
-      "|---|---|---|---|---|---|---|\n";
+      "| claim | verdict | statistic | 95% interval | threshold | rests on | what would decide it (80% power) | "
+      "sensitivity |\n"
+      "|------|-----|------|-----|----|-----|----------|----------|\n";
   for (const ClaimRow& r : claim_rows(claims))
-    out += fmt::format("| [`{}`](#claim-{}){} | **{}** | {} | {} | {} | {} | {} |\n", r.id, r.parent, r.scope, r.verdict,
-                       r.statistic, r.interval, r.threshold, r.needed, r.sensitivity);
+    out += fmt::format("| [`{}`](#claim-{}){} | **{}** | {} | {} | {} | {} | {} | {} |\n", r.id, r.parent, r.scope,
+                       r.verdict, r.statistic, r.interval, r.threshold, r.rests_on, r.needed, r.sensitivity);
   return out;
 }
 

@@ -14,7 +14,8 @@ void write_alpha_tables(const fs::path& out, const std::vector<ConcaveCase>& cas
   write_atomically(out / "alpha_layers.dat", [&](std::ostream& o) {
     o << "# granular-analysis scaling: MSD exponents per layer, one block per concave case\n"
          "# z alpha_xx_instantaneous ci95 alpha_xx_time_averaged ci95 alpha_yy ci95 dgradT_over_T "
-         "selected(0/1: in the scalings; 0 for a run that is not stationary) alpha_xx_plug ci95\n";
+         "selected(0/1: in the scalings; 0 for a run that is not stationary) alpha_xx_plug ci95 "
+         "tau_fit_min tau_fit_max (the layer's fitted lags, rescaled: fit_window.lag_min, lag_max)\n";
     for (std::size_t k = 0; k < listed.size(); ++k) {
       if (k > 0) o << "\n\n";
       const ConcaveCase& c = *listed[k];
@@ -28,7 +29,8 @@ void write_alpha_tables(const fs::path& out, const std::vector<ConcaveCase>& cas
         const bool used = c.uses(layer);
         o << fmt::format(" {:.6g} {}", number_or_nan(layer["dgradT_over_T"]), used ? 1 : 0);
         write_estimate(o, {at_path(layer, "D.xx_plug.alpha"), at_path(layer, "D.xx_plug.alpha_ci95")});
-        o << '\n';
+        o << fmt::format(" {:.4g} {:.4g}\n", at_path(layer, "fit_window.lag_min.rescaled"),
+                         at_path(layer, "fit_window.lag_max.rescaled"));
       }
     }
   });

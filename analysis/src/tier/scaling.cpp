@@ -1087,6 +1087,24 @@ json cross_section(const std::vector<ConcaveCase>& wide, const std::vector<Conca
       << "\narray cross_case[" << std::max<std::size_t>(blocks.size(), 1) << "]\n";
     for (std::size_t k = 0; k < blocks.size(); ++k) o << fmt::format("cross_case[{}] = \"{}\"\n", k + 1, blocks[k].first);
   });
+  // One row per case: its summary (the mean ln(20 d / 10 d) over its flowing layers not next to a
+  // wall), for Fig. B (d).
+  write_atomically(out / "cross_section_summary.dat", [&](std::ostream& o) {
+    o << "# granular-analysis scaling: per case, the mean over its flowing layers not next to a wall of "
+         "ln(D(20 d)/D(10 d)) and its 95% interval (basis.cross_section summary)\n"
+         "# k  mean_ln_Dyy ci95  mean_ln_Dxx ci95 (instantaneous)  layers  case\n";
+    std::size_t k = 0;
+    for (const auto& [key, entry] : blocks) {
+      ++k;
+      const json& summary = result[key]["summary"];
+      const auto part = [&](const char* name, const char* field) {
+        return summary[name].is_object() ? summary[name][field].get<double>() : nan;
+      };
+      const double layers = summary["D_yy"].is_object() ? summary["D_yy"]["layers"].get<double>() : 0.0;
+      o << fmt::format("{} {:.6g} {:.6g} {:.6g} {:.6g} {:.0f} {}\n", k, part("D_yy", "mean"), part("D_yy", "ci95"),
+                       part("D_xx", "mean"), part("D_xx", "ci95"), layers, key);
+    }
+  });
   return result;
 }
 
@@ -1213,6 +1231,14 @@ json add_design_flows(const DesignCases& design, ClaimInputs& inputs, ScalingBas
 }
 
 // The robustness table of the claims of Figs. 3 and 4 (basis.md).
+// "value +- ci95"; an estimate without a finite interval (fewer than 3 clusters) says so.
+std::string value_with_interval(const json& value, const json& ci95) {
+  if (!value.is_number()) return "n/a";
+  const double ci = ci95.is_number() ? ci95.get<double>() : nan;
+  if (!std::isfinite(ci)) return fmt::format("{:.4g} (no interval: fewer than 3 clusters)", value.get<double>());
+  return fmt::format("{:.4g} +- {:.2g}", value.get<double>(), ci);
+}
+
 std::string robustness_markdown(const json& claims) {
   std::string md = "### What each verdict of Figs. 3 and 4 rests on\n\n"
                    "| claim | headline choice | statistic | verdict | under the alternatives |\n|---|---|---|---|---|\n";
@@ -1225,7 +1251,7 @@ std::string robustness_markdown(const json& claims) {
     for (const auto& [key, value] : h.items())
       if (value.is_string()) choice += (choice.empty() ? "" : ", ") + key + " " + value.get<std::string>();
     md += fmt::format("| `{}` | {} | {} | {} | {} |\n", c["id"].get<std::string>(), choice,
-                      s["value"].is_number() ? fmt::format("{:.4g} +- {:.2g}", s["value"].get<double>(), s["ci95"].is_number() ? s["ci95"].get<double>() : nan) : "n/a",
+                      value_with_interval(s["value"], s["ci95"]),
                       c["verdict"].get<std::string>(), c["robustness_summary"]["summary"].get<std::string>());
     detail += fmt::format("\n`{}`:\n\n| changed | to | statistic | value | verdict | layers (other group) | runs |\n|---|---|---|---|---|---|---|\n",
                           c["id"].get<std::string>());
@@ -1233,7 +1259,7 @@ std::string robustness_markdown(const json& claims) {
       const std::string dim = v["dimension"];
       const std::string to = v["choice"][dim].get<std::string>();
       detail += fmt::format("| {} | {} | {} | {} | {} | {} ({}) | {} |\n", dim, to, v["statistic"].get<std::string>(),
-                            v["value"].is_number() ? fmt::format("{:.4g} +- {:.2g}", v["value"].get<double>(), v["ci95"].is_number() ? v["ci95"].get<double>() : nan) : "n/a",
+                            value_with_interval(v["value"], v["ci95"]),
                             v["verdict"].get<std::string>(), v["points"].get<std::size_t>(), v["points_other_group"].get<std::size_t>(),
                             v["runs"].get<std::size_t>());
     }
