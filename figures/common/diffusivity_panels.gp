@@ -69,5 +69,37 @@ if (slope_block >= 0) {
   set logscale y
   set format y "10^{%L}"
 }
+# Fig. 4 (e), below the key: homogeneous D_yy measured over kinetic theory for the three g0
+# (kt_ratio.dat), the ratio the claim kinetic_theory_ratio decides (the paper: about 3).
+if (kinetic_theory && strlen(system("ls " . data . "/kt_ratio.dat 2>/dev/null")) > 0) {
+  set lmargin at screen 0.845
+  set rmargin at screen 0.99
+  set bmargin at screen 0.08
+  set tmargin at screen 0.40
+  unset logscale
+  set format y "%g"
+  set logscale y
+  set yrange [1:20]
+  set ytics (1, 2, 3, 5, 10, 20)
+  set xrange [0.48:0.6]
+  set xtics 0.04 font ",8"
+  set title "(e) D_{yy}: measured / kinetic theory" font ",9"
+  set xlabel "{/Symbol f}" font ",9"
+  set ylabel ""
+  set key top left font ",8" samplen 1.5
+  plot data . "/kt_ratio.dat" using 1:6:7 with yerrorlines pt 7 ps 0.6 lw 1.5 dt 1 lc rgb "black" title "Torquato", \
+       data . "/kt_ratio.dat" using 1:2:3 with yerrorlines pt 5 ps 0.5 lw 1.5 dt 2 lc rgb "black" title "C-S", \
+       data . "/kt_ratio.dat" using 1:4:5 with yerrorlines pt 9 ps 0.6 lw 1.5 dt 3 lc rgb "black" title "diverging", \
+       3 with lines lc rgb "#999999" dt 4 title "3"
+  set ytics autofreq
+  set xtics autofreq font ""
+  set title font ""
+  set xlabel font ""
+  set autoscale xy
+  set lmargin -1
+  set rmargin -1
+  set bmargin -1
+  set tmargin -1
+}
 unset multiplot
 set key default
