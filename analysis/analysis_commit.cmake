@@ -7,8 +7,8 @@
 #   granular_analysis::tier_analysis_commit(): those and the tier's (analysis/ tier and claims),
 #     recorded in the scaling's scaling.json.
 # Sources that differ from that commit append " (with uncommitted changes)"; outside a git checkout
-# it is "unknown (not a git checkout)". The scaling refuses runs analysed by different versions
-# (paper/methods.md, section 9, "One analysis for a tier"). Run at every build:
+# it is "unknown (not a git checkout)". A tier whose runs name different commits fails the check
+# figdata.one_analysis (paper/methods.md, section 9, "One analysis for a tier"). Run at every build:
 #   cmake -DSOURCE=<source dir> -DOUT=<generated .cpp> -P analysis/analysis_commit.cmake
 cmake_minimum_required(VERSION 3.25)
 set(case_paths analysis/src/core analysis/src/homogeneous analysis/src/concave

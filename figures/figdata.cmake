@@ -379,12 +379,16 @@ granular_add_step(CHAIN figdata STEP scaling OUTPUT_DIR ${fig_scaling_dir}
           --homogeneous ${fig_hom_dirs} --concave ${fig_concave_dirs} ${fig_basis_args} ${fig_replicate_args}
           ${fig_design_args} ${fig_snapshots})
 
-# The scaling refuses runs of different analysis versions (figures/one_analysis_check.cmake): two
-# of the tier's homogeneous runs pass together, and fail once one's analysis_commit is changed or
-# removed.
+# One analysis for the tier (figures/one_analysis.cmake): the check fails when the runs' documents
+# name more than one analysis_commit (an archive analysed by several versions); its test
+# (figures/one_analysis_check.cmake): two of the tier's homogeneous runs pass together, and fail
+# once one's analysis_commit is changed or removed.
+granular_add_step(CHAIN figdata STEP one_analysis OUTPUT_DIR ${fig_scaling_dir} REQUIRES scaling TIMEOUT 60
+                  LABELS check
+  COMMAND ${CMAKE_COMMAND} -DSCALING=${fig_scaling_dir}/scaling.json -P ${CMAKE_CURRENT_SOURCE_DIR}/one_analysis.cmake)
 list(GET fig_hom_dirs 0 fig_one_a)
 list(GET fig_hom_dirs 1 fig_one_b)
-granular_add_step(CHAIN figdata STEP scaling.one_analysis OUTPUT_DIR ${fig_scaling_dir}_one_analysis
+granular_add_step(CHAIN figdata STEP one_analysis.mutation OUTPUT_DIR ${fig_scaling_dir}_one_analysis
                   REQUIRES ${fig_scaling_inputs} TIMEOUT 300 LABELS stability
   COMMAND ${CMAKE_COMMAND} -DANALYSIS=${fig_analysis} -DWORK=${fig_scaling_dir}_one_analysis/work
           -DRUNS=${fig_one_a},${fig_one_b} -P ${CMAKE_CURRENT_SOURCE_DIR}/one_analysis_check.cmake)

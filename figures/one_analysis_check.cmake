@@ -1,10 +1,9 @@
-# The scaling refuses runs analysed by different versions of the analysis (their documents'
-# analysis_commit; paper/methods.md, section 9), and this is its test:
+# The test of the one-analysis check (figures/one_analysis.cmake; paper/methods.md, section 9):
 #   cmake -DANALYSIS=<granular-analysis> -DWORK=<scratch folder> -DRUNS=<run a>,<run b>
 #         -P one_analysis_check.cmake
-# Copies the documents of two homogeneous runs of the tier (one version), then: the scaling of the
-# two passes; with b's analysis_commit changed it must exit 2 naming b's diffusion.json, both
-# commits and a's file; with b's analysis_commit removed it must exit 2 naming the key.
+# Copies the documents of two homogeneous runs of the tier (one version) and runs the scaling of
+# the two: the check passes; with b's analysis_commit changed, and again with it removed, the
+# scaling still runs but records "mixed", and the check must fail naming b's diffusion.json.
 cmake_minimum_required(VERSION 3.25)
 if(NOT ANALYSIS OR NOT WORK OR NOT RUNS)
   message(FATAL_ERROR "usage: cmake -DANALYSIS=<granular-analysis> -DWORK=<dir> -DRUNS=<a>,<b> -P one_analysis_check.cmake")
@@ -21,28 +20,35 @@ foreach(pair "a;${run_a}" "b;${run_b}")
   file(COPY ${docs} DESTINATION ${WORK}/${name})
 endforeach()
 
-function(scaling out expect_rc regex)
+# The scaling of a and b, then the check on its scaling.json: expect_pass 1 or 0.
+function(scaling_then_check out expect_pass regex)
   execute_process(COMMAND ${ANALYSIS} scaling --out ${WORK}/${out} --homogeneous ${WORK}/a ${WORK}/b
-                  RESULT_VARIABLE rc OUTPUT_VARIABLE stdout ERROR_VARIABLE stderr)
-  if(NOT rc STREQUAL "${expect_rc}")
-    message(FATAL_ERROR "${out}: scaling exited ${rc}, expected ${expect_rc}: ${stderr}")
+                  RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE stderr)
+  if(NOT rc STREQUAL "0")
+    message(FATAL_ERROR "${out}: scaling exited ${rc}: ${stderr}")
   endif()
-  if(regex AND NOT stderr MATCHES "${regex}")
-    message(FATAL_ERROR "${out}: the refusal does not match '${regex}': ${stderr}")
+  execute_process(COMMAND ${CMAKE_COMMAND} -DSCALING=${WORK}/${out}/scaling.json
+                          -P ${CMAKE_CURRENT_LIST_DIR}/one_analysis.cmake
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE check_out ERROR_VARIABLE check_err)
+  if(expect_pass AND NOT rc STREQUAL "0")
+    message(FATAL_ERROR "${out}: the check failed on one version: ${check_err}")
+  elseif(NOT expect_pass AND rc STREQUAL "0")
+    message(FATAL_ERROR "${out}: the check passed two versions: ${check_out}")
   endif()
-  message(STATUS "${out}: exit ${rc} ${stderr}")
+  if(regex AND NOT "${check_err}" MATCHES "${regex}")
+    message(FATAL_ERROR "${out}: the failure does not match '${regex}': ${check_err}")
+  endif()
+  message(STATUS "${out}: check exit ${rc} ${check_out}${check_err}")
 endfunction()
 
 file(READ ${WORK}/b/diffusion.json original)
-string(JSON commit GET "${original}" analysis_commit)
-scaling(one_version 0 "")
+scaling_then_check(one_version 1 "")
 
 set(other 0000000000000000000000000000000000000000)
 string(JSON changed SET "${original}" analysis_commit "\"${other}\"")
 file(WRITE ${WORK}/b/diffusion.json "${changed}")
-string(REGEX REPLACE "([][+.*()^$?|\\\\])" "\\\\\\1" commit_re "${commit}")
-scaling(two_versions 2 "b/diffusion.json: analysis_commit ${other} differs from ${commit_re} of [^\n]*a/diffusion.json[^\n]*one version[^\n]*\n$")
+scaling_then_check(two_versions 0 "case_analysis_commit: mixed[^\n]*1 by ${other}[^\n]*b/diffusion.json \\(${other}; ")
 
 string(JSON removed REMOVE "${original}" analysis_commit)
 file(WRITE ${WORK}/b/diffusion.json "${removed}")
-scaling(no_version 2 "b/diffusion.json: analysis_commit: missing")
+scaling_then_check(no_version 0 "case_analysis_commit: mixed[^\n]*1 by none recorded")

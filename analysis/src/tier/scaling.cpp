@@ -1340,35 +1340,40 @@ double kinetic_theory_restitution(const ScalingOptions& options, const Homogeneo
 
 }  // namespace
 
-// Every run the scaling reads must have been analysed by one version of the analysis: the
-// analysis_commit of each of its documents (diffusion.json, profiles.json, layer_control.json),
-// the same for all, or the scaling refuses. Returns that commit.
-std::string one_analysis(const ScalingOptions& options) {
-  std::string commit;
+// The analyses of the runs the scaling reads: the analysis_commit of each of their documents
+// (diffusion.json, profiles.json, layer_control.json). `commit` is that commit when every
+// document names the same one, else "mixed"; `documents` counts them per commit ("none recorded"
+// for a document written before the analysis recorded it); `first_other` names the first document
+// that differs from the first one read. The check figdata.one_analysis fails on "mixed"
+// (figures/one_analysis.cmake): a tier's claims must come from one analysis.
+json analyses_of_runs(const ScalingOptions& options) {
+  std::map<std::string, int> counts;
+  std::string first_commit, first_other;
   fs::path first;
-  const auto check = [&](const fs::path& file) {
-    if (!fs::exists(file)) return;
-    const json doc = read_json(file);
-    const auto found = doc.find("analysis_commit");
-    if (found == doc.end() || !found->is_string())
-      throw InputError(file, "analysis_commit: missing (analysed before the documents recorded the analysis); "
-                             "every run of a tier must be analysed by one version: analyse it again");
-    const std::string c = found->get<std::string>();
-    if (first.empty()) {
-      commit = c;
-      first = file;
-    } else if (c != commit) {
-      throw InputError(file, fmt::format("analysis_commit {} differs from {} of {}: every run of a tier must be "
-                                         "analysed by one version: analyse it again",
-                                         c, commit, first.string()));
-    }
-  };
   for (const auto* list : {&options.homogeneous, &options.concave, &options.homogeneous_L20, &options.size_study,
                            &options.g0, &options.concave_L20, &options.replicates, &options.paper_protocol,
                            &options.design_pilots, &options.design_flows, &options.design_flows_L20})
     for (const fs::path& dir : *list)
-      for (const char* name : {"diffusion.json", "profiles.json", "layer_control.json"}) check(dir / name);
-  return commit;
+      for (const char* name : {"diffusion.json", "profiles.json", "layer_control.json"}) {
+        const fs::path file = dir / name;
+        if (!fs::exists(file)) continue;
+        const json doc = read_json(file);
+        const auto found = doc.find("analysis_commit");
+        const std::string c = found != doc.end() && found->is_string() ? found->get<std::string>() : "none recorded";
+        ++counts[c];
+        if (first.empty()) {
+          first = file;
+          first_commit = c;
+        } else if (c != first_commit && first_other.empty()) {
+          first_other = fmt::format("{} ({}; {} has {})", file.string(), c, first.string(), first_commit);
+        }
+      }
+  json out;
+  out["commit"] = counts.size() == 1 && first_commit != "none recorded" ? first_commit : std::string("mixed");
+  out["documents"] = counts;
+  out["first_other"] = first_other;
+  out["rule"] = "every document of every run names one analysis_commit (the commit of the per-run analysis code)";
+  return out;
 }
 
 json run_scaling(const ScalingOptions& given) {
@@ -1377,7 +1382,7 @@ json run_scaling(const ScalingOptions& given) {
     throw InputError(options.out_dir, "scaling needs at least one --homogeneous run folder");
   if (options.layers != "analysis" && options.layers != "fitted")
     throw InputError(options.out_dir, "--layers must be analysis or fitted, not '" + options.layers + "'");
-  const std::string case_commit = one_analysis(options);
+  const json run_analyses = analyses_of_runs(options);
   create_output_directory(options.out_dir);
   const fs::path& out = options.out_dir;
 
@@ -1394,7 +1399,8 @@ json run_scaling(const ScalingOptions& given) {
   inputs.basis = &basis.basis;
   const json claims = evaluate_claims(inputs);
   json result = scaling_json(options, hom, concave, cases, claims);
-  result["case_analysis_commit"] = case_commit;
+  result["case_analysis_commit"] = run_analyses["commit"];
+  result["case_analyses"] = run_analyses;
   result["basis"] = basis.report;
   if (!design_flows.empty()) result["design_flows"] = design_flows;
   if (!options.design_pilots.empty()) {
