@@ -5,6 +5,8 @@
 #                  TIER=paper for the paper tier; TIER=resolved STORE=archive stores every case
 #                  in data-resolved/ as soon as it ends and keeps the cases finished by an
 #                  earlier, killed call; CASES=<regex> limits the steps, e.g. CASES='hs_L20')
+#                  ENGINE=lammps runs every case with LAMMPS under LAUNCH (default 'mpirun -np 2',
+#                  e.g. LAUNCH='srun -n 64') in build-lammps/ (build-<tier>-lammps/ for another tier)
 #   make test      the whole CTest suite on 2 cores
 #   make paper     the literate reproduction document (build/paper/reproduction.html, .pdf, .md)
 #   make bench     granular-sim against LAMMPS on the same decks
@@ -13,7 +15,12 @@ TIER ?= small
 FROM ?=
 RESOLVED := resolved$(if $(filter archive,$(FROM)),-archive,)
 PRESET := $(if $(filter paper,$(TIER)),paper,$(if $(filter resolved,$(TIER)),$(RESOLVED),release))
-BUILD := $(if $(filter paper,$(TIER)),build-paper,$(if $(filter resolved,$(TIER)),build-$(RESOLVED),build))
+# ENGINE=lammps: the same preset in a build folder of its own, configured with GRANULAR_ENGINE.
+ENGINE ?= granular-sim
+LAUNCH ?= mpirun -np 2
+BUILD_BASE := $(if $(filter paper,$(TIER)),build-paper,$(if $(filter resolved,$(TIER)),build-$(RESOLVED),build))
+BUILD := $(if $(filter lammps,$(ENGINE)),$(if $(filter build,$(BUILD_BASE)),build-lammps,$(BUILD_BASE)-lammps),$(BUILD_BASE))
+ENGINE_ARGS := $(if $(filter lammps,$(ENGINE)),-B $(BUILD) -DGRANULAR_ENGINE=lammps "-DGRANULAR_LAUNCH=$(LAUNCH)",)
 JOBS ?= 2
 # STORE=archive (resolved tier): store the finished cases in data-resolved/ (GRANULAR_STORE_ARCHIVE).
 STORE ?=
@@ -28,10 +35,10 @@ deps:
 	@scripts/install-deps
 
 $(BUILD)/CMakeCache.txt: | deps
-	cmake --preset $(PRESET)
+	cmake --preset $(PRESET) $(ENGINE_ARGS)
 
 build: deps $(BUILD)/CMakeCache.txt
-	cmake --build --preset $(PRESET)
+	cmake --build $(BUILD) -j $(JOBS)
 
 test: build
 	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure --timeout 1200
@@ -75,4 +82,4 @@ bench: build
 	BUILD_DIR=$(CURDIR)/$(BUILD) scripts/bench --real-use
 
 clean:
-	rm -rf build build-resolved build-resolved-archive build-paper build-debug
+	rm -rf build build-resolved build-resolved-archive build-paper build-debug build-lammps build-*-lammps

@@ -358,6 +358,14 @@ if(LAMMPS_EXECUTABLE AND GRANULAR_MPIRUN AND TARGET granular-analysis)
                        MODE compare JSON ${con_lmp}/${what}.json ${con_sim}/${what}.json
                        TOLERANCES ${CMAKE_CURRENT_SOURCE_DIR}/validation_export_concave_${what}.toml)
   endforeach()
+  # The figure chains' LAMMPS engine continuing LAMMPS's own concave run (ENGINE=lammps: the g
+  # continuation and the window extensions), its walls kept (ctest/lammps_continuation.cmake).
+  granular_chain_dir(con_next validation_export concave continuation)
+  granular_add_step(CHAIN validation_export STEP concave.lammps.continuation OUTPUT_DIR ${con_next}
+                    REQUIRES concave.lammps.import TIMEOUT 600 PROCESSORS 2
+    COMMAND ${CMAKE_COMMAND} -DSIM=${granular_sim_exe} -DANALYSIS=${granular_analysis_exe}
+            -DLAMMPS=${LAMMPS_EXECUTABLE} "-DLAUNCH=${GRANULAR_MPIRUN} -np 2" -DFROM=${con_lmp}
+            -DSCENE=${con_scene} "-DCELL=[6,6,12]" -P ${CMAKE_CURRENT_SOURCE_DIR}/lammps_continuation.cmake)
 else()
   granular_add_skip(validation_export lammps
     "LAMMPS (lmp), mpirun or the importer not found: install lammps and openmpi-bin (scripts/install-deps)")

@@ -15,6 +15,27 @@ else()
   set(fig_sim ${CMAKE_BINARY_DIR}/bin/granular-sim)
 endif()
 set(fig_analysis $<TARGET_FILE:granular-analysis>)
+# The engine of every case (`make figures ENGINE=lammps [LAUNCH='srun -n 64']`): granular-sim, or
+# LAMMPS under an MPI launcher through figures/lammps_run.cmake, which takes granular-sim's run
+# arguments (export-lammps, the launcher, import-lammps), so that the chains, the analyses, the
+# plots and the checks are the same. The regression references are granular-sim's trajectories:
+# with LAMMPS only the statistical checks apply.
+set(GRANULAR_ENGINE "granular-sim" CACHE STRING "engine of the figure chains: granular-sim or lammps")
+set_property(CACHE GRANULAR_ENGINE PROPERTY STRINGS granular-sim lammps)
+set(GRANULAR_LAUNCH "mpirun -np 2" CACHE STRING "MPI launcher of LAMMPS with GRANULAR_ENGINE=lammps (e.g. 'srun -n 64')")
+if(GRANULAR_ENGINE STREQUAL "lammps")
+  if(NOT LAMMPS_EXECUTABLE)
+    message(FATAL_ERROR "GRANULAR_ENGINE=lammps: no LAMMPS executable (lmp) found; scripts/install-deps installs Debian's lammps")
+  endif()
+  set(fig_sim ${CMAKE_COMMAND} -DSIM=${fig_sim} -DANALYSIS=${fig_analysis} -DLAMMPS=${LAMMPS_EXECUTABLE}
+              "-DLAUNCH=${GRANULAR_LAUNCH}" -P ${CMAKE_CURRENT_SOURCE_DIR}/lammps_run.cmake --)
+  set(fig_launch_ranks 1)
+  if(GRANULAR_LAUNCH MATCHES "(-np|-n|--ntasks)[ =]+([0-9]+)")
+    set(fig_launch_ranks ${CMAKE_MATCH_2})
+  endif()
+elseif(NOT GRANULAR_ENGINE STREQUAL "granular-sim")
+  message(FATAL_ERROR "GRANULAR_ENGINE must be granular-sim or lammps, not '${GRANULAR_ENGINE}'")
+endif()
 set(fig_scenes ${PROJECT_SOURCE_DIR}/sim/scenes)
 set(fig_allow_split ${CMAKE_CURRENT_SOURCE_DIR}/allow_split.cmake)
 # The resolved tier's cases refreshed into its archive (`make figures TIER=resolved STORE=archive`):
@@ -76,7 +97,10 @@ function(fig_check_regression fig)
   else()
     set(reference ${fig_data_small}/${fig}_reference.toml)
   endif()
-  if(NOT GRANULAR_MARCH STREQUAL "x86-64-v3" OR NOT CMAKE_BUILD_TYPE STREQUAL "Release")
+  if(GRANULAR_ENGINE STREQUAL "lammps")
+    granular_add_skip(${fig} check.regression
+      "the references of data-small/ and data-resolved/ are granular-sim's trajectories; this build runs LAMMPS: the statistical checks (check.claims) still apply")
+  elseif(NOT GRANULAR_MARCH STREQUAL "x86-64-v3" OR NOT CMAKE_BUILD_TYPE STREQUAL "Release")
     granular_add_skip(${fig} check.regression
       "the references of data-small/ and data-resolved/ are the tiers' outputs of a Release build at -march=x86-64-v3; this build (${CMAKE_BUILD_TYPE}, ${GRANULAR_MARCH}) makes other trajectories: the statistical checks (check.claims) still apply")
   elseif((GRANULAR_TIER STREQUAL "small" OR GRANULAR_TIER STREQUAL "resolved") AND EXISTS ${reference})
@@ -111,3 +135,14 @@ if(GRANULAR_TIER STREQUAL "small" OR GRANULAR_TIER STREQUAL "resolved")
 endif()
 add_subdirectory(tests)
 add_subdirectory(${PROJECT_SOURCE_DIR}/paper ${CMAKE_BINARY_DIR}/paper-build)
+
+# With LAMMPS every run step holds the launcher's ranks: CTest runs as many steps at once as
+# -j allows cores.
+if(GRANULAR_ENGINE STREQUAL "lammps")
+  get_property(fig_tests DIRECTORY PROPERTY TESTS)
+  foreach(t IN LISTS fig_tests)
+    if(t MATCHES "^figdata\\..*\\.run$")
+      set_tests_properties(${t} PROPERTIES PROCESSORS ${fig_launch_ranks})
+    endif()
+  endforeach()
+endif()

@@ -23,7 +23,7 @@ set(staging ${TO}.storing)
 file(REMOVE_RECURSE ${staging})
 file(MAKE_DIRECTORY ${staging})
 
-set(text_files diffusion.json profiles.json layer_control.json run_case.json timing.txt
+set(text_files diffusion.json profiles.json layer_control.json run_case.json timing.txt lammps_run.json
                layer_control_msd.dat msd_layers.dat msd.dat split_into_blocks)
 set(binary_files profiles.vtp)
 # -DFILES=a,b,...: these text files instead (the scaling folder).

@@ -4,9 +4,10 @@
 // (same seed, same diameters and positions) in the enlarged cell; the deck compresses the
 // triclinic box to cell.size while shearing (fix deform, edges linear in time), removes the net
 // momentum relative to the streaming profile, shears at fixed volume (prepare) and samples the
-// measuring window. Concave flow: the data file holds the last frame of the homogeneous
-// trajectory named by initial.from, with the wall particles as atom types 2 (bottom, -V) and
-// 3 (top, +V); z is a fixed boundary; the walls move with fix move linear, the flowing
+// measuring window. Concave flow: the data file holds the last frame of the trajectory named by
+// initial.from (homogeneous shear: the walls cut by height; a concave run, granular-sim's or an
+// imported LAMMPS one: its own walls, as granular-sim continues it), with the wall particles as
+// atom types 2 (bottom, -V) and 3 (top, +V); z is a fixed boundary; the walls move with fix move linear, the flowing
 // particles (type 1) feel fix addforce m g sign(z - z0) and are the only ones integrated.
 #include "granular_lammps/export.hpp"
 
@@ -17,6 +18,7 @@
 #include <cmath>
 #include <fstream>
 #include <numbers>
+#include <optional>
 #include <system_error>
 #include <vector>
 
@@ -66,10 +68,31 @@ State inserted_state(const Scene& scene) {
 
 State initial_from_state(const Scene& scene) {
   State st;
+  std::vector<std::int64_t> species;  // from a concave trajectory (a continuation): its walls
   read_initial_from(scene, [&](const h5md::Reader& f, const InitialFromError& bad) {
-    if (flow_from_name(f.parameter_string("flow")) != Flow::homogeneous_shear)
-      throw bad("not a homogeneous-shear trajectory");
+    const std::optional<Flow> flow = flow_from_name(f.parameter_string("flow"));
+    if (!flow) throw bad("not a homogeneous-shear or concave-flow trajectory");
+    if (*flow == Flow::concave) {
+      const double wall = f.parameter_double("wall_thickness");
+      if (std::abs(wall - scene.wall_thickness) > 1e-12)
+        throw bad(fmt::format("its walls are {:g} d thick, flow.wall_thickness is {:g}", wall,
+                              scene.wall_thickness));
+    }
     StoredFrame last = read_last_frame(f, scene);
+    if (*flow == Flow::concave) {
+      // Species of the file's particles, the same for every copy of initial.tile, as granular-sim
+      // continues a concave run (load_initial_state).
+      const std::vector<std::int64_t> stored = f.int64s("/particles/all/species");
+      const std::size_t copies = static_cast<std::size_t>(last.copies);
+      if (stored.size() * copies != last.diameter.size())
+        throw bad("/particles/all/species does not hold one value per particle");
+      for (std::size_t i = 0; i < last.diameter.size(); ++i) {
+        const std::int64_t sp = stored[i % stored.size()];
+        if (sp < species_flowing || sp > species_top_wall)
+          throw bad(fmt::format("particle {} has species {}, not 0, 1 or 2", i, sp));
+        species.push_back(sp);
+      }
+    }
     st.diameter = std::move(last.diameter);
     st.x = std::move(last.x);
     st.v = std::move(last.v);
@@ -79,8 +102,10 @@ State initial_from_state(const Scene& scene) {
   wrap_into_cell(st.x, st.box);
   const double V = scene.wall_velocity();
   for (std::size_t i = 0; i < st.diameter.size(); ++i) {
-    // LAMMPS atom types 1, 2, 3: the species (flowing, bottom, top wall) plus one.
-    const int type = static_cast<int>(species_at_height(st.x[3 * i + 2], scene)) + 1;
+    // LAMMPS atom types 1, 2, 3: the species (flowing, bottom, top wall) plus one; from a
+    // homogeneous state by height, from a concave one as it was.
+    const std::int64_t sp = species.empty() ? species_at_height(st.x[3 * i + 2], scene) : species[i];
+    const int type = static_cast<int>(sp) + 1;
     st.type.push_back(type);
     if (type != 1) {
       st.v[3 * i] = type == 2 ? -V : V;
