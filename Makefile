@@ -10,6 +10,8 @@
 #   make test      the whole CTest suite on 2 cores
 #   make paper     the literate reproduction document (build/paper/reproduction.html, .pdf, .md)
 #   make bench     granular-sim against LAMMPS on the same decks
+#   make cluster-jobs  Slurm job scripts of the tier's cases in $(BUILD)/cluster-jobs/ (README.md there;
+#                  e.g. TIER=paper ENGINE=lammps LAUNCH='srun -n 64'), with its cost from make bench
 TIER ?= small
 # FROM=archive (resolved tier): redraw the figures and the document from data-resolved/.
 FROM ?=
@@ -27,7 +29,7 @@ STORE ?=
 CASES ?=
 STORING := $(if $(filter archive,$(STORE)),$(if $(filter resolved,$(TIER)),yes,),)
 
-.PHONY: all deps build test quick figures paper bench lammps-reference speed-error clean
+.PHONY: all deps build test quick figures paper bench lammps-reference speed-error clean cluster-jobs
 
 all: build
 
@@ -83,3 +85,7 @@ bench: build
 
 clean:
 	rm -rf build build-resolved build-resolved-archive build-paper build-debug build-lammps build-*-lammps
+
+cluster-jobs: build
+	cmake -DBUILD=$(CURDIR)/$(BUILD) -DOUT=$(CURDIR)/$(BUILD)/cluster-jobs -DBENCH=$(CURDIR)/build/bench/bench.txt -P scripts/cluster_jobs.cmake
+	@echo "job scripts and their README: $(BUILD)/cluster-jobs/"

@@ -370,4 +370,16 @@ else()
   granular_add_skip(validation_export lammps
     "LAMMPS (lmp), mpirun or the importer not found: install lammps and openmpi-bin (scripts/install-deps)")
 endif()
+# The cluster job scripts of this build (scripts/cluster_jobs.cmake; `make cluster-jobs`): valid
+# bash, every case after the cases it needs; the mutation moves a case before one it needs.
+foreach(mutate 0 1)
+  set(suffix "")
+  if(mutate)
+    set(suffix ".mutation")
+  endif()
+  add_test(NAME cluster_jobs.check${suffix}
+           COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DOUT=${CMAKE_BINARY_DIR}/cluster-jobs-check${suffix}
+                   -DMUTATE=${mutate} -P ${CMAKE_CURRENT_SOURCE_DIR}/cluster_jobs_check.cmake)
+  set_tests_properties(cluster_jobs.check${suffix} PROPERTIES LABELS "quick;check" WILL_FAIL ${mutate} TIMEOUT 120)
+endforeach()
 add_subdirectory(paraview)  # optional ParaView test, label paraview (ctest/paraview/CMakeLists.txt)
