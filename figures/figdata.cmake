@@ -348,7 +348,53 @@ endif()
 # paper's cell (data-resolved/), beside this build's tier.
 set(fig_answer_args)
 set(fig_answer_claims ${PROJECT_SOURCE_DIR}/data-resolved/figdata/scaling/claims.json)
-if(NOT GRANULAR_TIER STREQUAL "resolved" AND EXISTS ${fig_answer_claims})
+# With LAMMPS as the engine, the other column is the same tier run by granular-sim
+# (GRANULAR_CROSS_ENGINE_CLAIMS, by default the claims of build/ for the small tier), and the
+# check figdata.cross_engine compares the two engines' statistics.
+set(fig_default_cross "")
+if(GRANULAR_TIER STREQUAL "small")
+  set(fig_default_cross ${PROJECT_SOURCE_DIR}/build/runs/figdata/scaling/claims.json)
+endif()
+set(GRANULAR_CROSS_ENGINE_CLAIMS "${fig_default_cross}" CACHE FILEPATH
+    "ENGINE=lammps: claims.json of the same tier run by granular-sim, for the cross-engine table and check")
+if(GRANULAR_ENGINE STREQUAL "lammps" AND EXISTS "${GRANULAR_CROSS_ENGINE_CLAIMS}")
+  set(fig_answer_args --answer ${GRANULAR_CROSS_ENGINE_CLAIMS}
+      "--answer-label=the same ${GRANULAR_TIER} tier run by granular-sim (${GRANULAR_CROSS_ENGINE_CLAIMS})"
+      "--tier-label=this build: the ${GRANULAR_TIER} tier run by LAMMPS under '${GRANULAR_LAUNCH}'")
+  foreach(mutate 0 1)
+    set(suffix "")
+    if(mutate)
+      set(suffix ".mutation")
+    endif()
+    granular_add_step(CHAIN figdata STEP cross_engine${suffix} OUTPUT_DIR ${fig_scaling_dir} REQUIRES scaling
+                      TIMEOUT 60 LABELS check lammps
+      COMMAND ${CMAKE_COMMAND} -DA=${fig_scaling_dir}/claims.json -DB=${GRANULAR_CROSS_ENGINE_CLAIMS}
+              -DMUTATE=${mutate} -P ${CMAKE_CURRENT_SOURCE_DIR}/cross_engine.cmake)
+    if(mutate)
+      set_tests_properties(figdata.cross_engine.mutation PROPERTIES WILL_FAIL TRUE)
+    endif()
+  endforeach()
+else()
+  # The cross-engine check on the tier against itself (it must pass), and moved by five combined
+  # intervals (it must fail): the check of an ENGINE=lammps build, tested here.
+  foreach(mutate 0 1)
+    set(suffix "")
+    if(mutate)
+      set(suffix ".mutation")
+    endif()
+    granular_add_step(CHAIN figdata STEP cross_engine.self${suffix} OUTPUT_DIR ${fig_scaling_dir} REQUIRES scaling
+                      TIMEOUT 60 LABELS check
+      COMMAND ${CMAKE_COMMAND} -DA=${fig_scaling_dir}/claims.json -DB=${fig_scaling_dir}/claims.json
+              -DMUTATE=${mutate} -P ${CMAKE_CURRENT_SOURCE_DIR}/cross_engine.cmake)
+    if(mutate)
+      set_tests_properties(figdata.cross_engine.self.mutation PROPERTIES WILL_FAIL TRUE)
+    endif()
+  endforeach()
+endif()
+# Otherwise the other column is the archived resolved tier (the package's answer).
+if(fig_answer_args)
+  # (the cross-engine column above)
+elseif(NOT GRANULAR_TIER STREQUAL "resolved" AND EXISTS ${fig_answer_claims})
   set(fig_answer_args --answer ${fig_answer_claims}
       "--answer-label=the archived resolved tier (data-resolved/): the paper's 20 x 20 x 20 d concave cells and 20 d cubes with the 10 x 10 x 20 d cells, 25 and 100 strain windows"
       "--tier-label=the ${GRANULAR_TIER} tier: 10 x 10 x 20 d concave cells and 10 d cubes, windows of ${fig_concave_measure} and ${fig_hom_measure} strain")
