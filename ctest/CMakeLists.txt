@@ -377,9 +377,14 @@ foreach(mutate 0 1)
   if(mutate)
     set(suffix ".mutation")
   endif()
-  add_test(NAME cluster_jobs.check${suffix}
-           COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DOUT=${CMAKE_BINARY_DIR}/cluster-jobs-check${suffix}
-                   -DMUTATE=${mutate} -P ${CMAKE_CURRENT_SOURCE_DIR}/cluster_jobs_check.cmake)
-  set_tests_properties(cluster_jobs.check${suffix} PROPERTIES LABELS "quick;check" WILL_FAIL ${mutate} TIMEOUT 120)
+  set(check ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DOUT=${CMAKE_BINARY_DIR}/cluster-jobs-check${suffix}
+            -DMUTATE=${mutate} -P ${CMAKE_CURRENT_SOURCE_DIR}/cluster_jobs_check.cmake)
+  if(mutate)
+    # It must fail for that reason, not any other.
+    set(check ${CMAKE_COMMAND} -DEXPECT_RC=1 "-DEXPECT_REGEX=cluster jobs: case [^ ]+ \\(level 0\\) needs [^:]+: not an earlier level"
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake -- ${check})
+  endif()
+  add_test(NAME cluster_jobs.check${suffix} COMMAND ${check})
+  set_tests_properties(cluster_jobs.check${suffix} PROPERTIES LABELS "quick;check" TIMEOUT 120)
 endforeach()
 add_subdirectory(paraview)  # optional ParaView test, label paraview (ctest/paraview/CMakeLists.txt)

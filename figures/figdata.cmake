@@ -352,6 +352,7 @@ set(fig_answer_claims ${PROJECT_SOURCE_DIR}/data-resolved/figdata/scaling/claims
 # (GRANULAR_CROSS_ENGINE_CLAIMS, by default the claims of build/ for the small tier), and the
 # check figdata.cross_engine compares the two engines' statistics.
 set(fig_default_cross "")
+set(fig_cross_engine_with "")
 if(GRANULAR_TIER STREQUAL "small")
   set(fig_default_cross ${PROJECT_SOURCE_DIR}/build/runs/figdata/scaling/claims.json)
 endif()
@@ -361,35 +362,7 @@ if(GRANULAR_ENGINE STREQUAL "lammps" AND EXISTS "${GRANULAR_CROSS_ENGINE_CLAIMS}
   set(fig_answer_args --answer ${GRANULAR_CROSS_ENGINE_CLAIMS}
       "--answer-label=the same ${GRANULAR_TIER} tier run by granular-sim (${GRANULAR_CROSS_ENGINE_CLAIMS})"
       "--tier-label=this build: the ${GRANULAR_TIER} tier run by LAMMPS under '${GRANULAR_LAUNCH}'")
-  foreach(mutate 0 1)
-    set(suffix "")
-    if(mutate)
-      set(suffix ".mutation")
-    endif()
-    granular_add_step(CHAIN figdata STEP cross_engine${suffix} OUTPUT_DIR ${fig_scaling_dir} REQUIRES scaling
-                      TIMEOUT 60 LABELS check lammps
-      COMMAND ${CMAKE_COMMAND} -DA=${fig_scaling_dir}/claims.json -DB=${GRANULAR_CROSS_ENGINE_CLAIMS}
-              -DMUTATE=${mutate} -P ${CMAKE_CURRENT_SOURCE_DIR}/cross_engine.cmake)
-    if(mutate)
-      set_tests_properties(figdata.cross_engine.mutation PROPERTIES WILL_FAIL TRUE)
-    endif()
-  endforeach()
-else()
-  # The cross-engine check on the tier against itself (it must pass), and moved by five combined
-  # intervals (it must fail): the check of an ENGINE=lammps build, tested here.
-  foreach(mutate 0 1)
-    set(suffix "")
-    if(mutate)
-      set(suffix ".mutation")
-    endif()
-    granular_add_step(CHAIN figdata STEP cross_engine.self${suffix} OUTPUT_DIR ${fig_scaling_dir} REQUIRES scaling
-                      TIMEOUT 60 LABELS check
-      COMMAND ${CMAKE_COMMAND} -DA=${fig_scaling_dir}/claims.json -DB=${fig_scaling_dir}/claims.json
-              -DMUTATE=${mutate} -P ${CMAKE_CURRENT_SOURCE_DIR}/cross_engine.cmake)
-    if(mutate)
-      set_tests_properties(figdata.cross_engine.self.mutation PROPERTIES WILL_FAIL TRUE)
-    endif()
-  endforeach()
+  set(fig_cross_engine_with ${GRANULAR_CROSS_ENGINE_CLAIMS})
 endif()
 # Otherwise the other column is the archived resolved tier (the package's answer).
 if(fig_answer_args)
@@ -424,6 +397,30 @@ granular_add_step(CHAIN figdata STEP scaling OUTPUT_DIR ${fig_scaling_dir}
   COMMAND ${fig_analysis} scaling --out . --layers ${fig_layers} --tier ${GRANULAR_TIER} ${fig_answer_args}
           --homogeneous ${fig_hom_dirs} --concave ${fig_concave_dirs} ${fig_basis_args} ${fig_replicate_args}
           ${fig_design_args} ${fig_snapshots})
+
+# The two engines' statistics against each other (figures/cross_engine.cmake): with LAMMPS as the
+# engine against the same tier run by granular-sim; otherwise the check on the tier against itself,
+# so that the check is tested in every build. The mutation moves one statistic by five combined
+# intervals and must fail for that reason (ctest/expect_exit.cmake).
+if(fig_cross_engine_with)
+  set(fig_cross_name cross_engine)
+  set(fig_cross_b ${fig_cross_engine_with})
+  set(fig_cross_labels check lammps)
+else()
+  set(fig_cross_name cross_engine.self)
+  set(fig_cross_b ${fig_scaling_dir}/claims.json)
+  set(fig_cross_labels check)
+endif()
+granular_add_step(CHAIN figdata STEP ${fig_cross_name} OUTPUT_DIR ${fig_scaling_dir} REQUIRES scaling
+                  TIMEOUT 60 LABELS ${fig_cross_labels}
+  COMMAND ${CMAKE_COMMAND} -DA=${fig_scaling_dir}/claims.json -DB=${fig_cross_b}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cross_engine.cmake)
+granular_add_step(CHAIN figdata STEP ${fig_cross_name}.mutation OUTPUT_DIR ${fig_scaling_dir} REQUIRES scaling
+                  TIMEOUT 60 LABELS ${fig_cross_labels} mutation
+  COMMAND ${CMAKE_COMMAND} -DEXPECT_RC=1 "-DEXPECT_REGEX=statistics differ beyond 1.54 combined intervals"
+          -P ${PROJECT_SOURCE_DIR}/ctest/expect_exit.cmake --
+          ${CMAKE_COMMAND} -DA=${fig_scaling_dir}/claims.json -DB=${fig_cross_b} -DMUTATE=1
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cross_engine.cmake)
 
 # One analysis for the tier (figures/one_analysis.cmake): the check fails when the runs' documents
 # name more than one analysis_commit (an archive analysed by several versions); its test
