@@ -94,8 +94,15 @@ do for [out = 1:2] {
     if (eddies_used == 0) { eval empty_panel } else {
     stats table using ($10 == 1 && $11 == $11 ? abs($9) : NaN) nooutput
     set xrange [0:(STATS_max > 0 ? 1.1 * STATS_max : 1)]
+    # The key: one colour per phi the panel draws (0.52 to 0.58; symbol: g, as in Fig. 3).
+    array key_phi_e[5] = [0.52, 0.53, 0.55, 0.57, 0.58]
+    array drawn_e[5] = [0, 0, 0, 0, 0]
+    do for [k = 1:n_fluctuation] { do for [p = 1:5] { if (abs(fluctuation_phi[k] - key_phi_e[p]) < 1e-3) { drawn_e[p] = 1 } } }
+    set key top right font ",9"
     plot for [k = 1:n_fluctuation] table index (k - 1) using (abs($9)):($10 == 1 ? $11 : NaN):12 with yerrorbars \
-         pt g_symbol(fluctuation_g[k]) ps 0.7 lc rgb phi_colour(fluctuation_phi[k]) notitle
+         pt g_symbol(fluctuation_g[k]) ps 0.7 lc rgb phi_colour(fluctuation_phi[k]) notitle, \
+         for [p = 1:5] NaN with points pt 7 lc rgb phi_colour(key_phi_e[p]) \
+           title (drawn_e[p] ? sprintf("{/Symbol f} %.2f", key_phi_e[p]) : "")
     }
     set title sprintf("(f) c(r) of one run: {/Symbol f} %.2f, g %s", fluctuation_phi[eddy_example > 0 ? eddy_example : 1], \
                       g_label(fluctuation_g[eddy_example > 0 ? eddy_example : 1]))
