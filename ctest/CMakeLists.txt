@@ -275,11 +275,11 @@ endif()
 find_program(GRANULAR_MPIRUN NAMES mpirun mpiexec)
 granular_chain(validation_export LABELS validation lammps)
 if(LAMMPS_EXECUTABLE AND GRANULAR_MPIRUN AND TARGET granular-analysis)
-  # OpenMPI refuses root without the two variables (CI containers); yield_when_idle keeps a rank
-  # that waits for a message from spinning on a core the other rank needs.
-  set(lammps_mpi env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ${GRANULAR_MPIRUN}
-      --oversubscribe --bind-to none --mca mpi_yield_when_idle 1 -np 2
-      ${LAMMPS_EXECUTABLE} -in in.lammps -log log.lammps -screen none)
+  # OpenMPI's root and oversubscription settings and yield_when_idle (a rank that waits for a
+  # message does not spin on a core the other rank needs) are set by figures/lammps_run.cmake.
+  set(lammps_engine ${CMAKE_COMMAND} -DSIM=${granular_sim_exe} -DANALYSIS=${granular_analysis_exe}
+      -DLAMMPS=${LAMMPS_EXECUTABLE} "-DLAUNCH=${GRANULAR_MPIRUN} -np 2"
+      -P ${granular_root}/figures/lammps_run.cmake --)
   set(hom_scene ${granular_root}/sim/scenes/homogeneous_shear.toml)
   set(con_scene ${granular_root}/sim/scenes/concave_flow.toml)
 
@@ -294,18 +294,13 @@ if(LAMMPS_EXECUTABLE AND GRANULAR_MPIRUN AND TARGET granular-analysis)
   granular_add_step(CHAIN validation_export STEP homogeneous.granular-sim.analysis OUTPUT_DIR ${hom_sim}
                     REQUIRES homogeneous.granular-sim.run TIMEOUT 300
     COMMAND ${granular_analysis_exe} diffusion trajectory.h5 --out .)
-  granular_add_step(CHAIN validation_export STEP homogeneous.lammps.export OUTPUT_DIR ${hom_lmp}
-                    TIMEOUT 60
-    COMMAND ${granular_sim_exe} export-lammps ${hom_scene} --out . ${hom_set} --set particles.seed=2 --overwrite)
+  # The LAMMPS side through the figure chains' engine step (figures/lammps_run.cmake: export,
+  # LAMMPS on 2 ranks, import), as `make figures ENGINE=lammps` runs every case.
   granular_add_step(CHAIN validation_export STEP homogeneous.lammps.run OUTPUT_DIR ${hom_lmp}
-                    REQUIRES homogeneous.lammps.export LOG log.lammps TIMEOUT 1800 PROCESSORS 2
-    COMMAND ${lammps_mpi})
-  granular_add_step(CHAIN validation_export STEP homogeneous.lammps.import OUTPUT_DIR ${hom_lmp}
-                    REQUIRES homogeneous.lammps.run TIMEOUT 300
-    COMMAND ${granular_analysis_exe} import-lammps dump.meas.lammpstrj --stress stress.txt
-            --deck in.lammps --out .)
+                    LOG log.lammps TIMEOUT 1800 PROCESSORS 2
+    COMMAND ${lammps_engine} run ${hom_scene} --out . --quiet --overwrite ${hom_set} --set particles.seed=2)
   granular_add_step(CHAIN validation_export STEP homogeneous.lammps.analysis OUTPUT_DIR ${hom_lmp}
-                    REQUIRES homogeneous.lammps.import TIMEOUT 300
+                    REQUIRES homogeneous.lammps.run TIMEOUT 300
     COMMAND ${granular_analysis_exe} diffusion trajectory.h5 --out .)
   granular_chain_dir(hom_dir validation_export homogeneous)
   granular_add_check(CHAIN validation_export STEP homogeneous.compare OUTPUT_DIR ${hom_dir}
@@ -326,19 +321,13 @@ if(LAMMPS_EXECUTABLE AND GRANULAR_MPIRUN AND TARGET granular-analysis)
   granular_add_step(CHAIN validation_export STEP concave.granular-sim.run OUTPUT_DIR ${con_sim}
                     REQUIRES concave.initial TIMEOUT 900
     COMMAND ${granular_sim_exe} run ${con_scene} --out . --quiet --overwrite ${con_set})
-  granular_add_step(CHAIN validation_export STEP concave.lammps.export OUTPUT_DIR ${con_lmp}
-                    REQUIRES concave.initial TIMEOUT 60
-    COMMAND ${granular_sim_exe} export-lammps ${con_scene} --out . ${con_set} --overwrite)
   granular_add_step(CHAIN validation_export STEP concave.lammps.run OUTPUT_DIR ${con_lmp}
-                    REQUIRES concave.lammps.export LOG log.lammps TIMEOUT 1800 PROCESSORS 2
-    COMMAND ${lammps_mpi})
-  granular_add_step(CHAIN validation_export STEP concave.lammps.import OUTPUT_DIR ${con_lmp}
-                    REQUIRES concave.lammps.run TIMEOUT 300
-    COMMAND ${granular_analysis_exe} import-lammps . --out .)  # the folder finds its own files
+                    REQUIRES concave.initial LOG log.lammps TIMEOUT 1800 PROCESSORS 2
+    COMMAND ${lammps_engine} run ${con_scene} --out . --quiet --overwrite ${con_set})
   # diffusion runs after profiles: both write into the same folder.
   foreach(engine IN ITEMS granular-sim lammps)
     if(engine STREQUAL "lammps")
-      set(ready concave.lammps.import)
+      set(ready concave.lammps.run)
       set(dir ${con_lmp})
     else()
       set(ready concave.granular-sim.run)
@@ -362,7 +351,7 @@ if(LAMMPS_EXECUTABLE AND GRANULAR_MPIRUN AND TARGET granular-analysis)
   # continuation and the window extensions), its walls kept (ctest/lammps_continuation.cmake).
   granular_chain_dir(con_next validation_export concave continuation)
   granular_add_step(CHAIN validation_export STEP concave.lammps.continuation OUTPUT_DIR ${con_next}
-                    REQUIRES concave.lammps.import TIMEOUT 600 PROCESSORS 2
+                    REQUIRES concave.lammps.run TIMEOUT 600 PROCESSORS 2
     COMMAND ${CMAKE_COMMAND} -DSIM=${granular_sim_exe} -DANALYSIS=${granular_analysis_exe}
             -DLAMMPS=${LAMMPS_EXECUTABLE} "-DLAUNCH=${GRANULAR_MPIRUN} -np 2" -DFROM=${con_lmp}
             -DSCENE=${con_scene} "-DCELL=[6,6,12]" -P ${CMAKE_CURRENT_SOURCE_DIR}/lammps_continuation.cmake)
