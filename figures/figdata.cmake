@@ -365,13 +365,11 @@ if(GRANULAR_ENGINE STREQUAL "lammps" AND EXISTS "${GRANULAR_CROSS_ENGINE_CLAIMS}
   set(fig_cross_engine_with ${GRANULAR_CROSS_ENGINE_CLAIMS})
 endif()
 # Otherwise the other column is the archived resolved tier (the package's answer).
-if(fig_answer_args)
-  # (the cross-engine column above)
-elseif(NOT GRANULAR_TIER STREQUAL "resolved" AND EXISTS ${fig_answer_claims})
+if(NOT fig_answer_args AND NOT GRANULAR_TIER STREQUAL "resolved" AND EXISTS ${fig_answer_claims})
   set(fig_answer_args --answer ${fig_answer_claims}
       "--answer-label=the archived resolved tier (data-resolved/): the paper's 20 x 20 x 20 d concave cells and 20 d cubes with the 10 x 10 x 20 d cells, 25 and 100 strain windows"
       "--tier-label=the ${GRANULAR_TIER} tier: 10 x 10 x 20 d concave cells and 10 d cubes, windows of ${fig_concave_measure} and ${fig_hom_measure} strain")
-elseif(GRANULAR_TIER STREQUAL "resolved")
+elseif(NOT fig_answer_args AND GRANULAR_TIER STREQUAL "resolved")
   set(fig_answer_args
       "--answer-label=the resolved tier: the paper's 20 x 20 x 20 d concave cells and 20 d cubes with the 10 x 10 x 20 d cells, 25 and 100 strain windows")
 endif()

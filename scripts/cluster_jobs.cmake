@@ -140,7 +140,6 @@ file(MAKE_DIRECTORY ${OUT})
 # Cost per case (awk: CMake has no floating point): particles from the cell and phi (mean d^3 of
 # diameters uniform in [0.9, 1.1] d is 1.01 d^3), steps from the strains, the shear rate and dt.
 set(cost_lines "# case level particles steps core_hours (at ${RATE} particle-steps/s per core, ${rate_source})\n")
-set(total_script "BEGIN { total = 0 }")
 foreach(level RANGE ${max_level})
   set(list_text "")
   foreach(case IN LISTS cases)

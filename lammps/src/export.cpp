@@ -70,29 +70,10 @@ State initial_from_state(const Scene& scene) {
   State st;
   std::vector<std::int64_t> species;  // from a concave trajectory (a continuation): its walls
   read_initial_from(scene, [&](const h5md::Reader& f, const InitialFromError& bad) {
-    const std::optional<Flow> flow = flow_from_name(f.parameter_string("flow"));
-    if (!flow) throw bad("not a homogeneous-shear or concave-flow trajectory");
-    if (*flow == Flow::concave) {
-      const double wall = f.parameter_double("wall_thickness");
-      if (std::abs(wall - scene.wall_thickness) > 1e-12)
-        throw bad(fmt::format("its walls are {:g} d thick, flow.wall_thickness is {:g}", wall,
-                              scene.wall_thickness));
-    }
+    const bool continuation = initial_flow(f, scene, bad) == Flow::concave;
     StoredFrame last = read_last_frame(f, scene);
-    if (*flow == Flow::concave) {
-      // Species of the file's particles, the same for every copy of initial.tile, as granular-sim
-      // continues a concave run (load_initial_state).
-      const std::vector<std::int64_t> stored = f.int64s("/particles/all/species");
-      const std::size_t copies = static_cast<std::size_t>(last.copies);
-      if (stored.size() * copies != last.diameter.size())
-        throw bad("/particles/all/species does not hold one value per particle");
-      for (std::size_t i = 0; i < last.diameter.size(); ++i) {
-        const std::int64_t sp = stored[i % stored.size()];
-        if (sp < species_flowing || sp > species_top_wall)
-          throw bad(fmt::format("particle {} has species {}, not 0, 1 or 2", i, sp));
-        species.push_back(sp);
-      }
-    }
+    // A concave state keeps its walls, as granular-sim continues it (load_initial_state).
+    if (continuation) species = continued_species(f, last.diameter.size(), last.copies, bad);
     st.diameter = std::move(last.diameter);
     st.x = std::move(last.x);
     st.v = std::move(last.v);

@@ -89,18 +89,35 @@ void wrap_into_cell(std::vector<double>& x, const std::array<double, 3>& L) {
     for (int d = 0; d < 3; ++d) x[3 * i + d] -= L[d] * std::floor(x[3 * i + d] / L[d]);
 }
 
+Flow initial_flow(const h5md::Reader& f, const Scene& scene, const InitialFromError& bad) {
+  const std::optional<Flow> flow = flow_from_name(f.parameter_string("flow"));
+  if (!flow) throw bad("not a homogeneous-shear or concave-flow trajectory");
+  if (*flow == Flow::concave) {
+    const double wall = f.parameter_double("wall_thickness");
+    if (std::abs(wall - scene.wall_thickness) > 1e-12)
+      throw bad(fmt::format("its walls are {:g} d thick, flow.wall_thickness is {:g}", wall, scene.wall_thickness));
+  }
+  return *flow;
+}
+
+std::vector<std::int64_t> continued_species(const h5md::Reader& f, std::size_t n, int copies,
+                                            const InitialFromError& bad) {
+  const std::vector<std::int64_t> stored = f.int64s("/particles/all/species");
+  if (stored.size() * static_cast<std::size_t>(copies) != n)
+    throw bad("/particles/all/species does not hold one value per particle");
+  std::vector<std::int64_t> species(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    species[i] = stored[i % stored.size()];
+    if (species[i] < species_flowing || species[i] > species_top_wall)
+      throw bad(fmt::format("particle {} has species {}, not 0, 1 or 2", i, species[i]));
+  }
+  return species;
+}
+
 bool load_initial_state(System& s, const Scene& scene) {
   bool continuation = false;
   read_initial_from(scene, [&](const h5md::Reader& f, const InitialFromError& bad) {
-    const std::optional<Flow> flow = flow_from_name(f.parameter_string("flow"));
-    if (!flow) throw bad("not a homogeneous-shear or concave-flow trajectory");
-    continuation = *flow == Flow::concave;
-    if (continuation) {
-      const double wall = f.parameter_double("wall_thickness");
-      if (std::abs(wall - scene.wall_thickness) > 1e-12)
-        throw bad(fmt::format("its walls are {:g} d thick, flow.wall_thickness is {:g}", wall,
-                              scene.wall_thickness));
-    }
+    continuation = initial_flow(f, scene, bad) == Flow::concave;
     StoredFrame last = read_last_frame(f, scene);
     const std::size_t n = last.diameter.size();
     s.p.resize(n);
@@ -115,18 +132,7 @@ bool load_initial_state(System& s, const Scene& scene) {
                                 "angular velocity not finite", i, s.p.x[3 * i], s.p.x[3 * i + 1], s.p.x[3 * i + 2]));
     wrap_into_cell(s.p.x, scene.cell_size);
     check_initial_overlaps(s.p, scene.cell_size, bad);
-    if (continuation) {
-      // Species of the file's particles, the same for every copy of initial.tile.
-      const std::vector<std::int64_t> species = f.int64s("/particles/all/species");
-      const std::size_t copies = static_cast<std::size_t>(last.copies);
-      if (species.size() * copies != n) throw bad("/particles/all/species does not hold one value per particle");
-      for (std::size_t i = 0; i < n; ++i) {
-        const std::int64_t sp = species[i % species.size()];
-        if (sp < species_flowing || sp > species_top_wall)
-          throw bad(fmt::format("particle {} has species {}, not 0, 1 or 2", i, sp));
-        s.p.species[i] = sp;
-      }
-    }
+    if (continuation) s.p.species = continued_species(f, n, last.copies, bad);
     s.cell.L = scene.cell_size;
   });
   return continuation;

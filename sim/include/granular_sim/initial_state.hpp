@@ -39,6 +39,14 @@ void tile_laterally(StoredFrame& frame, const std::array<double, 3>& box, const 
 using InitialFromError = std::function<SceneError(const std::string& what)>;
 void read_initial_from(const Scene& scene,
                        const std::function<void(const h5md::Reader& file, const InitialFromError& bad)>& read);
+// The flow of the trajectory initial.from names: refused unless homogeneous shear or a concave
+// flow, and a concave one (a continuation) unless its walls are flow.wall_thickness thick.
+Flow initial_flow(const h5md::Reader& file, const Scene& scene, const InitialFromError& bad);
+// The species of a continuation's particles (/particles/all/species, the same for every copy of
+// initial.tile): one value per particle of its last frame (`n` of them, `copies` copies), each
+// flowing, bottom or top wall.
+std::vector<std::int64_t> continued_species(const h5md::Reader& file, std::size_t n, int copies,
+                                            const InitialFromError& bad);
 // x <- x - L floor(x / L), component by component (3 values per particle).
 void wrap_into_cell(std::vector<double>& x, const std::array<double, 3>& L);
 
